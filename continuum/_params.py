@@ -1,0 +1,155 @@
+"""Model parameters of the paper and the void-ratio relations (2.15)–(2.16).
+
+Units (SI, plane problem, per unit thickness as in the paper): lengths in m,
+contact forces in N, stiffnesses kn, kt in N/m, rolling stiffnesses k_gs,
+k_ms in N·m (M = 2 k R κ·n is a moment, κ in 1/m), stress in N/m, couple
+stress in N.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
+
+__all__ = ["ModelParams", "paper_params", "coordination_number", "a_factor", "da_factor_dnu",
+           "NU_RANGE"]
+
+_SQ3PI = math.pi * math.sqrt(3.0)
+_DEN = 6.0 - _SQ3PI          # 6 − π√3
+_C36 = 36.0 - 4.0 * _SQ3PI   # 36 − 4π√3
+
+
+def coordination_number(nu):
+    """Contacts per particle N(ν), eq. (2.16) (Hinrichsen et al.).
+
+    N = [36 − 4π√3 − π²/(1 − ν)] / (6 − π√3), dimensionless; ν is the void
+    ratio of the paper (void area / total area, a porosity).
+
+    >>> round(float(coordination_number(0.2)), 6)
+    3.396698
+    """
+    nu = np.asarray(nu, dtype=float)
+    return (_C36 - math.pi**2 / (1.0 - nu)) / _DEN
+
+
+def a_factor(nu, R):
+    """a(ν) = (1 − ν) N(ν) / (2πR), eq. (2.15), in 1/m.
+
+    Equivalently (1/2πR)[(1 − ν)(36 − 4π√3) − π²]/(6 − π√3). It is the
+    factor (1 − ν)/(πR) · N/(2π) that multiplies ∫ f n (1 + χ cos 2θ) dθ/π.
+
+    >>> round(float(a_factor(0.2, 0.005)), 4)
+    86.496
+    """
+    nu = np.asarray(nu, dtype=float)
+    return ((1.0 - nu) * _C36 - math.pi**2) / (_DEN * 2.0 * math.pi * R)
+
+
+def da_factor_dnu(R):
+    """da/dν = −(36 − 4π√3)/((6 − π√3) 2πR), in 1/m (a is linear in ν)."""
+    return -_C36 / (_DEN * 2.0 * math.pi * R)
+
+
+#: Void ratios for which 0 ≤ N(ν) ≤ 6 (the range the paper allows for (2.16)).
+NU_RANGE = (1.0 - math.pi**2 / (_C36 - 6.0 * _DEN), 1.0 - math.pi**2 / _C36)
+
+
+@dataclass(frozen=True)
+class ModelParams:
+    """Parameters of the micropolar contact model (paper, sections 1–2).
+
+    Fields (SI):
+      R          particle radius, m (> 0)
+      nu0        initial void ratio ν0 (void area / total area), N(ν0) in [0, 6]
+      chi        initial contact anisotropy χ of Φ (1.3), 0 ≤ χ ≤ 1
+      chi_star   initial normal-force anisotropy χ* of (2.3), 0 ≤ χ* ≤ 1
+      phi        phase φ of the force anisotropy in (2.3), rad
+      f_initial  initial normal contact force, N (≤ 0, compression negative)
+      kn, kt     normal and tangential contact stiffness, N/m (> 0)
+      mu         interparticle friction coefficient μ (≥ 0)
+      k_gs, k_ms rolling stiffness in gross slip / microslip (2.11)–(2.12), N·m (≥ 0)
+      m_angle    angle of m (direction of maximum contact probability) from x1, rad
+
+    θ in the contact laws is measured counter-clockwise from m.
+    A bad value raises ValueError naming the field, its value and the range.
+    """
+
+    R: float
+    nu0: float
+    chi: float
+    chi_star: float
+    phi: float
+    f_initial: float
+    kn: float
+    kt: float
+    mu: float
+    k_gs: float
+    k_ms: float
+    m_angle: float
+
+    def __post_init__(self):
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
+                raise ValueError(f"{f.name} = {v!r}; expected a real number")
+            if not math.isfinite(v):
+                raise ValueError(f"{f.name} = {v!r}; expected a finite number")
+            object.__setattr__(self, f.name, float(v))
+        _check("R", self.R, self.R > 0, "R > 0 (m)")
+        _check("kn", self.kn, self.kn > 0, "kn > 0 (N/m)")
+        _check("kt", self.kt, self.kt > 0, "kt > 0 (N/m)")
+        _check("chi", self.chi, 0 <= self.chi <= 1, "0 ≤ chi ≤ 1")
+        _check("chi_star", self.chi_star, 0 <= self.chi_star <= 1, "0 ≤ chi_star ≤ 1")
+        _check("mu", self.mu, self.mu >= 0, "mu ≥ 0")
+        _check("k_gs", self.k_gs, self.k_gs >= 0, "k_gs ≥ 0 (N·m)")
+        _check("k_ms", self.k_ms, self.k_ms >= 0, "k_ms ≥ 0 (N·m)")
+        _check("f_initial", self.f_initial, self.f_initial <= 0,
+               "f_initial ≤ 0 (N, compression negative)")
+        lo, hi = NU_RANGE
+        _check("nu0", self.nu0, 0 <= self.nu0 < 1 and lo <= self.nu0 <= hi,
+               f"0 ≤ nu0 < 1 with 0 ≤ N(nu0) ≤ 6 (eq. 2.16), i.e. {lo:.6f} ≤ nu0 ≤ {hi:.6f}")
+
+    @property
+    def m(self) -> np.ndarray:
+        """Unit vector m = (cos m_angle, sin m_angle)."""
+        return np.array([math.cos(self.m_angle), math.sin(self.m_angle)])
+
+    def replace(self, **changes) -> "ModelParams":
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+
+def _check(name, value, ok, allowed):
+    if not ok:
+        raise ValueError(f"{name} = {value!r} is out of range; allowed: {allowed}")
+
+
+def paper_params(**overrides) -> ModelParams:
+    """The paper's section-4 parameters, with overrides.
+
+    χ = χ* = 0, m = (0, 1) (m_angle = π/2), ν0 = 0.2, φ = 0,
+    f_initial = −R kn/20, kn = kt = 4e7 N/m, R = 0.005 m.
+
+    The paper does not state μ, k_GS or k_MS. Defaults here: μ = 0.5,
+    k_gs = k_ms = R² kt / 4 (= 250 N·m), chosen as a moderate rolling stiffness
+    (a quarter of the R² kt that the tangential spring adds to the couple
+    stress in (A.T)); scenarios/paper.toml holds the values calibrated
+    against the paper's results. f_initial follows R and kn unless given.
+
+    >>> p = paper_params()
+    >>> p.f_initial, p.m_angle == math.pi / 2
+    (-10000.0, True)
+    """
+    R = overrides.get("R", 0.005)
+    kn = overrides.get("kn", 4e7)
+    kt = overrides.get("kt", 4e7)
+    base = dict(R=R, nu0=0.2, chi=0.0, chi_star=0.0, phi=0.0, f_initial=-R * kn / 20.0,
+                kn=kn, kt=kt, mu=0.5, k_gs=R**2 * kt / 4.0, k_ms=R**2 * kt / 4.0,
+                m_angle=math.pi / 2)
+    unknown = set(overrides) - set(base)
+    if unknown:
+        raise ValueError(f"unknown parameter(s) {sorted(unknown)}; allowed: {sorted(base)}")
+    base.update(overrides)
+    return ModelParams(**base)

@@ -1,0 +1,35 @@
+"""Input checks shared by stress() and tangent()."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._params import NU_RANGE, ModelParams
+
+__all__ = ["as_state"]
+
+
+def as_state(p: ModelParams, eps, kappa, nu):
+    """Validate and broadcast (eps (..., 2, 2), kappa (..., 2), nu (...)).
+
+    nu=None means p.nu0. Raises ValueError naming the argument.
+    """
+    if not isinstance(p, ModelParams):
+        raise TypeError(f"params must be a ModelParams, got {type(p).__name__}")
+    eps = np.asarray(eps, dtype=float)
+    kappa = np.asarray(kappa, dtype=float)
+    if eps.ndim < 2 or eps.shape[-2:] != (2, 2):
+        raise ValueError(f"eps.shape = {eps.shape}; expected (..., 2, 2)")
+    if kappa.ndim < 1 or kappa.shape[-1] != 2:
+        raise ValueError(f"kappa.shape = {kappa.shape}; expected (..., 2)")
+    nu = np.asarray(p.nu0 if nu is None else nu, dtype=float)
+    for name, v in (("eps", eps), ("kappa", kappa), ("nu", nu)):
+        if not np.all(np.isfinite(v)):
+            raise ValueError(f"{name} contains non-finite values")
+    lo, hi = NU_RANGE
+    if np.any((nu < lo) | (nu > hi)):
+        raise ValueError(f"nu = {nu.min() if np.any(nu < lo) else nu.max()!r} is out of range; "
+                         f"allowed {lo:.6f} ≤ nu ≤ {hi:.6f} (0 ≤ N(nu) ≤ 6, eq. 2.16)")
+    shape = np.broadcast_shapes(eps.shape[:-2], kappa.shape[:-1], nu.shape)
+    return (np.broadcast_to(eps, shape + (2, 2)), np.broadcast_to(kappa, shape + (2,)),
+            np.broadcast_to(nu, shape))

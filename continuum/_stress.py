@@ -1,0 +1,98 @@
+"""Stress and couple stress, eqs (1.1)–(1.2) / (2.8)–(2.9), two ways.
+
+``method="quadrature"`` integrates (1.1)–(1.2) directly with the contact laws
+(contact.py), Gauss–Legendre on each mode interval: the reference.
+``method="closed"`` evaluates the closed form (2.13)–(2.14) with the
+Appendix coefficients (appendix.py), corrected as in docs/ERRATA.md.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._appendix import coefficients
+from ._contact import NC, contact_density, contact_forces, directions
+from ._params import ModelParams, a_factor, coordination_number
+from ._regions import Regions, regions
+from ._state import as_state
+from ._tensors import EPS
+
+__all__ = ["StressState", "stress"]
+
+_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(48)
+
+
+@dataclass(frozen=True)
+class StressState:
+    """Result of stress(): batch axes first.
+
+    sigma (..., 2, 2) N/m, σ_αβ in global axes (not symmetric in general);
+    couple (..., 2) N, μ_α; n_active (...) contacts per particle in contact
+    (∫Φ dθ over the contact regions); nu (...); regions (Regions).
+    """
+
+    sigma: np.ndarray
+    couple: np.ndarray
+    n_active: np.ndarray
+    nu: np.ndarray
+    regions: Regions
+
+
+def stress(params: ModelParams, eps, kappa, nu=None, method: str = "closed") -> StressState:
+    """σ and μ of the model for strain ε_qr (eps[..., q, r]) and curvature κ (1/m).
+
+    >>> import numpy as np, continuum
+    >>> s = continuum.stress(continuum.paper_params(), np.zeros((2, 2)), np.zeros(2))
+    >>> np.round(s.sigma / 1e5, 4).tolist(), s.couple.tolist()
+    ([[-8.6496, 0.0], [0.0, -8.6496]], [0.0, 0.0])
+    """
+    p = params
+    eps, kappa, nu = as_state(p, eps, kappa, nu)
+    reg = regions(p, eps, kappa)
+    a = a_factor(nu, p.R)
+    if method == "closed":
+        sigma, couple = _closed(p, eps, kappa, reg, a)
+    elif method == "quadrature":
+        sigma, couple = _quadrature(p, eps, kappa, reg, a)
+    else:
+        raise ValueError(f"method = {method!r}; allowed: 'closed', 'quadrature'")
+    return StressState(sigma, couple, active_contacts(p, reg, nu), nu, reg)
+
+
+def active_contacts(p: ModelParams, reg: Regions, nu):
+    """∫Φ dθ over the contact regions, N/(2π) Σ [(y − x) + χ/2 (sin 2y − sin 2x)]."""
+    lo, hi = reg.lower, reg.upper
+    part = (hi - lo) + 0.5 * p.chi * (np.sin(2 * hi) - np.sin(2 * lo))
+    return coordination_number(nu) / (2 * np.pi) * np.where(reg.modes != NC, part, 0.0).sum(-1)
+
+
+def _closed(p, eps, kappa, reg, a):
+    """(2.13)–(2.14) with the corrected coefficients (incl. the E3 terms)."""
+    c = coefficients(p, reg.lower, reg.upper, reg.modes)
+    sig = (c.P + np.einsum("...abmn,...mn->...ab", c.Q, eps)
+           + np.einsum("...bj,...aj->...ab", c.R, eps)
+           + np.einsum("...absj,...sj->...ab", c.S, eps)
+           + np.einsum("...abf,...f->...ab", c.U, kappa))
+    cpl = (c.Pc + np.einsum("...aqr,...qr->...a", c.Gc, eps)
+           + np.einsum("...ap,...p->...a", c.T, kappa))
+    return a[..., None, None] * sig, a[..., None] * cpl
+
+
+def _quadrature(p, eps, kappa, reg, a):
+    """Direct Gauss–Legendre integration of (1.1)–(1.2) on each mode interval."""
+    lo, hi = reg.lower[..., None], reg.upper[..., None]
+    half = 0.5 * (hi - lo)
+    theta = (lo + half * (_GL_NODES + 1)).reshape(reg.lower.shape[:-1] + (-1,))
+    weight = (half * _GL_WEIGHTS).reshape(theta.shape)
+    fn, ft, M, _ = contact_forces(p, theta, eps, kappa)
+    n, t = directions(p, theta)
+    f = fn[..., None] * n + ft[..., None] * t                       # (2.1)
+    w = weight * contact_density(p, theta, 1.0)                     # Φ/N dθ
+    # (1 − ν)/(πR) · N = 2 a(ν), eq. (2.15)
+    scale = 2 * np.asarray(a)
+    sig = np.einsum("...k,...ka,...kb->...ab", w, f, n)
+    lever = M[..., None] * n + p.R * np.einsum("bf,...kb,...kf,...ka->...ka", EPS, f, n, n)
+    cpl = np.einsum("...k,...ka->...a", w, lever)
+    return scale[..., None, None] * sig, scale[..., None] * cpl

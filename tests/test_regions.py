@@ -1,0 +1,86 @@
+"""Transition angles and regions: exact roots, degenerate cases."""
+
+import math
+
+import numpy as np
+import pandas as pd
+
+import continuum
+from continuum._regions import harmonic_roots
+from continuum_states import PARAM_SETS, random_states
+
+
+def test_regions_match_pointwise_modes_on_a_dense_grid():
+    theta = np.linspace(0, 2 * np.pi, 3001)[:-1] + 1e-4
+    for k, p in enumerate(PARAM_SETS):
+        eps, kappa = random_states(p, 300, seed=10 + k)
+        reg = continuum.regions(p, eps, kappa)
+        pointwise = continuum.contact_forces(p, np.broadcast_to(theta, (300, theta.size)),
+                                             eps, kappa)[3]
+        j = np.array([np.searchsorted(b, theta, side="right") - 1 for b in reg.bounds])
+        np.testing.assert_array_equal(np.take_along_axis(reg.modes, j, -1), pointwise)
+        np.testing.assert_allclose(reg.mode_widths().sum(-1), 2 * np.pi, rtol=1e-15)
+
+
+def test_harmonic_roots_planted():
+    # planted roots of (cos θ − cos r1)(cos θ − cos r2)-type functions
+    # g = (cos θ − c)(sin θ − s) = ½ sin 2θ − s cos θ − c sin θ + cs
+    c, s = math.cos(1.0), math.sin(2.5)
+    h = np.array([c * s, -s, -c, 0.0, 0.5])
+    roots = np.sort(harmonic_roots(h))
+    expected = np.sort(np.mod([1.0, -1.0, 2.5, math.pi - 2.5], 2 * math.pi))
+    np.testing.assert_allclose(roots, expected, atol=1e-14)
+    # one harmonic only: 1 + 2 cos 2θ has roots where cos 2θ = −1/2
+    r = np.sort(harmonic_roots(np.array([1.0, 0, 0, 2.0, 0])))
+    np.testing.assert_allclose(r, [np.pi / 3, 2 * np.pi / 3, 4 * np.pi / 3, 5 * np.pi / 3],
+                               atol=1e-15)
+    # no roots, identically zero, first harmonic only
+    assert np.isnan(harmonic_roots(np.array([3.0, 1, 1, 1, 0]))).all()
+    assert np.isnan(harmonic_roots(np.zeros(5))).all()
+    np.testing.assert_allclose(np.sort(harmonic_roots(np.array([0.0, 0, 1, 0, 0])))[:2],
+                               [0, np.pi], atol=1e-15)
+
+
+def test_no_contact_at_all_and_contact_everywhere():
+    p = continuum.paper_params()
+    far = continuum.regions(p, 0.05 * np.eye(2), np.zeros(2))       # 5 % isotropic extension
+    assert far.to_frame()["mode"].tolist() == ["NC"]
+    iso = continuum.stress(p, 0.05 * np.eye(2), np.zeros(2))
+    assert np.all(iso.sigma == 0) and iso.n_active == 0
+    rest = continuum.regions(p, np.zeros((2, 2)), np.zeros(2))
+    assert rest.to_frame()["mode"].tolist() == ["MS"]
+
+
+def test_tangent_double_root_and_narrow_region():
+    p = continuum.paper_params()
+    # f^n = f0 + 2R kn ε11 cos²(θ+π/2)... lateral extension: contact lost where sin²θ·2Rkn ε11 > −f0
+    # exactly at ε11 = −f0/(2R kn) the root at θ = ±π/2 is double: no NC region yet
+    e_crit = -p.f_initial / (2 * p.R * p.kn)
+    at = continuum.regions(p, np.diag([e_crit, 0.0]), np.zeros(2))
+    assert "NC" not in set(at.to_frame()["mode"])
+    # slightly beyond: an NC region of half-width δ with ε11 = e_crit / cos²δ
+    delta = 5e-7
+    reg = continuum.regions(p, np.diag([e_crit / math.cos(delta) ** 2, 0.0]), np.zeros(2))
+    df = reg.to_frame()
+    nc = df[df["mode"] == "NC"]
+    # a near-double root is ill-conditioned: a rounding of 1e-16·|f0| in the coefficients
+    # moves each root by ~1e-16/(4δ) ≈ 1e-10 rad here, so the ends are checked to 1e-9 rad
+    np.testing.assert_allclose(nc["start"].to_numpy(), [np.pi / 2 - delta, 3 * np.pi / 2 - delta],
+                               rtol=0, atol=1e-9)
+    np.testing.assert_allclose(nc["end"].to_numpy(), [np.pi / 2 + delta, 3 * np.pi / 2 + delta],
+                               rtol=0, atol=1e-9)
+
+
+def test_gross_slip_sides_and_frame():
+    p = continuum.paper_params(mu=0.05)
+    # pure compression along m: k^t Δu^t = 800 N at 45° exceeds μ|f^n| = 540 N there
+    eps = np.diag([0.0, -0.004])
+    df = continuum.regions(p, eps, np.zeros(2)).to_frame()
+    assert isinstance(df, pd.DataFrame) and {"GS+", "GS-", "MS"} <= set(df["mode"])
+    # symmetric under θ → θ + π (κ = 0)
+    width = continuum.regions(p, eps, np.zeros(2)).mode_widths()
+    theta = np.linspace(0, np.pi, 5)
+    m1 = continuum.contact_forces(p, theta + 0.1, eps, np.zeros(2))[3]
+    m2 = continuum.contact_forces(p, theta + 0.1 + np.pi, eps, np.zeros(2))[3]
+    np.testing.assert_array_equal(m1, m2)
+    np.testing.assert_allclose(width[2], width[3], rtol=1e-12)   # GS+ and GS− mirror
