@@ -1,0 +1,691 @@
+"""The paper's biaxial test (sections 3–4): homogeneous path, bifurcation, band.
+
+Three stages (Fig. 4 of the paper):
+
+1. **Homogeneous compression.**  ε22 is prescribed in increments
+   (compression negative), ε12 = ε21 = κ = 0, and ε11 is solved by Newton
+   on the tangent so that σ11 keeps its initial value.  The void ratio
+   follows the Appendix's last formula, either exactly,
+   ``ν = 1 − (1 − ν0)/J`` with ``J = det(I + ∇u)`` (the exact form of
+   ``ν − ν0 = (1 − ν)(Area − Area0)/Area0``), or in its approximate form
+   ``ν − ν0 = (1 − ν0)(ε11 + ε22)``; it is fed back into N(ν), a(ν).
+2. **Bifurcation.**  At every increment the coefficients (3.5) are built
+   from the tangent (with ``∂σ/∂ν · ∂ν/∂ε`` added) and the current stress,
+   for band angles on a fine grid with a parabolic refinement around the
+   minimum, and the Cosserat localisation condition ``disc < 0`` of the
+   characteristic polynomial is tested (:mod:`continuum._band`).  The
+   first crossing is refined by bisection in ε22.
+3. **Band evolution.**  Past bifurcation the outside is rigid; the band
+   mode ``ω̇ = Ω e^{αy} cos k y`` on ``|y| ≤ d_b`` is applied increment by
+   increment with its amplitude set by the prescribed band-centre shear
+   increment (equivalently by ΔV2*, which is recorded), strain, curvature,
+   rotation and void ratio are accumulated on a y-grid, and the band
+   thickness ``D = π/k`` is updated from the band-centre state each
+   increment (shared/notes/shear-band-method.md; docs/band-method.md).
+
+The one call is :func:`biaxial`; it returns a :class:`BiaxialResult`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import asdict, dataclass, field, fields, is_dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from . import _band
+
+__all__ = ["BiaxialSettings", "BiaxialResult", "CoreMaterial", "biaxial", "void_ratio",
+           "void_ratio_gradient"]
+
+_MODE_NAMES = ("NC", "MS", "GS+", "GS-")
+
+
+# ----------------------------------------------------------------------------
+# void ratio (Appendix, last formula)
+# ----------------------------------------------------------------------------
+
+def void_ratio(nu0: float, H, form: str = "exact"):
+    """Void ratio ν from the displacement gradient, the Appendix's last formula.
+
+    ``form="exact"``: ``ν = 1 − (1 − ν0)/J``, ``J = det(I + H)`` — the exact
+    content of ``ν − ν0 = (1 − ν)(Area − Area0)/Area0`` (particle area
+    constant).  ``form="approx"``: ``ν = ν0 + (1 − ν0)(H11 + H22)``.
+
+    Parameters
+    ----------
+    nu0 : float
+    H : ((..., 2, 2) ndarray)  displacement gradient ``∂_r u_q`` (dimensionless)
+    form : {"exact", "approx"}
+
+    >>> round(float(void_ratio(0.2, np.diag([0.0, -0.01]))), 6)
+    0.191919
+    >>> round(float(void_ratio(0.2, np.diag([0.0, -0.01]), "approx")), 6)
+    0.192
+    """
+    H = np.asarray(H, dtype=float)
+    if form == "exact":
+        J = (1 + H[..., 0, 0]) * (1 + H[..., 1, 1]) - H[..., 0, 1] * H[..., 1, 0]
+        return 1.0 - (1.0 - nu0) / J
+    if form == "approx":
+        return nu0 + (1.0 - nu0) * (H[..., 0, 0] + H[..., 1, 1])
+    raise ValueError(f"nu_form = {form!r}; expected 'exact' or 'approx'")
+
+
+def void_ratio_gradient(nu0: float, H, form: str = "exact"):
+    """``∂ν/∂H_qr`` (symmetrised), shape ``(..., 2, 2)``, for the tangent feedback.
+
+    Exact: ``(1 − ν0)/J · sym((I + H)^{-T})``; approximate: ``(1 − ν0) I``.
+    Since the Cosserat strain differs from H by ``e_qr ω`` and ``tr e = 0``,
+    the symmetric part is what multiplies ``ε̇`` (exact for diagonal H).
+    """
+    H = np.asarray(H, dtype=float)
+    if form == "approx":
+        return np.broadcast_to((1.0 - nu0) * np.eye(2), H.shape).copy()
+    F = np.eye(2) + H
+    J = F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]
+    cof = np.stack([np.stack([F[..., 1, 1], -F[..., 1, 0]], -1),
+                    np.stack([-F[..., 0, 1], F[..., 0, 0]], -1)], -2)  # J F^{-T}
+    g = (1.0 - nu0) / J[..., None, None] ** 2 * cof
+    return 0.5 * (g + np.swapaxes(g, -1, -2))
+
+
+# ----------------------------------------------------------------------------
+# material adapter
+# ----------------------------------------------------------------------------
+
+class CoreMaterial:
+    """Adapter from the constitutive core (``continuum.tangent``) to the biaxial driver.
+
+    ``evaluate(eps, kappa, nu)`` returns the core's ``Tangent`` (sigma,
+    couple, L, K, G, H, dsigma_dnu, dcouple_dnu, regions); the number of
+    calls is counted in ``n_tangent`` / ``n_stress``.  Any object with the
+    same ``evaluate`` (and, for the stage data, ``forces``/``regions_frame``)
+    can be passed to :func:`biaxial` as ``material=`` (tests use toy laws).
+    """
+
+    def __init__(self, params):
+        self.params = params
+        self.n_tangent = 0
+        self.n_stress = 0
+
+    def evaluate(self, eps, kappa, nu):
+        from . import _tangent
+
+        self.n_tangent += 1
+        return _tangent.tangent(self.params, eps, kappa, nu=nu)
+
+    def mode_widths(self, state):
+        """Widths (rad) of NC, MS, GS+, GS− and N_active of an evaluated state."""
+        w = state.regions.mode_widths()
+        return w
+
+    def n_active(self, state, nu):
+        """Active contacts per particle ∫Φ over the contact regions."""
+        from ._stress import active_contacts
+
+        return float(active_contacts(self.params, state.regions, np.asarray(nu, dtype=float)))
+
+    def forces(self, theta_x1, eps, kappa):
+        """fn, ft, M, mode at directions measured from x1 (rad)."""
+        from ._contact import contact_forces
+
+        return contact_forces(self.params, np.asarray(theta_x1) - self.params.m_angle, eps, kappa)
+
+    def regions_frame(self, eps, kappa):
+        from ._regions import regions
+
+        df = regions(self.params, eps, kappa).to_frame()
+        off = np.degrees(self.params.m_angle)
+        df = df.rename(columns={"start": "start_from_m", "end": "end_from_m",
+                                "start_deg": "start_from_m_deg", "end_deg": "end_from_m_deg"})
+        df["start_deg"] = (df["start_from_m_deg"] + off) % 360.0
+        df["end_deg"] = df["start_deg"] + (df["end_from_m_deg"] - df["start_from_m_deg"])
+        return df
+
+
+# ----------------------------------------------------------------------------
+# settings and result
+# ----------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class BiaxialSettings:
+    """Numerical and reading choices of :func:`biaxial` (SI, angles in degrees where `_deg`).
+
+    band_angle_deg      None: band at the critical angle; else the fixed angle θb
+    max_band_shear      stop the band stage at this band-centre shear strain
+    d_eps22             axial strain increment of the homogeneous stage (< 0)
+    eps22_limit         give up (no bifurcation) beyond this axial strain
+    nu_form             "exact" or "approx" void-ratio formula (Appendix)
+    nu_in_tangent       add ∂σ/∂ν ∂ν/∂ε to the tangent used for bifurcation
+    reading             "half" (D = π/k) or "full" (D = 2π/k) — OPEN 1
+    angle_step_deg      band-angle grid step on (0°, 180°)
+    bisection_steps     bisection steps refining the bifurcation strain
+    d_gamma             band-centre shear increment of the band stage
+    max_thickness_d     cap of the band thickness (particle diameters)
+    dy_d                y-grid spacing (particle diameters)
+    profile_shears      band shears at which profiles are stored (the last is max)
+    newton_rtol         relative tolerance on σ11 of the mixed control
+    """
+
+    band_angle_deg: float | None = None
+    max_band_shear: float = 0.8
+    d_eps22: float = -2.5e-4
+    eps22_limit: float = -0.5
+    nu_form: str = "exact"
+    nu_in_tangent: bool = True
+    reading: str = "half"
+    angle_step_deg: float = 0.1
+    bisection_steps: int = 20
+    d_gamma: float = 2e-3
+    max_thickness_d: float = 40.0
+    dy_d: float = 0.05
+    profile_shears: tuple = (0.1, 0.2, 0.4, 0.6, 0.8)
+    newton_rtol: float = 1e-12
+
+    def __post_init__(self):
+        if not self.d_eps22 < 0:
+            raise ValueError(f"d_eps22 = {self.d_eps22}; expected < 0 (compression)")
+        if self.nu_form not in ("exact", "approx"):
+            raise ValueError(f"nu_form = {self.nu_form!r}; expected 'exact' or 'approx'")
+        if self.reading not in ("half", "full"):
+            raise ValueError(f"reading = {self.reading!r}; expected 'half' or 'full'")
+        if not self.max_band_shear >= 0:
+            raise ValueError(f"max_band_shear = {self.max_band_shear}; expected ≥ 0")
+        if self.band_angle_deg is not None and not 0 < self.band_angle_deg < 180:
+            raise ValueError(f"band_angle_deg = {self.band_angle_deg}; expected in (0, 180)")
+        if not 0 < self.d_gamma:
+            raise ValueError(f"d_gamma = {self.d_gamma}; expected > 0")
+
+
+@dataclass
+class BiaxialResult:
+    """Everything the biaxial test produces (plain data).
+
+    history : DataFrame, one row per homogeneous increment (stage 1 → 2)
+    bifurcation : dict (eps11, eps22, nu, delta_nu, theta_deg, stress ratio, ...)
+    band : DataFrame, one row per band increment (stage 2 → 3)
+    profiles : DataFrame (long): increment, shear, y, y_d, rotation, shear_strain, nu, ...
+    stages : dict of DataFrames: "states", "regions", "forces" (column ``stage`` = 1, 2, 3)
+    params : dict of the model parameters; settings : dict; info : dict (timing, counters)
+    """
+
+    history: pd.DataFrame
+    bifurcation: dict
+    band: pd.DataFrame
+    profiles: pd.DataFrame
+    stages: dict
+    params: dict = field(default_factory=dict)
+    settings: dict = field(default_factory=dict)
+    info: dict = field(default_factory=dict)
+
+    _TABLES = ("history", "band", "profiles")
+
+    def save(self, directory) -> Path:
+        """Write CSV files and ``result.json`` into ``directory`` (created)."""
+        d = Path(directory)
+        d.mkdir(parents=True, exist_ok=True)
+        for name in self._TABLES:
+            getattr(self, name).to_csv(d / f"{name}.csv", index=False)
+        for name, df in self.stages.items():
+            df.to_csv(d / f"stage_{name}.csv", index=False)
+        meta = {"bifurcation": _jsonable(self.bifurcation), "params": _jsonable(self.params),
+                "settings": _jsonable(self.settings), "info": _jsonable(self.info),
+                "stages": sorted(self.stages), "format": "micropolar-dem biaxial v1"}
+        (d / "result.json").write_text(json.dumps(meta, indent=2, allow_nan=True))
+        return d
+
+    @classmethod
+    def load(cls, directory) -> "BiaxialResult":
+        """Read a directory written by :meth:`save`."""
+        d = Path(directory)
+        meta = json.loads((d / "result.json").read_text())
+        tables = {n: pd.read_csv(d / f"{n}.csv") for n in cls._TABLES}
+        stages = {n: pd.read_csv(d / f"stage_{n}.csv") for n in meta["stages"]}
+        return cls(stages=stages, bifurcation=meta["bifurcation"], params=meta["params"],
+                   settings=meta["settings"], info=meta["info"], **tables)
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, (np.floating, float)):
+        return float(x)
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, np.bool_):
+        return bool(x)
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    return x
+
+
+# ----------------------------------------------------------------------------
+# helpers
+# ----------------------------------------------------------------------------
+
+def _effective_blocks(state, dnu_deps, include: bool):
+    """L, K, G, H with the void-ratio feedback ∂(σ, μ)/∂ν ⊗ ∂ν/∂ε added."""
+    L, G = state.L, state.G
+    if include:
+        L = L + np.einsum("ab,qr->abqr", state.dsigma_dnu, dnu_deps)
+        G = G + np.einsum("l,qr->lqr", state.dcouple_dnu, dnu_deps)
+    return L, state.K, G, state.H
+
+
+def _scan(L, K, G, H, sigma, theta):
+    """Indicator disc/a2² (1/m²) on the angle grid, with parabolic refinement.
+
+    Returns (indicator_min, theta_min, char_at_min).  Vectorised over theta.
+    """
+    ch = _band.characteristic(_band.a_coefficients(L, K, G, H, sigma, theta))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ind = ch.disc / ch.a2**2
+    ind = np.where(np.isfinite(ind), ind, np.inf)
+    j = int(np.argmin(ind))
+    n = theta.size
+    h = theta[1] - theta[0]
+    fm, f0, fp = ind[(j - 1) % n], ind[j], ind[(j + 1) % n]
+    den = fp - 2 * f0 + fm
+    shift = 0.0
+    if np.isfinite(den) and den > 0:
+        shift = float(np.clip(-0.5 * h * (fp - fm) / den, -h, h))
+    th = theta[j] + shift
+    ch1 = _band.characteristic(_band.a_coefficients(L, K, G, H, sigma, th))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ind1 = float(ch1.disc / ch1.a2**2)
+    if not (np.isfinite(ind1) and ind1 <= f0):
+        th, ind1 = float(theta[j]), float(f0)
+    return ind1, float(th), ind
+
+
+def _at_angle(L, K, G, H, sigma, theta_b):
+    ch = _band.characteristic(_band.a_coefficients(L, K, G, H, sigma, theta_b))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return float(ch.disc / ch.a2**2), ch
+
+
+# ----------------------------------------------------------------------------
+# the driver
+# ----------------------------------------------------------------------------
+
+class _Homogeneous:
+    """Mixed control σ11 = const by Newton on ε11 at prescribed ε22."""
+
+    def __init__(self, mat, nu0, settings):
+        self.mat, self.nu0, self.s = mat, nu0, settings
+        st = mat.evaluate(np.zeros((2, 2)), np.zeros(2), nu0)
+        self.sigma11_0 = float(st.sigma[0, 0])
+        self.state0 = st
+        self.newton_iterations = 0
+
+    def solve(self, e22, e11_guess):
+        s = self.s
+        e11 = e11_guess
+        target = self.sigma11_0
+        for _ in range(60):
+            H = np.diag([e11, e22])
+            nu = float(void_ratio(self.nu0, H, s.nu_form))
+            st = self.mat.evaluate(H, np.zeros(2), nu)
+            res = float(st.sigma[0, 0]) - target
+            dnu = void_ratio_gradient(self.nu0, H, s.nu_form)
+            if abs(res) <= s.newton_rtol * abs(target):
+                return e11, nu, st, dnu
+            self.newton_iterations += 1
+            deriv = float(st.L[0, 0, 0, 0] + st.dsigma_dnu[0, 0] * dnu[0, 0])
+            e11 = e11 - res / deriv
+        raise RuntimeError(f"mixed control did not converge at eps22 = {e22:.6g} "
+                           f"(residual {res:.3g} N/m)")
+
+
+def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, **options) -> BiaxialResult:
+    """The paper's biaxial test: homogeneous path, Cosserat bifurcation, band evolution.
+
+    Parameters
+    ----------
+    params : ModelParams (``continuum.paper_params(...)``)
+    band_angle : float or None, degrees
+        None: the band forms at the critical angle of the first bifurcation;
+        a number: the band angle is fixed (the paper shows θb = 65°) and the
+        band forms when the localisation condition first holds at that angle.
+    max_band_shear : float
+        Band-centre shear strain at which the band stage stops (paper: 0.8).
+    material : object, optional
+        Replacement for the core (see :class:`CoreMaterial`); for tests.
+    **options
+        Fields of :class:`BiaxialSettings` (``d_eps22``, ``nu_form``,
+        ``reading``, ``d_gamma``, ...).
+
+    Returns
+    -------
+    BiaxialResult
+    """
+    s = BiaxialSettings(band_angle_deg=band_angle, max_band_shear=max_band_shear, **options)
+    mat = CoreMaterial(params) if material is None else material
+    timing = {}
+    t0 = time.perf_counter()
+    hom = _Homogeneous(mat, params.nu0, s)
+    theta = np.radians(np.arange(s.angle_step_deg / 2, 180.0, s.angle_step_deg))
+    user_th = None if s.band_angle_deg is None else math.radians(s.band_angle_deg)
+
+    rows = []
+    t_scan = 0.0
+    bif = None       # (e22_prev, e22_cur) bracketing the first crossing (critical angle)
+    onset = None     # bracketing the crossing at the band angle actually used
+    e11, e11_prev = 0.0, 0.0
+    e22_prev = 0.0
+    prev_state = None
+    i = 0
+    state0 = hom.state0
+    rows.append(_history_row(mat, 0.0, 0.0, params.nu0, state0, s, None, None, None))
+    # initial indicator
+    while True:
+        i += 1
+        e22 = i * s.d_eps22
+        if e22 < s.eps22_limit:
+            break
+        guess = e11 + (e11 - e11_prev) if i > 1 else 0.0
+        e11_new, nu, st, dnu = hom.solve(e22, guess)
+        e11_prev, e11 = e11, e11_new
+        ts = time.perf_counter()
+        L, K, G, H = _effective_blocks(st, dnu, s.nu_in_tangent)
+        ind, thm, _ = _scan(L, K, G, H, st.sigma, theta)
+        ind_u = _at_angle(L, K, G, H, st.sigma, user_th)[0] if user_th is not None else None
+        t_scan += time.perf_counter() - ts
+        rows.append(_history_row(mat, e11, e22, nu, st, s, ind, thm, ind_u))
+        if bif is None and ind < 0:
+            bif = (e22_prev, e22)
+        if user_th is None and bif is not None:
+            onset = bif
+            break
+        if user_th is not None and ind_u is not None and ind_u < 0:
+            onset = (e22_prev, e22)
+            break
+        e22_prev = e22
+    timing["homogeneous"] = time.perf_counter() - t0 - t_scan
+    timing["angle_scan"] = t_scan
+    history = pd.DataFrame(rows)
+
+    # --- refine the bifurcation (critical angle) and the onset at the band angle
+    t1 = time.perf_counter()
+    bifurcation = {"found": bif is not None, "sigma11_0": hom.sigma11_0}
+    if bif is not None:
+        crit = _refine(hom, history, bif, theta, None, s)
+        bifurcation.update({k: v for k, v in crit.items() if k != "_state"})
+    onset_info = None
+    if onset is not None:
+        onset_info = crit if (user_th is None) else _refine(hom, history, onset, theta, user_th, s)
+        bifurcation["band_angle_deg"] = (bifurcation.get("theta_deg") if user_th is None
+                                         else s.band_angle_deg)
+        bifurcation["onset_eps22"] = onset_info["eps22"]
+        bifurcation["onset_eps11"] = onset_info["eps11"]
+        bifurcation["onset_nu"] = onset_info["nu"]
+        bifurcation["onset_delta_nu"] = onset_info["nu"] - params.nu0
+    timing["refine"] = time.perf_counter() - t1
+
+    # --- band stage
+    t2 = time.perf_counter()
+    if onset_info is not None:
+        th_b = math.radians(bifurcation["band_angle_deg"])
+        band, profiles, final = _band_stage(mat, params, s, onset_info, th_b)
+        if len(band):
+            bifurcation["thickness_initial_d"] = float(band["thickness_d"].iloc[0])
+            bifurcation["thickness_final_d"] = float(band["thickness_d"].iloc[-1])
+            bifurcation["band_shear_final"] = float(band["shear"].iloc[-1])
+        bifurcation["band_stop_reason"] = final["reason"]
+    else:
+        band, profiles, final = pd.DataFrame(), pd.DataFrame(), None
+    timing["band"] = time.perf_counter() - t2
+
+    # --- stages
+    t3 = time.perf_counter()
+    stage_states = [(1, np.zeros((2, 2)), np.zeros(2), params.nu0)]
+    if bif is not None:
+        stage_states.append((2, crit["_state"][0], np.zeros(2), crit["nu"]))
+    if final is not None and final.get("eps") is not None:
+        stage_states.append((3, final["eps"], final["kappa"], final["nu"]))
+    stages = _stages(mat, stage_states)
+    timing["stages"] = time.perf_counter() - t3
+    timing["total"] = time.perf_counter() - t0
+
+    info = {"timing_s": timing,
+            "n_tangent": getattr(mat, "n_tangent", None),
+            "n_stress": getattr(mat, "n_stress", None),
+            "newton_iterations": hom.newton_iterations,
+            "n_increments": int(len(history) - 1),
+            "n_band_increments": int(len(band)),
+            "n_angles": int(theta.size)}
+    pdict = asdict(params) if is_dataclass(params) else dict(getattr(params, "__dict__", {}))
+    return BiaxialResult(history=history, bifurcation=bifurcation, band=band, profiles=profiles,
+                         stages=stages, params=pdict, settings=asdict(s), info=info)
+
+
+def _history_row(mat, e11, e22, nu, st, s, ind, thm, ind_u):
+    w = np.degrees(np.asarray(mat.mode_widths(st), dtype=float))
+    sig = st.sigma
+    row = {"eps11": e11, "eps22": e22, "sigma11": float(sig[0, 0]), "sigma22": float(sig[1, 1]),
+           "stress_ratio": float(sig[1, 1] / sig[0, 0]),
+           "q_over_p": float((sig[0, 0] - sig[1, 1]) / (sig[0, 0] + sig[1, 1])),
+           "nu": nu, "N": _coord(nu), "N_active": float(mat.n_active(st, nu)),
+           "width_NC_deg": w[0], "width_MS_deg": w[1], "width_GSp_deg": w[2], "width_GSm_deg": w[3],
+           "indicator": np.nan if ind is None else ind,
+           "theta_min_deg": np.nan if thm is None else math.degrees(thm),
+           "indicator_band_angle": np.nan if ind_u is None else ind_u}
+    return row
+
+
+def _coord(nu):
+    from ._params import coordination_number
+
+    return float(coordination_number(nu))
+
+
+def _refine(hom, history, bracket, theta, user_th, s):
+    """Bisection in ε22 on the indicator (critical angle, or at user_th)."""
+    lo, hi = bracket  # indicator(lo) >= 0, indicator(hi) < 0
+    h = history.set_index("eps22")
+    e11_lo = float(h.loc[lo, "eps11"]) if lo in h.index else 0.0
+    e11_hi = float(h.loc[hi, "eps11"])
+    best = None
+    for _ in range(s.bisection_steps):
+        mid = 0.5 * (lo + hi)
+        guess = e11_lo + (e11_hi - e11_lo) * (mid - lo) / (hi - lo)
+        e11, nu, st, dnu = hom.solve(mid, guess)
+        L, K, G, H = _effective_blocks(st, dnu, s.nu_in_tangent)
+        if user_th is None:
+            ind, th, _ = _scan(L, K, G, H, st.sigma, theta)
+        else:
+            ind, th = _at_angle(L, K, G, H, st.sigma, user_th)[0], user_th
+        if ind < 0:
+            hi, e11_hi = mid, e11
+            best = (mid, e11, nu, st, th, ind)
+        else:
+            lo, e11_lo = mid, e11
+    if best is None:  # keep the bracket's upper end
+        e11, nu, st, dnu = hom.solve(hi, e11_hi)
+        L, K, G, H = _effective_blocks(st, dnu, s.nu_in_tangent)
+        if user_th is None:
+            ind, th, _ = _scan(L, K, G, H, st.sigma, theta)
+        else:
+            ind, th = _at_angle(L, K, G, H, st.sigma, user_th)[0], user_th
+        best = (hi, e11, nu, st, th, ind)
+    e22, e11, nu, st, th, ind = best
+    sig = st.sigma
+    return {"eps11": float(e11), "eps22": float(e22), "nu": float(nu),
+            "delta_nu": float(nu - hom.nu0), "theta_deg": float(math.degrees(th)),
+            "conjugate_theta_deg": float(180.0 - math.degrees(th)),
+            "indicator": float(ind), "sigma11": float(sig[0, 0]), "sigma22": float(sig[1, 1]),
+            "stress_ratio": float(sig[1, 1] / sig[0, 0]),
+            "_state": (np.diag([e11, e22]), nu)}
+
+
+def _mode_integrals(ch, d_b, reading, n=2001):
+    """Shape of the band mode on [−d_b, d_b] and ∫ω̇ dy, ∫ω̇' dy (unit Ω)."""
+    yy = np.linspace(-d_b, d_b, n)
+    w, dw, _ = _band.eigenmode(ch, yy, d_b, reading)
+    return np.trapezoid(w, yy), np.trapezoid(dw, yy)
+
+
+def _band_stage(mat, params, s, onset, th_b):
+    """Post-bifurcation increments (shared/notes/shear-band-method.md, steps 1–7)."""
+    d = 2.0 * params.R
+    sn = _band.band_normal(th_b)
+    eb = _band.band_direction(th_b)
+    e = _band.EPS2
+    cap = s.max_thickness_d * d
+    ymax = 0.5 * cap
+    ny = int(round(ymax / (s.dy_d * d)))
+    y = np.linspace(-ymax, ymax, 2 * ny + 1)
+    eps0, nu_bif = onset["_state"]
+    J_bif = float(np.linalg.det(np.eye(2) + eps0))
+    # accumulated band fields (increments since bifurcation)
+    dU = np.zeros((y.size, 2))        # accumulated velocity gradient V' (du/dy)
+    omega = np.zeros(y.size)          # accumulated rotation
+    dom = np.zeros(y.size)            # accumulated rotation gradient dω/dy
+    u = np.zeros((y.size, 2))         # accumulated displacement (relative to centre)
+    ic = ny                           # centre index
+    V = np.zeros(2)                   # accumulated relative block displacement V*
+    rows, prof = [], []
+    targets = sorted(set(float(t) for t in s.profile_shears if t <= s.max_band_shear)
+                     | {float(s.max_band_shear)})
+    reason = "max_band_shear"
+    gamma = 0.0
+
+    def centre_state():
+        H = eps0 + np.outer(dU[ic], sn)
+        eps_c = H + e * omega[ic]
+        kap_c = sn * dom[ic]
+        return H, eps_c, kap_c
+
+    def nu_field(Hband_s):
+        # J = J_bif · (1 + V'·s) (band deformation is rank-one along s)
+        if s.nu_form == "exact":
+            return 1.0 - (1.0 - params.nu0) / (J_bif * (1.0 + Hband_s))
+        return nu_bif + (1.0 - params.nu0) * Hband_s
+
+    step = 0
+    sense = 0.0
+    while True:
+        H_c, eps_c, kap_c = centre_state()
+        nu_c = float(nu_field(dU[ic] @ sn))
+        st = mat.evaluate(eps_c, kap_c, nu_c)
+        if s.nu_form == "exact":
+            F = np.eye(2) + H_c
+            gq = (1 - params.nu0) / float(np.linalg.det(F)) * np.linalg.inv(F).T
+            dnu = 0.5 * (gq + gq.T)
+        else:
+            dnu = (1 - params.nu0) * np.eye(2)
+        L, K, G, Hh = _effective_blocks(st, dnu, s.nu_in_tangent)
+        ch = _band.characteristic(_band.a_coefficients(L, K, G, Hh, st.sigma, th_b))
+        disc = float(ch.disc)
+        D_full = float(_band.band_thickness(ch.k, s.reading)) if disc < 0 else np.inf
+        D = min(D_full, cap)
+        d_b = 0.5 * D
+        rows.append(_band_row(step, gamma, D, D_full, d, nu_c, omega, y, d_b, V, st, ch, eps_c, kap_c,
+                              u, sn, eb, dU, ic, params, J_bif, nu_field))
+        if step == 0 or (targets and gamma >= targets[0] - 1e-9):
+            _store_profile(prof, step, gamma, y, d, omega, dU, dom, u, sn, eb, nu_field, D)
+            while targets and gamma >= targets[0] - 1e-9:
+                targets.pop(0)
+        if gamma >= s.max_band_shear - 1e-12:
+            break
+        if disc >= 0 and step > 0:
+            reason = "mode lost (disc >= 0)"
+            break
+        # mode shape; amplitude from the prescribed centre shear increment, with the
+        # sense fixed by the prescribed compression of the rigid blocks (ΔV2* < 0)
+        w, dw, dVshape = _band.eigenmode(ch, y, d_b, s.reading)
+        I0, I1 = _mode_integrals(ch, d_b, s.reading)
+        Vunit = -(np.asarray(ch.b) * I0 + np.asarray(ch.c) * I1)      # ΔV* per unit Ω
+        g0 = float(eb @ dVshape[ic])                                  # Δγ(0) per unit Ω
+        if not (np.isfinite(g0) and g0 != 0.0 and np.isfinite(Vunit[1]) and Vunit[1] != 0.0):
+            reason = "degenerate mode"
+            break
+        if sense == 0.0:
+            sense = -np.sign(Vunit[1]) * np.sign(g0)   # sign of Δγ that gives ΔV2* < 0
+        dgam = min(s.d_gamma, s.max_band_shear - gamma)
+        Om = sense * dgam / g0
+        dUp = Om * dVshape
+        dU += dUp
+        omega += Om * w
+        dom += Om * dw
+        du = np.concatenate([[np.zeros(2)],
+                             np.cumsum(0.5 * (dUp[1:] + dUp[:-1]) * np.diff(y)[:, None], 0)])
+        u += du - du[ic]
+        dV = Om * Vunit
+        V += dV
+        rows[-1]["dV1_star"], rows[-1]["dV2_star"], rows[-1]["Omega"] = float(dV[0]), float(dV[1]), float(Om)
+        gamma += dgam
+        step += 1
+    H_c, eps_c, kap_c = centre_state()
+    final = {"reason": reason, "eps": eps_c, "kappa": kap_c, "nu": float(nu_field(dU[ic] @ sn))}
+    band = pd.DataFrame(rows)
+    profiles = pd.DataFrame(prof)
+    return band, profiles, final
+
+
+def _band_row(step, gamma, D, D_full, d, nu_c, omega, y, d_b, V, st, ch, eps_c, kap_c, u, sn, eb, dU,
+              ic, params, J_bif, nu_field):
+    inside = np.abs(y) <= d_b
+    nu_y = nu_field(dU @ sn)
+    sig = st.sigma
+    gsign = 1.0 if (u[-1] - u[0]) @ eb >= 0 else -1.0   # report the shear as positive
+    return {"increment": step, "shear": gamma, "shear_signed": gsign * gamma,
+            "thickness": D, "thickness_d": D / d, "thickness_uncapped_d": D_full / d,
+            "nu_centre": nu_c, "nu_band_mean": float(np.mean(nu_y[inside])) if inside.any() else nu_c,
+            "V1_star": float(V[0]), "V2_star": float(V[1]),
+            "slip": float(V @ eb), "opening": float(V @ sn),
+            "shear_band_mean": float(np.mean(dU[inside] @ eb)) if inside.any() else 0.0,
+            "rotation_centre": float(omega[ic]),
+            "sigma11": float(sig[0, 0]), "sigma22": float(sig[1, 1]), "sigma12": float(sig[0, 1]),
+            "sigma21": float(sig[1, 0]), "couple1": float(st.couple[0]), "couple2": float(st.couple[1]),
+            "eps11": float(eps_c[0, 0]), "eps22": float(eps_c[1, 1]), "eps12": float(eps_c[0, 1]),
+            "eps21": float(eps_c[1, 0]), "kappa1": float(kap_c[0]), "kappa2": float(kap_c[1]),
+            "a2": float(ch.a2), "a1": float(ch.a1), "a0": float(ch.a0), "disc": float(ch.disc),
+            "alpha": float(ch.alpha), "k": float(ch.k), "b1": float(ch.b[0]), "b2": float(ch.b[1]),
+            "dV1_star": np.nan, "dV2_star": np.nan, "Omega": np.nan}
+
+
+def _store_profile(prof, step, gamma, y, d, omega, dU, dom, u, sn, eb, nu_field, D):
+    nu_y = nu_field(dU @ sn)
+    prof.extend(pd.DataFrame({
+        "increment": step, "shear": gamma, "y": y, "y_d": y / d, "rotation": omega,
+        "curvature": dom, "shear_strain": dU @ eb, "normal_strain": dU @ sn,
+        "u_t": u @ eb, "u_n": u @ sn, "nu": nu_y, "thickness_d": D / d}).to_dict("records"))
+
+
+def _stages(mat, stage_states, n_theta=721):
+    theta = np.linspace(0.0, 2 * np.pi, n_theta)
+    st_rows, reg_frames, force_frames = [], [], []
+    for k, eps, kap, nu in stage_states:
+        eps = np.asarray(eps, dtype=float)
+        kap = np.asarray(kap, dtype=float)
+        st = mat.evaluate(eps, kap, nu)
+        w = np.degrees(np.asarray(mat.mode_widths(st), dtype=float))
+        st_rows.append({"stage": k, "eps11": eps[0, 0], "eps12": eps[0, 1], "eps21": eps[1, 0],
+                        "eps22": eps[1, 1], "kappa1": kap[0], "kappa2": kap[1], "nu": nu,
+                        "sigma11": st.sigma[0, 0], "sigma22": st.sigma[1, 1],
+                        "sigma12": st.sigma[0, 1], "sigma21": st.sigma[1, 0],
+                        "width_NC_deg": w[0], "width_MS_deg": w[1], "width_GSp_deg": w[2],
+                        "width_GSm_deg": w[3], "N_active": mat.n_active(st, nu)})
+        if hasattr(mat, "regions_frame"):
+            rf = mat.regions_frame(eps, kap)
+            rf.insert(0, "stage", k)
+            reg_frames.append(rf)
+        if hasattr(mat, "forces"):
+            fn, ft, M, mode = mat.forces(theta, eps, kap)
+            force_frames.append(pd.DataFrame({
+                "stage": k, "theta": theta, "theta_deg": np.degrees(theta), "fn": fn, "ft": ft,
+                "M": M, "mode": [_MODE_NAMES[int(c)] for c in np.asarray(mode)]}))
+    out = {"states": pd.DataFrame(st_rows)}
+    if reg_frames:
+        out["regions"] = pd.concat(reg_frames, ignore_index=True)
+    if force_frames:
+        out["forces"] = pd.concat(force_frames, ignore_index=True)
+    return out
