@@ -1,6 +1,32 @@
 """pymunk disk-assembly biaxial test (DEM side of the workbench).
 
-See DESIGN.md ("dem") for the data layout; units are SI at the API.
+SI units at the API (2D: forces in N per unit thickness, stress in N/m,
+2D density in kg/m^2); pymunk works in scaled units internally
+(:class:`dem.Units`, docs/dem.md).  Sign convention of the paper: tension
+positive, a compressive contact has f^n < 0.
+
+Typical use::
+
+    import dem
+    cfg = dem.BiaxialConfig(n_particles=4000)
+    run = dem.run_biaxial(cfg, "/tmp/dem_runs/default")
+    run.history[["eps22", "sigma22", "stress_ratio"]]
+    snap = run.snapshot(-1); snap.particles; snap.contacts
+
+See DESIGN.md ("dem") for the data layout.
 """
 
-__all__: list[str] = []
+from ._config import BiaxialConfig
+from ._io import DemFileError
+from ._packing import Packing, load_packing, make_packing
+from ._run import HISTORY_COLUMNS, Run, load_run, run_biaxial
+from ._biaxial import SimulationError
+from ._snapshot import BOUNDARY_IDS, CONTACT_COLUMNS, MODES, PARTICLE_COLUMNS, Snapshot
+from ._units import Units
+
+__all__ = [
+    "BiaxialConfig", "run_biaxial", "load_run", "Run", "Snapshot",
+    "make_packing", "load_packing", "Packing", "Units",
+    "SimulationError", "DemFileError",
+    "HISTORY_COLUMNS", "PARTICLE_COLUMNS", "CONTACT_COLUMNS", "BOUNDARY_IDS", "MODES",
+]

@@ -1,0 +1,379 @@
+"""The biaxial test itself: platens, lateral boundary, rolling resistance,
+per-step bulk physics and the measurements of one output interval.
+
+Internal units (see :mod:`dem._units`): mean diameter 1, 2D density 1,
+confining pressure 1.  :class:`Biaxial` converts to SI only in
+:meth:`Biaxial.measure` and :meth:`Biaxial.snapshot`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._boundary import Membrane
+from ._config import BiaxialConfig
+from ._engine import Contacts, Engine
+from ._packing import WALL_RADIUS, Packing
+from ._rolling import RollingSpring
+from ._snapshot import BOUNDARY_IDS, Snapshot
+from ._units import Units
+
+__all__ = ["Biaxial", "SimulationError", "SLIDING_TOL"]
+
+SLIDING_TOL = 1e-9  # sliding when |f_t| >= (1 - SLIDING_TOL) mu |f_n|
+MEMBRANE_GAP = 1.0  # membrane enters between two disks with a surface gap > 1 d
+KE_RATIO_MAX = 1e-3  # kinetic energy / (p A) above this: blow-up
+INERTIAL_MAX = 1e-2
+ESCAPE_GAP = 2.0  # a disk detached from the specimen by more than 2 d escaped
+
+
+class SimulationError(RuntimeError):
+    """The simulation went wrong (non-finite values, blow-up, escape, I too high)."""
+
+
+@dataclass
+class _Acc:
+    """Sums over the steps of one output interval."""
+
+    steps: int = 0
+    lw: np.ndarray = None  # type: ignore[assignment]
+    plat: np.ndarray = None  # type: ignore[assignment]  # (2,) traction on top/bottom: sigma_12, sigma_22
+    lat: np.ndarray = None  # type: ignore[assignment]  # (2,) sigma_11, sigma_21
+
+    def reset(self) -> None:
+        self.steps = 0
+        self.lw = np.zeros((2, 2))
+        self.plat = np.zeros(2)
+        self.lat = np.zeros(2)
+
+
+class Biaxial:
+    """A specimen between two platens with a lateral boundary.
+
+    Parameters
+    ----------
+    config : BiaxialConfig
+    packing : Packing
+        Initial disk positions and radii (SI).
+    state : dict or None
+        A checkpoint (internal units) to continue from, see :meth:`state`.
+    """
+
+    def __init__(self, config: BiaxialConfig, packing: Packing,
+                 state: dict[str, np.ndarray] | None = None) -> None:
+        self.config = config
+        u = Units.from_si(config.radius_mean, config.density, config.confining_pressure)
+        self.units = u
+        L = u.length
+        radii = packing.radii / L
+        n = radii.shape[0]
+        self.n = n
+        if state is None:
+            pos = packing.positions / L
+            ang = vel = om = None
+            box = packing.box / L
+            y_bot, y_top = box[2], box[3]
+            x_l, x_r = box[0], box[1]
+        else:
+            pos, ang, vel, om = state["pos"], state["angle"], state["vel"], state["omega"]
+            y_bot, y_top = float(state["platens"][0]), float(state["platens"][1])
+            x_l, x_r = float(state["walls"][0]), float(state["walls"][1])
+        self.dt = config.dt_scaled
+        eng = Engine(radii, pos, dt=self.dt, iterations=config.solver_iterations,
+                     friction=config.friction, angles=ang, velocities=vel, omegas=om)
+        self.engine = eng
+        rw = WALL_RADIUS
+        w_box = x_r - x_l
+        h_box = y_top - y_bot
+        half = 2.0 * max(w_box, h_box)
+        xc = 0.5 * (x_l + x_r)
+        pf = config.platen_friction / math.sqrt(config.friction) if config.friction > 0 else 0.0
+        self.mu = config.friction
+        self.mu_platen = config.platen_friction
+        self.i_bot = eng.add_segment_body((-half, 0), (half, 0), rw, (xc, y_bot - rw), "kinematic",
+                                          friction=pf)
+        self.i_top = eng.add_segment_body((-half, 0), (half, 0), rw, (xc, y_top + rw), "kinematic",
+                                          friction=pf)
+        self.flexible = config.lateral_boundary == "flexible"
+        if self.flexible:
+            self.membrane: Membrane | None = Membrane(radii, pressure=1.0, gap=MEMBRANE_GAP)
+            self.i_left = self.i_right = -1
+        else:
+            self.membrane = None
+            m_wall = float(np.sum(eng.mass)) / 10.0
+            yc = 0.5 * (y_bot + y_top)
+            self.i_left = eng.add_segment_body((0, -half), (0, half), rw, (x_l - rw, yc), "dynamic", m_wall)
+            self.i_right = eng.add_segment_body((0, -half), (0, half), rw, (x_r + rw, yc), "dynamic", m_wall)
+            if state is not None:
+                wv = state["wall_vel"]
+                eng.extra[self.i_left - n].velocity = (float(wv[0]), 0.0)
+                eng.extra[self.i_right - n].velocity = (float(wv[1]), 0.0)
+        eng.finalize()
+        self.nb = eng.n_bodies
+        self.rolling: RollingSpring | None = None
+        if config.rolling == "elastic_plastic":
+            k_r = config.rolling_stiffness_resolved / u.torque
+            self.rolling = RollingSpring(radii, eng.moment, stiffness=k_r, eta=config.rolling_eta,
+                                         damping=config.rolling_damping, dt=self.dt)
+            if state is not None and "roll_keys" in state:
+                self.rolling.set_state(state["roll_keys"], state["roll_m"])
+        self.disk_area = float(np.sum(np.pi * radii ** 2))
+        self.radii = radii
+        self.step_count = 0 if state is None else int(state["step"])
+        self.platen_speed = 0.0
+        self._contacts = Contacts(i=np.zeros(0, np.int64), j=np.zeros(0, np.int64),
+                                  f=np.zeros((0, 2)), n=np.zeros((0, 2)), key=np.zeros(0, np.int64))
+        self._force = np.zeros((self.nb, 2))
+        self._torque = np.zeros(self.nb)
+        self._mload = None
+        self.acc = _Acc()
+        self.acc.reset()
+        self.area = w_box * h_box
+        self._refresh_geometry(detect=True)
+
+    # -- kinematics -------------------------------------------------------------
+    def set_platen_speed(self, v: float) -> None:
+        """Move the platens towards each other at ``v`` each (internal units)."""
+        self.platen_speed = float(v)
+        n = self.n
+        self.engine.extra[self.i_bot - n].velocity = (0.0, v)
+        self.engine.extra[self.i_top - n].velocity = (0.0, -v)
+
+    def _refresh_geometry(self, detect: bool, full: bool = True) -> None:
+        if full:
+            pos, ang, vel, om = self.engine.state()
+            self._pos, self._ang, self._vel, self._om = pos, ang, vel, om
+        else:
+            self._pos, self._om = self.engine.positions_omegas()
+        rw = WALL_RADIUS
+        pos = self._pos
+        self.y_bot = pos[self.i_bot, 1] + rw
+        self.y_top = pos[self.i_top, 1] - rw
+        if self.flexible:
+            if detect:
+                self.membrane.detect(pos, self.y_bot, self.y_top)
+                self.area = self.membrane.area
+        else:
+            self.x_left = pos[self.i_left, 0] + rw
+            self.x_right = pos[self.i_right, 0] - rw
+            self.area = (self.x_right - self.x_left) * (self.y_top - self.y_bot)
+
+    @property
+    def height(self) -> float:
+        return float(self.y_top - self.y_bot)
+
+    @property
+    def width(self) -> float:
+        """Mean width = area / height (flexible) or the wall gap."""
+        if self.flexible:
+            return float(self.area / self.height)
+        return float(self.x_right - self.x_left)
+
+    # -- one step -----------------------------------------------------------------
+    def step(self) -> None:
+        """Apply boundary loads and rolling moments, advance one step, and
+        accumulate the interval's stress sums."""
+        n = self.n
+        detect = self.flexible and self.step_count % self.config.membrane_update_every == 0
+        self._refresh_geometry(detect, full=False)
+        pos, om = self._pos, self._om
+        c = self._contacts
+        self._accumulate(c)
+        force = self._force
+        torque = self._torque
+        force[:] = 0.0
+        torque[:] = 0.0
+        if self.flexible:
+            load = self.membrane.load(pos, self.y_bot, self.y_top)
+            force[:n] = load.force
+            self._mload = load
+            self.acc.lw += load.lw / self.area
+            self.acc.lat += np.array([-(load.fx_left - load.fx_right) / (2.0 * self.height), 0.0])
+        else:
+            h = self.height
+            force[self.i_left] = (h, 0.0)
+            force[self.i_right] = (-h, 0.0)
+        if self.rolling is not None:
+            pp = c.j < n
+            fn = c.fn[pp]
+            _, tq = self.rolling.update(c.key[pp], c.i[pp], c.j[pp], fn, om[:n])
+            torque[:n] = tq
+        self.engine.set_forces(force, torque)
+        if not self.flexible:
+            for k in (self.i_left, self.i_right):  # 2 bodies: no tangential motion
+                b = self.engine.extra[k - n]
+                b.velocity = (b.velocity.x, 0.0)
+        self.engine.step()
+        self.step_count += 1
+        self._contacts = self.engine.contacts()
+
+    def _accumulate(self, c: Contacts) -> None:
+        """Add the stresses of the contacts of the last step to the sums."""
+        a = self.acc
+        a.steps += 1
+        if c.i.shape[0] == 0:
+            return
+        n = self.n
+        pos = self._pos
+        f = c.f
+        pp = (c.j < n)[:, None]
+        # branch vector for disk-disk contacts, centre -> contact point for
+        # boundary contacts (the boundary body's "centre" is not a lever)
+        lvec = np.where(pp, pos[c.j] - pos[c.i], self.radii[c.i, None] * c.n)
+        a.lw += (f.T @ lvec) / self.area
+        bd = ~pp[:, 0]
+        fb, jb = f[bd], c.j[bd]
+        w, h = self.width, self.height
+        # traction of the platens on the specimen: sigma_{a2} on top, -sigma_{a2} on bottom
+        a.plat += 0.5 * (fb[jb == self.i_top].sum(axis=0) - fb[jb == self.i_bot].sum(axis=0)) / w
+        if not self.flexible:
+            a.lat += 0.5 * (fb[jb == self.i_right].sum(axis=0) - fb[jb == self.i_left].sum(axis=0)) / h
+
+    # -- checks -------------------------------------------------------------------
+    def check(self) -> float:
+        """Raise :class:`SimulationError` on non-finite state, kinetic-energy
+        blow-up or an escaped disk; return the kinetic-energy ratio KE/(p A)."""
+        n = self.n
+        self._refresh_geometry(detect=False, full=True)
+        pos, vel, om = self._pos[:n], self._vel[:n], self._om[:n]
+        s = self.step_count
+        if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(vel)) and np.all(np.isfinite(om))):
+            k = int(np.nonzero(~(np.isfinite(pos).all(1) & np.isfinite(vel).all(1) & np.isfinite(om)))[0][0])
+            raise SimulationError(f"non-finite position or velocity of disk {k} at step {s}")
+        ke = self.kinetic_energy()
+        ratio = ke / self.area
+        if not math.isfinite(ratio) or ratio > KE_RATIO_MAX:
+            raise SimulationError(f"kinetic-energy blow-up at step {s}: KE/(p A) = {ratio:.3g} "
+                                  f"> {KE_RATIO_MAX:g}")
+        y = pos[:, 1]
+        tol = 0.5
+        out = (y - self.radii < self.y_bot - tol) | (y + self.radii > self.y_top + tol)
+        if not self.flexible:
+            x = pos[:, 0]
+            out |= (x - self.radii < self.x_left - tol) | (x + self.radii > self.x_right + tol)
+        else:
+            m = self.membrane
+            far = m.detached[m.detached_gap > ESCAPE_GAP]
+            out[far] = True
+        if out.any():
+            k = int(np.nonzero(out)[0][0])
+            raise SimulationError(f"disk {k} escaped the specimen at step {s} "
+                                  f"(position {pos[k].tolist()} in mean diameters)")
+        return ratio
+
+    def kinetic_energy(self) -> float:
+        """Translational + rotational kinetic energy of the disks (internal)."""
+        n = self.n
+        e = self.engine
+        return 0.5 * float(np.sum(e.mass * np.sum(self._vel[:n] ** 2, axis=1))
+                           + np.sum(e.moment * self._om[:n] ** 2))
+
+    # -- measurements -------------------------------------------------------------
+    def contact_table(self, points: bool = True) -> dict[str, np.ndarray]:
+        """All contacts of the last step (internal units): disk-disk and
+        boundary ones, plus one membrane contact per loaded disk."""
+        n = self.n
+        c = self.engine.contacts(points=points)
+        pos = self._pos
+        fn, ft = c.fn, c.ft
+        keep = fn < 0.0
+        i, j = c.i[keep], c.j[keep]
+        nrm, fn, ft = c.n[keep], fn[keep], ft[keep]
+        pt = c.point[keep] if points else pos[i] + self.radii[i, None] * nrm
+        jj = j.copy()
+        kind = np.full(i.shape[0], "particle", dtype="U13")
+        for name, idx in (("platen_bottom", self.i_bot), ("platen_top", self.i_top),
+                          ("wall_left", self.i_left), ("wall_right", self.i_right)):
+            if idx < 0:
+                continue
+            sel = j == idx
+            jj[sel] = BOUNDARY_IDS[name]
+            kind[sel] = name
+        mu = np.where(j < n, self.mu, np.where((j == self.i_bot) | (j == self.i_top), self.mu_platen, 0.0))
+        slide = (mu > 0) & (np.abs(ft) >= (1.0 - SLIDING_TOL) * mu * np.abs(fn))
+        mode = np.where(slide, np.where(ft > 0, "GS+", "GS-"), "MS")
+        if self.flexible and self._mload is not None:
+            fm = self._mload.force
+            mag = np.hypot(fm[:, 0], fm[:, 1])
+            ids = np.nonzero(mag > 0)[0]
+            nm = -fm[ids] / mag[ids, None]
+            i = np.concatenate([i, ids])
+            jj = np.concatenate([jj, np.full(ids.shape[0], BOUNDARY_IDS["membrane"])])
+            nrm = np.vstack([nrm, nm])
+            fn = np.concatenate([fn, -mag[ids]])
+            ft = np.concatenate([ft, np.zeros(ids.shape[0])])
+            pt = np.vstack([pt, pos[ids] + self.radii[ids, None] * nm])
+            mode = np.concatenate([mode, np.full(ids.shape[0], "MS")])
+            kind = np.concatenate([kind, np.full(ids.shape[0], "membrane", dtype="U13")])
+        return {"i": i, "j": jj, "point": pt, "n": nrm, "fn": fn, "ft": ft, "mode": mode,
+                "kind": kind, "slide": np.concatenate([slide, np.zeros(len(i) - len(slide), bool)])}
+
+    def snapshot(self, meta: dict) -> tuple[Snapshot, dict[str, np.ndarray]]:
+        """The current state as an SI :class:`Snapshot` (and the internal
+        contact table it was built from)."""
+        u = self.units
+        n = self.n
+        self._refresh_geometry(detect=self.flexible)
+        ct = self.contact_table(points=True)
+        import pandas as pd
+        p = pd.DataFrame({"id": np.arange(n, dtype=np.int64), "x": self._pos[:n, 0] * u.length,
+                          "y": self._pos[:n, 1] * u.length, "r": self.radii * u.length,
+                          "angle": self._ang[:n], "vx": self._vel[:n, 0] * u.velocity,
+                          "vy": self._vel[:n, 1] * u.velocity, "omega": self._om[:n] / u.time})
+        c = pd.DataFrame({"i": ct["i"].astype(np.int64), "j": ct["j"].astype(np.int64),
+                          "cx": ct["point"][:, 0] * u.length, "cy": ct["point"][:, 1] * u.length,
+                          "nx": ct["n"][:, 0], "ny": ct["n"][:, 1], "fn": ct["fn"] * u.force,
+                          "ft": ct["ft"] * u.force, "mode": ct["mode"].astype(str),
+                          "kind": ct["kind"].astype(str)})
+        b = {"y_bottom": self.y_bot * u.length, "y_top": self.y_top * u.length,
+             "area": self.area * u.length ** 2}
+        if self.flexible:
+            b["membrane_ids"] = self.membrane.boundary.astype(np.int64)
+        else:
+            b["x_left"] = self.x_left * u.length
+            b["x_right"] = self.x_right * u.length
+        return Snapshot(p, c, b, meta), ct
+
+    def coordination(self, ct: dict[str, np.ndarray]) -> tuple[float, float, float, int]:
+        """(Z, Z_mech, sliding fraction, number of disk-disk contacts) from a
+        contact table: Z = 2 N_c / N, Z_mech = (2 N_c - N_1) / (N - N_0 - N_1)
+        (Thornton 2000) over disk-disk contacts with f_n < 0."""
+        n = self.n
+        pp = ct["kind"] == "particle"
+        nc = int(np.count_nonzero(pp))
+        deg = np.bincount(ct["i"][pp], minlength=n) + np.bincount(ct["j"][pp], minlength=n)
+        n0 = int(np.count_nonzero(deg == 0))
+        n1 = int(np.count_nonzero(deg == 1))
+        z = 2.0 * nc / n
+        zm = (2.0 * nc - n1) / (n - n0 - n1) if n - n0 - n1 > 0 else float("nan")
+        sl = float(np.count_nonzero(ct["slide"][pp]) / nc) if nc else float("nan")
+        return z, zm, sl, nc
+
+    def take_interval(self) -> dict[str, float]:
+        """Averages over the steps since the last call (internal units), reset."""
+        a = self.acc
+        k = max(a.steps, 1)
+        out = {"lw": a.lw / k, "plat": a.plat / k, "lat": a.lat / k, "steps": a.steps}
+        a.reset()
+        return out
+
+    # -- checkpoint -----------------------------------------------------------------
+    def state(self) -> dict[str, np.ndarray]:
+        """The dynamic state (internal units) for a checkpoint."""
+        self._refresh_geometry(detect=False)
+        n = self.n
+        st = {"pos": self._pos[:n], "angle": self._ang[:n], "vel": self._vel[:n],
+              "omega": self._om[:n], "platens": np.array([self.y_bot, self.y_top]),
+              "step": np.array(self.step_count), "platen_speed": np.array(self.platen_speed)}
+        if self.flexible:
+            st["walls"] = np.array([np.nan, np.nan])
+            st["wall_vel"] = np.array([0.0, 0.0])
+        else:
+            st["walls"] = np.array([self.x_left, self.x_right])
+            st["wall_vel"] = np.array([self._vel[self.i_left, 0], self._vel[self.i_right, 0]])
+        if self.rolling is not None:
+            st["roll_keys"], st["roll_m"] = self.rolling.state()
+        return st

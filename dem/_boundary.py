@@ -1,0 +1,204 @@
+"""Boundaries of the specimen: platens, force-controlled walls, membrane.
+
+Internal units throughout.  The flexible boundary ("membrane") is a
+pressure acting on the polygon through the centres of the outermost disks.
+That polygon is found by a Delaunay triangulation of the disk centres plus
+a row of points on each platen surface, peeled from the outside: a
+triangle is removed while one of its edges facing the outside is *open*,
+i.e. leaves a gap wider than ``gap`` between the two disk surfaces (so a
+probe disk of diameter ``gap`` passes).  The remaining edges facing the
+outside are the membrane.  Each membrane edge e (counter-clockwise around
+the specimen) carries the force ``p (-e_y, e_x)`` (= -p |e| n_out), half to
+each end disk; an edge from a disk to a platen point carries its force
+wholly to the disk, with the platen end at the platen surface, so the
+horizontal membrane force on each side is exactly ``p H`` (H the platen
+gap) whatever the shape of the side.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import Delaunay
+
+__all__ = ["Membrane", "MembraneLoad", "PLATEN_POINT_SPACING"]
+
+PLATEN_POINT_SPACING = 0.25  # internal length units (mean diameters)
+
+
+@dataclass
+class MembraneLoad:
+    """Forces of the membrane on the disks for one step.
+
+    Attributes
+    ----------
+    force : (N, 2) float
+        Force on each disk (zero off the boundary).
+    lw : (2, 2) float
+        Sum over loaded disks of f (x) (x_c - x_p), the boundary term of the
+        Love-Weber sum (lever -r_p f/|f|: the load acts on the outer surface).
+    fx_left, fx_right : float
+        Sum of the x forces on the left / right side (left > 0, right < 0).
+    """
+
+    force: np.ndarray
+    lw: np.ndarray
+    fx_left: float
+    fx_right: float
+
+
+class Membrane:
+    """Flexible lateral boundary at pressure ``pressure``.
+
+    Parameters
+    ----------
+    radii : (N,) float
+    pressure : float
+        Membrane pressure (internal units, > 0 pushes inward).
+    gap : float
+        Surface gap above which the membrane enters between two disks.
+
+    Examples
+    --------
+    Two columns of touching unit disks between platens at y = 0 and y = 4:
+
+    >>> import numpy as np
+    >>> y = np.arange(4) + 0.5
+    >>> pos = np.array([[x, yy] for x in (0.5, 1.5) for yy in y])
+    >>> m = Membrane(np.full(8, 0.5), pressure=1.0, gap=1.0)
+    >>> m.detect(pos, 0.0, 4.0)
+    >>> load = m.load(pos, 0.0, 4.0)
+    >>> round(load.fx_left, 12), round(load.fx_right, 12)
+    (4.0, -4.0)
+    >>> round(m.area, 1)  # the platen points zig-zag by 0.01
+    8.0
+    """
+
+    def __init__(self, radii: np.ndarray, pressure: float, gap: float) -> None:
+        self.radii = np.asarray(radii, float)
+        self.n = self.radii.shape[0]
+        self.pressure = float(pressure)
+        self.gap = float(gap)
+        self.pp_a = np.zeros(0, np.int64)
+        self.pp_b = np.zeros(0, np.int64)
+        self.area = float("nan")
+        self.boundary = np.zeros(0, np.int64)
+        self.detached = np.zeros(0, np.int64)
+        self.detached_gap = np.zeros(0)
+
+    def detect(self, pos: np.ndarray, y_bot: float, y_top: float) -> None:
+        """Find the boundary polygon for disk centres ``pos`` (N, 2) between
+        platen surfaces ``y_bot`` < ``y_top``; sets the membrane edges,
+        :attr:`area` (specimen area, outer surface) and :attr:`detached`."""
+        n = self.n
+        pos = np.asarray(pos[:n], float)
+        # a row of points on each platen surface, spanning the disks that
+        # touch it (within 0.25 d)
+        rows = []
+        for y_s, sgn in ((y_bot, -1.0), (y_top, 1.0)):
+            near = np.abs(np.abs(pos[:, 1] - y_s) - self.radii) < 0.25
+            xs = pos[near, 0] if near.any() else pos[:, 0]
+            x0, x1 = xs.min(), xs.max()
+            nq = max(int(np.ceil((x1 - x0) / PLATEN_POINT_SPACING)) + 1, 2)
+            xq = np.linspace(x0, x1, nq)
+            zig = 0.01 * (np.arange(nq) % 2)  # avoid exactly collinear points
+            rows.append(np.column_stack([xq, y_s + sgn * zig]))
+        pts = np.vstack([pos] + rows)
+        nqb, nqt = rows[0].shape[0], rows[1].shape[0]
+        rad = np.concatenate([self.radii, np.zeros(nqb + nqt)])
+        ptype = np.concatenate([np.zeros(n, np.int8), np.full(nqb, 1, np.int8),
+                                np.full(nqt, 2, np.int8)])  # 0 disk, 1 bottom, 2 top
+        tri = Delaunay(pts)
+        s = tri.simplices.copy()
+        nb = tri.neighbors.copy()
+        p0, p1, p2 = pts[s[:, 0]], pts[s[:, 1]], pts[s[:, 2]]
+        cr = (p1[:, 0] - p0[:, 0]) * (p2[:, 1] - p0[:, 1]) - (p1[:, 1] - p0[:, 1]) * (p2[:, 0] - p0[:, 0])
+        flip = cr < 0
+        s[flip, 1], s[flip, 2] = s[flip, 2].copy(), s[flip, 1].copy()
+        nb[flip, 1], nb[flip, 2] = nb[flip, 2].copy(), nb[flip, 1].copy()
+        tri_area = 0.5 * np.abs(cr)
+        ea = s[:, [1, 2, 0]]
+        eb = s[:, [2, 0, 1]]  # edge k opposite vertex k, CCW, neighbour nb[:, k]
+        d = pts[eb] - pts[ea]
+        length = np.hypot(d[..., 0], d[..., 1])
+        both_q = (ea >= n) & (eb >= n) & (ptype[ea] == ptype[eb])  # along one platen
+        open_ = (length - rad[ea] - rad[eb] > self.gap) & ~both_q
+        removed = np.zeros(s.shape[0], bool)
+        hull = nb < 0
+        nbc = np.where(hull, 0, nb)
+        while True:
+            outside = hull | removed[nbc]
+            new = ~removed & np.any(outside & open_, axis=1)
+            if not new.any():
+                break
+            removed |= new
+        keep = ~removed
+        outside = hull | removed[nbc]
+        bnd = keep[:, None] & outside
+        a, b = ea[bnd], eb[bnd]
+        pp = (a < n) & (b < n)
+        corner = (a < n) ^ (b < n)
+        self.pp_a, self.pp_b = a[pp], b[pp]
+        o = np.lexsort((self.pp_b, self.pp_a))
+        self.pp_a, self.pp_b = self.pp_a[o], self.pp_b[o]
+        ca, cb = a[corner], b[corner]
+        p_is_a = ca < n
+        self.c_p = np.where(p_is_a, ca, cb)
+        q = np.where(p_is_a, cb, ca)
+        self.c_p_first = p_is_a  # edge runs p -> q (else q -> p)
+        self.c_qx = pts[q, 0]
+        self.c_qtop = ptype[q] == 2
+        o = np.lexsort((self.c_qx, self.c_p))
+        self.c_p, self.c_p_first, self.c_qx, self.c_qtop = (
+            self.c_p[o], self.c_p_first[o], self.c_qx[o], self.c_qtop[o])
+        self.boundary = np.unique(np.concatenate([self.pp_a, self.pp_b, self.c_p]))
+        # specimen area: kept triangles plus the outer strip along the
+        # membrane (edge length x mean radius of its disk ends)
+        lpp = np.hypot(*(pos[self.pp_b] - pos[self.pp_a]).T)
+        strip = np.sum(lpp * 0.5 * (self.radii[self.pp_a] + self.radii[self.pp_b]))
+        qy = np.where(self.c_qtop, y_top, y_bot)
+        lc = np.hypot(pos[self.c_p, 0] - self.c_qx, pos[self.c_p, 1] - qy)
+        strip += np.sum(lc * self.radii[self.c_p])
+        self.area = float(np.sum(tri_area[keep]) + strip)
+        in_kept = np.zeros(pts.shape[0], bool)
+        in_kept[s[keep].ravel()] = True
+        det = np.nonzero(~in_kept[:n])[0]
+        self.detached = det
+        if det.size:
+            # smallest surface gap from each detached disk to any other disk
+            e_a, e_b = ea.ravel(), eb.ravel()
+            g = (length - rad[ea] - rad[eb]).ravel()
+            m = (e_a < n) & (e_b < n)
+            gaps = np.full(n, np.inf)
+            np.minimum.at(gaps, e_a[m], g[m])
+            np.minimum.at(gaps, e_b[m], g[m])
+            self.detached_gap = gaps[det]
+        else:
+            self.detached_gap = np.zeros(0)
+
+    def load(self, pos: np.ndarray, y_bot: float, y_top: float) -> MembraneLoad:
+        """Membrane forces for current positions (topology of the last
+        :meth:`detect`)."""
+        n = self.n
+        p = self.pressure
+        e = pos[self.pp_b] - pos[self.pp_a]
+        fe = 0.5 * p * np.column_stack([-e[:, 1], e[:, 0]])  # half to each end
+        qy = np.where(self.c_qtop, y_top, y_bot)
+        q = np.column_stack([self.c_qx, qy])
+        pc = pos[self.c_p]
+        ec = np.where(self.c_p_first[:, None], q - pc, pc - q)
+        fc = p * np.column_stack([-ec[:, 1], ec[:, 0]])
+        idx = np.concatenate([self.pp_a, self.pp_b, self.c_p])
+        f = np.concatenate([fe, fe, fc])
+        force = np.zeros((n, 2))
+        force[:, 0] = np.bincount(idx, weights=f[:, 0], minlength=n)
+        force[:, 1] = np.bincount(idx, weights=f[:, 1], minlength=n)
+        mag = np.hypot(f[:, 0], f[:, 1])
+        w = np.where(mag > 0, self.radii[idx] / np.where(mag > 0, mag, 1.0), 0.0)
+        lw = -(f * w[:, None]).T @ f
+        xc = 0.5 * (pos[:n, 0].min() + pos[:n, 0].max())
+        left = pos[idx, 0] < xc
+        return MembraneLoad(force=force, lw=lw,
+                            fx_left=float(np.sum(f[left, 0])),
+                            fx_right=float(np.sum(f[~left, 0])))

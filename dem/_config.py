@@ -1,0 +1,215 @@
+"""Configuration of a DEM biaxial test (SI units at the API)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from dataclasses import dataclass
+from typing import Any
+
+__all__ = ["BiaxialConfig"]
+
+ROLLING_LAWS = ("none", "elastic_plastic")
+LATERAL_BOUNDARIES = ("flexible", "walls")
+
+
+def _check_range(name: str, value: float, lo: float, hi: float,
+                 lo_open: bool = False, hi_open: bool = False) -> None:
+    """Raise ``ValueError`` unless ``lo (<|<=) value (<|<=) hi``."""
+    ok_type = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if not ok_type or not math.isfinite(value):
+        raise ValueError(f"{name} = {value!r}; expected a finite number in "
+                         f"{'(' if lo_open else '['}{lo}, {hi}{')' if hi_open else ']'}")
+    below = value <= lo if lo_open else value < lo
+    above = value >= hi if hi_open else value > hi
+    if below or above:
+        raise ValueError(f"{name} = {value!r}; expected a value in "
+                         f"{'(' if lo_open else '['}{lo}, {hi}{')' if hi_open else ']'}")
+
+
+@dataclass(frozen=True)
+class BiaxialConfig:
+    """A validated DEM biaxial test: packing, contact law, loading, output.
+
+    All fields are SI (2D: forces per unit thickness in N, i.e. a slab of
+    unit thickness; 2D stress in N/m; 2D density in kg/m^2).  Invalid values
+    raise ``ValueError`` naming the field, the value and the allowed range.
+
+    Attributes
+    ----------
+    n_particles : int
+        Number of disks, 20 ... 200 000.
+    radius_mean : float, m
+        Mean disk radius (the paper's R).
+    radius_ratio : float
+        r_max / r_min of the uniform radius distribution, 1 ... 5.
+    density : float, kg/m^2
+        2D density (mass per unit area of a disk).
+    friction : float
+        Interparticle Coulomb friction coefficient mu during the biaxial stage.
+    rolling : {"none", "elastic_plastic"}
+        Rolling resistance law.  ``elastic_plastic``: a rotational spring on
+        the relative rotation of each contact pair, capped at
+        ``rolling_eta * R_eff * |f_n|``.
+    rolling_stiffness : float or None, N m / rad
+        Rolling spring stiffness; ``None`` means ``10 * confining_pressure *
+        (2 * radius_mean)**2`` (yield at a relative rotation of about
+        ``rolling_eta / 40`` rad).
+    rolling_eta : float
+        Dimensionless rolling-resistance coefficient eta.
+    rolling_damping : float
+        Viscous rolling damping as a fraction of the critical damping of the
+        rolling spring of a contact pair (the damped moment is capped too).
+    confining_pressure : float, N/m
+        Magnitude of the confining stress (sigma11 = -confining_pressure).
+    aspect_ratio : float
+        Specimen height / width.
+    lateral_boundary : {"flexible", "walls"}
+        ``flexible``: a pressure membrane on the boundary disks (default);
+        ``walls``: force-controlled rigid walls.
+    platen_friction : float
+        Platen-disk friction coefficient.  pymunk multiplies the two shapes'
+        coefficients, so a non-zero value needs ``friction > 0``.
+    inertial_number : float
+        Target inertial number I = |eps22_dot| d_mean sqrt(density / p),
+        which sets the platen velocity.
+    axial_strain_max : float
+        Final axial strain magnitude (engineering, |eps22|), 0 ... 0.5.
+    output_every : float
+        Output interval in axial strain magnitude.
+    seed : int
+        Seed of the random placement.
+    compaction_friction : float
+        Interparticle friction during isotropic compaction (low: dense).
+    dt_scaled : float
+        Time step in units of d_mean * sqrt(density / confining_pressure).
+    solver_iterations : int
+        pymunk solver iterations per step.
+    hold_steps : int
+        Steps at rest (platens fixed) before loading; the first history row
+        averages over them (the isotropic state).
+    membrane_update_every : int
+        Steps between two detections of the flexible boundary.
+    checkpoint_every_s : float, s
+        Wall-clock interval between checkpoints (taken at output steps).
+
+    Examples
+    --------
+    >>> cfg = BiaxialConfig(n_particles=200)
+    >>> cfg.radius_mean
+    0.005
+    >>> BiaxialConfig(friction=-1.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: friction = -1.0; expected a value in [0.0, 10.0]
+    """
+
+    n_particles: int = 4000
+    radius_mean: float = 0.005
+    radius_ratio: float = 1.5
+    density: float = 2650.0
+    friction: float = 0.5
+    rolling: str = "elastic_plastic"
+    rolling_stiffness: float | None = None
+    rolling_eta: float = 0.1
+    rolling_damping: float = 0.2
+    confining_pressure: float = 1.0e5
+    aspect_ratio: float = 2.0
+    lateral_boundary: str = "flexible"
+    platen_friction: float = 0.1
+    inertial_number: float = 1.0e-4
+    axial_strain_max: float = 0.15
+    output_every: float = 0.0025
+    seed: int = 0
+    compaction_friction: float = 0.0
+    dt_scaled: float = 0.02
+    solver_iterations: int = 10
+    hold_steps: int = 200
+    membrane_update_every: int = 50
+    checkpoint_every_s: float = 120.0
+
+    def __post_init__(self) -> None:
+        for name in ("n_particles", "seed", "solver_iterations", "hold_steps",
+                     "membrane_update_every"):
+            v = getattr(self, name)
+            if not isinstance(v, int) or isinstance(v, bool):
+                raise ValueError(f"{name} = {v!r}; expected an integer")
+        _check_range("n_particles", self.n_particles, 20, 200_000)
+        _check_range("seed", self.seed, 0, 2**32 - 1)
+        _check_range("solver_iterations", self.solver_iterations, 1, 1000)
+        _check_range("hold_steps", self.hold_steps, 1, 10**7)
+        _check_range("membrane_update_every", self.membrane_update_every, 1, 10**4)
+        _check_range("radius_mean", self.radius_mean, 0.0, 1.0e3, lo_open=True)
+        _check_range("radius_ratio", self.radius_ratio, 1.0, 5.0)
+        _check_range("density", self.density, 0.0, 1.0e9, lo_open=True)
+        _check_range("friction", self.friction, 0.0, 10.0)
+        if self.rolling not in ROLLING_LAWS:
+            raise ValueError(f"rolling = {self.rolling!r}; expected one of {ROLLING_LAWS}")
+        if self.rolling_stiffness is not None:
+            _check_range("rolling_stiffness", self.rolling_stiffness, 0.0, 1.0e15,
+                         lo_open=True)
+        _check_range("rolling_eta", self.rolling_eta, 0.0, 10.0)
+        _check_range("rolling_damping", self.rolling_damping, 0.0, 1.0)
+        _check_range("confining_pressure", self.confining_pressure, 0.0, 1.0e12,
+                     lo_open=True)
+        _check_range("aspect_ratio", self.aspect_ratio, 0.25, 8.0)
+        if self.lateral_boundary not in LATERAL_BOUNDARIES:
+            raise ValueError(f"lateral_boundary = {self.lateral_boundary!r}; "
+                             f"expected one of {LATERAL_BOUNDARIES}")
+        _check_range("platen_friction", self.platen_friction, 0.0, 10.0)
+        if self.platen_friction > 0 and self.friction == 0:
+            raise ValueError(f"platen_friction = {self.platen_friction!r} with friction = 0.0; "
+                             "pymunk multiplies the shapes' coefficients, so platen_friction "
+                             "must be 0 when friction is 0")
+        _check_range("inertial_number", self.inertial_number, 0.0, 1.0e-2, lo_open=True)
+        _check_range("axial_strain_max", self.axial_strain_max, 0.0, 0.5, lo_open=True)
+        _check_range("output_every", self.output_every, 0.0, self.axial_strain_max,
+                     lo_open=True)
+        _check_range("compaction_friction", self.compaction_friction, 0.0, 10.0)
+        _check_range("dt_scaled", self.dt_scaled, 0.0, 0.1, lo_open=True)
+        _check_range("checkpoint_every_s", self.checkpoint_every_s, 0.0, 1.0e6)
+
+    # -- derived quantities ---------------------------------------------
+    @property
+    def rolling_stiffness_resolved(self) -> float:
+        """Rolling stiffness in N m / rad (``None`` resolved)."""
+        if self.rolling_stiffness is not None:
+            return float(self.rolling_stiffness)
+        return 10.0 * self.confining_pressure * (2.0 * self.radius_mean) ** 2
+
+    def replace(self, **changes: Any) -> "BiaxialConfig":
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict of the fields (JSON-ready)."""
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "BiaxialConfig":
+        """Build from a dict; unknown keys raise ``ValueError``."""
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(d) - names)
+        if unknown:
+            raise ValueError(f"unknown BiaxialConfig fields {unknown}; expected a subset of {sorted(names)}")
+        return cls(**d)
+
+    def to_json(self) -> str:
+        """JSON text of :meth:`to_dict`."""
+        return json.dumps(self.to_dict(), indent=2, sort_keys=True)
+
+    @classmethod
+    def from_json(cls, text: str) -> "BiaxialConfig":
+        """Inverse of :meth:`to_json`."""
+        return cls.from_dict(json.loads(text))
+
+    def packing_key(self) -> dict[str, Any]:
+        """The fields a packing depends on (packings are shared between
+        configurations that agree on these)."""
+        keys = ("n_particles", "radius_mean", "radius_ratio", "density",
+                "confining_pressure", "aspect_ratio", "seed", "compaction_friction",
+                "dt_scaled", "solver_iterations")
+        return {k: getattr(self, k) for k in keys}
+
+

@@ -1,0 +1,209 @@
+"""Random placement and isotropic compaction of a polydisperse disk packing."""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ._config import BiaxialConfig
+from ._engine import Engine
+from ._io import DemFileError, atomic_save_npz, load_npz
+from ._units import Units
+
+__all__ = ["Packing", "make_packing", "load_packing"]
+
+WALL_RADIUS = 1.0  # half-thickness of boundary segments, internal units (2 R)
+_PLACEMENT_FRACTION = 0.40
+_MAX_COMPACTION_STEPS = 200_000
+
+
+@dataclass(frozen=True)
+class Packing:
+    """An isotropically compacted disk packing (SI units).
+
+    Attributes
+    ----------
+    radii : (N,) float, m
+    positions : (N, 2) float, m
+        Disk centres; the box's inner surfaces are ``box``.
+    box : (4,) float, m
+        x_left, x_right, y_bottom, y_top of the compaction walls' inner
+        surfaces.
+    key : dict
+        The configuration fields the packing depends on
+        (:meth:`BiaxialConfig.packing_key`).
+    info : dict
+        Compaction statistics (steps, void fraction, wall stresses).
+    """
+
+    radii: np.ndarray
+    positions: np.ndarray
+    box: np.ndarray
+    key: dict[str, Any]
+    info: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def n_particles(self) -> int:
+        return int(self.radii.shape[0])
+
+    @property
+    def void_fraction(self) -> float:
+        """1 - (disk area) / (box area), the paper's nu (a porosity)."""
+        w = self.box[1] - self.box[0]
+        h = self.box[3] - self.box[2]
+        return float(1.0 - np.sum(np.pi * self.radii ** 2) / (w * h))
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Write as a compressed NPZ (arrays plus JSON metadata), atomically."""
+        atomic_save_npz(path, {"radii": self.radii, "positions": self.positions,
+                               "box": self.box},
+                        meta={"key": self.key, "info": self.info, "format": "dem.packing/1"})
+
+
+def load_packing(path: str | os.PathLike) -> Packing:
+    """Read a packing written by :meth:`Packing.save`.
+
+    Raises ``ValueError`` (:class:`dem.DemFileError`) naming the file when it
+    is missing or corrupted.
+    """
+    arrays, meta = load_npz(path, required=("radii", "positions", "box"))
+    if meta.get("format") != "dem.packing/1" or "key" not in meta:
+        raise DemFileError(f"{path}: not a dem packing file (format {meta.get('format')!r})")
+    radii, pos, box = arrays["radii"], arrays["positions"], arrays["box"]
+    n = radii.shape[0]
+    if pos.shape != (n, 2) or box.shape != (4,) or not (np.all(np.isfinite(pos)) and np.all(radii > 0)):
+        raise DemFileError(f"{path}: corrupted packing (positions.shape = {pos.shape}, "
+                           f"box.shape = {box.shape}; expected ({n}, 2) and (4,), finite)")
+    return Packing(radii=radii, positions=pos, box=box, key=meta["key"], info=meta.get("info", {}))
+
+
+def make_packing(config: BiaxialConfig, path: str | os.PathLike | None = None,
+                 progress: bool = False) -> Packing:
+    """Place ``config.n_particles`` disks at random and compact them
+    isotropically to ``config.confining_pressure``.
+
+    If ``path`` names an existing packing made for the same
+    :meth:`BiaxialConfig.packing_key`, it is loaded instead of recomputed;
+    otherwise the new packing is saved there.  Deterministic for a seed.
+
+    The friction during compaction (``config.compaction_friction``) sets
+    the density: 0 gives the densest packings.
+    """
+    key = config.packing_key()
+    if path is not None and Path(path).exists():
+        p = load_packing(path)
+        if p.key == key:
+            return p
+    p = _compact(config, progress=progress)
+    if path is not None:
+        p.save(path)
+    return p
+
+
+def radii_for(config: BiaxialConfig, rng: np.random.Generator) -> np.ndarray:
+    """Radii (internal units, mean 0.5) uniform in [r_min, r_max] with
+    r_max / r_min = ``config.radius_ratio``."""
+    q = config.radius_ratio
+    r_min = 1.0 / (1.0 + q)
+    return rng.uniform(r_min, q * r_min, config.n_particles)
+
+
+def _compact(config: BiaxialConfig, progress: bool = False) -> Packing:
+    units = Units.from_si(config.radius_mean, config.density, config.confining_pressure)
+    rng = np.random.default_rng(config.seed)
+    radii = radii_for(config, rng)
+    n = radii.shape[0]
+    a_disks = float(np.sum(np.pi * radii ** 2))
+    area0 = a_disks / _PLACEMENT_FRACTION
+    w0 = math.sqrt(area0 / config.aspect_ratio)
+    h0 = config.aspect_ratio * w0
+    pos = np.column_stack([rng.uniform(radii, w0 - radii), rng.uniform(radii, h0 - radii)])
+    dt = config.dt_scaled
+    eng = Engine(radii, pos, dt=dt, iterations=config.solver_iterations,
+                 friction=config.compaction_friction)
+    rw = WALL_RADIUS
+    half = 2.0 * max(w0, h0)
+    m_wall = float(np.sum(eng.mass)) / 10.0
+    # left, right, bottom, top walls (dynamic, infinite moment, frictionless)
+    walls = [
+        eng.add_segment_body((0, -half), (0, half), rw, (-rw, h0 / 2), "dynamic", m_wall),
+        eng.add_segment_body((0, -half), (0, half), rw, (w0 + rw, h0 / 2), "dynamic", m_wall),
+        eng.add_segment_body((-half, 0), (half, 0), rw, (w0 / 2, -rw), "dynamic", m_wall),
+        eng.add_segment_body((-half, 0), (half, 0), rw, (w0 / 2, h0 + rw), "dynamic", m_wall),
+    ]
+    eng.finalize()
+    bodies = [eng.extra[w - n] for w in walls]
+    eng.space.damping = 0.5
+    nb = eng.n_bodies
+    force = np.zeros((nb, 2))
+    window = 100
+    acc = np.zeros(4)
+    area_hist: list[float] = []
+    steps = 0
+    phase_pressure = 4.0
+    phase_start = 0
+    stresses = np.full(4, np.nan)
+    ke_ratio = np.nan
+    while True:
+        xl = bodies[0].position.x + rw
+        xr = bodies[1].position.x - rw
+        yb = bodies[2].position.y + rw
+        yt = bodies[3].position.y - rw
+        w, h = xr - xl, yt - yb
+        sp = phase_pressure
+        force[walls[0]] = (sp * h, 0.0)
+        force[walls[1]] = (-sp * h, 0.0)
+        force[walls[2]] = (0.0, sp * w)
+        force[walls[3]] = (0.0, -sp * w)
+        eng.set_forces(force, None)
+        for k, b in enumerate(bodies):  # remove tangential wall velocity (4 bodies)
+            v = b.velocity
+            b.velocity = (v.x, 0.0) if k < 2 else (0.0, v.y)
+        eng.step()
+        steps += 1
+        c = eng.contacts()
+        onwall = c.j >= n
+        # force of the disks on each wall = -(force of the wall on the disk)
+        fw = np.zeros((nb, 2))
+        fw[:, 0] = -np.bincount(c.j[onwall], weights=c.f[onwall, 0], minlength=nb)
+        fw[:, 1] = -np.bincount(c.j[onwall], weights=c.f[onwall, 1], minlength=nb)
+        acc += np.array([-fw[walls[0], 0] / h, fw[walls[1], 0] / h,
+                         -fw[walls[2], 1] / w, fw[walls[3], 1] / w])
+        if steps % window == 0:
+            stresses = acc / window  # pressure magnitudes on the 4 walls
+            acc[:] = 0.0
+            _, _, vel, om = eng.state()
+            ke = 0.5 * float(np.sum(eng.mass * np.sum(vel[:n] ** 2, axis=1))
+                             + np.sum(eng.moment * om[:n] ** 2))
+            ke_ratio = ke / (sp * w * h)
+            area_hist.append(w * h)
+            if not np.all(np.isfinite(stresses)):
+                raise RuntimeError(f"compaction: non-finite wall stress at step {steps}")
+            settled = (len(area_hist) >= 3 and steps - phase_start >= 3 * window
+                       and abs(area_hist[-1] - area_hist[-3]) / area_hist[-1] < 2e-4)
+            if phase_pressure > 1.0 and settled:
+                phase_pressure = 1.0
+                phase_start = steps
+                continue
+            if (phase_pressure == 1.0 and settled
+                    and np.all(np.abs(stresses - 1.0) < 0.01) and ke_ratio < 1e-6):
+                break
+            if progress and steps % (10 * window) == 0:
+                print(f"compaction step {steps}: phase p={phase_pressure}, "
+                      f"wall stresses {np.round(stresses, 3)}, KE ratio {ke_ratio:.2e}")
+        if steps >= _MAX_COMPACTION_STEPS:
+            raise RuntimeError(f"compaction did not settle in {steps} steps (wall stresses "
+                               f"{stresses.tolist()}, kinetic-energy ratio {ke_ratio:.3g})")
+    pos, _, _, _ = eng.state()
+    box = np.array([xl, xr, yb, yt])
+    void = 1.0 - a_disks / (w * h)
+    L = units.length
+    info = {"steps": steps, "void_fraction": void, "wall_stress_ratio": stresses.tolist(),
+            "kinetic_energy_ratio": ke_ratio}
+    return Packing(radii=radii * L, positions=pos[:n] * L, box=box * L, key=config.packing_key(),
+                   info=info)
