@@ -12,12 +12,13 @@ w17–w18, the force weight 1 + χ* cos(2θ + φ)):
   w17, w18       ∫ g c, g s                    (not in the paper: E3)
   w19 … w22      ∫ h c³, h c²s, h c s², h s³   (not in the paper: E3)
 
-All functions broadcast over arrays x, y (rad); w(x, x) = 0 exactly.
+All are evaluated on the intervals between sorted bounds; w(x, x) = 0 exactly.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -28,21 +29,32 @@ from ._tensors import DELTA, EPS, m_frame, w_tensors
 __all__ = ["w_functions", "Coefficients", "coefficients"]
 
 
-def w_functions(p: ModelParams, x, y) -> np.ndarray:
-    """w1 … w22 of the Appendix (+ E3) on intervals [x, y]; shape (22,) + x.shape.
+def w_functions(p: ModelParams, bounds) -> np.ndarray:
+    """w1 … w22 of the Appendix (+ E3) on the intervals [x, y] = [bounds[k], bounds[k+1]].
 
-    Printed forms, except w3 (erratum E1: sin(π − 2x) → sin(φ − 2x)).
+    bounds (..., K+1), rad from m. Returns shape (22, ..., K). Printed forms,
+    except w3 (erratum E1: sin(π − 2x) → sin(φ − 2x)). Each sin(kθ + a),
+    cos(kθ + a) is evaluated once per bound and differenced.
     """
     c, cs, ph = p.chi, p.chi_star, p.phi
     cf, sf = np.cos(ph), np.sin(ph)
-    x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+    bounds = np.asarray(bounds, float)
+    x, y = bounds[..., :-1], bounds[..., 1:]
     d = y - x
+    cache = {}
+
+    def at_bounds(fun, k, a):
+        key = (fun, k, a)
+        if key not in cache:
+            v = fun(k * bounds + a)
+            cache[key] = v[..., 1:] - v[..., :-1]
+        return cache[key]
 
     def ds(k, a=0.0):  # sin(kθ + a) from x to y
-        return np.sin(k * y + a) - np.sin(k * x + a)
+        return at_bounds(np.sin, k, a)
 
     def dc(k, a=0.0):  # cos(kθ + a) from x to y
-        return np.cos(k * y + a) - np.cos(k * x + a)
+        return at_bounds(np.cos, k, a)
 
     w = np.empty((22,) + x.shape)
     w[0] = (12 * (2 + c + (1 + c) * cs * cf) * d + 3 * (c + 4) * cs * sf * dc(2)
@@ -63,7 +75,7 @@ def w_functions(p: ModelParams, x, y) -> np.ndarray:
     w[7] = (3 * (-8 * c + 12) * d - 3 * (-7 * c + 8) * ds(2) + 3 * (-2 * c + 1) * ds(4)
             + c * ds(6)) / 96
     w[8] = (4 * (2 + c) * d + 4 * (1 + c) * ds(2) + c * ds(4)) / 16
-    c2x, c2y = np.cos(2 * x), np.cos(2 * y)
+    c2x, c2y = np.cos(2 * x), np.cos(2 * y)   # w10, w13 and w15 are printed as products
     w[9] = (c2x - c2y) * (2 + c * (c2x + c2y)) / 8
     w[10] = (4 * (2 - c) * d + 4 * (c - 1) * ds(2) - c * ds(4)) / 16
     w[11] = ((36 + 24 * c) * d + 3 * (8 + 7 * c) * ds(2) + 3 * (1 + 2 * c) * ds(4)
@@ -113,15 +125,15 @@ class Coefficients:
     Gc: np.ndarray
 
 
-def coefficients(p: ModelParams, lower, upper, modes) -> Coefficients:
+def coefficients(p: ModelParams, bounds, modes) -> Coefficients:
     """P, Q, R, S, T of the Appendix (and U, Pc, Gc of E3) on mode intervals.
 
-    lower, upper, modes: (..., K) interval ends (rad from m) and mode codes.
+    bounds (..., K+1): sorted interval ends (rad from m); modes (..., K) codes.
     The paper's sums over i = 1..x of a_i…e_i are sums over intervals:
     contact (a_i–d_i) carries the normal terms, GS+ (a_i–b_i) and GS− (b_i–c_i)
     the ±μ terms, MS (c_i–d_i) the k^t terms.
     """
-    w = w_functions(p, lower, upper)                       # (22, ..., K)
+    w = w_functions(p, bounds)                             # (22, ..., K)
     contact = (modes != NC).astype(float)
     micro = (modes == MS).astype(float)
     gross = ((modes == GS_PLUS) | (modes == GS_MINUS)).astype(float)
@@ -130,17 +142,8 @@ def coefficients(p: ModelParams, lower, upper, modes) -> Coefficients:
     def total(mask, idx):  # Σ_intervals mask · w_idx  -> (len(idx), ...)
         return np.einsum("i...k,...k->i...", w[list(idx)], mask)
 
-    W = w_tensors(p.m_angle)
-    W1, W2, W3 = W
-    # quartic basis n_α n_β n_m n_n = Σ_k c^(4-k) s^k B4[k]
-    B4 = np.stack([np.einsum("ab,mn->abmn", W1, W1),
-                   np.einsum("ab,mn->abmn", W1, W2) + np.einsum("ab,mn->abmn", W2, W1),
-                   np.einsum("ab,mn->abmn", W1, W3) + np.einsum("ab,mn->abmn", W2, W2)
-                   + np.einsum("ab,mn->abmn", W3, W1),
-                   np.einsum("ab,mn->abmn", W2, W3) + np.einsum("ab,mn->abmn", W3, W2),
-                   np.einsum("ab,mn->abmn", W3, W3)])
-    eW = np.einsum("sa,ksb->kab", EPS, W)                   # e_sα3 W_sβk
-    eB4 = np.einsum("sa,ksbmn->kabmn", EPS, B4)             # e_sα3 (W_sβ·W_mn·)
+    W, eW, B4, eB4, S4, B3 = _basis(p.m_angle)
+    m, mp = m_frame(p.m_angle)
 
     f_n = total(contact, range(0, 3))
     f_t = -p.mu * total(sg, range(0, 3))                    # (w(b,c) − w(a,b)) μ
@@ -152,14 +155,12 @@ def coefficients(p: ModelParams, lower, upper, modes) -> Coefficients:
                                   + np.einsum("k...,kabmn->...abmn", q_t, eB4))
     r = total(micro, range(8, 11))
     R = 2 * p.R * p.kt / np.pi * np.einsum("k...,kjb->...bj", r, W)   # R_βj (E2)
-    S = -2 * p.R * p.kt / np.pi * _s_bracket(total(micro, range(11, 16)), W)
+    S = -2 * p.R * p.kt / np.pi * np.einsum("k...,kabsj->...absj", total(micro, range(11, 16)), S4)
     t_gs, t_ms = total(gross, range(8, 11)), total(micro, range(8, 11))
     T = 2 * p.R / np.pi * np.einsum("k...,kap->...ap",
                                     p.k_gs * t_gs + (p.k_ms + p.R**2 * p.kt) * t_ms, W)
 
     # E3: odd moments. n_a n_b n_c = Σ_k c^(3-k) s^k B3[k]; n = c m + s m⊥
-    m, mp = m_frame(p.m_angle)
-    B3 = _cubic_basis(m, mp)
     C_ms = np.einsum("k...,kabc->...abc", total(micro, range(18, 22)), B3)
     C_sg = np.einsum("k...,kabc->...abc", total(sg, range(18, 22)), B3)
     lin_sg = total(sg, range(16, 18))
@@ -170,9 +171,28 @@ def coefficients(p: ModelParams, lower, upper, modes) -> Coefficients:
     return Coefficients(P, Q, R, S, U, T, Pc, Gc)
 
 
-def _s_bracket(w, W):
-    """The bracket of S_αβsj as printed (w12 … w16 terms), shape (..., 2, 2, 2, 2)."""
-    W1, _, W3 = W
+@lru_cache(maxsize=32)
+def _basis(m_angle: float):
+    """Constant tensors for a direction m (cached):
+
+    W (3, 2, 2) of the Appendix; eW[k] = e_sα3 W_sβk; B4 (5, 2, 2, 2, 2) with
+    n_α n_β n_m n_n = Σ_k c^(4−k) s^k B4[k]; eB4[k] = e_sα3 B4[k]_sβmn; S4 (5, …)
+    the tensors multiplying w12 … w16 in S as printed; B3 (4, 2, 2, 2) with
+    n_a n_b n_c = Σ_k c^(3−k) s^k B3[k].
+    """
+    W = w_tensors(m_angle)
+    W1, W2, W3 = W
+    o = lambda a, b: np.einsum("ab,mn->abmn", a, b)  # noqa: E731
+    B4 = np.stack([o(W1, W1), o(W1, W2) + o(W2, W1), o(W1, W3) + o(W2, W2) + o(W3, W1),
+                   o(W2, W3) + o(W3, W2), o(W3, W3)])
+    eW = np.einsum("sa,ksb->kab", EPS, W)
+    eB4 = np.einsum("sa,ksbmn->kabmn", EPS, B4)
+    m, mp = m_frame(m_angle)
+    return W, eW, B4, eB4, _s_tensors(W1, W3), _cubic_basis(m, mp)
+
+
+def _s_tensors(W1, W3):
+    """The tensors of S_αβsj as printed (multiplying w12 … w16), shape (5, 2, 2, 2, 2)."""
     d = DELTA
     t12 = np.einsum("ab,sj->absj", W1, W1)
     t13 = (np.einsum("ha,hb,sj->absj", EPS, W1, W1) + np.einsum("hs,ab,hj->absj", EPS, W1, W1)
@@ -184,7 +204,7 @@ def _s_bracket(w, W):
            + np.einsum("ha,sh,jb->absj", EPS, W1, W3) + np.einsum("hs,ha,jb->absj", EPS, W1, W3))
     t16 = (t12 + np.einsum("jb,sa->absj", d, d) - np.einsum("jb,sa->absj", W1, d)
            - np.einsum("jb,as->absj", d, W1))
-    return np.einsum("k...,kabsj->...absj", w, np.stack([t12, t13, t14, t15, t16]))
+    return np.stack([t12, t13, t14, t15, t16])
 
 
 def _cubic_basis(m, mp):

@@ -375,6 +375,7 @@ def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, **opt
     user_th = None if s.band_angle_deg is None else math.radians(s.band_angle_deg)
 
     rows = []
+    stop_reason = "eps22_limit"
     t_scan = 0.0
     bif = None       # (e22_prev, e22_cur) bracketing the first crossing (critical angle)
     onset = None     # bracketing the crossing at the band angle actually used
@@ -391,7 +392,11 @@ def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, **opt
         if e22 < s.eps22_limit:
             break
         guess = e11 + (e11 - e11_prev) if i > 1 else 0.0
-        e11_new, nu, st, dnu = hom.solve(e22, guess)
+        try:
+            e11_new, nu, st, dnu = hom.solve(e22, guess)
+        except ValueError as exc:   # ν left the range of (2.16): 0 ≤ N ≤ 6
+            stop_reason = f"void ratio out of range at eps22 = {e22:.4g}: {exc}"
+            break
         e11_prev, e11 = e11, e11_new
         ts = time.perf_counter()
         L, K, G, H = _effective_blocks(st, dnu, s.nu_in_tangent)
@@ -414,7 +419,8 @@ def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, **opt
 
     # --- refine the bifurcation (critical angle) and the onset at the band angle
     t1 = time.perf_counter()
-    bifurcation = {"found": bif is not None, "sigma11_0": hom.sigma11_0}
+    bifurcation = {"found": bif is not None, "sigma11_0": hom.sigma11_0,
+                   "homogeneous_stop": "bifurcation" if onset is not None else stop_reason}
     if bif is not None:
         crit = _refine(hom, history, bif, theta, None, s)
         bifurcation.update({k: v for k, v in crit.items() if k != "_state"})
@@ -571,10 +577,16 @@ def _band_stage(mat, params, s, onset, th_b):
 
     step = 0
     sense = 0.0
+    last_ok = (eps0, np.zeros(2), nu_bif)
     while True:
         H_c, eps_c, kap_c = centre_state()
         nu_c = float(nu_field(dU[ic] @ sn))
-        st = mat.evaluate(eps_c, kap_c, nu_c)
+        try:
+            st = mat.evaluate(eps_c, kap_c, nu_c)
+        except ValueError as exc:   # ν out of the range of (2.16)
+            reason = f"void ratio out of range at the band centre: {exc}"
+            break
+        last_ok = (eps_c, kap_c, nu_c)
         if s.nu_form == "exact":
             F = np.eye(2) + H_c
             gq = (1 - params.nu0) / float(np.linalg.det(F)) * np.linalg.inv(F).T
@@ -623,8 +635,7 @@ def _band_stage(mat, params, s, onset, th_b):
         rows[-1]["dV1_star"], rows[-1]["dV2_star"], rows[-1]["Omega"] = float(dV[0]), float(dV[1]), float(Om)
         gamma += dgam
         step += 1
-    H_c, eps_c, kap_c = centre_state()
-    final = {"reason": reason, "eps": eps_c, "kappa": kap_c, "nu": float(nu_field(dU[ic] @ sn))}
+    final = {"reason": reason, "eps": last_ok[0], "kappa": last_ok[1], "nu": last_ok[2]}
     band = pd.DataFrame(rows)
     profiles = pd.DataFrame(prof)
     return band, profiles, final

@@ -28,7 +28,8 @@ def as_state(p: ModelParams, eps, kappa, nu):
             raise ValueError(f"{name} contains non-finite values")
     lo, hi = NU_RANGE
     if np.any((nu < lo) | (nu > hi)):
-        raise ValueError(f"nu = {nu.min() if np.any(nu < lo) else nu.max()!r} is out of range; "
+        bad = float(nu.min() if np.any(nu < lo) else nu.max())
+        raise ValueError(f"nu = {bad!r} is out of range; "
                          f"allowed {lo:.6f} ≤ nu ≤ {hi:.6f} (0 ≤ N(nu) ≤ 6, eq. 2.16)")
     shape = np.broadcast_shapes(eps.shape[:-2], kappa.shape[:-1], nu.shape)
     return (np.broadcast_to(eps, shape + (2, 2)), np.broadcast_to(kappa, shape + (2,)),

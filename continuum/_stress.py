@@ -70,7 +70,7 @@ def active_contacts(p: ModelParams, reg: Regions, nu):
 
 def _closed(p, eps, kappa, reg, a):
     """(2.13)–(2.14) with the corrected coefficients (incl. the E3 terms)."""
-    c = coefficients(p, reg.lower, reg.upper, reg.modes)
+    c = coefficients(p, reg.bounds, reg.modes)
     sig = (c.P + np.einsum("...abmn,...mn->...ab", c.Q, eps)
            + np.einsum("...bj,...aj->...ab", c.R, eps)
            + np.einsum("...absj,...sj->...ab", c.S, eps)

@@ -1,0 +1,150 @@
+"""Stress and couple stress: isotropic limit, closed form vs quadrature vs
+scipy.integrate.quad, continuity across mode changes, objectivity."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+import continuum
+from continuum_states import PARAM_SETS, random_states
+
+
+def test_isotropic_limit_paper_values():
+    p = continuum.paper_params()
+    for method in ("closed", "quadrature"):
+        s = continuum.stress(p, np.zeros((2, 2)), np.zeros(2), method=method)
+        # σ = a(ν) f_initial δ: (1 − ν)/(πR) · f0 · N/2 with N(0.2) = 3.39670
+        expected = (1 - 0.2) / (math.pi * p.R) * p.f_initial * continuum.coordination_number(0.2) / 2
+        np.testing.assert_allclose(s.sigma, expected * np.eye(2), rtol=1e-13, atol=1e-7)
+        np.testing.assert_allclose(expected, -8.6496e5, rtol=1e-5)
+        np.testing.assert_allclose(s.couple, 0.0, atol=1e-9)
+        np.testing.assert_allclose(s.n_active, continuum.coordination_number(0.2), rtol=1e-14)
+
+
+def _agreement(a, b, scale):
+    return np.abs(a - b).max(axis=tuple(range(1, a.ndim))) / scale
+
+
+@pytest.mark.parametrize("k", range(len(PARAM_SETS)))
+def test_closed_form_equals_quadrature_on_random_states(k):
+    p = PARAM_SETS[k]
+    parts = [random_states(p, 300, seed=100 + k, symmetric=True, curvature=False),
+             random_states(p, 300, seed=200 + k, curvature=False),
+             random_states(p, 300, seed=300 + k)]
+    eps = np.concatenate([e for e, _ in parts])
+    kappa = np.concatenate([c for _, c in parts])
+    closed = continuum.stress(p, eps, kappa, method="closed")
+    ref = continuum.stress(p, eps, kappa, method="quadrature")
+    # the sample exercises every mode and the loss of contact
+    assert set(np.unique(ref.regions.modes)) == {0, 1, 2, 3}
+    assert (ref.n_active < continuum.coordination_number(p.nu0) * 0.99).sum() > 50
+    # relative to the stress level of each state (σ and μ/R have the same units)
+    level = np.maximum(np.abs(ref.sigma).max(axis=(-1, -2)),
+                       np.abs(ref.couple).max(-1) / p.R)
+    level = np.maximum(level, 1e-6 * abs(p.f_initial) / p.R)   # no-contact states: σ = 0
+    assert _agreement(closed.sigma, ref.sigma, level).max() < 1e-10
+    assert _agreement(closed.couple / p.R, ref.couple / p.R, level).max() < 1e-10
+
+
+def test_quadrature_equals_scipy_quad():
+    p = PARAM_SETS[1]
+    eps, kappa = random_states(p, 12, seed=7)
+    ref = continuum.stress(p, eps, kappa, method="quadrature")
+    N = continuum.coordination_number(p.nu0)
+    for i in range(len(eps)):
+        def integrand(theta, comp):
+            fn, ft, M, _ = continuum.contact_forces(p, np.array([theta]), eps[i], kappa[i])
+            n, t = continuum.directions(p, np.array([theta]))
+            f = fn[:, None] * n + ft[:, None] * t
+            phi = continuum.contact_density(p, theta, N)
+            a, b = comp
+            if b is None:     # couple: M n_a + R e_bf3 f_b n_a n_f
+                val = M[0] * n[0, a] + p.R * (f[0, 0] * n[0, 1] - f[0, 1] * n[0, 0]) * n[0, a]
+            else:
+                val = f[0, a] * n[0, b]
+            return (1 - p.nu0) / (math.pi * p.R) * val * phi
+
+        cuts = ref.regions.bounds[i][1:-1]
+        for comp in [(0, 0), (0, 1), (1, 0), (1, 1), (0, None), (1, None)]:
+            q = quad(integrand, 0, 2 * np.pi, args=(comp,), points=cuts, limit=200,
+                     epsabs=1e-10 * abs(ref.sigma[i]).max(), epsrel=1e-12)[0]
+            mine = ref.sigma[i][comp] if comp[1] is not None else ref.couple[i][comp[0]]
+            np.testing.assert_allclose(mine, q, rtol=1e-9, atol=1e-9 * abs(ref.sigma[i]).max())
+
+
+def _onset(p, path, mode, lo, hi):
+    """Bisection for the path parameter s at which `mode` first appears."""
+    def present(s):
+        return continuum.regions(p, path(s), np.zeros(2)).mode_widths()[mode] > 0
+    assert not present(lo) and present(hi)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if present(mid) else (mid, hi)
+    return hi
+
+
+@pytest.mark.parametrize("method", ["closed", "quadrature"])
+@pytest.mark.parametrize("case", ["loss of contact", "gross slip"])
+def test_stress_is_continuous_across_a_mode_change(method, case):
+    if case == "loss of contact":   # lateral extension at fixed axial compression
+        p = continuum.paper_params(mu=0.3)
+        path = lambda s: np.diag([s, -0.002])  # noqa: E731
+        s_star = _onset(p, path, continuum.NC, 0.0, 0.05)
+        # with ε22 fixed, contact is lost along x1 when f0 + 2R kn s = 0
+        np.testing.assert_allclose(s_star, -p.f_initial / (2 * p.R * p.kn), rtol=1e-12)
+    else:                           # axial compression until gross slip starts
+        p = continuum.paper_params(mu=0.05)
+        path = lambda s: np.diag([0.0, -s])  # noqa: E731
+        s_star = _onset(p, path, continuum.GS_PLUS, 0.0, 0.01)
+    d = 1e-9 * s_star
+    st = continuum.stress(p, np.stack([path(s_star - d), path(s_star + d), path(s_star + 1e3 * d)]),
+                          np.zeros(2), method=method)
+    # no finite jump: the change over 2d is 2d times the slope (measured over 1000 d)
+    slope = abs(st.sigma[2] - st.sigma[1]).max() / (1e3 * d - d)
+    jump = abs(st.sigma[1] - st.sigma[0]).max()
+    assert jump < 3 * slope * 2 * d + 1e-13 * abs(st.sigma[0]).max()
+
+
+@pytest.mark.parametrize("method", ["closed", "quadrature"])
+def test_objectivity(method):
+    base = PARAM_SETS[1]
+    eps, kappa = random_states(base, 40, seed=11)
+    for psi in (0.7, -2.2, math.pi / 2):
+        Q = np.array([[math.cos(psi), -math.sin(psi)], [math.sin(psi), math.cos(psi)]])
+        rotated = base.replace(m_angle=base.m_angle + psi)
+        s0 = continuum.stress(base, eps, kappa, method=method)
+        s1 = continuum.stress(rotated, Q @ eps @ Q.T, kappa @ Q.T, method=method)
+        np.testing.assert_allclose(s1.sigma, Q @ s0.sigma @ Q.T, rtol=1e-10,
+                                   atol=1e-10 * abs(s0.sigma).max())
+        np.testing.assert_allclose(s1.couple, s0.couple @ Q.T, rtol=1e-10,
+                                   atol=1e-10 * abs(s0.couple).max())
+
+
+def test_batch_shapes_and_nu():
+    p = continuum.paper_params()
+    eps = np.zeros((3, 4, 2, 2))
+    eps[..., 1, 1] = np.linspace(-0.001, -0.01, 12).reshape(3, 4)
+    s = continuum.stress(p, eps, np.zeros(2), nu=0.15)
+    assert s.sigma.shape == (3, 4, 2, 2) and s.couple.shape == (3, 4, 2)
+    single = continuum.stress(p, eps[1, 2], np.zeros(2), nu=0.15)
+    np.testing.assert_allclose(s.sigma[1, 2], single.sigma, rtol=1e-15)
+    # σ ∝ a(ν) at fixed strain
+    s2 = continuum.stress(p, eps, np.zeros(2), nu=0.25)
+    np.testing.assert_allclose(s2.sigma, s.sigma * continuum.a_factor(0.25, p.R)
+                               / continuum.a_factor(0.15, p.R), rtol=1e-13)
+
+
+def test_bad_arguments():
+    p = continuum.paper_params()
+    with pytest.raises(ValueError, match=r"eps.shape = \(3,\); expected \(..., 2, 2\)"):
+        continuum.stress(p, np.zeros(3), np.zeros(2))
+    with pytest.raises(ValueError, match=r"kappa.shape = \(3,\); expected \(..., 2\)"):
+        continuum.stress(p, np.zeros((2, 2)), np.zeros(3))
+    with pytest.raises(ValueError, match="nu = 0.5 is out of range"):
+        continuum.stress(p, np.zeros((2, 2)), np.zeros(2), nu=0.5)
+    with pytest.raises(ValueError, match="method = 'exact'; allowed"):
+        continuum.stress(p, np.zeros((2, 2)), np.zeros(2), method="exact")
+    with pytest.raises(ValueError, match="eps contains non-finite"):
+        continuum.stress(p, np.full((2, 2), np.nan), np.zeros(2))

@@ -1,0 +1,106 @@
+"""Tangent moduli vs central finite differences of the quadrature."""
+
+import numpy as np
+import pytest
+
+import continuum
+from continuum._appendix import coefficients
+from continuum_states import PARAM_SETS, random_states
+
+
+def _fd(p, eps, kappa, h, nu=None):
+    """Central differences of the quadrature reference; step h in ε, h/R in κ."""
+    n = len(eps)
+    L, G = np.zeros((n, 2, 2, 2, 2)), np.zeros((n, 2, 2, 2))
+    K, H = np.zeros((n, 2, 2, 2)), np.zeros((n, 2, 2))
+
+    def q(e, k):
+        return continuum.stress(p, e, k, nu=nu, method="quadrature")
+
+    for e in range(2):
+        for l in range(2):
+            d = np.zeros((2, 2))
+            d[e, l] = h
+            sp, sm = q(eps + d, kappa), q(eps - d, kappa)
+            L[..., e, l] = (sp.sigma - sm.sigma) / (2 * h)
+            G[..., e, l] = (sp.couple - sm.couple) / (2 * h)
+    hk = h / p.R
+    for l in range(2):
+        d = np.zeros(2)
+        d[l] = hk
+        sp, sm = q(eps, kappa + d), q(eps, kappa - d)
+        K[..., l] = (sp.sigma - sm.sigma) / (2 * hk)
+        H[..., l] = (sp.couple - sm.couple) / (2 * hk)
+    return L, K, G, H
+
+
+@pytest.mark.parametrize("k", range(len(PARAM_SETS)))
+def test_tangent_equals_finite_differences(k):
+    p = PARAM_SETS[k]
+    e1, c1 = random_states(p, 60, seed=500 + k)
+    e2, c2 = random_states(p, 60, seed=600 + k, curvature=False)
+    eps, kappa = np.concatenate([e1, e2]), np.concatenate([c1, c2])
+    # Near a tangent root a region of width w appears or vanishes; σ is then C¹ but its
+    # second derivative grows like 1/w, so a finite difference of step h is not accurate
+    # unless h ≪ w². Such states are left to test_boundary_term_is_needed-style checks.
+    reg = continuum.regions(p, eps, kappa)
+    width = reg.upper - reg.lower
+    smooth = np.where(width > 0, width, np.inf).min(-1) > 0.02
+    assert smooth.mean() > 0.8
+    eps, kappa = eps[smooth], kappa[smooth]
+    t = continuum.tangent(p, eps, kappa)
+    # Richardson-extrapolated central differences: truncation O(h⁴), rounding ~1e-9
+    coarse, fine = _fd(p, eps, kappa, 1e-7), _fd(p, eps, kappa, 5e-8)
+    for name, mine, a, b in zip("LKGH", (t.L, t.K, t.G, t.H), coarse, fine):
+        ref = (4 * b - a) / 3
+        axes = tuple(range(1, mine.ndim))
+        # each state relative to its own largest modulus of that block; where a block vanishes
+        # by symmetry (K, G at κ = 0; the differences are then rounding noise ~1e-15 σ/h)
+        # relative to 10 % of the block's largest value in the batch
+        level = np.maximum(np.abs(ref).max(axis=axes), 0.1 * np.abs(mine).max())
+        err = np.abs(mine - ref).max(axis=axes) / level
+        assert err.max() < 1e-7, (name, err.max(), int(err.argmax()))
+    # the boundary terms matter: loss of contact with κ ≠ 0 and k_GS ≠ k_MS
+    assert (t.regions.modes == continuum.NC).any()
+
+
+def test_boundary_term_is_needed():
+    # rolling moment jumps from 2 k_GS R κ·n to 0 where contact is lost
+    p = continuum.paper_params(k_gs=800.0, k_ms=800.0)
+    eps = np.diag([0.04, -0.01])
+    kappa = np.array([1.5, 0.5])
+    t = continuum.tangent(p, eps, kappa)
+    _, _, G, _ = _fd(p, eps[None], kappa[None], 1e-7)
+    interior = (coefficients(p, t.regions.bounds, t.regions.modes).Gc
+                * continuum.a_factor(p.nu0, p.R))
+    np.testing.assert_allclose(t.G, G[0], rtol=1e-6, atol=1e-6 * abs(G).max())
+    assert abs(interior - G[0]).max() > 1e-2 * abs(G).max()
+
+
+def test_nu_derivative():
+    p = PARAM_SETS[2]
+    eps, kappa = random_states(p, 20, seed=9)
+    t = continuum.tangent(p, eps, kappa, nu=0.2)
+    h = 1e-6
+    sp = continuum.stress(p, eps, kappa, nu=0.2 + h, method="quadrature")
+    sm = continuum.stress(p, eps, kappa, nu=0.2 - h, method="quadrature")
+    np.testing.assert_allclose(t.dsigma_dnu, (sp.sigma - sm.sigma) / (2 * h), rtol=1e-7,
+                               atol=1e-7 * abs(t.dsigma_dnu).max())
+    np.testing.assert_allclose(t.dcouple_dnu, (sp.couple - sm.couple) / (2 * h), rtol=1e-7,
+                               atol=1e-7 * abs(t.dcouple_dnu).max())
+
+
+def test_isotropic_elastic_moduli_closed_form():
+    # at ε = 0, χ = χ* = 0 all contacts stick: L = a(ν) (2R/π)∫[kn nnnn + kt (δ nn − nnnn)]
+    # ∫ n_a n_b n_c n_d dθ = π/4 (δδ + δδ + δδ), ∫ n n = π δ
+    p = continuum.paper_params()
+    t = continuum.tangent(p, np.zeros((2, 2)), np.zeros(2))
+    a, d = continuum.a_factor(p.nu0, p.R), np.eye(2)
+    sym4 = (np.einsum("ab,el->abel", d, d) + np.einsum("ae,bl->abel", d, d)
+            + np.einsum("al,be->abel", d, d)) * np.pi / 4
+    expected = a * 2 * p.R / np.pi * (p.kn * sym4 + p.kt * (np.pi * np.einsum("ae,bl->abel", d, d)
+                                                           - sym4))
+    np.testing.assert_allclose(t.L, expected, rtol=1e-13, atol=1e-6)
+    # H = a (2R/π)(k_MS + R² kt) π δ ;  K = G = 0
+    np.testing.assert_allclose(t.H, a * 2 * p.R * (p.k_ms + p.R**2 * p.kt) * d, rtol=1e-13)
+    np.testing.assert_allclose([abs(t.K).max(), abs(t.G).max()], 0, atol=1e-8)
