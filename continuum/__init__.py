@@ -10,10 +10,10 @@ from ._contact import (GS_MINUS, GS_PLUS, MODE_NAMES, MS, NC, contact_density, c
                        directions)
 from ._params import (NU_RANGE, ModelParams, a_factor, coordination_number, da_factor_dnu,
                       paper_params)
-from ._regions import Regions, regions
+from ._regions import Regions, regions, transition_angles
 from ._stress import StressState, stress
 from ._tangent import Tangent, tangent
 
 __all__ = ["ModelParams", "paper_params", "coordination_number", "a_factor", "da_factor_dnu",
-           "NU_RANGE", "contact_density", "contact_forces", "directions", "regions", "Regions",
+           "NU_RANGE", "contact_density", "contact_forces", "directions", "regions", "Regions", "transition_angles",
            "stress", "StressState", "tangent", "Tangent", "NC", "MS", "GS_PLUS", "GS_MINUS", "MODE_NAMES"]

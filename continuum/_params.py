@@ -41,7 +41,7 @@ def a_factor(nu, R):
     factor (1 − ν)/(πR) · N/(2π) that multiplies ∫ f n (1 + χ cos 2θ) dθ/π.
 
     >>> round(float(a_factor(0.2, 0.005)), 4)
-    86.496
+    86.4962
     """
     nu = np.asarray(nu, dtype=float)
     return ((1.0 - nu) * _C36 - math.pi**2) / (_DEN * 2.0 * math.pi * R)

@@ -24,7 +24,7 @@ from ._contact import (MODE_NAMES, contact_forces, eval_harmonics,
                        normal_force_harmonics, tangential_displacement_harmonics)
 from ._params import ModelParams
 
-__all__ = ["Regions", "regions", "harmonic_roots"]
+__all__ = ["Regions", "regions", "transition_angles", "harmonic_roots"]
 
 TWO_PI = 2 * np.pi
 _TOL = 1e-14        # relative size below which a harmonic is treated as absent
@@ -137,6 +137,18 @@ def transition_harmonics(p: ModelParams, eps, kappa) -> np.ndarray:
     fn = normal_force_harmonics(p, eps)
     dut = tangential_displacement_harmonics(p, eps, kappa)
     return np.stack([fn, p.kt * dut + p.mu * fn, p.kt * dut - p.mu * fn, dut], -2)
+
+
+def transition_angles(p: ModelParams, eps, kappa) -> np.ndarray:
+    """Roots on [0, 2π) of each transition condition, shape (..., 4, 4), NaN-padded.
+
+    Row order: f^n = 0; k^tΔu^t + μ f^n = 0 (GS+ limit); k^tΔu^t − μ f^n = 0
+    (GS− limit); Δu^t = 0. Angles from m, rad. Only roots where the named
+    condition holds are returned; whether a root separates two modes is read
+    off the regions.
+    """
+    return harmonic_roots(transition_harmonics(p, np.asarray(eps, float),
+                                               np.asarray(kappa, float)))
 
 
 def regions(p: ModelParams, eps, kappa) -> Regions:

@@ -56,8 +56,8 @@ def tangent(params: ModelParams, eps, kappa, nu=None) -> Tangent:
 
     >>> import numpy as np, continuum
     >>> t = continuum.tangent(continuum.paper_params(), np.zeros((2, 2)), np.zeros(2))
-    >>> round(float(t.L[0, 0, 0, 0]) / 1e7, 6)   # a(ν0)·2R kn·3π/4 /π  at ε = 0
-    1.297443
+    >>> round(float(t.L[0, 0, 0, 0]) / 1e7, 6)   # a(ν0)·2R(3kn + kt)/4 at ε = 0
+    3.459848
     """
     p = params
     eps, kappa, nu = as_state(p, eps, kappa, nu)

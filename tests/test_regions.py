@@ -84,3 +84,20 @@ def test_gross_slip_sides_and_frame():
     m2 = continuum.contact_forces(p, theta + 0.1 + np.pi, eps, np.zeros(2))[3]
     np.testing.assert_array_equal(m1, m2)
     np.testing.assert_allclose(width[2], width[3], rtol=1e-12)   # GS+ and GS− mirror
+
+
+def test_transition_angles_satisfy_their_conditions():
+    p = PARAM_SETS[1]
+    eps, kappa = random_states(p, 200, seed=31)
+    roots = continuum.transition_angles(p, eps, kappa)
+    assert roots.shape == (200, 4, 4) and np.isfinite(roots).sum() > 400
+    n, t = continuum.directions(p, np.nan_to_num(roots))
+    trial = (p.f_initial * (1 + p.chi_star * np.cos(2 * np.nan_to_num(roots) + p.phi))
+             + 2 * p.R * p.kn * np.einsum("zcka,zab,zckb->zck", n, eps, n))
+    dut = 2 * p.R * (np.einsum("zckq,zqr,zckr->zck", t, eps, n)
+                     - p.R * np.einsum("zckf,zf->zck", n, kappa))
+    g = np.stack([trial[:, 0], p.kt * dut[:, 1] + p.mu * trial[:, 1],
+                  p.kt * dut[:, 2] - p.mu * trial[:, 2], p.kt * dut[:, 3]], 1)
+    scale = abs(p.f_initial) + p.kn * p.R * abs(eps).max(axis=(1, 2))
+    ok = np.isfinite(roots)
+    assert (abs(g)[ok] / np.broadcast_to(scale[:, None, None], g.shape)[ok]).max() < 1e-12
