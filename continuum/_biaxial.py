@@ -620,7 +620,10 @@ def _band_stage(mat, params, s, onset, th_b):
             reason = "degenerate mode"
             break
         if sense == 0.0:
-            sense = -np.sign(Vunit[1]) * np.sign(g0)   # sign of Δγ that gives ΔV2* < 0
+            # V* is the motion of the y > 0 block relative to the y < 0 block; the
+            # y > 0 block is the upper one when s2 > 0.  Compression: the upper block
+            # moves down, i.e. sign(ΔV2*) = −sign(s2).
+            sense = -np.sign(Vunit[1] * sn[1]) * np.sign(g0)
         dgam = min(s.d_gamma, s.max_band_shear - gamma)
         Om = sense * dgam / g0
         dUp = Om * dVshape
