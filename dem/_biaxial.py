@@ -15,7 +15,7 @@ import numpy as np
 
 from ._boundary import Membrane
 from ._config import BiaxialConfig
-from ._engine import Contacts, Engine
+from ._engine import SLIDING_TOL, Contacts, Engine, contact_modes
 from ._packing import WALL_RADIUS, Packing
 from ._rolling import RollingSpring
 from ._snapshot import BOUNDARY_IDS, Snapshot
@@ -23,7 +23,6 @@ from ._units import Units
 
 __all__ = ["Biaxial", "SimulationError", "SLIDING_TOL"]
 
-SLIDING_TOL = 1e-9  # sliding when |f_t| >= (1 - SLIDING_TOL) mu |f_n|
 MEMBRANE_GAP = 1.0  # membrane enters between two disks with a surface gap > 1 d
 KE_RATIO_MAX = 1e-3  # kinetic energy / (p A) above this: blow-up
 INERTIAL_MAX = 1e-2
@@ -131,6 +130,7 @@ class Biaxial:
         self._mload = None
         self.acc = _Acc()
         self.acc.reset()
+        self.s22_ema = -1.0
         self.area = w_box * h_box
         self._refresh_geometry(detect=True)
 
@@ -141,6 +141,14 @@ class Biaxial:
         n = self.n
         self.engine.extra[self.i_bot - n].velocity = (0.0, v)
         self.engine.extra[self.i_top - n].velocity = (0.0, -v)
+
+    def servo_platens(self, v_max: float, target: float = 1.0) -> None:
+        """Stress-controlled platens (used while holding): move them at up to
+        ``v_max`` each so that the axial stress (exponential moving average
+        over about 10 steps) approaches ``-target``; full speed beyond a 10 %
+        error."""
+        err = (target + self.s22_ema) / target  # > 0: too little compression
+        self.set_platen_speed(v_max * min(max(err / 0.1, -1.0), 1.0))
 
     def _refresh_geometry(self, detect: bool, full: bool = True) -> None:
         if full:
@@ -228,7 +236,9 @@ class Biaxial:
         fb, jb = f[bd], c.j[bd]
         w, h = self.width, self.height
         # traction of the platens on the specimen: sigma_{a2} on top, -sigma_{a2} on bottom
-        a.plat += 0.5 * (fb[jb == self.i_top].sum(axis=0) - fb[jb == self.i_bot].sum(axis=0)) / w
+        plat = 0.5 * (fb[jb == self.i_top].sum(axis=0) - fb[jb == self.i_bot].sum(axis=0)) / w
+        a.plat += plat
+        self.s22_ema = 0.9 * self.s22_ema + 0.1 * float(plat[1])
         if not self.flexible:
             a.lat += 0.5 * (fb[jb == self.i_right].sum(axis=0) - fb[jb == self.i_left].sum(axis=0)) / h
 
@@ -293,8 +303,7 @@ class Biaxial:
             jj[sel] = BOUNDARY_IDS[name]
             kind[sel] = name
         mu = np.where(j < n, self.mu, np.where((j == self.i_bot) | (j == self.i_top), self.mu_platen, 0.0))
-        slide = (mu > 0) & (np.abs(ft) >= (1.0 - SLIDING_TOL) * mu * np.abs(fn))
-        mode = np.where(slide, np.where(ft > 0, "GS+", "GS-"), "MS")
+        mode, slide = contact_modes(fn, ft, mu)
         if self.flexible and self._mload is not None:
             fm = self._mload.force
             mag = np.hypot(fm[:, 0], fm[:, 1])
@@ -368,8 +377,9 @@ class Biaxial:
         st = {"pos": self._pos[:n], "angle": self._ang[:n], "vel": self._vel[:n],
               "omega": self._om[:n], "platens": np.array([self.y_bot, self.y_top]),
               "step": np.array(self.step_count), "platen_speed": np.array(self.platen_speed)}
-        if self.flexible:
-            st["walls"] = np.array([np.nan, np.nan])
+        if self.flexible:  # the extent of the disks stands for the (absent) walls
+            st["walls"] = np.array([np.min(self._pos[:n, 0] - self.radii),
+                                    np.max(self._pos[:n, 0] + self.radii)])
             st["wall_vel"] = np.array([0.0, 0.0])
         else:
             st["walls"] = np.array([self.x_left, self.x_right])

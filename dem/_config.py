@@ -87,8 +87,9 @@ class BiaxialConfig:
     solver_iterations : int
         pymunk solver iterations per step.
     hold_steps : int
-        Steps at rest (platens fixed) before loading; the first history row
-        averages over them (the isotropic state).
+        Steps before loading with the platens servo-controlled to the
+        confining pressure; the first history row (the isotropic state)
+        averages over the second half of them.
     membrane_update_every : int
         Steps between two detections of the flexible boundary.
     checkpoint_every_s : float, s
@@ -125,7 +126,7 @@ class BiaxialConfig:
     compaction_friction: float = 0.0
     dt_scaled: float = 0.02
     solver_iterations: int = 10
-    hold_steps: int = 200
+    hold_steps: int = 1000
     membrane_update_every: int = 50
     checkpoint_every_s: float = 120.0
 

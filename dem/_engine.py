@@ -17,7 +17,7 @@ import numpy as np
 import pymunk
 import pymunk.batch as pb
 
-__all__ = ["Engine", "Contacts", "WALL_GROUP"]
+__all__ = ["Engine", "Contacts", "WALL_GROUP", "contact_modes", "SLIDING_TOL"]
 
 WALL_GROUP = 1  # shape-filter group of all boundary bodies: they never collide
 _BF = pb.BodyFields
@@ -26,6 +26,24 @@ _STATE_FIELDS = _BF.POSITION | _BF.ANGLE | _BF.VELOCITY | _BF.ANGULAR_VELOCITY
 _ARB_INT = _AF.BODY_A_ID | _AF.BODY_B_ID | _AF.CONTACT_COUNT
 _ARB_FLOAT = _AF.TOTAL_IMPULSE | _AF.NORMAL
 _ARB_FLOAT_PTS = _AF.TOTAL_IMPULSE | _AF.NORMAL | _AF.POINT_A_1 | _AF.POINT_B_1
+SLIDING_TOL = 1e-9  # sliding when |f_t| >= (1 - SLIDING_TOL) mu |f_n|
+
+
+def contact_modes(fn: np.ndarray, ft: np.ndarray, mu: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    """Contact mode labels and sliding flags.
+
+    Sliding (gross slip) when mu > 0 and |f_t| >= (1 - SLIDING_TOL) mu |f_n|
+    (pymunk clamps exactly on the Coulomb cone); labelled ``GS+`` / ``GS-``
+    by the sign of f_t, else ``MS``.  Frictionless contacts are ``MS``.
+
+    >>> m, s = contact_modes(np.array([-1.0, -1.0, -1.0]), np.array([0.2, 0.5, -0.5]), 0.5)
+    >>> m.tolist(), s.tolist()
+    (['MS', 'GS+', 'GS-'], [False, True, True])
+    """
+    mu = np.broadcast_to(np.asarray(mu, float), np.shape(fn))
+    slide = (mu > 0) & (np.abs(ft) >= (1.0 - SLIDING_TOL) * mu * np.abs(fn))
+    mode = np.where(slide, np.where(ft > 0, "GS+", "GS-"), "MS")
+    return mode, slide
 
 
 @dataclass

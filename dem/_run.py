@@ -235,11 +235,19 @@ class _Loop:
         _write_status(self.out, "running", step=sim.step_count)
         try:
             if self.k_next == 0:
-                for _ in range(cfg.hold_steps):
+                # hold: platens servo-controlled to the confining pressure (the
+                # switch from compaction walls to this boundary relaxes the
+                # axial stress); the first row averages the second half
+                rate = cfg.inertial_number  # internal units: I = strain rate
+                v_max = 0.5 * rate * sim.height
+                for s in range(cfg.hold_steps):
+                    if s == cfg.hold_steps // 2:
+                        sim.take_interval()
+                    sim.servo_platens(v_max)
                     sim.step()
                     if sim.step_count % _CHECK_EVERY == 0:
                         sim.check()
-                rate = cfg.inertial_number  # internal units: I = strain rate
+                sim.set_platen_speed(0.0)
                 spo = max(1, int(round(cfg.output_every / (rate * cfg.dt_scaled))))
                 self.ref = {"H0": sim.height, "W0": sim.width, "rate": rate,
                             "steps_per_output": spo,

@@ -153,7 +153,7 @@ class Snapshot:
             arrays["p_" + k] = self._particles[k].to_numpy()
         for k in CONTACT_COLUMNS:
             v = self._contacts[k].to_numpy()
-            arrays["c_" + k] = v.astype("U8") if k in _STR_C else v
+            arrays["c_" + k] = v.astype("U16") if k in _STR_C else v
         scalars = {}
         for k, v in self.boundary.items():
             if np.ndim(v) == 0:

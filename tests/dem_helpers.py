@@ -1,0 +1,45 @@
+"""Shared helpers for the dem tests (small, fast configurations)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+
+import dem
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def small_config(**changes) -> dem.BiaxialConfig:
+    """A few hundred disks, a few thousand steps."""
+    base = dict(n_particles=300, axial_strain_max=0.004, output_every=0.001,
+                hold_steps=400, checkpoint_every_s=1e6)
+    base.update(changes)
+    return dem.BiaxialConfig(**base)
+
+
+def run_in_subprocess(config: dem.BiaxialConfig, out_dir: Path, timeout: float = 300.0,
+                      wait: bool = True):
+    """Run ``dem.run_biaxial`` in a fresh Python process (its own memory
+    layout, so pymunk's arbiter order differs from ours)."""
+    code = textwrap.dedent(f"""
+        import dem
+        cfg = dem.BiaxialConfig.from_json({config.to_json()!r})
+        dem.run_biaxial(cfg, {str(out_dir)!r}, progress=False, overwrite=True)
+    """)
+    args = [sys.executable, "-c", code]
+    if wait:
+        return subprocess.run(args, cwd=REPO, capture_output=True, text=True, timeout=timeout,
+                              check=True)
+    return subprocess.Popen(args, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+
+
+def snapshot_arrays(run: dem.Run, k: int) -> dict[str, np.ndarray]:
+    s = run.snapshot(k)
+    out = {f"p_{c}": s.particles[c].to_numpy() for c in dem.PARTICLE_COLUMNS}
+    out.update({f"c_{c}": s.contacts[c].to_numpy() for c in dem.CONTACT_COLUMNS})
+    return out
