@@ -208,27 +208,32 @@ def a_coefficients(L, K, G, H, sigma, theta_b) -> BandCoefficients:
     BandCoefficients
     """
     L, K, G, H, sigma, s = _broadcast_blocks(L, K, G, H, sigma, theta_b)
-    P = np.einsum("...abij,...b,...j->...ai", L, s, s) + geometric_matrix(sigma, s)
+    # matmul-based contractions (einsum with broadcast ellipses is ~10x slower here)
+    ss = (s[..., :, None] * s[..., None, :]).reshape(s.shape[:-1] + (4, 1))     # s_b s_j
+    Lr = np.swapaxes(L, -3, -2).reshape(L.shape[:-4] + (4, 4))                   # (a i),(b j)
+    Pv = (Lr @ ss)[..., 0]
+    P = Pv.reshape(Pv.shape[:-1] + (2, 2)) + geometric_matrix(sigma, s)
     Lw = L[..., 0, 1] - L[..., 1, 0]  # (..., a, b): L_ab12 − L_ab21
-    A32 = np.einsum("...ab,...b->...a", Lw, s)
-    A31 = np.einsum("...abl,...b,...l->...a", K, s, s)
-    r1 = np.einsum("...lek,...l,...k->...e", G, s, s)
+    A32 = (Lw @ s[..., :, None])[..., 0]
+    A31 = (K.reshape(K.shape[:-3] + (2, 4)) @ ss)[..., 0]
+    r1 = (np.swapaxes(G, -3, -2).reshape(G.shape[:-3] + (2, 4)) @ ss)[..., 0]
     Lskew = L[..., 0, 1, :, :] - L[..., 1, 0, :, :]  # (..., e, k): L_12ek − L_21ek
-    r2 = -np.einsum("...ek,...k->...e", Lskew, s)
-    A331 = np.einsum("...la,...l,...a->...", H, s, s)
+    r2 = -(Lskew @ s[..., :, None])[..., 0]
+    A331 = (H.reshape(H.shape[:-2] + (1, 4)) @ ss)[..., 0, 0]
     Gw = G[..., :, 0, 1] - G[..., :, 1, 0]
     Kskew = K[..., 0, 1, :] - K[..., 1, 0, :]
-    A332 = np.einsum("...l,...l->...", Gw - Kskew, s)
+    A332 = ((Gw - Kskew) * s).sum(-1)
     A333 = -(Lw[..., 0, 1] - Lw[..., 1, 0])
-    # A333 has no s-dependence: broadcast it to the common shape.
-    shape = A331.shape
+    # broadcast everything to the common (states × angles) shape
+    shape = np.broadcast_shapes(P.shape[:-2], A32.shape[:-1], A31.shape[:-1], r1.shape[:-1],
+                                r2.shape[:-1], A331.shape, A332.shape, A333.shape)
     return BandCoefficients(
-        P=P,
+        P=np.broadcast_to(P, shape + (2, 2)),
         A32=np.broadcast_to(A32, shape + (2,)),
         A31=np.broadcast_to(A31, shape + (2,)),
         r1=np.broadcast_to(r1, shape + (2,)),
         r2=np.broadcast_to(r2, shape + (2,)),
-        A331=A331,
+        A331=np.broadcast_to(A331, shape),
         A332=np.broadcast_to(A332, shape),
         A333=np.broadcast_to(A333, shape),
     )

@@ -185,7 +185,7 @@ class BiaxialSettings:
     max_thickness_d: float = 40.0
     dy_d: float = 0.05
     profile_shears: tuple = (0.1, 0.2, 0.4, 0.6, 0.8)
-    newton_rtol: float = 1e-12
+    newton_rtol: float = 1e-11
 
     def __post_init__(self):
         if not self.d_eps22 < 0:
@@ -380,6 +380,7 @@ def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, **opt
     bif = None       # (e22_prev, e22_cur) bracketing the first crossing (critical angle)
     onset = None     # bracketing the crossing at the band angle actually used
     e11, e11_prev = 0.0, 0.0
+    hist_e11 = []
     e22_prev = 0.0
     prev_state = None
     i = 0
@@ -391,7 +392,14 @@ def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, **opt
         e22 = i * s.d_eps22
         if e22 < s.eps22_limit:
             break
-        guess = e11 + (e11 - e11_prev) if i > 1 else 0.0
+        # quadratic extrapolation of ε11(ε22) from the last three increments
+        hist_e11.append(e11)
+        if len(hist_e11) >= 3:
+            guess = 3 * hist_e11[-1] - 3 * hist_e11[-2] + hist_e11[-3]
+        elif len(hist_e11) == 2:
+            guess = 2 * hist_e11[-1] - hist_e11[-2]
+        else:
+            guess = e11
         try:
             e11_new, nu, st, dnu = hom.solve(e22, guess)
         except ValueError as exc:   # ν left the range of (2.16): 0 ≤ N ≤ 6
@@ -441,8 +449,10 @@ def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, **opt
         th_b = math.radians(bifurcation["band_angle_deg"])
         band, profiles, final = _band_stage(mat, params, s, onset_info, th_b)
         if len(band):
-            bifurcation["thickness_initial_d"] = float(band["thickness_d"].iloc[0])
-            bifurcation["thickness_final_d"] = float(band["thickness_d"].iloc[-1])
+            Dd = band["thickness_d"].dropna()
+            bifurcation["thickness_initial_d"] = float(Dd.iloc[0])
+            bifurcation["thickness_final_d"] = float(Dd.iloc[-1])   # last state with a band mode
+            bifurcation["thickness_min_d"] = float(Dd.min())
             bifurcation["band_shear_final"] = float(band["shear"].iloc[-1])
         bifurcation["band_stop_reason"] = final["reason"]
     else:
@@ -598,6 +608,8 @@ def _band_stage(mat, params, s, onset, th_b):
         disc = float(ch.disc)
         D_full = float(_band.band_thickness(ch.k, s.reading)) if disc < 0 else np.inf
         D = min(D_full, cap)
+        if disc >= 0 and step > 0:
+            D = D_full = np.nan     # no band mode at this state (recorded, then stop)
         d_b = 0.5 * D
         rows.append(_band_row(step, gamma, D, D_full, d, nu_c, omega, y, d_b, V, st, ch, eps_c, kap_c,
                               u, sn, eb, dU, ic, params, J_bif, nu_field))
@@ -638,6 +650,9 @@ def _band_stage(mat, params, s, onset, th_b):
         rows[-1]["dV1_star"], rows[-1]["dV2_star"], rows[-1]["Omega"] = float(dV[0]), float(dV[1]), float(Om)
         gamma += dgam
         step += 1
+    if prof and prof[-1]["increment"] != step:   # always keep the last state's profile
+        _store_profile(prof, step, gamma, y, d, omega, dU, dom, u, sn, eb, nu_field,
+                       rows[-1]["thickness"] if rows else np.inf)
     final = {"reason": reason, "eps": last_ok[0], "kappa": last_ok[1], "nu": last_ok[2]}
     band = pd.DataFrame(rows)
     profiles = pd.DataFrame(prof)
@@ -646,16 +661,16 @@ def _band_stage(mat, params, s, onset, th_b):
 
 def _band_row(step, gamma, D, D_full, d, nu_c, omega, y, d_b, V, st, ch, eps_c, kap_c, u, sn, eb, dU,
               ic, params, J_bif, nu_field):
-    inside = np.abs(y) <= d_b
+    inside = np.abs(y) <= d_b if np.isfinite(d_b) else np.zeros(y.shape, bool)
     nu_y = nu_field(dU @ sn)
     sig = st.sigma
     gsign = 1.0 if (u[-1] - u[0]) @ eb >= 0 else -1.0   # report the shear as positive
     return {"increment": step, "shear": gamma, "shear_signed": gsign * gamma,
             "thickness": D, "thickness_d": D / d, "thickness_uncapped_d": D_full / d,
-            "nu_centre": nu_c, "nu_band_mean": float(np.mean(nu_y[inside])) if inside.any() else nu_c,
+            "nu_centre": nu_c, "nu_band_mean": float(np.mean(nu_y[inside])) if inside.any() else np.nan,
             "V1_star": float(V[0]), "V2_star": float(V[1]),
             "slip": float(V @ eb), "opening": float(V @ sn),
-            "shear_band_mean": float(np.mean(dU[inside] @ eb)) if inside.any() else 0.0,
+            "shear_band_mean": float(np.mean(dU[inside] @ eb)) if inside.any() else np.nan,
             "rotation_centre": float(omega[ic]),
             "sigma11": float(sig[0, 0]), "sigma22": float(sig[1, 1]), "sigma12": float(sig[0, 1]),
             "sigma21": float(sig[1, 0]), "couple1": float(st.couple[0]), "couple2": float(st.couple[1]),

@@ -49,7 +49,8 @@ def test_printed_geometric_terms_hold_only_in_principal_axes():
     tau = S[:, 0, 1]
     extra = tau[:, None, None] * np.stack([np.stack([s1 * s2, -s1**2], -1),
                                             np.stack([-s2**2, s1 * s2], -1)], -2)
-    np.testing.assert_allclose(gen.P - prn.P, extra, rtol=1e-10, atol=1e-9)
+    # the difference of two O(|P|) numbers: round-off is ~1e-16·|P|
+    np.testing.assert_allclose(gen.P - prn.P, extra, rtol=1e-10, atol=1e-13 * np.abs(prn.P).max())
     for f in FIELDS[1:]:
         np.testing.assert_allclose(getattr(gen, f), getattr(prn, f), rtol=1e-12, atol=1e-6, err_msg=f)
 

@@ -1,0 +1,208 @@
+"""The biaxial test (continuum/_biaxial.py) with the paper's scenario.
+
+Tolerances on the paper's statements are justified in docs/paper-reproduction.md.
+"""
+
+import math
+import tomllib
+from dataclasses import fields
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import continuum
+from continuum import _band
+from continuum._biaxial import (BiaxialResult, BiaxialSettings, biaxial, void_ratio,
+                                void_ratio_gradient)
+
+ROOT = Path(__file__).resolve().parents[1]
+SIGMA_ISO = -8.6496e5
+
+
+def paper_scenario():
+    cfg = tomllib.loads((ROOT / "scenarios" / "paper.toml").read_text())
+    names = {f.name for f in fields(continuum.ModelParams)}
+    model = {k: v for k, v in cfg["model"].items() if k in names}
+    return continuum.ModelParams(**model), dict(cfg.get("biaxial", {}))
+
+
+@pytest.fixture(scope="module")
+def paper_run():
+    params, opts = paper_scenario()
+    band_angle = opts.pop("band_angle_deg", None)
+    max_shear = opts.pop("max_band_shear", 0.8)
+    return params, biaxial(params, band_angle=band_angle, max_band_shear=max_shear, **opts)
+
+
+def test_scenario_holds_the_papers_stated_parameters():
+    p, _ = paper_scenario()
+    np.testing.assert_allclose([p.chi, p.chi_star, p.phi, p.nu0, p.R, p.kn, p.kt],
+                               [0, 0, 0, 0.2, 0.005, 4e7, 4e7], rtol=0, atol=0)
+    np.testing.assert_allclose(p.f_initial, -p.R * p.kn / 20, rtol=1e-15)
+    np.testing.assert_allclose(p.m_angle, math.pi / 2, rtol=1e-15)
+
+
+def test_isotropic_start(paper_run):
+    _, r = paper_run
+    h0 = r.history.iloc[0]
+    np.testing.assert_allclose([h0.sigma11, h0.sigma22], [SIGMA_ISO, SIGMA_ISO], rtol=1e-5)
+    assert h0.width_MS_deg == pytest.approx(360.0, abs=1e-9)
+
+
+def test_mixed_control_holds_sigma11(paper_run):
+    _, r = paper_run
+    h = r.history
+    s0 = r.bifurcation["sigma11_0"]
+    np.testing.assert_allclose(h["sigma11"], s0, rtol=1e-9, atol=0)
+    assert (h["eps22"].diff().dropna() < 0).all()
+    assert len(h) > 500
+
+
+def test_void_ratio_follows_the_exact_appendix_formula(paper_run):
+    p, r = paper_run
+    h = r.history
+    exact = 1 - (1 - p.nu0) / ((1 + h.eps11) * (1 + h.eps22))
+    np.testing.assert_allclose(h.nu, exact, rtol=1e-14)
+
+
+def test_void_ratio_forms_agree_to_first_order():
+    H = np.diag([2e-5, -5e-5])
+    a, b = void_ratio(0.2, H, "exact"), void_ratio(0.2, H, "approx")
+    # difference is second order: (1−ν0)[(tr H)² − det H] ≈ 1e-9
+    np.testing.assert_allclose(a, b, rtol=0, atol=5e-9)
+    with pytest.raises(ValueError, match="nu_form"):
+        void_ratio(0.2, H, "linear")
+
+
+def test_void_ratio_gradient_matches_finite_differences():
+    H = np.array([[0.05, 0.0], [0.0, -0.12]])
+    g = void_ratio_gradient(0.2, H, "exact")
+    h = 1e-7
+    fd = np.zeros((2, 2))
+    for q in range(2):
+        for r_ in range(2):
+            dH = np.zeros((2, 2))
+            dH[q, r_] = h
+            fd[q, r_] = (void_ratio(0.2, H + dH) - void_ratio(0.2, H - dH)) / (2 * h)
+    np.testing.assert_allclose(g, fd, rtol=1e-7, atol=1e-12)
+
+
+def test_paper_void_ratio_decrease_at_bifurcation(paper_run):
+    """Paper: 'decrease in void ratio of 0.05' before bifurcation (one significant figure)."""
+    _, r = paper_run
+    b = r.bifurcation
+    assert b["found"]
+    np.testing.assert_allclose(b["delta_nu"], -0.05, rtol=0, atol=0.005)
+    # at the paper's band angle the band forms later; the void ratio is then again ≈ −0.05
+    np.testing.assert_allclose(b["onset_delta_nu"], -0.05, rtol=0, atol=0.005)
+    assert b["onset_eps22"] < b["eps22"]
+
+
+def test_paper_bifurcation_angle(paper_run):
+    """Critical angle of the first bifurcation (the paper does not state it; its Fig. 5
+    uses θb = 65°). Regression value 56.0° (or the conjugate 124.0°), ±0.3° (grid 0.1°
+    plus bisection tolerance)."""
+    _, r = paper_run
+    th = r.bifurcation["theta_deg"]
+    np.testing.assert_allclose(min(th, 180 - th), 56.0, rtol=0, atol=0.3)
+    assert r.bifurcation["band_angle_deg"] == 65.0
+
+
+def test_paper_band_thickness_at_65(paper_run):
+    """Paper: the thickness at 65° approaches 4–5 particle diameters. With the scenario's
+    rolling stiffness the model's thickness is in [4, 5] d at band shear 0.05; it narrows
+    monotonically from the cap and the band mode is lost near shear 0.084 (see
+    docs/paper-reproduction.md: the paper's shear 0.8 is not reached)."""
+    _, r = paper_run
+    b = r.band
+    D = b.set_index(b["shear"].round(6))["thickness_d"]
+    assert 4.0 <= D.loc[0.05] <= 5.0
+    inner = b[(b.shear > 0) & (b.thickness_d < r.settings["max_thickness_d"])]
+    assert (inner["thickness_d"].diff().dropna() <= 1e-9).all()
+    assert r.bifurcation["band_stop_reason"].startswith("mode lost")
+    np.testing.assert_allclose(r.bifurcation["band_shear_final"], 0.084, rtol=0, atol=0.006)
+
+
+def test_dilation_in_the_band(paper_run):
+    _, r = paper_run
+    b = r.band
+    assert b["nu_centre"].iloc[-1] > b["nu_centre"].iloc[0] + 0.03
+    assert (b["nu_band_mean"].diff().dropna() > 0).all()
+    assert (b["opening"].iloc[1:] > 0).all()          # the blocks separate
+
+
+def test_stage2_contact_modes(paper_run):
+    """Paper: contacts lost perpendicular to the compression, microslip shrinks to a
+    narrow angle around the compression axis (x2) by the bifurcation point."""
+    _, r = paper_run
+    st = r.stages["states"].set_index("stage")
+    assert st.loc[2, "width_NC_deg"] > 90
+    assert st.loc[2, "width_MS_deg"] < 20
+    f = r.stages["forces"]
+    s2 = f[f.stage == 2]
+    mode_at = lambda deg: s2.iloc[int(np.argmin(np.abs(s2.theta_deg - deg)))]["mode"]
+    assert mode_at(0.0) == "NC" and mode_at(180.0) == "NC"
+    assert mode_at(90.0) == "MS" and mode_at(270.0) == "MS"
+    # normal force maximal along the compression axis
+    th_max = s2.theta_deg.iloc[int(np.argmin(s2.fn))]
+    assert min(abs(th_max - 90), abs(th_max - 270)) < 1.0
+
+
+def test_curvature_blocks_vanish_at_homogeneous_states(paper_run):
+    """OPEN 3: with κ = 0 and π-periodic regions, K = ∂σ/∂κ and G = ∂μ/∂ε are zero, so
+    the paper's A_131 = A_231 = 0 (and A_3η1 = 0) hold at the band centre."""
+    p, r = paper_run
+    b = r.bifurcation
+    t = continuum.tangent(p, np.diag([b["eps11"], b["eps22"]]), np.zeros(2), nu=b["nu"])
+    scale = np.abs(t.L).max() * p.R
+    np.testing.assert_allclose(t.K, 0.0, rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(t.G, 0.0, rtol=0, atol=1e-12 * scale)
+
+
+def test_save_load_roundtrip(paper_run, tmp_path):
+    _, r = paper_run
+    r.save(tmp_path / "run")
+    back = BiaxialResult.load(tmp_path / "run")
+    for name in ("history", "band", "profiles"):
+        pd.testing.assert_frame_equal(getattr(r, name), getattr(back, name), check_dtype=False,
+                                      rtol=1e-12)
+    for k in ("states", "regions", "forces"):
+        pd.testing.assert_frame_equal(r.stages[k].reset_index(drop=True), back.stages[k],
+                                      check_dtype=False, rtol=1e-12)
+    assert back.bifurcation["theta_deg"] == pytest.approx(r.bifurcation["theta_deg"], rel=1e-15)
+    assert (tmp_path / "run" / "result.json").exists()
+
+
+def test_mirror_symmetric_bands():
+    """Bands at θ and 180° − θ are mirror images: V1*, V2* and ω flip, thickness equal."""
+    p, _ = paper_scenario()
+    kw = dict(max_band_shear=0.02, d_eps22=-1e-3, bisection_steps=12)
+    a = biaxial(p, band_angle=60.0, **kw).band
+    b = biaxial(p, band_angle=120.0, **kw).band
+    np.testing.assert_allclose(a.thickness_d, b.thickness_d, rtol=1e-9)
+    np.testing.assert_allclose(a.V1_star, b.V1_star, rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(a.V2_star, -b.V2_star, rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(a.rotation_centre, -b.rotation_centre, rtol=1e-9, atol=1e-15)
+    # compression: the upper block moves down
+    assert (a.V2_star.iloc[1:] < 0).all()
+
+
+def test_settings_validation():
+    with pytest.raises(ValueError, match="d_eps22"):
+        BiaxialSettings(d_eps22=1e-3)
+    with pytest.raises(ValueError, match="reading"):
+        BiaxialSettings(reading="third")
+    with pytest.raises(ValueError, match="band_angle_deg"):
+        BiaxialSettings(band_angle_deg=190.0)
+
+
+@pytest.mark.slow
+def test_band_stage_converges_with_the_shear_increment():
+    p, _ = paper_scenario()
+    r1 = biaxial(p, band_angle=65.0, max_band_shear=0.06, d_gamma=2e-3)
+    r2 = biaxial(p, band_angle=65.0, max_band_shear=0.06, d_gamma=1e-3)
+    d1 = r1.band.set_index(r1.band.shear.round(6)).thickness_d.loc[0.05]
+    d2 = r2.band.set_index(r2.band.shear.round(6)).thickness_d.loc[0.05]
+    np.testing.assert_allclose(d1, d2, rtol=0.02)
