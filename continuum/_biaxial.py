@@ -210,7 +210,13 @@ class BiaxialResult:
     bifurcation : dict (eps11, eps22, nu, delta_nu, theta_deg, stress ratio, ...)
     band : DataFrame, one row per band increment (stage 2 → 3)
     profiles : DataFrame (long): increment, shear, y, y_d, rotation, shear_strain, nu, ...
-    stages : dict of DataFrames: "states", "regions", "forces" (column ``stage`` = 1, 2, 3)
+    stages : dict of DataFrames: "states", "regions", "forces" (column ``stage``):
+        1 = start (ε = 0), 2 = onset of the band that is followed (the first
+        bifurcation when ``band_angle`` is None, else the onset at that angle),
+        3 = band centre at the end of the band stage (``max_band_shear``, or the
+        last state with a band mode when the mode is lost first).
+        ``forces``: fn, ft (N), M, mode at θ from x1 over [0, 2π];
+        ``regions``: mode intervals with angles from m and from x1 (deg).
     params : dict of the model parameters; settings : dict; info : dict (timing, counters)
     """
 
@@ -462,7 +468,9 @@ def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, **opt
     # --- stages
     t3 = time.perf_counter()
     stage_states = [(1, np.zeros((2, 2)), np.zeros(2), params.nu0)]
-    if bif is not None:
+    if onset_info is not None:   # stage 2: onset of the band actually followed
+        stage_states.append((2, onset_info["_state"][0], np.zeros(2), onset_info["nu"]))
+    elif bif is not None:
         stage_states.append((2, crit["_state"][0], np.zeros(2), crit["nu"]))
     if final is not None and final.get("eps") is not None:
         stage_states.append((3, final["eps"], final["kappa"], final["nu"]))
