@@ -15,7 +15,7 @@ from ._engine import Engine
 from ._io import DemFileError, atomic_save_npz, load_npz
 from ._units import Units
 
-__all__ = ["Packing", "make_packing", "load_packing"]
+__all__ = ["Packing", "make_packing", "load_packing", "tune_void_fraction"]
 
 WALL_RADIUS = 1.0  # half-thickness of boundary segments, internal units (2 R)
 _PLACEMENT_FRACTION = 0.40
@@ -103,6 +103,48 @@ def make_packing(config: BiaxialConfig, path: str | os.PathLike | None = None,
     if path is not None:
         p.save(path)
     return p
+
+
+def tune_void_fraction(config: BiaxialConfig, target: float, tol: float = 0.005,
+                       path: str | os.PathLike | None = None,
+                       max_iter: int = 10) -> tuple[BiaxialConfig, Packing]:
+    """Find the compaction friction giving a packing of void fraction
+    ``target`` (box void fraction, the paper's nu) within ``tol``.
+
+    Bisection on ``compaction_friction`` in [0, 1] (the void fraction grows
+    with it); each trial is a full compaction.  Returns the configuration
+    with that friction and its packing (saved to ``path`` if given).
+    Raises ``ValueError`` when ``target`` is outside what [0, 1] reaches.
+    """
+    _check = (0.0 < target < 1.0) and (0.0 < tol < 0.1)
+    if not _check:
+        raise ValueError(f"target = {target!r}, tol = {tol!r}; expected 0 < target < 1, 0 < tol < 0.1")
+    lo_c, hi_c = config.replace(compaction_friction=0.0), config.replace(compaction_friction=1.0)
+    lo, hi = _compact(lo_c), _compact(hi_c)
+    best = min(((lo_c, lo), (hi_c, hi)), key=lambda cp: abs(cp[1].void_fraction - target))
+    if not lo.void_fraction - tol <= target <= hi.void_fraction + tol:
+        raise ValueError(f"target = {target!r}; compaction friction 0 ... 1 gives void fractions "
+                         f"{lo.void_fraction:.4f} ... {hi.void_fraction:.4f}")
+    a, b = 0.0, 1.0
+    for _ in range(max_iter):
+        if abs(best[1].void_fraction - target) <= tol:
+            break
+        m = 0.5 * (a + b)
+        cm = config.replace(compaction_friction=m)
+        pm = _compact(cm)
+        if abs(pm.void_fraction - target) < abs(best[1].void_fraction - target):
+            best = (cm, pm)
+        if pm.void_fraction < target:
+            a = m
+        else:
+            b = m
+    cfg, pk = best
+    if abs(pk.void_fraction - target) > tol:
+        raise ValueError(f"target = {target!r}: best void fraction {pk.void_fraction:.4f} "
+                         f"(compaction friction {cfg.compaction_friction}) after {max_iter} trials")
+    if path is not None:
+        pk.save(path)
+    return cfg, pk
 
 
 def radii_for(config: BiaxialConfig, rng: np.random.Generator) -> np.ndarray:
