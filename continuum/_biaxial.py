@@ -54,7 +54,12 @@ def void_ratio(nu0: float, H, form: str = "exact"):
 
     ``form="exact"``: ``ν = 1 − (1 − ν0)/J``, ``J = det(I + H)`` — the exact
     content of ``ν − ν0 = (1 − ν)(Area − Area0)/Area0`` (particle area
-    constant).  ``form="approx"``: ``ν = ν0 + (1 − ν0)(H11 + H22)``.
+    constant), reading H as a displacement gradient on the initial cell.
+    ``form="approx"``: ``ν = ν0 + (1 − ν0)(H11 + H22)`` (the Appendix's
+    approximation).  ``form="log"``: ``ν = 1 − (1 − ν0) exp(−(H11 + H22))``,
+    the integral of the rate form ``dν = (1 − ν) d(tr ε)`` of the same
+    formula (area changes accumulated on the current cell).  All three agree
+    to first order in H.
 
     Parameters
     ----------
@@ -73,19 +78,25 @@ def void_ratio(nu0: float, H, form: str = "exact"):
         return 1.0 - (1.0 - nu0) / J
     if form == "approx":
         return nu0 + (1.0 - nu0) * (H[..., 0, 0] + H[..., 1, 1])
-    raise ValueError(f"nu_form = {form!r}; expected 'exact' or 'approx'")
+    if form == "log":
+        return 1.0 - (1.0 - nu0) * np.exp(-(H[..., 0, 0] + H[..., 1, 1]))
+    raise ValueError(f"nu_form = {form!r}; expected 'exact', 'approx' or 'log'")
 
 
 def void_ratio_gradient(nu0: float, H, form: str = "exact"):
     """``∂ν/∂H_qr`` (symmetrised), shape ``(..., 2, 2)``, for the tangent feedback.
 
-    Exact: ``(1 − ν0)/J · sym((I + H)^{-T})``; approximate: ``(1 − ν0) I``.
+    Exact: ``(1 − ν0)/J · sym((I + H)^{-T})``; approximate: ``(1 − ν0) I``;
+    log: ``(1 − ν) I``.
     Since the Cosserat strain differs from H by ``e_qr ω`` and ``tr e = 0``,
     the symmetric part is what multiplies ``ε̇`` (exact for diagonal H).
     """
     H = np.asarray(H, dtype=float)
     if form == "approx":
         return np.broadcast_to((1.0 - nu0) * np.eye(2), H.shape).copy()
+    if form == "log":
+        c = (1.0 - nu0) * np.exp(-(H[..., 0, 0] + H[..., 1, 1]))
+        return c[..., None, None] * np.eye(2)
     F = np.eye(2) + H
     J = F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]
     cof = np.stack([np.stack([F[..., 1, 1], -F[..., 1, 0]], -1),
@@ -160,7 +171,7 @@ class BiaxialSettings:
     max_band_shear      stop the band stage at this band-centre shear strain
     d_eps22             axial strain increment of the homogeneous stage (< 0)
     eps22_limit         give up (no bifurcation) beyond this axial strain
-    nu_form             "exact" or "approx" void-ratio formula (Appendix)
+    nu_form             "exact", "approx" or "log" void-ratio formula (Appendix; see void_ratio)
     nu_in_tangent       add ∂σ/∂ν ∂ν/∂ε to the tangent used for bifurcation
     reading             "half" (D = π/k) or "full" (D = 2π/k) — OPEN 1
     angle_step_deg      band-angle grid step on (0°, 180°)
@@ -184,14 +195,14 @@ class BiaxialSettings:
     d_gamma: float = 2e-3
     max_thickness_d: float = 40.0
     dy_d: float = 0.05
-    profile_shears: tuple = (0.1, 0.2, 0.4, 0.6, 0.8)
+    profile_shears: tuple = (0.01, 0.02, 0.04, 0.06, 0.1, 0.2, 0.4, 0.6, 0.8)
     newton_rtol: float = 1e-11
 
     def __post_init__(self):
         if not self.d_eps22 < 0:
             raise ValueError(f"d_eps22 = {self.d_eps22}; expected < 0 (compression)")
-        if self.nu_form not in ("exact", "approx"):
-            raise ValueError(f"nu_form = {self.nu_form!r}; expected 'exact' or 'approx'")
+        if self.nu_form not in ("exact", "approx", "log"):
+            raise ValueError(f"nu_form = {self.nu_form!r}; expected 'exact', 'approx' or 'log'")
         if self.reading not in ("half", "full"):
             raise ValueError(f"reading = {self.reading!r}; expected 'half' or 'full'")
         if not self.max_band_shear >= 0:
@@ -242,7 +253,7 @@ class BiaxialResult:
         meta = {"bifurcation": _jsonable(self.bifurcation), "params": _jsonable(self.params),
                 "settings": _jsonable(self.settings), "info": _jsonable(self.info),
                 "stages": sorted(self.stages), "format": "micropolar-dem biaxial v1"}
-        (d / "result.json").write_text(json.dumps(meta, indent=2, allow_nan=True))
+        (d / "result.json").write_text(json.dumps(meta, indent=2, allow_nan=False))
         return d
 
     @classmethod
@@ -262,7 +273,7 @@ def _jsonable(x):
     if isinstance(x, (list, tuple)):
         return [_jsonable(v) for v in x]
     if isinstance(x, (np.floating, float)):
-        return float(x)
+        return float(x) if math.isfinite(x) else None   # strict JSON: NaN/inf → null
     if isinstance(x, (np.integer,)):
         return int(x)
     if isinstance(x, np.bool_):
@@ -385,14 +396,11 @@ def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, **opt
     t_scan = 0.0
     bif = None       # (e22_prev, e22_cur) bracketing the first crossing (critical angle)
     onset = None     # bracketing the crossing at the band angle actually used
-    e11, e11_prev = 0.0, 0.0
+    e11 = 0.0
     hist_e11 = []
     e22_prev = 0.0
-    prev_state = None
     i = 0
-    state0 = hom.state0
-    rows.append(_history_row(mat, 0.0, 0.0, params.nu0, state0, s, None, None, None))
-    # initial indicator
+    rows.append(_history_row(mat, 0.0, 0.0, params.nu0, hom.state0, s, None, None, None))
     while True:
         i += 1
         e22 = i * s.d_eps22
@@ -411,7 +419,7 @@ def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, **opt
         except ValueError as exc:   # ν left the range of (2.16): 0 ≤ N ≤ 6
             stop_reason = f"void ratio out of range at eps22 = {e22:.4g}: {exc}"
             break
-        e11_prev, e11 = e11, e11_new
+        e11 = e11_new
         ts = time.perf_counter()
         L, K, G, H = _effective_blocks(st, dnu, s.nu_in_tangent)
         ind, thm, _ = _scan(L, K, G, H, st.sigma, theta)
@@ -425,6 +433,8 @@ def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, **opt
             break
         if user_th is not None and ind_u is not None and ind_u < 0:
             onset = (e22_prev, e22)
+            if bif is None:      # the band angle lies between grid angles
+                bif = onset
             break
         e22_prev = e22
     timing["homogeneous"] = time.perf_counter() - t0 - t_scan
@@ -587,30 +597,26 @@ def _band_stage(mat, params, s, onset, th_b):
         kap_c = sn * dom[ic]
         return H, eps_c, kap_c
 
-    def nu_field(Hband_s):
-        # J = J_bif · (1 + V'·s) (band deformation is rank-one along s)
-        if s.nu_form == "exact":
-            return 1.0 - (1.0 - params.nu0) / (J_bif * (1.0 + Hband_s))
-        return nu_bif + (1.0 - params.nu0) * Hband_s
+    def nu_field(dUy):
+        # the same ν(H) as in the homogeneous stage, H = H_bif + u'⊗s (additive
+        # displacement gradient), so the band stage starts from the very tangent
+        # that detected the onset
+        H = eps0 + dUy[..., :, None] * sn
+        return void_ratio(params.nu0, H, s.nu_form)
 
     step = 0
     sense = 0.0
     last_ok = (eps0, np.zeros(2), nu_bif)
     while True:
         H_c, eps_c, kap_c = centre_state()
-        nu_c = float(nu_field(dU[ic] @ sn))
+        nu_c = float(nu_field(dU[ic]))
         try:
             st = mat.evaluate(eps_c, kap_c, nu_c)
         except ValueError as exc:   # ν out of the range of (2.16)
             reason = f"void ratio out of range at the band centre: {exc}"
             break
         last_ok = (eps_c, kap_c, nu_c)
-        if s.nu_form == "exact":
-            F = np.eye(2) + H_c
-            gq = (1 - params.nu0) / float(np.linalg.det(F)) * np.linalg.inv(F).T
-            dnu = 0.5 * (gq + gq.T)
-        else:
-            dnu = (1 - params.nu0) * np.eye(2)
+        dnu = void_ratio_gradient(params.nu0, H_c, s.nu_form)
         L, K, G, Hh = _effective_blocks(st, dnu, s.nu_in_tangent)
         ch = _band.characteristic(_band.a_coefficients(L, K, G, Hh, st.sigma, th_b))
         disc = float(ch.disc)
@@ -670,7 +676,7 @@ def _band_stage(mat, params, s, onset, th_b):
 def _band_row(step, gamma, D, D_full, d, nu_c, omega, y, d_b, V, st, ch, eps_c, kap_c, u, sn, eb, dU,
               ic, params, J_bif, nu_field):
     inside = np.abs(y) <= d_b if np.isfinite(d_b) else np.zeros(y.shape, bool)
-    nu_y = nu_field(dU @ sn)
+    nu_y = nu_field(dU)
     sig = st.sigma
     gsign = 1.0 if (u[-1] - u[0]) @ eb >= 0 else -1.0   # report the shear as positive
     return {"increment": step, "shear": gamma, "shear_signed": gsign * gamma,
@@ -690,7 +696,7 @@ def _band_row(step, gamma, D, D_full, d, nu_c, omega, y, d_b, V, st, ch, eps_c, 
 
 
 def _store_profile(prof, step, gamma, y, d, omega, dU, dom, u, sn, eb, nu_field, D):
-    nu_y = nu_field(dU @ sn)
+    nu_y = nu_field(dU)
     prof.extend(pd.DataFrame({
         "increment": step, "shear": gamma, "y": y, "y_d": y / d, "rotation": omega,
         "curvature": dom, "shear_strain": dU @ eb, "normal_strain": dU @ sn,
