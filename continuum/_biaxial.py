@@ -181,6 +181,9 @@ class BiaxialSettings:
     dy_d                y-grid spacing (particle diameters)
     profile_shears      band shears at which profiles are stored (the last is max)
     newton_rtol         relative tolerance on σ11 of the mixed control
+    shooting_check      also compute the thickness with y-dependent coefficients
+                        (column ``thickness_shooting_d``; costs one batched
+                        tangent call over the y-grid per band increment)
     """
 
     band_angle_deg: float | None = None
@@ -197,6 +200,7 @@ class BiaxialSettings:
     dy_d: float = 0.05
     profile_shears: tuple = (0.01, 0.02, 0.04, 0.06, 0.1, 0.2, 0.4, 0.6, 0.8)
     newton_rtol: float = 1e-11
+    shooting_check: bool = False
 
     def __post_init__(self):
         if not self.d_eps22 < 0:
@@ -291,8 +295,8 @@ def _effective_blocks(state, dnu_deps, include: bool):
     """L, K, G, H with the void-ratio feedback ∂(σ, μ)/∂ν ⊗ ∂ν/∂ε added."""
     L, G = state.L, state.G
     if include:
-        L = L + np.einsum("ab,qr->abqr", state.dsigma_dnu, dnu_deps)
-        G = G + np.einsum("l,qr->lqr", state.dcouple_dnu, dnu_deps)
+        L = L + state.dsigma_dnu[..., :, :, None, None] * dnu_deps[..., None, None, :, :]
+        G = G + state.dcouple_dnu[..., :, None, None] * dnu_deps[..., None, :, :]
     return L, state.K, G, state.H
 
 
@@ -627,6 +631,11 @@ def _band_stage(mat, params, s, onset, th_b):
         d_b = 0.5 * D
         rows.append(_band_row(step, gamma, D, D_full, d, nu_c, omega, y, d_b, V, st, ch, eps_c, kap_c,
                               u, sn, eb, dU, ic, params, J_bif, nu_field))
+        if s.shooting_check:
+            H_y = eps0 + dU[:, :, None] * sn
+            rows[-1]["thickness_shooting_d"] = _shooting_thickness(
+                mat, params, s, th_b, y, ic, H_y + e * omega[:, None, None],
+                dom[:, None] * sn, nu_field(dU), H_y) / d
         if step == 0 or (targets and gamma >= targets[0] - 1e-9):
             _store_profile(prof, step, gamma, y, d, omega, dU, dom, u, sn, eb, nu_field, D)
             while targets and gamma >= targets[0] - 1e-9:
@@ -671,6 +680,75 @@ def _band_stage(mat, params, s, onset, th_b):
     band = pd.DataFrame(rows)
     profiles = pd.DataFrame(prof)
     return band, profiles, final
+
+
+def _expm2(A, h):
+    """exp(A h) for a batch of 2×2 real matrices (closed form), shape (..., 2, 2)."""
+    tr = A[..., 0, 0] + A[..., 1, 1]
+    det = A[..., 0, 0] * A[..., 1, 1] - A[..., 0, 1] * A[..., 1, 0]
+    mu = np.sqrt((0.25 * tr**2 - det).astype(complex))
+    x = mu * h
+    small = np.abs(x) < 1e-8
+    sinc = np.where(small, h * (1 + x**2 / 6), np.sinh(x) / np.where(small, 1.0, mu))
+    cosh = np.cosh(x)
+    N = A - 0.5 * tr[..., None, None] * np.eye(2)
+    out = np.exp(0.5 * tr * h)[..., None, None] * (cosh[..., None, None] * np.eye(2)
+                                                     + sinc[..., None, None] * N)
+    return out.real
+
+
+def _prefix_products(T):
+    """Cumulative products P_j = T_j ⋯ T_1 (batched, log-depth scan; no per-cell loop)."""
+    P = T.copy()
+    n = P.shape[0]
+    off = 1
+    while off < n:
+        P[off:] = P[off:] @ P[:-off]
+        off *= 2
+    return P
+
+
+def _shooting_thickness(mat, params, s, th_b, y, ic, eps_y, kap_y, nu_y, H_y):
+    """The note's "exact variant": band thickness with y-dependent coefficients.
+
+    Tangents at every grid point (one batched core call), the integrated (3.1)
+    ``V' = −(b ω̇ + c ω̇')`` and the moment balance in first-order form
+    ``ω̇' = (m − m1 ω̇)/a2``, ``m' = −(a0 ω̇ + q1 ω̇')`` with
+    ``m1 = s·(G_·12 − G_·21) − r1·b``, ``q1 = −r2·c − s·(K_12· − K_21·)``,
+    integrated cell by cell with exact 2×2 exponentials (coefficients averaged
+    over the cell) from the centre (ω̇ = 1, ω̇' = 0) outward; D is the distance
+    between the first zeros of ω̇ on either side (NaN if none on the grid).
+    """
+    st = mat.evaluate(eps_y, kap_y, nu_y)
+    dnu = void_ratio_gradient(params.nu0, H_y, s.nu_form)
+    L, K, G, Hh = _effective_blocks(st, dnu, s.nu_in_tangent)
+    coef = _band.a_coefficients(L, K, G, Hh, st.sigma, th_b)
+    ch = _band.characteristic(coef)
+    sn = _band.band_normal(th_b)
+    gw = ((G[..., :, 0, 1] - G[..., :, 1, 0]) * sn).sum(-1)
+    ks = ((K[..., 0, 1, :] - K[..., 1, 0, :]) * sn).sum(-1)
+    m1 = gw - (coef.r1 * ch.b).sum(-1)
+    q1 = -(coef.r2 * ch.c).sum(-1) - ks
+    a2, a0 = ch.a2, ch.a0
+    A = np.empty(y.shape + (2, 2))
+    A[:, 0, 0] = -m1 / a2
+    A[:, 0, 1] = 1.0 / a2
+    A[:, 1, 0] = -a0 + q1 * m1 / a2
+    A[:, 1, 1] = -q1 / a2
+    Am = 0.5 * (A[1:] + A[:-1])           # cell (j, j+1)
+    h = np.diff(y)
+    x0 = np.array([1.0, m1[ic]])          # ω̇ = 1, ω̇' = 0 at the centre
+    half = []
+    for cells, hs in ((Am[ic:], h[ic:]), (Am[:ic][::-1], -h[:ic][::-1])):
+        Pj = _prefix_products(_expm2(cells, hs))
+        w = np.concatenate([[1.0], (Pj @ x0)[:, 0]])
+        ypos = np.concatenate([[0.0], np.cumsum(np.abs(hs))])
+        neg = np.nonzero(w <= 0)[0]
+        if neg.size == 0:
+            return np.nan
+        j = neg[0]
+        half.append(ypos[j - 1] + (ypos[j] - ypos[j - 1]) * w[j - 1] / (w[j - 1] - w[j]))
+    return float(half[0] + half[1])
 
 
 def _band_row(step, gamma, D, D_full, d, nu_c, omega, y, d_b, V, st, ch, eps_c, kap_c, u, sn, eb, dU,

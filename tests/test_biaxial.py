@@ -209,3 +209,52 @@ def test_band_stage_converges_with_the_shear_increment():
     d1 = r1.band.set_index(r1.band.shear.round(6)).thickness_d.loc[0.05]
     d2 = r2.band.set_index(r2.band.shear.round(6)).thickness_d.loc[0.05]
     np.testing.assert_allclose(d1, d2, rtol=0.02)
+
+
+class _ConstantMaterial:
+    """Toy material: the same isotropic Cosserat tangent at every state."""
+
+    def __init__(self, lam, G, Gc, B):
+        self.blocks = _band.isotropic_cosserat_tangent(lam, G, Gc, B)
+
+    def evaluate(self, eps, kappa, nu):
+        from types import SimpleNamespace
+
+        lead = np.asarray(eps).shape[:-2]
+        L, K, G, H = (np.broadcast_to(b, lead + b.shape) for b in self.blocks)
+        z = np.zeros(lead)
+        return SimpleNamespace(L=L, K=K, G=G, H=H, sigma=np.zeros(lead + (2, 2)),
+                               couple=np.zeros(lead + (2,)), dsigma_dnu=np.zeros(lead + (2, 2)),
+                               dcouple_dnu=np.zeros(lead + (2,)), nu=z)
+
+
+def test_shooting_reduces_to_pi_over_k_for_constant_coefficients():
+    """The note's exact variant (y-dependent coefficients, shooting to the first zero of
+    ω̇) equals D = π/k when the coefficients do not vary with y."""
+    from continuum._biaxial import _shooting_thickness
+
+    lam_, G, Gc, Bm = 3.0e7, -2.0e6, 6.0e6, 1.5e3
+    mat = _ConstantMaterial(lam_, G, Gc, Bm)
+    k = np.sqrt(-4 * G * Gc / ((G + Gc) * Bm))
+    p, _ = paper_scenario()
+    s = BiaxialSettings()
+    y = np.linspace(-0.2, 0.2, 4001)
+    n = y.size
+    D = _shooting_thickness(mat, p, s, 0.9, y, n // 2, np.zeros((n, 2, 2)), np.zeros((n, 2)),
+                            np.full(n, 0.2), np.zeros((n, 2, 2)))
+    np.testing.assert_allclose(D, np.pi / k, rtol=1e-5)
+
+
+@pytest.mark.slow
+def test_shooting_check_on_the_paper_band():
+    """y-dependent coefficients widen the band against the centre formula: by < 10 %
+    while D ≥ 2 d, by up to ~17 % just before the band mode is lost."""
+    p, _ = paper_scenario()
+    r = biaxial(p, band_angle=65.0, shooting_check=True, d_eps22=-5e-4)
+    b = r.band.dropna(subset=["thickness_shooting_d", "thickness_d"])
+    b = b[b.thickness_d < r.settings["max_thickness_d"]]
+    ratio = b.thickness_shooting_d / b.thickness_d
+    assert len(b) > 20
+    assert (ratio >= 1.0 - 1e-9).all()
+    assert (ratio[b.thickness_d >= 2.0] < 1.10).all()
+    assert ratio.max() < 1.25
