@@ -31,7 +31,7 @@ from __future__ import annotations
 import json
 import math
 import time
-from dataclasses import asdict, dataclass, field, fields, is_dataclass
+from dataclasses import asdict, dataclass, field, is_dataclass
 from pathlib import Path
 
 import numpy as np
@@ -228,8 +228,8 @@ class BiaxialResult:
     stages : dict of DataFrames: "states", "regions", "forces" (column ``stage``):
         1 = start (ε = 0), 2 = onset of the band that is followed (the first
         bifurcation when ``band_angle`` is None, else the onset at that angle),
-        3 = band centre at the end of the band stage (``max_band_shear``, or the
-        last state with a band mode when the mode is lost first).
+        3 = band centre at the end of the band stage (at ``max_band_shear``, or
+        the state at which the band mode is lost, if that comes first).
         ``forces``: fn, ft (N), M, mode at θ from x1 over [0, 2π];
         ``regions``: mode intervals with angles from m and from x1 (deg).
     params : dict of the model parameters; settings : dict; info : dict (timing, counters)
@@ -581,7 +581,6 @@ def _band_stage(mat, params, s, onset, th_b):
     ny = int(round(ymax / (s.dy_d * d)))
     y = np.linspace(-ymax, ymax, 2 * ny + 1)
     eps0, nu_bif = onset["_state"]
-    J_bif = float(np.linalg.det(np.eye(2) + eps0))
     # accumulated band fields (increments since bifurcation)
     dU = np.zeros((y.size, 2))        # accumulated velocity gradient V' (du/dy)
     omega = np.zeros(y.size)          # accumulated rotation
@@ -630,7 +629,7 @@ def _band_stage(mat, params, s, onset, th_b):
             D = D_full = np.nan     # no band mode at this state (recorded, then stop)
         d_b = 0.5 * D
         rows.append(_band_row(step, gamma, D, D_full, d, nu_c, omega, y, d_b, V, st, ch, eps_c, kap_c,
-                              u, sn, eb, dU, ic, params, J_bif, nu_field))
+                              u, sn, eb, dU, ic, params, nu_field))
         if s.shooting_check:
             H_y = eps0 + dU[:, :, None] * sn
             rows[-1]["thickness_shooting_d"] = _shooting_thickness(
@@ -752,7 +751,7 @@ def _shooting_thickness(mat, params, s, th_b, y, ic, eps_y, kap_y, nu_y, H_y):
 
 
 def _band_row(step, gamma, D, D_full, d, nu_c, omega, y, d_b, V, st, ch, eps_c, kap_c, u, sn, eb, dU,
-              ic, params, J_bif, nu_field):
+              ic, params, nu_field):
     inside = np.abs(y) <= d_b if np.isfinite(d_b) else np.zeros(y.shape, bool)
     nu_y = nu_field(dU)
     sig = st.sigma
