@@ -221,10 +221,26 @@ class BiaxialSettings:
 class BiaxialResult:
     """Everything the biaxial test produces (plain data).
 
-    history : DataFrame, one row per homogeneous increment (stage 1 → 2)
-    bifurcation : dict (eps11, eps22, nu, delta_nu, theta_deg, stress ratio, ...)
-    band : DataFrame, one row per band increment (stage 2 → 3)
-    profiles : DataFrame (long): increment, shear, y, y_d, rotation, shear_strain, nu, ...
+    history : DataFrame, one row per homogeneous increment (stage 1 → 2):
+        eps11, eps22; sigma11, sigma22 (N/m); stress_ratio σ22/σ11; q_over_p;
+        nu; N = N(ν) (2.16); N_active (∫Φ over contact regions);
+        width_NC_deg, width_MS_deg, width_GSp_deg, width_GSm_deg (total widths);
+        indicator = min over θb of disc/a2² (1/m², < 0: a band mode exists,
+        then −indicator/4 = k²); theta_min_deg (its minimiser);
+        indicator_band_angle (the same at the fixed band angle, if any).
+    bifurcation : dict — first bifurcation: eps11, eps22, nu, delta_nu,
+        theta_deg (critical angle) and conjugate_theta_deg, stress_ratio;
+        band followed: band_angle_deg, onset_eps22, onset_eps11, onset_nu,
+        onset_delta_nu; band stage: thickness_initial_d (capped),
+        thickness_final_d, thickness_min_d, band_shear_final, band_stop_reason.
+    band : DataFrame, one row per band increment (stage 2 → 3): shear (band
+        centre, OPEN 4), thickness (m), thickness_d, thickness_uncapped_d,
+        nu_centre, nu_band_mean, V1_star, V2_star (m, block motion), slip,
+        opening, shear_band_mean, rotation_centre, centre stress/couple and
+        strain/curvature, a2, a1, a0, disc, alpha, k, b1, b2, and the increments
+        dV1_star, dV2_star, Omega applied from that state.
+    profiles : DataFrame (long): increment, shear, y (m), y_d, rotation,
+        curvature, shear_strain, normal_strain, u_t, u_n, nu, thickness_d.
     stages : dict of DataFrames: "states", "regions", "forces" (column ``stage``):
         1 = start (ε = 0), 2 = onset of the band that is followed (the first
         bifurcation when ``band_angle`` is None, else the onset at that angle),

@@ -178,6 +178,16 @@ def test_save_load_roundtrip(paper_run, tmp_path):
     assert (tmp_path / "run" / "result.json").exists()
 
 
+def test_paper_figures_are_written(paper_run, tmp_path):
+    from continuum._figures import paper_figures
+
+    _, r = paper_run
+    paths = paper_figures(r, tmp_path)
+    assert [p.name for p in paths] == [f"paper_fig{k}.png" for k in range(5, 10)]
+    for p in paths:
+        assert p.stat().st_size > 10_000
+
+
 def test_mirror_symmetric_bands():
     """Bands at θ and 180° − θ are mirror images: V1*, V2* and ω flip, thickness equal."""
     p, _ = paper_scenario()
