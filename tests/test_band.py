@@ -138,3 +138,19 @@ def test_vectorised_over_states_and_angles():
     assert ch.disc.shape == (n_s, n_a)
     one = B.characteristic(B.a_coefficients(L[2], K[2], G[2], H[2], S[2], th[5]))
     np.testing.assert_allclose(ch.disc[2, 5], one.disc, rtol=1e-12)
+
+
+def test_geometric_matrix_from_the_nominal_stress_rate():
+    """g V'' = s_β d/dy of the initial-stress part of the nominal stress rate,
+    Ṗ = σ̊ + Wσ − σW + σ tr(l) − σ lᵀ with l = V'⊗s and W = ½(l − lᵀ), for a
+    general (non-symmetric) σ: an independent numerical check of g(σ)."""
+    for _ in range(20):
+        sigma = RNG.normal(size=(2, 2)) * 1e6
+        th = RNG.uniform(0, np.pi)
+        s = B.band_normal(th)
+        a = RNG.normal(size=2)                 # V'' (the y-derivative of l is a⊗s)
+        l = np.outer(a, s)
+        W = 0.5 * (l - l.T)
+        Pdot = W @ sigma - sigma @ W + sigma * np.trace(l) - sigma @ l.T
+        np.testing.assert_allclose(B.geometric_matrix(sigma, s) @ a, Pdot @ s,
+                                   rtol=1e-12, atol=1e-9)
