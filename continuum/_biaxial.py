@@ -669,11 +669,15 @@ def _band_stage(mat, params, s, onset, th_b):
         if not (np.isfinite(g0) and g0 != 0.0 and np.isfinite(Vunit[1]) and Vunit[1] != 0.0):
             reason = "degenerate mode"
             break
+        # V* is the motion of the y > 0 block relative to the y < 0 block; the
+        # y > 0 block is the upper one when s2 > 0.  Compression (V2* prescribed):
+        # the upper block moves down, i.e. sign(ΔV2*) = −sign(s2), every increment.
+        sense_now = -np.sign(Vunit[1] * sn[1]) * np.sign(g0)
         if sense == 0.0:
-            # V* is the motion of the y > 0 block relative to the y < 0 block; the
-            # y > 0 block is the upper one when s2 > 0.  Compression: the upper block
-            # moves down, i.e. sign(ΔV2*) = −sign(s2).
-            sense = -np.sign(Vunit[1] * sn[1]) * np.sign(g0)
+            sense = sense_now
+        elif sense_now != sense:
+            reason = "shear sense reversed (the prescribed compression would unload the band)"
+            break
         dgam = min(s.d_gamma, s.max_band_shear - gamma)
         Om = sense * dgam / g0
         dUp = Om * dVshape
