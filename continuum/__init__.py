@@ -2,7 +2,9 @@
 
 Contact laws with microslip, gross slip, rolling resistance and loss of
 contact; stress and couple stress as integrals over contact directions
-(quadrature) and in the closed form of the Appendix; tangent moduli.
+(quadrature) and in the closed form of the Appendix; tangent moduli; the
+biaxial test of sections 3–4 (homogeneous stage, Cosserat bifurcation, band
+evolution) and the paper's Figures 5–9.
 Equation numbers are the paper's; see docs/ERRATA.md for its corrections.
 """
 
@@ -13,7 +15,21 @@ from ._params import (NU_RANGE, ModelParams, a_factor, coordination_number, da_f
 from ._regions import Regions, regions, transition_angles
 from ._stress import StressState, stress
 from ._tangent import Tangent, tangent
+from ._band import (BandCoefficients, Characteristic, a_coefficients, a_coefficients_printed,
+                    band_direction, band_normal, band_thickness, characteristic, eigenmode,
+                    geometric_matrix, isotropic_cosserat_tangent, symbol_matrix)
+from ._biaxial import (BiaxialResult, BiaxialSettings, CoreMaterial, biaxial, void_ratio,
+                       void_ratio_gradient)
+from ._figures import (fig5_thickness, fig6_contact_modes, fig7_normal_force, fig8_void_ratio,
+                       fig9_rotation, paper_figures)
 
 __all__ = ["ModelParams", "paper_params", "coordination_number", "a_factor", "da_factor_dnu",
            "NU_RANGE", "contact_density", "contact_forces", "directions", "regions", "Regions", "transition_angles",
-           "stress", "StressState", "tangent", "Tangent", "NC", "MS", "GS_PLUS", "GS_MINUS", "MODE_NAMES"]
+           "stress", "StressState", "tangent", "Tangent", "NC", "MS", "GS_PLUS", "GS_MINUS", "MODE_NAMES",
+           # section 3: band mathematics and the biaxial test
+           "biaxial", "BiaxialResult", "BiaxialSettings", "CoreMaterial", "void_ratio",
+           "void_ratio_gradient", "a_coefficients", "a_coefficients_printed", "characteristic",
+           "symbol_matrix", "band_thickness", "eigenmode", "geometric_matrix", "band_normal",
+           "band_direction", "isotropic_cosserat_tangent", "BandCoefficients", "Characteristic",
+           "paper_figures", "fig5_thickness", "fig6_contact_modes", "fig7_normal_force",
+           "fig8_void_ratio", "fig9_rotation"]

@@ -55,6 +55,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._tensors import EPS
+
 __all__ = [
     "BandCoefficients",
     "Characteristic",
@@ -68,11 +70,8 @@ __all__ = [
     "band_thickness",
     "eigenmode",
     "isotropic_cosserat_tangent",
-    "EPS2",
 ]
 
-#: The 2D permutation symbol e_ηλ (= e_ηλ3), e_12 = +1, e_21 = −1.
-EPS2 = np.array([[0.0, 1.0], [-1.0, 0.0]])
 
 
 def band_normal(theta_b):
@@ -265,7 +264,7 @@ def a_coefficients_printed(L, G, H, sigma_diff, theta_b) -> BandCoefficients:
     s = band_normal(theta_b)
     sig = np.asarray(sigma_diff, dtype=float)
     s1, s2 = s[..., 0], s[..., 1]
-    e = EPS2
+    e = EPS
 
     def sl(T):  # s_λ T_...λ  (contract the last index with s)
         return np.einsum("...l,...l->...", T, s)

@@ -38,6 +38,12 @@ import numpy as np
 import pandas as pd
 
 from . import _band
+from ._contact import contact_forces
+from ._params import coordination_number
+from ._regions import regions
+from ._stress import active_contacts
+from ._tangent import tangent
+from ._tensors import EPS
 
 __all__ = ["BiaxialSettings", "BiaxialResult", "CoreMaterial", "biaxial", "void_ratio",
            "void_ratio_gradient"]
@@ -114,7 +120,7 @@ class CoreMaterial:
 
     ``evaluate(eps, kappa, nu)`` returns the core's ``Tangent`` (sigma,
     couple, L, K, G, H, dsigma_dnu, dcouple_dnu, regions); the number of
-    calls is counted in ``n_tangent`` / ``n_stress``.  Any object with the
+    calls is counted in ``n_tangent``.  Any object with the
     same ``evaluate`` (and, for the stage data, ``forces``/``regions_frame``)
     can be passed to :func:`biaxial` as ``material=`` (tests use toy laws).
     """
@@ -122,13 +128,10 @@ class CoreMaterial:
     def __init__(self, params):
         self.params = params
         self.n_tangent = 0
-        self.n_stress = 0
 
     def evaluate(self, eps, kappa, nu):
-        from . import _tangent
-
         self.n_tangent += 1
-        return _tangent.tangent(self.params, eps, kappa, nu=nu)
+        return tangent(self.params, eps, kappa, nu=nu)
 
     def mode_widths(self, state):
         """Widths (rad) of NC, MS, GS+, GS− and N_active of an evaluated state."""
@@ -137,19 +140,13 @@ class CoreMaterial:
 
     def n_active(self, state, nu):
         """Active contacts per particle ∫Φ over the contact regions."""
-        from ._stress import active_contacts
-
         return float(active_contacts(self.params, state.regions, np.asarray(nu, dtype=float)))
 
     def forces(self, theta_x1, eps, kappa):
         """fn, ft, M, mode at directions measured from x1 (rad)."""
-        from ._contact import contact_forces
-
         return contact_forces(self.params, np.asarray(theta_x1) - self.params.m_angle, eps, kappa)
 
     def regions_frame(self, eps, kappa):
-        from ._regions import regions
-
         df = regions(self.params, eps, kappa).to_frame()
         off = np.degrees(self.params.m_angle)
         df = df.rename(columns={"start": "start_from_m", "end": "end_from_m",
@@ -510,7 +507,6 @@ def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, **opt
 
     info = {"timing_s": timing,
             "n_tangent": getattr(mat, "n_tangent", None),
-            "n_stress": getattr(mat, "n_stress", None),
             "newton_iterations": hom.newton_iterations,
             "n_increments": int(len(history) - 1),
             "n_band_increments": int(len(band)),
@@ -535,8 +531,6 @@ def _history_row(mat, e11, e22, nu, st, s, ind, thm, ind_u):
 
 
 def _coord(nu):
-    from ._params import coordination_number
-
     return float(coordination_number(nu))
 
 
@@ -591,7 +585,7 @@ def _band_stage(mat, params, s, onset, th_b):
     d = 2.0 * params.R
     sn = _band.band_normal(th_b)
     eb = _band.band_direction(th_b)
-    e = _band.EPS2
+    e = EPS
     cap = s.max_thickness_d * d
     ymax = 0.5 * cap
     ny = int(round(ymax / (s.dy_d * d)))
