@@ -14,8 +14,6 @@ from __future__ import annotations
 
 import argparse
 import time
-import tomllib
-from dataclasses import fields
 from pathlib import Path
 
 import continuum
@@ -24,18 +22,11 @@ from continuum._biaxial import biaxial
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def paper_scenario():
-    cfg = tomllib.loads((ROOT / "scenarios" / "paper.toml").read_text())
-    names = {f.name for f in fields(continuum.ModelParams)}
-    params = continuum.ModelParams(**{k: v for k, v in cfg["model"].items() if k in names})
-    return params, dict(cfg.get("biaxial", {}))
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=1)
     args = ap.parse_args(argv)
-    params, opts = paper_scenario()
+    params, opts = continuum.load_model_scenario(ROOT / "scenarios" / "paper.toml")
     band_angle = opts.pop("band_angle_deg", None)
     max_shear = opts.pop("max_band_shear", 0.8)
     best = None

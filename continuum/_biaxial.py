@@ -277,9 +277,17 @@ class BiaxialResult:
     def load(cls, directory) -> "BiaxialResult":
         """Read a directory written by :meth:`save`."""
         d = Path(directory)
-        meta = json.loads((d / "result.json").read_text())
-        tables = {n: pd.read_csv(d / f"{n}.csv") for n in cls._TABLES}
-        stages = {n: pd.read_csv(d / f"stage_{n}.csv") for n in meta["stages"]}
+        if not (d / "result.json").is_file():
+            raise FileNotFoundError(f"{d} is not a biaxial result directory (no result.json)")
+        try:
+            meta = json.loads((d / "result.json").read_text())
+            tables = {n: pd.read_csv(d / f"{n}.csv") for n in cls._TABLES}
+            stages = {n: pd.read_csv(d / f"stage_{n}.csv") for n in meta["stages"]}
+        except FileNotFoundError as err:
+            raise FileNotFoundError(f"{d}: incomplete result directory: {err.filename} "
+                                    "is missing") from None
+        except (ValueError, KeyError, pd.errors.ParserError) as err:
+            raise ValueError(f"{d}: corrupted result file: {err}") from None
         return cls(stages=stages, bifurcation=meta["bifurcation"], params=meta["params"],
                    settings=meta["settings"], info=meta["info"], **tables)
 

@@ -4,8 +4,6 @@ Tolerances on the paper's statements are justified in docs/paper-reproduction.md
 """
 
 import math
-import tomllib
-from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
@@ -22,10 +20,7 @@ SIGMA_ISO = -8.6496e5
 
 
 def paper_scenario():
-    cfg = tomllib.loads((ROOT / "scenarios" / "paper.toml").read_text())
-    names = {f.name for f in fields(continuum.ModelParams)}
-    model = {k: v for k, v in cfg["model"].items() if k in names}
-    return continuum.ModelParams(**model), dict(cfg.get("biaxial", {}))
+    return continuum.load_model_scenario(ROOT / "scenarios" / "paper.toml")
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,52 @@
+"""Model scenario files: the ``[model]`` and ``[biaxial]`` tables of a TOML file.
+
+``[model]`` holds the ModelParams fields (SI; angles in rad). ``[biaxial]``
+holds the keyword options of :func:`continuum.biaxial` (BiaxialSettings
+fields; ``band_angle_deg`` and ``max_band_shear`` included). The paired
+scenario format of the workbench (``[model]`` + ``[dem]``) extends this.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import fields
+from pathlib import Path
+
+from ._biaxial import BiaxialSettings
+from ._params import ModelParams
+
+__all__ = ["load_model_scenario"]
+
+
+def load_model_scenario(path) -> tuple[ModelParams, dict]:
+    """Read a scenario file; return (ModelParams, biaxial options).
+
+    Raises FileNotFoundError if the file is missing and ValueError naming the
+    file and the offending table or key otherwise (TOML syntax, a missing
+    ``[model]`` table, unknown keys, out-of-range values).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"scenario file {path} does not exist")
+    try:
+        cfg = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as err:
+        raise ValueError(f"{path}: not valid TOML: {err}") from None
+    if "model" not in cfg or not isinstance(cfg["model"], dict):
+        raise ValueError(f"{path}: no [model] table")
+    model, opts = cfg["model"], cfg.get("biaxial", {})
+    for table, given, allowed in (("model", model, {f.name for f in fields(ModelParams)}),
+                                  ("biaxial", opts, {f.name for f in fields(BiaxialSettings)})):
+        unknown = sorted(set(given) - allowed)
+        if unknown:
+            raise ValueError(f"{path}: unknown key(s) {unknown} in [{table}]; "
+                             f"allowed: {sorted(allowed)}")
+    missing = sorted({f.name for f in fields(ModelParams)} - set(model))
+    if missing:
+        raise ValueError(f"{path}: [model] lacks {missing}")
+    try:
+        params = ModelParams(**model)
+        BiaxialSettings(**opts)
+    except (ValueError, TypeError) as err:
+        raise ValueError(f"{path}: {err}") from None
+    return params, dict(opts)

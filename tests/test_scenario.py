@@ -1,0 +1,55 @@
+"""Model scenario files and result directories: contents and clear errors."""
+
+import math
+
+import pytest
+
+from continuum import BiaxialResult, load_model_scenario
+from test_biaxial import ROOT
+
+
+def test_paper_scenario_loads():
+    p, opts = load_model_scenario(ROOT / "scenarios" / "paper.toml")
+    assert p.m_angle == pytest.approx(math.pi / 2, rel=1e-15) and p.f_initial == -1e4
+    assert opts["band_angle_deg"] == 65.0
+
+
+@pytest.mark.parametrize("text, message", [
+    ("[model\nR = 1", "not valid TOML"),
+    ("[biaxial]\nd_eps22 = -1e-3\n", r"no \[model\] table"),
+    ("[model]\nR = 0.005\n", r"\[model\] lacks \['chi', 'chi_star'"),
+    ("[model]\nradius = 0.005\n", r"unknown key\(s\) \['radius'\] in \[model\]"),
+])
+def test_broken_scenarios_are_named(tmp_path, text, message):
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    with pytest.raises(ValueError, match=message) as err:
+        load_model_scenario(f)
+    assert str(f) in str(err.value)
+
+
+def test_bad_values_in_a_scenario(tmp_path):
+    good = (ROOT / "scenarios" / "paper.toml").read_text()
+    f = tmp_path / "s.toml"
+    f.write_text(good.replace("mu = 0.1", "mu = -0.1"))
+    with pytest.raises(ValueError, match=r"s.toml: mu = -0.1 is out of range; allowed: mu ≥ 0"):
+        load_model_scenario(f)
+    f.write_text(good.replace('nu_form = "exact"', 'nu_form = "linear"'))
+    with pytest.raises(ValueError, match="nu_form = 'linear'; expected"):
+        load_model_scenario(f)
+    f.write_text(good + "\n[biaxial.extra]\n")
+    with pytest.raises(ValueError, match="unknown key"):
+        load_model_scenario(f)
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        load_model_scenario(tmp_path / "none.toml")
+
+
+def test_result_directory_errors(tmp_path):
+    with pytest.raises(FileNotFoundError, match="not a biaxial result directory"):
+        BiaxialResult.load(tmp_path)
+    (tmp_path / "result.json").write_text("{ not json")
+    with pytest.raises(ValueError, match="corrupted result file"):
+        BiaxialResult.load(tmp_path)
+    (tmp_path / "result.json").write_text('{"stages": []}')
+    with pytest.raises(FileNotFoundError, match="history.csv is missing"):
+        BiaxialResult.load(tmp_path)
