@@ -41,10 +41,12 @@ class _Acc:
     lw: np.ndarray = None  # type: ignore[assignment]
     plat: np.ndarray = None  # type: ignore[assignment]  # (2,) traction on top/bottom: sigma_12, sigma_22
     lat: np.ndarray = None  # type: ignore[assignment]  # (2,) sigma_11, sigma_21
+    bnd: np.ndarray = None  # type: ignore[assignment]  # (2, 2) boundary average
 
     def reset(self) -> None:
         self.steps = 0
         self.lw = np.zeros((2, 2))
+        self.bnd = np.zeros((2, 2))
         self.plat = np.zeros(2)
         self.lat = np.zeros(2)
 
@@ -128,6 +130,7 @@ class Biaxial:
         self._force = np.zeros((self.nb, 2))
         self._torque = np.zeros(self.nb)
         self._mload = None
+        self._origin = np.zeros(2)
         self.acc = _Acc()
         self.acc.reset()
         self.s22_ema = -1.0
@@ -188,6 +191,7 @@ class Biaxial:
         detect = self.flexible and self.step_count % self.config.membrane_update_every == 0
         self._refresh_geometry(detect, full=False)
         pos, om = self._pos, self._om
+        self._origin = pos[:n].mean(axis=0)
         c = self._contacts
         self._accumulate(c)
         force = self._force
@@ -195,10 +199,11 @@ class Biaxial:
         force[:] = 0.0
         torque[:] = 0.0
         if self.flexible:
-            load = self.membrane.load(pos, self.y_bot, self.y_top)
+            load = self.membrane.load(pos, self.y_bot, self.y_top, origin=self._origin)
             force[:n] = load.force
             self._mload = load
             self.acc.lw += load.lw / self.area
+            self.acc.bnd += load.boundary / self.area
             self.acc.lat += np.array([-(load.fx_left - load.fx_right) / (2.0 * self.height), 0.0])
         else:
             h = self.height
@@ -234,6 +239,8 @@ class Biaxial:
         a.lw += (f.T @ lvec) / self.area
         bd = ~pp[:, 0]
         fb, jb = f[bd], c.j[bd]
+        # boundary average (1/A) sum f (x) (x_c - origin) over boundary contacts
+        a.bnd += (fb.T @ (pos[c.i[bd]] + lvec[bd] - self._origin)) / self.area
         w, h = self.width, self.height
         # traction of the platens on the specimen: sigma_{a2} on top, -sigma_{a2} on bottom
         plat = 0.5 * (fb[jb == self.i_top].sum(axis=0) - fb[jb == self.i_bot].sum(axis=0)) / w
@@ -365,7 +372,8 @@ class Biaxial:
         """Averages over the steps since the last call (internal units), reset."""
         a = self.acc
         k = max(a.steps, 1)
-        out = {"lw": a.lw / k, "plat": a.plat / k, "lat": a.lat / k, "steps": a.steps}
+        out = {"lw": a.lw / k, "plat": a.plat / k, "lat": a.lat / k, "bnd": a.bnd / k,
+               "steps": a.steps}
         a.reset()
         return out
 

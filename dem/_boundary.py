@@ -38,12 +38,16 @@ class MembraneLoad:
     lw : (2, 2) float
         Sum over loaded disks of f (x) (x_c - x_p), the boundary term of the
         Love-Weber sum (lever -r_p f/|f|: the load acts on the outer surface).
+    boundary : (2, 2) float
+        Sum of f (x) (x_c - origin) over the load points x_c on the outer
+        surface: the membrane's part of the boundary average of the stress.
     fx_left, fx_right : float
         Sum of the x forces on the left / right side (left > 0, right < 0).
     """
 
     force: np.ndarray
     lw: np.ndarray
+    boundary: np.ndarray
     fx_left: float
     fx_right: float
 
@@ -177,9 +181,11 @@ class Membrane:
         else:
             self.detached_gap = np.zeros(0)
 
-    def load(self, pos: np.ndarray, y_bot: float, y_top: float) -> MembraneLoad:
+    def load(self, pos: np.ndarray, y_bot: float, y_top: float,
+             origin: np.ndarray | None = None) -> MembraneLoad:
         """Membrane forces for current positions (topology of the last
-        :meth:`detect`)."""
+        :meth:`detect`); ``origin`` (2,) is the reference point of
+        :attr:`MembraneLoad.boundary`."""
         n = self.n
         p = self.pressure
         e = pos[self.pp_b] - pos[self.pp_a]
@@ -197,8 +203,11 @@ class Membrane:
         mag = np.hypot(f[:, 0], f[:, 1])
         w = np.where(mag > 0, self.radii[idx] / np.where(mag > 0, mag, 1.0), 0.0)
         lw = -(f * w[:, None]).T @ f
+        # load points on the outer surface, relative to ``origin``
+        xcp = pos[idx] - w[:, None] * f - (0.0 if origin is None else origin)
+        bnd = f.T @ xcp
         xc = 0.5 * (pos[:n, 0].min() + pos[:n, 0].max())
         left = pos[idx, 0] < xc
-        return MembraneLoad(force=force, lw=lw,
+        return MembraneLoad(force=force, lw=lw, boundary=bnd,
                             fx_left=float(np.sum(f[left, 0])),
                             fx_right=float(np.sum(f[~left, 0])))

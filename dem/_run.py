@@ -36,7 +36,8 @@ __all__ = ["run_biaxial", "load_run", "Run", "HISTORY_COLUMNS"]
 
 HISTORY_COLUMNS = (
     "step", "time", "eps11", "eps22", "sigma11", "sigma22", "sigma12",
-    "sigma11_lw", "sigma22_lw", "sigma12_lw", "sigma21_lw", "stress_ratio",
+    "sigma11_lw", "sigma22_lw", "sigma12_lw", "sigma21_lw",
+    "sigma11_b", "sigma22_b", "sigma12_b", "sigma21_b", "stress_ratio",
     "void_fraction", "Z", "Z_mech", "n_contacts", "sliding_fraction",
     "inertial_number", "kinetic_energy", "kinetic_energy_ratio", "width", "height",
     "area", "averaged_steps",
@@ -315,6 +316,7 @@ class _Loop:
         s11, s21 = avg["lat"]
         s12, s22 = avg["plat"]
         lw = avg["lw"]
+        bnd = avg["bnd"]
         p = -0.5 * (s11 + s22)
         inertial = ref["rate"] / math.sqrt(p) if p > 0 else float("inf")
         if k > 0 and inertial > INERTIAL_MAX:
@@ -330,6 +332,8 @@ class _Loop:
             "sigma11": s11 * u.stress, "sigma22": s22 * u.stress, "sigma12": s12 * u.stress,
             "sigma11_lw": lw[0, 0] * u.stress, "sigma22_lw": lw[1, 1] * u.stress,
             "sigma12_lw": lw[0, 1] * u.stress, "sigma21_lw": lw[1, 0] * u.stress,
+            "sigma11_b": bnd[0, 0] * u.stress, "sigma22_b": bnd[1, 1] * u.stress,
+            "sigma12_b": bnd[0, 1] * u.stress, "sigma21_b": bnd[1, 0] * u.stress,
             "stress_ratio": (s11 - s22) / (-(s11 + s22)) if s11 + s22 != 0 else float("nan"),
             "void_fraction": 1.0 - sim.disk_area / sim.area,
             "Z": z, "Z_mech": zm, "n_contacts": nc, "sliding_fraction": sl,

@@ -51,12 +51,19 @@ def test_history_layout(flexible_run):
 
 @pytest.mark.parametrize("name", ["flexible_run", "walls_run"])
 def test_love_weber_equals_boundary_stress(name, request):
-    """Time-averaged Love-Weber stress (contacts) vs stress from the
-    boundaries: 2 % in the isotropic state, 5 % during loading."""
+    """Time-averaged Love-Weber stress (disk-disk and boundary contacts) vs
+    the boundary average (1/A) sum f (x) x_c of the boundary forces
+    (platen and wall contact impulses, membrane loads): 2 % in the
+    isotropic state, 5 % during loading.  The two are independent sums
+    (internal contact forces with branch vectors vs external forces with
+    positions) that agree at equilibrium."""
     h = request.getfixturevalue(name).history
     p0 = h.loc[0]
-    np.testing.assert_allclose(p0["sigma11_lw"], p0["sigma11"], rtol=0.02)
-    np.testing.assert_allclose(p0["sigma22_lw"], p0["sigma22"], rtol=0.02)
+    for a in ("11", "22"):
+        np.testing.assert_allclose(p0[f"sigma{a}_lw"], p0[f"sigma{a}_b"], rtol=0.02)
+        np.testing.assert_allclose(h[f"sigma{a}_lw"], h[f"sigma{a}_b"], rtol=0.05)
+    # the engineering stresses (lateral boundary force / H, platen force /
+    # mean width) agree too while the specimen is still nearly rectangular
     np.testing.assert_allclose(h["sigma11_lw"], h["sigma11"], rtol=0.05)
     np.testing.assert_allclose(h["sigma22_lw"], h["sigma22"], rtol=0.05)
     # and it is a real biaxial state: axial stress well above the lateral one
