@@ -548,29 +548,26 @@ def _refine(hom, history, bracket, theta, user_th, s):
     h = history.set_index("eps22")
     e11_lo = float(h.loc[lo, "eps11"]) if lo in h.index else 0.0
     e11_hi = float(h.loc[hi, "eps11"])
+
+    def evaluate(e22, guess):
+        e11, nu, st, dnu = hom.solve(e22, guess)
+        L, K, G, H = _effective_blocks(st, dnu, s.nu_in_tangent)
+        if user_th is None:
+            ind, th, _ = _scan(L, K, G, H, st.sigma, theta)
+        else:
+            ind, th = _at_angle(L, K, G, H, st.sigma, user_th)[0], user_th
+        return (e22, e11, nu, st, th, ind)
+
     best = None
     for _ in range(s.bisection_steps):
         mid = 0.5 * (lo + hi)
-        guess = e11_lo + (e11_hi - e11_lo) * (mid - lo) / (hi - lo)
-        e11, nu, st, dnu = hom.solve(mid, guess)
-        L, K, G, H = _effective_blocks(st, dnu, s.nu_in_tangent)
-        if user_th is None:
-            ind, th, _ = _scan(L, K, G, H, st.sigma, theta)
+        state = evaluate(mid, e11_lo + (e11_hi - e11_lo) * (mid - lo) / (hi - lo))
+        if state[-1] < 0:
+            hi, e11_hi, best = mid, state[1], state
         else:
-            ind, th = _at_angle(L, K, G, H, st.sigma, user_th)[0], user_th
-        if ind < 0:
-            hi, e11_hi = mid, e11
-            best = (mid, e11, nu, st, th, ind)
-        else:
-            lo, e11_lo = mid, e11
+            lo, e11_lo = mid, state[1]
     if best is None:  # keep the bracket's upper end
-        e11, nu, st, dnu = hom.solve(hi, e11_hi)
-        L, K, G, H = _effective_blocks(st, dnu, s.nu_in_tangent)
-        if user_th is None:
-            ind, th, _ = _scan(L, K, G, H, st.sigma, theta)
-        else:
-            ind, th = _at_angle(L, K, G, H, st.sigma, user_th)[0], user_th
-        best = (hi, e11, nu, st, th, ind)
+        best = evaluate(hi, e11_hi)
     e22, e11, nu, st, th, ind = best
     sig = st.sigma
     return {"eps11": float(e11), "eps22": float(e22), "nu": float(nu),
