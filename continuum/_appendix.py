@@ -188,7 +188,10 @@ def _basis(m_angle: float):
     eW = np.einsum("sa,ksb->kab", EPS, W)
     eB4 = np.einsum("sa,ksbmn->kabmn", EPS, B4)
     m, mp = m_frame(m_angle)
-    return W, eW, B4, eB4, _s_tensors(W1, W3), _cubic_basis(m, mp)
+    out = (W, eW, B4, eB4, _s_tensors(W1, W3), _cubic_basis(m, mp))
+    for a in out:          # cached: shared by every caller, so read-only
+        a.flags.writeable = False
+    return out
 
 
 def _s_tensors(W1, W3):

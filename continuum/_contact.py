@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._params import ModelParams
+from ._state import as_strain
 from ._tensors import rotation
 
 __all__ = ["NC", "MS", "GS_PLUS", "GS_MINUS", "MODE_NAMES", "contact_density", "directions",
@@ -52,8 +53,10 @@ def contact_forces(p: ModelParams, theta, eps, kappa):
     each of shape theta.shape.
     """
     theta = np.asarray(theta, dtype=float)
-    eps = np.asarray(eps, dtype=float)[..., None, :, :]
-    kappa = np.asarray(kappa, dtype=float)[..., None, :]
+    if not np.all(np.isfinite(theta)):
+        raise ValueError("theta contains non-finite values")
+    eps, kappa = as_strain(p, eps, kappa)
+    eps, kappa = eps[..., None, :, :], kappa[..., None, :]
     n, t = directions(p, theta)
     dun = 2 * p.R * np.einsum("...a,...ab,...b->...", n, eps, n)
     trial = p.f_initial * (1 + p.chi_star * np.cos(2 * theta + p.phi)) + p.kn * dun

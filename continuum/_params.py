@@ -62,7 +62,8 @@ class ModelParams:
 
     Fields (SI):
       R          particle radius, m (> 0)
-      nu0        initial void ratio ν0 (void area / total area), N(ν0) in [0, 6]
+      nu0        initial void ratio ν0 (void area / total area), N(ν0) in [0, 6],
+                 i.e. NU_RANGE = [0.0931, 0.3066]
       chi        initial contact anisotropy χ of Φ (1.3), 0 ≤ χ ≤ 1
       chi_star   initial normal-force anisotropy χ* of (2.3), 0 ≤ χ* ≤ 1
       phi        phase φ of the force anisotropy in (2.3), rad
@@ -107,9 +108,9 @@ class ModelParams:
         _check("k_ms", self.k_ms, self.k_ms >= 0, "k_ms ≥ 0 (N·m)")
         _check("f_initial", self.f_initial, self.f_initial <= 0,
                "f_initial ≤ 0 (N, compression negative)")
-        lo, hi = NU_RANGE
-        _check("nu0", self.nu0, 0 <= self.nu0 < 1 and lo <= self.nu0 <= hi,
-               f"0 ≤ nu0 < 1 with 0 ≤ N(nu0) ≤ 6 (eq. 2.16), i.e. {lo:.6f} ≤ nu0 ≤ {hi:.6f}")
+        lo, hi = NU_RANGE   # 0 ≤ N(ν0) ≤ 6 of (2.16); N decreases with ν
+        _check("nu0", self.nu0, self.nu0 >= lo, f"nu0 ≥ {lo:.6f} (N(nu0) ≤ 6, eq. 2.16)")
+        _check("nu0", self.nu0, self.nu0 <= hi, f"nu0 ≤ {hi:.6f} (N(nu0) ≥ 0, eq. 2.16)")
 
     @property
     def m(self) -> np.ndarray:

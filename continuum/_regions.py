@@ -23,6 +23,7 @@ import pandas as pd
 from ._contact import (MODE_NAMES, contact_forces, eval_harmonics,
                        normal_force_harmonics, tangential_displacement_harmonics)
 from ._params import ModelParams
+from ._state import as_strain
 
 __all__ = ["Regions", "regions", "transition_angles", "harmonic_roots"]
 
@@ -114,7 +115,15 @@ def harmonic_roots(h) -> np.ndarray:
 
 
 def _quartic_roots(h):
-    """Unit-circle roots of z² g(z), z = e^{iθ}, by companion eigenvalues + Newton."""
+    """Unit-circle roots of z² g(z), z = e^{iθ}, by companion eigenvalues + Newton.
+
+    Eigenvalues within _CIRCLE of |z| = 1 are kept (a spurious near-circle root only
+    adds a breakpoint, which is harmless); two Newton steps on the real g(θ), each
+    clipped to 1e-3 rad, polish them. Accuracy is set by the conditioning of the
+    root: ~1e-16/|g'| relative to the coefficients, i.e. ~1e-16/w rad for the ends
+    of a region of width w near a double root; regions narrower than ~1e-8 rad at
+    1 ulp from their onset are below what double precision resolves.
+    """
     p4 = (h[:, 3] - 1j * h[:, 4]) / 2
     p3 = (h[:, 1] - 1j * h[:, 2]) / 2
     coeffs = np.stack([p3, h[:, 0] + 0j, np.conj(p3), np.conj(p4)], -1) / p4[:, None]
@@ -147,8 +156,8 @@ def transition_angles(p: ModelParams, eps, kappa) -> np.ndarray:
     condition holds are returned; whether a root separates two modes is read
     off the regions.
     """
-    return harmonic_roots(transition_harmonics(p, np.asarray(eps, float),
-                                               np.asarray(kappa, float)))
+    eps, kappa = as_strain(p, eps, kappa)
+    return harmonic_roots(transition_harmonics(p, eps, kappa))
 
 
 def regions(p: ModelParams, eps, kappa) -> Regions:
@@ -157,8 +166,7 @@ def regions(p: ModelParams, eps, kappa) -> Regions:
     eps (..., 2, 2), kappa (..., 2). Returns Regions with bounds (..., 18)
     and modes (..., 17) (fixed size: 16 possible roots plus 0 and 2π).
     """
-    eps = np.asarray(eps, dtype=float)
-    kappa = np.asarray(kappa, dtype=float)
+    eps, kappa = as_strain(p, eps, kappa)
     shape = np.broadcast_shapes(eps.shape[:-2], kappa.shape[:-1])
     eps = np.broadcast_to(eps, shape + (2, 2))
     kappa = np.broadcast_to(kappa, shape + (2,))

@@ -1,4 +1,4 @@
-"""Input checks shared by stress() and tangent()."""
+"""Input checks shared by the public functions of the core."""
 
 from __future__ import annotations
 
@@ -6,13 +6,13 @@ import numpy as np
 
 from ._params import NU_RANGE, ModelParams
 
-__all__ = ["as_state"]
+__all__ = ["as_state", "as_strain"]
 
 
-def as_state(p: ModelParams, eps, kappa, nu):
-    """Validate and broadcast (eps (..., 2, 2), kappa (..., 2), nu (...)).
+def as_strain(p: ModelParams, eps, kappa):
+    """Validate (eps (..., 2, 2), kappa (..., 2)): shapes and finiteness.
 
-    nu=None means p.nu0. Raises ValueError naming the argument.
+    Raises TypeError for a wrong params object, ValueError naming the argument.
     """
     if not isinstance(p, ModelParams):
         raise TypeError(f"params must be a ModelParams, got {type(p).__name__}")
@@ -22,10 +22,21 @@ def as_state(p: ModelParams, eps, kappa, nu):
         raise ValueError(f"eps.shape = {eps.shape}; expected (..., 2, 2)")
     if kappa.ndim < 1 or kappa.shape[-1] != 2:
         raise ValueError(f"kappa.shape = {kappa.shape}; expected (..., 2)")
-    nu = np.asarray(p.nu0 if nu is None else nu, dtype=float)
-    for name, v in (("eps", eps), ("kappa", kappa), ("nu", nu)):
+    for name, v in (("eps", eps), ("kappa", kappa)):
         if not np.all(np.isfinite(v)):
             raise ValueError(f"{name} contains non-finite values")
+    return eps, kappa
+
+
+def as_state(p: ModelParams, eps, kappa, nu):
+    """Validate and broadcast (eps (..., 2, 2), kappa (..., 2), nu (...)).
+
+    nu=None means p.nu0. Raises ValueError naming the argument.
+    """
+    eps, kappa = as_strain(p, eps, kappa)
+    nu = np.asarray(p.nu0 if nu is None else nu, dtype=float)
+    if not np.all(np.isfinite(nu)):
+        raise ValueError("nu contains non-finite values")
     lo, hi = NU_RANGE
     if np.any((nu < lo) | (nu > hi)):
         bad = float(nu.min() if np.any(nu < lo) else nu.max())

@@ -34,3 +34,14 @@ def test_w_functions_are_the_integrals(chi, chi_star, phi):
             expected = quad(f, x, y, epsabs=1e-13, epsrel=1e-12)[0] if y > x else 0.0
             np.testing.assert_allclose(w[i, k], expected, rtol=1e-11, atol=1e-13,
                                        err_msg=f"w{i + 1} on [{x}, {y}]")
+
+
+def test_printed_S_is_the_quartic_basis_and_w12_16_equal_w4_8():
+    # docs/ERRATA.md, remark on S: an identity of the printed forms, not an erratum
+    from continuum._appendix import _basis
+    for m_angle in (0.3, 1.1, -2.0, np.pi / 2):
+        _, _, B4, _, S4, _ = _basis(m_angle)
+        np.testing.assert_allclose(S4, B4, rtol=0, atol=1e-15)
+    p = continuum.paper_params(chi=0.6, chi_star=0.4, phi=0.9)
+    w = w_functions(p, np.sort(np.random.default_rng(0).uniform(0, 2 * np.pi, 30)))
+    np.testing.assert_allclose(w[11:16], w[3:8], rtol=1e-13, atol=1e-15)

@@ -39,9 +39,11 @@ def test_E2_R_term_has_a_free_alpha():
     # reading (2.13)'s R_αβj ε_αj with α summed gives a non-objective, wrong stress;
     # the integrand f^t t_α n_β = 2R kt ε_sj n_j (δ_sα − n_s n_α) n_β gives R_βj ε_αj
     p = PARAM_SETS[1]
-    eps, kappa = random_states(p, 200, seed=21, curvature=False)
+    eps, kappa = random_states(p, 2000, seed=21, curvature=False)
     ref = continuum.stress(p, eps, kappa, method="quadrature")
-    reg = ref.regions
+    contact = np.abs(ref.sigma).max(axis=(1, 2)) > 0
+    eps, kappa, reg = eps[contact], kappa[contact], continuum.regions(p, eps[contact], kappa[contact])
+    ref = continuum.stress(p, eps, kappa, method="quadrature")
     c = coefficients(p, reg.bounds, reg.modes)
     a = continuum.a_factor(p.nu0, p.R)
     common = c.P + np.einsum("zabmn,zmn->zab", c.Q, eps) + np.einsum("zabsj,zsj->zab", c.S, eps)
@@ -49,12 +51,17 @@ def test_E2_R_term_has_a_free_alpha():
     summed = a[..., None, None] * (common + np.einsum("zbj,zaj->zb", c.R, eps)[:, None, :])
     level = np.abs(ref.sigma).max(axis=(1, 2))
     assert (np.abs(free - ref.sigma).max(axis=(1, 2)) / level).max() < 1e-10
-    assert np.median(np.abs(summed - ref.sigma).max(axis=(1, 2)) / level) > 1e-3
+    # docs/ERRATA.md: median 9 %, 95th percentile 33 %
+    err = np.abs(summed - ref.sigma).max(axis=(1, 2)) / level
+    np.testing.assert_allclose([np.median(err), np.percentile(err, 95)], [0.09, 0.33], rtol=0.06)
 
 
 def test_E3_odd_terms_missing_from_2_13_and_2_14():
     p = PARAM_SETS[1]
-    eps, kappa = random_states(p, 300, seed=22)
+    eps, kappa = random_states(p, 2000, seed=22)
+    ref = continuum.stress(p, eps, kappa, method="quadrature")
+    contact = np.abs(ref.sigma).max(axis=(1, 2)) > 0          # 6 states have no contact
+    eps, kappa = eps[contact], kappa[contact]
     ref = continuum.stress(p, eps, kappa, method="quadrature")
     reg = ref.regions
     c = coefficients(p, reg.bounds, reg.modes)
@@ -68,9 +75,11 @@ def test_E3_odd_terms_missing_from_2_13_and_2_14():
     m_level = np.abs(ref.couple).max(-1)
     err_sig = np.abs(sig_printed - ref.sigma).max(axis=(1, 2)) / s_level
     err_mu = np.abs(mu_printed - ref.couple).max(-1) / m_level
-    # printed: median errors of ~3 % in μ and ~0.7 % in σ (up to 170 % and 70 %);
-    # corrected: rounding only
-    assert np.median(err_mu) > 1e-2 and np.median(err_sig) > 1e-3
+    # printed: the table of docs/ERRATA.md (median / 95th percentile); corrected: rounding
+    np.testing.assert_allclose([np.median(err_sig), np.percentile(err_sig, 95)], [7.5e-3, 0.146],
+                               rtol=0.03)
+    np.testing.assert_allclose([np.median(err_mu), np.percentile(err_mu, 95)], [3.3e-2, 0.65],
+                               rtol=0.03)
     assert (np.abs(closed.sigma - ref.sigma).max(axis=(1, 2)) / s_level).max() < 1e-10
     assert (np.abs(closed.couple - ref.couple).max(-1) / m_level).max() < 1e-10
     # with κ = 0 the regions are symmetric under θ → θ + π and the printed form is complete

@@ -19,8 +19,9 @@ GOOD = dict(R=0.005, nu0=0.2, chi=0.0, chi_star=0.0, phi=0.0, f_initial=-1e4, kn
     ("mu", -0.2, "mu ≥ 0"),
     ("k_gs", -1.0, "k_gs ≥ 0"), ("k_ms", -1.0, "k_ms ≥ 0"),
     ("f_initial", 10.0, "f_initial ≤ 0"),
-    ("nu0", 0.05, "N(nu0) ≤ 6"), ("nu0", 0.35, "0 ≤ N(nu0)"), ("nu0", 1.0, "0 ≤ nu0 < 1"),
-    ("phi", math.inf, "finite"), ("m_angle", math.nan, "finite"), ("R", "0.005", "real number"),
+    ("nu0", 0.05, "nu0 ≥ 0.093100 (N(nu0) ≤ 6"), ("nu0", 0.35, "nu0 ≤ 0.306638 (N(nu0) ≥ 0"),
+    ("nu0", 1.0, "nu0 ≤ 0.306638"), ("phi", math.inf, "finite"), ("m_angle", math.nan, "finite"),
+    ("R", "0.005", "real number"), ("mu", True, "real number"),
 ])
 def test_each_bad_field_is_named(field, value, allowed):
     with pytest.raises(ValueError) as err:

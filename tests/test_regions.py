@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pandas as pd
+from scipy.optimize import brentq
 
 import continuum
 from continuum._regions import harmonic_roots
@@ -101,3 +102,86 @@ def test_transition_angles_satisfy_their_conditions():
     scale = abs(p.f_initial) + p.kn * p.R * abs(eps).max(axis=(1, 2))
     ok = np.isfinite(roots)
     assert (abs(g)[ok] / np.broadcast_to(scale[:, None, None], g.shape)[ok]).max() < 1e-12
+
+
+def _conditions(p, theta, eps, kappa):
+    """The four transition functions, written out from (2.3), (2.4), (2.6)."""
+    g = theta + p.m_angle
+    n = np.stack([np.cos(g), np.sin(g)], -1)
+    t = np.stack([-n[..., 1], n[..., 0]], -1)
+    fn = (p.f_initial * (1 + p.chi_star * np.cos(2 * theta + p.phi))
+          + 2 * p.R * p.kn * np.einsum("...a,ab,...b->...", n, eps, n))
+    dut = 2 * p.R * (np.einsum("...q,qr,...r->...", t, eps, n) - p.R * n @ kappa)
+    return np.stack([fn, p.kt * dut + p.mu * fn, p.kt * dut - p.mu * fn, dut])
+
+
+def _reference_boundaries(p, eps, kappa, n_dir):
+    """Mode boundaries by pointwise sampling on n_dir directions + brentq refinement."""
+    theta = np.linspace(0, 2 * np.pi, n_dir + 1)
+    mode = continuum.contact_forces(p, theta, eps, kappa)[3]
+    out = []
+    for j in np.flatnonzero(mode[1:] != mode[:-1]):
+        lo, hi = theta[j], theta[j + 1]
+        g = _conditions(p, np.array([lo, hi]), eps, kappa)
+        for row in np.flatnonzero(np.sign(g[:, 0]) != np.sign(g[:, 1])):
+            out.append(brentq(lambda x: _conditions(p, np.array(x), eps, kappa)[row], lo, hi,
+                              xtol=1e-15, rtol=4 * np.finfo(float).eps))
+    return np.unique(np.round(out, 13))
+
+
+def _mode_boundaries(reg, i):
+    b, m = reg.bounds[i], reg.modes[i]
+    filled = b[1:] > b[:-1]
+    starts, codes = b[:-1][filled], m[filled]
+    change = codes != np.roll(codes, 1)
+    return np.sort(np.mod(starts[change], 2 * np.pi))
+
+
+def test_regions_against_an_independent_sampling_and_brentq():
+    for k, p in enumerate(PARAM_SETS):
+        eps, kappa = random_states(p, 25, seed=40 + k)
+        reg = continuum.regions(p, eps, kappa)
+        for i in range(len(eps)):
+            ref = _reference_boundaries(p, eps[i], kappa[i], 100_000)
+            mine = _mode_boundaries(reg, i)
+            assert mine.size == ref.size, (k, i, mine, ref)
+            np.testing.assert_allclose(mine, ref, rtol=0, atol=1e-11)
+
+
+def test_narrow_gross_slip_region_on_the_quartic_path():
+    # κ ≠ 0: the slip conditions have both harmonics (companion-matrix roots). Scale a state
+    # until a gross-slip region first opens, then step 1e-12 beyond: a region ~1e-6 rad wide.
+    p = continuum.paper_params(mu=0.4, k_gs=100.0, k_ms=400.0)
+    eps0 = np.array([[0.001, 0.0004], [-0.0002, -0.004]])
+    kappa0 = np.array([0.3, -0.5])
+
+    def widths(s):
+        return continuum.regions(p, s * eps0, s * kappa0).mode_widths()[2:].sum()
+
+    lo, hi = 0.1, 5.0
+    assert widths(lo) == 0 and widths(hi) > 0
+    for _ in range(80):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if widths(mid) > 0 else (mid, hi)
+    s = hi * (1 + 1e-12)
+    eps, kappa = s * eps0, s * kappa0
+    h = continuum._regions.transition_harmonics(p, eps, kappa)
+    assert np.all(np.abs(h[1:3, 1:3]) > 0)          # harmonic 1 present: quartic path
+    df = continuum.regions(p, eps, kappa).to_frame()
+    gs = df[df["mode"].isin(["GS+", "GS-"])]
+    assert len(gs) >= 1 and ((gs["end"] - gs["start"]) < 1e-5).all()
+    # each end is a root of its condition, bracketed tightly around the computed value;
+    # conditioning: an end moves by ~1e-16/width ≈ 1e-10 rad under rounding
+    for _, row in gs.iterrows():
+        cond = 1 if row["mode"] == "GS+" else 2
+        for x in (row["start"], row["end"]):
+            root = brentq(lambda th: _conditions(p, np.array(th), eps, kappa)[cond],
+                          x - 2e-7 if x == row["start"] else x - 1e-9,
+                          x + 1e-9 if x == row["start"] else x + 2e-7, xtol=1e-16)
+            assert abs(root - x) < 1e-9
+    # stress by closed form and quadrature on these regions, and a tangent without NaN
+    a = continuum.stress(p, eps, kappa)
+    b = continuum.stress(p, eps, kappa, method="quadrature")
+    np.testing.assert_allclose(a.sigma, b.sigma, rtol=1e-12, atol=1e-12 * abs(b.sigma).max())
+    np.testing.assert_allclose(a.couple, b.couple, rtol=1e-11, atol=1e-12 * abs(b.couple).max())
+    assert np.isfinite(continuum.tangent(p, eps, kappa).G).all()

@@ -40,38 +40,43 @@ def test_closed_form_equals_quadrature_on_random_states(k):
     # the sample exercises every mode and the loss of contact
     assert set(np.unique(ref.regions.modes)) == {0, 1, 2, 3}
     assert (ref.n_active < continuum.coordination_number(p.nu0) * 0.99).sum() > 50
-    # relative to the stress level of each state (σ and μ/R have the same units)
-    level = np.maximum(np.abs(ref.sigma).max(axis=(-1, -2)),
-                       np.abs(ref.couple).max(-1) / p.R)
-    level = np.maximum(level, 1e-6 * abs(p.f_initial) / p.R)   # no-contact states: σ = 0
-    assert _agreement(closed.sigma, ref.sigma, level).max() < 1e-10
-    assert _agreement(closed.couple / p.R, ref.couple / p.R, level).max() < 1e-10
+    # each relative to its own level in the state, with floors where it vanishes: no contact
+    # (σ = 0), and κ = 0 (μ = 0 exactly; the quadrature sums terms of size |σ|R, so its
+    # rounding is ~1e-14 |σ|R): μ is measured against at least 1e-4 R|σ|
+    s_level = np.maximum(np.abs(ref.sigma).max(axis=(-1, -2)), 1e-6 * abs(p.f_initial) / p.R)
+    m_level = np.maximum(np.abs(ref.couple).max(-1), 1e-4 * p.R * s_level)
+    assert _agreement(closed.sigma, ref.sigma, s_level).max() < 1e-10
+    assert _agreement(closed.couple, ref.couple, m_level).max() < 1e-10
 
 
-def test_quadrature_equals_scipy_quad():
-    p = PARAM_SETS[1]
-    eps, kappa = random_states(p, 12, seed=7)
+@pytest.mark.parametrize("k", [1, 2, 3])
+def test_quadrature_equals_scipy_quad(k):
+    p = PARAM_SETS[k]
+    eps, kappa = random_states(p, 8, seed=7 + k)
     ref = continuum.stress(p, eps, kappa, method="quadrature")
     N = continuum.coordination_number(p.nu0)
-    for i in range(len(eps)):
-        def integrand(theta, comp):
-            fn, ft, M, _ = continuum.contact_forces(p, np.array([theta]), eps[i], kappa[i])
-            n, t = continuum.directions(p, np.array([theta]))
-            f = fn[:, None] * n + ft[:, None] * t
-            phi = continuum.contact_density(p, theta, N)
-            a, b = comp
-            if b is None:     # couple: M n_a + R e_bf3 f_b n_a n_f
-                val = M[0] * n[0, a] + p.R * (f[0, 0] * n[0, 1] - f[0, 1] * n[0, 0]) * n[0, a]
-            else:
-                val = f[0, a] * n[0, b]
-            return (1 - p.nu0) / (math.pi * p.R) * val * phi
 
+    def integrand(theta, i, comp):
+        fn, ft, M, _ = continuum.contact_forces(p, np.array([theta]), eps[i], kappa[i])
+        n, t = continuum.directions(p, np.array([theta]))
+        f = fn[:, None] * n + ft[:, None] * t
+        a, b = comp
+        if b is None:     # couple (1.2): M n_a + R e_bf3 f_b n_a n_f
+            val = M[0] * n[0, a] + p.R * (f[0, 0] * n[0, 1] - f[0, 1] * n[0, 0]) * n[0, a]
+        else:             # stress (1.1): f_a n_b
+            val = f[0, a] * n[0, b]
+        return (1 - p.nu0) / (math.pi * p.R) * val * continuum.contact_density(p, theta, N)
+
+    for i in range(len(eps)):
         cuts = ref.regions.bounds[i][1:-1]
+        s_tol = 1e-10 * abs(ref.sigma[i]).max()
+        m_tol = 1e-10 * max(abs(ref.couple[i]).max(), 1e-6 * abs(p.f_initial))
         for comp in [(0, 0), (0, 1), (1, 0), (1, 1), (0, None), (1, None)]:
-            q = quad(integrand, 0, 2 * np.pi, args=(comp,), points=cuts, limit=200,
-                     epsabs=1e-10 * abs(ref.sigma[i]).max(), epsrel=1e-12)[0]
+            tol = s_tol if comp[1] is not None else m_tol
+            q = quad(integrand, 0, 2 * np.pi, args=(i, comp), points=cuts, limit=200,
+                     epsabs=0.1 * tol, epsrel=1e-13)[0]
             mine = ref.sigma[i][comp] if comp[1] is not None else ref.couple[i][comp[0]]
-            np.testing.assert_allclose(mine, q, rtol=1e-9, atol=1e-9 * abs(ref.sigma[i]).max())
+            np.testing.assert_allclose(mine, q, rtol=1e-10, atol=tol)
 
 
 def _onset(p, path, mode, lo, hi):
@@ -148,3 +153,26 @@ def test_bad_arguments():
         continuum.stress(p, np.zeros((2, 2)), np.zeros(2), method="exact")
     with pytest.raises(ValueError, match="eps contains non-finite"):
         continuum.stress(p, np.full((2, 2), np.nan), np.zeros(2))
+
+
+@pytest.mark.parametrize("method", ["closed", "quadrature"])
+def test_couple_stress_is_continuous_where_contact_is_lost_with_curvature(method):
+    # the rolling moment jumps where contact is lost, so μ is continuous but starts like
+    # √(s − s*) (the lost sector widens like √): |Δμ| over ±d must shrink at least like √d
+    p = continuum.paper_params(mu=0.3, k_gs=600.0, k_ms=900.0)
+    kappa = np.array([0.8, -1.3])
+    path = lambda s: np.array([[s, 0.0005], [0.0, -0.002]])  # noqa: E731
+    lo, hi = 0.0, 0.06
+    nc = lambda s: continuum.regions(p, path(s), kappa).mode_widths()[continuum.NC] > 0  # noqa: E731
+    assert not nc(lo) and nc(hi)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if nc(mid) else (mid, hi)
+    jumps = []
+    for d in (1e-4, 1e-6, 1e-8):
+        st = continuum.stress(p, np.stack([path(hi * (1 - d)), path(hi * (1 + d))]), kappa,
+                              method=method)
+        jumps.append(abs(st.couple[1] - st.couple[0]).max())
+    assert jumps[0] > 0
+    for d, jump in zip((1e-6, 1e-8), jumps[1:]):
+        assert jump <= 2 * jumps[0] * np.sqrt(d / 1e-4)

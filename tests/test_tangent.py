@@ -51,13 +51,19 @@ def test_tangent_equals_finite_differences(k):
     t = continuum.tangent(p, eps, kappa)
     # Richardson-extrapolated central differences: truncation O(h⁴), rounding ~1e-9
     coarse, fine = _fd(p, eps, kappa, 1e-7), _fd(p, eps, kappa, 5e-8)
+    # natural size of each block (its value for full microslip contact), used as a floor
+    # where a block is small: 1e-3 of it for L and H; 5e-2 for K and G, which vanish by
+    # symmetry at κ = 0, where the differences are rounding noise of ~2e-9 of that size
+    # (an absolute error bound of 5e-9 of the natural size there)
+    a = continuum.a_factor(p.nu0, p.R)
+    natural = {"L": a * 2 * p.R * max(p.kn, p.kt), "K": a * 2 * p.R**2 * p.kt,
+               "G": a * 2 * p.R**2 * (p.kt + p.mu * p.kn),
+               "H": a * 2 * p.R * (max(p.k_ms, p.k_gs) + p.R**2 * p.kt)}
     for name, mine, a, b in zip("LKGH", (t.L, t.K, t.G, t.H), coarse, fine):
         ref = (4 * b - a) / 3
         axes = tuple(range(1, mine.ndim))
-        # each state relative to its own largest modulus of that block; where a block vanishes
-        # by symmetry (K, G at κ = 0; the differences are then rounding noise ~1e-15 σ/h)
-        # relative to 10 % of the block's largest value in the batch
-        level = np.maximum(np.abs(ref).max(axis=axes), 0.1 * np.abs(mine).max())
+        floor = (5e-2 if name in "KG" else 1e-3) * natural[name]
+        level = np.maximum(np.abs(ref).max(axis=axes), floor)
         err = np.abs(mine - ref).max(axis=axes) / level
         assert err.max() < 1e-7, (name, err.max(), int(err.argmax()))
     # the boundary terms matter: loss of contact with κ ≠ 0 and k_GS ≠ k_MS
@@ -70,10 +76,10 @@ def test_boundary_term_is_needed():
     eps = np.diag([0.04, -0.01])
     kappa = np.array([1.5, 0.5])
     t = continuum.tangent(p, eps, kappa)
-    _, _, G, _ = _fd(p, eps[None], kappa[None], 1e-7)
+    G = (4 * _fd(p, eps[None], kappa[None], 5e-8)[2] - _fd(p, eps[None], kappa[None], 1e-7)[2]) / 3
     interior = (coefficients(p, t.regions.bounds, t.regions.modes).Gc
                 * continuum.a_factor(p.nu0, p.R))
-    np.testing.assert_allclose(t.G, G[0], rtol=1e-6, atol=1e-6 * abs(G).max())
+    np.testing.assert_allclose(t.G, G[0], rtol=1e-8, atol=1e-8 * abs(G).max())
     assert abs(interior - G[0]).max() > 1e-2 * abs(G).max()
 
 
