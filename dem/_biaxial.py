@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 
 from ._boundary import Membrane
 from ._config import BiaxialConfig
@@ -131,6 +132,7 @@ class Biaxial:
         self._torque = np.zeros(self.nb)
         self._mload = None
         self._origin = np.zeros(2)
+        self._stepped = False  # no contacts read yet (fresh or resumed)
         self.acc = _Acc()
         self.acc.reset()
         self.s22_ema = -1.0
@@ -209,7 +211,7 @@ class Biaxial:
             h = self.height
             force[self.i_left] = (h, 0.0)
             force[self.i_right] = (-h, 0.0)
-        if self.rolling is not None:
+        if self.rolling is not None and self._stepped:  # (keep restored springs until contacts exist)
             pp = c.j < n
             fn = c.fn[pp]
             _, tq = self.rolling.update(c.key[pp], c.i[pp], c.j[pp], fn, om[:n])
@@ -221,6 +223,7 @@ class Biaxial:
                 b.velocity = (b.velocity.x, 0.0)
         self.engine.step()
         self.step_count += 1
+        self._stepped = True
         self._contacts = self.engine.contacts()
 
     def _accumulate(self, c: Contacts) -> None:
@@ -334,7 +337,6 @@ class Biaxial:
         n = self.n
         self._refresh_geometry(detect=self.flexible)
         ct = self.contact_table(points=True)
-        import pandas as pd
         p = pd.DataFrame({"id": np.arange(n, dtype=np.int64), "x": self._pos[:n, 0] * u.length,
                           "y": self._pos[:n, 1] * u.length, "r": self.radii * u.length,
                           "angle": self._ang[:n], "vx": self._vel[:n, 0] * u.velocity,

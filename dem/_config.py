@@ -127,7 +127,7 @@ class BiaxialConfig:
     dt_scaled: float = 0.02
     solver_iterations: int = 10
     hold_steps: int = 1000
-    membrane_update_every: int = 50
+    membrane_update_every: int = 100
     checkpoint_every_s: float = 120.0
 
     def __post_init__(self) -> None:

@@ -265,7 +265,7 @@ class Engine:
         """Positions (B, 2) and angular velocities (B,) (the per-step read)."""
         self._sbuf.clear()
         pb.get_space_bodies(self.space, _BF.POSITION | _BF.ANGULAR_VELOCITY, self._sbuf)
-        a = np.frombuffer(bytes(self._sbuf.float_buf()), dtype=np.float64).reshape(-1, 3)
+        a = np.frombuffer(self._sbuf.float_buf(), dtype=np.float64).reshape(-1, 3)
         a = a[self._idx_to_batch] if not self._identity else a[: self.n_bodies]
         return a[:, 0:2].copy(), a[:, 2].copy()
 
@@ -287,7 +287,8 @@ class Engine:
         fields = _ARB_INT | (_ARB_FLOAT_PTS if points else _ARB_FLOAT)
         self._abuf.clear()
         pb.get_space_arbiters(self.space, fields, self._abuf)
-        ints = np.frombuffer(bytes(self._abuf.int_buf()), dtype=np.uintp).reshape(-1, 3)
+        # views of pymunk's buffers (valid until the next call): copied below
+        ints = np.frombuffer(self._abuf.int_buf(), dtype=np.uintp).reshape(-1, 3)
         nf = 8 if points else 4
         live = ints[:, 2] != 0  # stale arbiters have no contact points
         idx = self._index_of(ints[live, :2].ravel()).reshape(-1, 2)
@@ -296,7 +297,7 @@ class Engine:
         j = np.maximum(idx[:, 0], idx[:, 1])
         key = i * self.n_bodies + j
         order = np.argsort(key)  # keys are unique: any sort gives the same order
-        fl = np.frombuffer(bytes(self._abuf.float_buf()), dtype=np.float64).reshape(-1, nf)[live][order]
+        fl = np.frombuffer(self._abuf.float_buf(), dtype=np.float64).reshape(-1, nf)[live][order]
         sgn = np.where(swap[order], -1.0, 1.0)  # impulse acts on A, normal A -> B
         f = fl[:, 0:2] * (sgn / self.dt)[:, None]
         nrm = fl[:, 2:4] * sgn[:, None]
@@ -306,11 +307,14 @@ class Engine:
     def _index_of(self, ids: np.ndarray) -> np.ndarray:
         ids = ids.astype(np.uint64, copy=False)
         if self._table is not None:
-            slot = ((ids - self._base) >> self._shift).astype(np.int64)  # wraps below the base
-            idx = np.take(self._table, slot, mode="clip").astype(np.int64)
-            if slot.size and (slot.max() >= self._table.shape[0] or slot.min() < 0 or idx.min() < 0):
+            # an id below the base wraps to a huge slot: caught by the max check
+            slot = ((ids - self._base) >> self._shift).astype(np.int64)
+            if slot.size and (slot.max() >= self._table.shape[0] or slot.min() < 0):
                 raise RuntimeError("arbiter refers to a body unknown to the engine")
-            return idx
+            idx = self._table[slot]
+            if idx.size and idx.min() < 0:
+                raise RuntimeError("arbiter refers to a body unknown to the engine")
+            return idx.astype(np.int64)
         pos = np.searchsorted(self._sorted_ids, ids)
         pos = np.clip(pos, 0, len(self._sorted_ids) - 1)
         if not np.array_equal(self._sorted_ids[pos], ids):

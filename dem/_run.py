@@ -18,12 +18,13 @@ import io
 import json
 import math
 import os
+import signal
+import threading
 import time
 import warnings
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pandas as pd
 
 from ._biaxial import INERTIAL_MAX, Biaxial, SimulationError
@@ -232,8 +233,20 @@ class _Loop:
         self.last_ckpt = time.monotonic()
 
     def run(self, progress: bool) -> Run:
+        _write_status(self.out, "running", step=self.sim.step_count)
+        old_handler = None
+        if threading.current_thread() is threading.main_thread():
+            def _on_term(signum, frame):  # kill (SIGTERM) ends like Ctrl-C
+                raise KeyboardInterrupt(f"signal {signum}")
+            old_handler = signal.signal(signal.SIGTERM, _on_term)
+        try:
+            return self._run(progress)
+        finally:
+            if old_handler is not None:
+                signal.signal(signal.SIGTERM, old_handler)
+
+    def _run(self, progress: bool) -> Run:
         cfg, sim = self.cfg, self.sim
-        _write_status(self.out, "running", step=sim.step_count)
         try:
             if self.k_next == 0:
                 # hold: platens servo-controlled to the confining pressure (the

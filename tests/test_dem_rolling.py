@@ -71,3 +71,23 @@ def test_spring_dropped_when_contact_opens():
     rs.update(np.array([5]), np.array([1]), np.array([2]), fn, np.array([0.0, 0.0, 0.0]))
     m, _ = rs.update(np.array([1]), np.array([0]), np.array([1]), fn, np.array([0.0, 0.0, 0.0]))
     assert m[0] == pytest.approx(0.0, abs=0)  # re-formed contact starts unloaded
+
+
+def test_rolling_springs_survive_a_checkpoint(tmp_path):
+    """The spring state is part of the checkpoint and is not dropped by the
+    first step after a restart (no contacts are known before it)."""
+    import dem
+    from dem._biaxial import Biaxial
+    from dem_helpers import small_config
+    cfg = small_config(n_particles=150)
+    pk = dem.make_packing(cfg)
+    sim = Biaxial(cfg, pk)
+    sim.set_platen_speed(0.5 * cfg.inertial_number * sim.height)
+    for _ in range(300):
+        sim.step()
+    st = sim.state()
+    assert np.count_nonzero(st["roll_m"]) > 10
+    sim2 = Biaxial(cfg, pk, state=st)
+    sim2.step()
+    np.testing.assert_array_equal(sim2.rolling.keys, st["roll_keys"])
+    np.testing.assert_array_equal(sim2.rolling.m, st["roll_m"])
