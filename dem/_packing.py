@@ -20,6 +20,7 @@ __all__ = ["Packing", "make_packing", "load_packing", "tune_void_fraction"]
 WALL_RADIUS = 1.0  # half-thickness of boundary segments, internal units (2 R)
 _PLACEMENT_FRACTION = 0.40
 _MAX_COMPACTION_STEPS = 200_000
+_RELAX_AFTER = 5000  # steps at the final pressure before the criteria relax
 
 
 @dataclass(frozen=True)
@@ -232,8 +233,13 @@ def _compact(config: BiaxialConfig, progress: bool = False) -> Packing:
                 phase_pressure = 1.0
                 phase_start = steps
                 continue
+            # large packings creep for long under the damped walls (the wall
+            # drag keeps the measured stress ~1 % low): after 5000 steps at p
+            # accept 2 % and KE/(pA) < 1e-5
+            long_phase = steps - phase_start > _RELAX_AFTER
+            tol_s, tol_ke = (0.02, 1e-5) if long_phase else (0.01, 1e-6)
             if (phase_pressure == 1.0 and settled
-                    and np.all(np.abs(stresses - 1.0) < 0.01) and ke_ratio < 1e-6):
+                    and np.all(np.abs(stresses - 1.0) < tol_s) and ke_ratio < tol_ke):
                 break
             if progress and steps % (10 * window) == 0:
                 print(f"compaction step {steps}: phase p={phase_pressure}, "

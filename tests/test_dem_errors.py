@@ -175,3 +175,15 @@ def test_snapshot_save_load_roundtrip(tmp_path, tiny_run):
     pd.testing.assert_frame_equal(s.particles, t.particles)
     pd.testing.assert_frame_equal(s.contacts, t.contacts)
     np.testing.assert_array_equal(s.boundary["membrane_ids"], t.boundary["membrane_ids"])
+
+
+def test_inertial_number_limit_stops(tmp_path, monkeypatch):
+    """The run stops when the measured inertial number exceeds the limit
+    (lowered here below the actual I ~ 8e-5 to trigger it)."""
+    import dem._run as run_mod
+    monkeypatch.setattr(run_mod, "INERTIAL_MAX", 1e-5)
+    cfg = small_config(n_particles=100, axial_strain_max=0.002, hold_steps=100)
+    with pytest.raises(dem.SimulationError, match=r"inertial number .* > 1e-05 at step \d+"):
+        dem.run_biaxial(cfg, tmp_path / "r", progress=False)
+    run = dem.load_run(tmp_path / "r")
+    assert run.status["state"] == "failed" and run.n_snapshots == 1
