@@ -6,10 +6,10 @@ For N = 500, 2000, 8000 disks, without and with rolling resistance
 * ours: particle-steps/s of ``Biaxial.step`` (membrane, rolling pass,
   bulk reads/writes, stress accumulation, pymunk step);
 * pymunk-in-loop: the part of that time spent inside ``space.step``;
-* bare: a bare ``space.step`` loop on a copy of the space taken just
-  before our timed loop (same state; membrane and rolling moments absent,
-  so the specimen unloads during the loop and the bare steps get cheaper:
-  an optimistic engine limit, most so for small N and long loops);
+* bare: ``space.step`` on the same space right after, loaded by the last
+  step's membrane forces held fixed (one bulk force set per step; without
+  it the specimen unloads and the steps get artificially cheap): the
+  engine's own limit;
 * ratio = our time per step / bare time per step, and overhead = our
   per-step Python work / the in-loop pymunk step.
 
@@ -50,17 +50,20 @@ def bench(n: int, rolling: str, steps: int, cache: Path) -> dict[str, float]:
         orig()
         inner += time.perf_counter() - t
 
-    bare_space = eng.space.copy()  # same state, for the bare loop
     eng.step = timed_step
     t0 = time.perf_counter()
     for _ in range(steps):
         sim.step()
     ours = time.perf_counter() - t0
     eng.step = orig
-    dt = eng.dt
+    # bare: the same space, loaded by the last step's membrane forces held
+    # fixed (one bulk set per step, else the specimen unloads), platens moving
+    space, dt = eng.space, eng.dt
+    frozen = sim._force.copy()
     t0 = time.perf_counter()
     for _ in range(steps):
-        bare_space.step(dt)
+        eng.set_forces(frozen, None)
+        space.step(dt)
     bare = time.perf_counter() - t0
     return {"ours": n * steps / ours, "in_loop": n * steps / inner, "bare": n * steps / bare,
             "ratio": ours / bare, "overhead": (ours - inner) / inner}
