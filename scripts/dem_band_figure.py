@@ -43,6 +43,7 @@ import argparse
 import json
 import math
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -138,8 +139,10 @@ def band_scan(x: np.ndarray, value: np.ndarray, d: float, keep: np.ndarray,
     thick = float("nan")
     try:
         p0 = (prof.min(), prof.max() - prof.min(), xi0, 1.5 * d)
-        popt, _ = curve_fit(lambda z, c0, a, z0, w: c0 + a * np.exp(-0.5 * ((z - z0) / w) ** 2),
-                            xc, prof, p0=p0, maxfev=5000)
+        with warnings.catch_warnings():  # covariance not needed
+            warnings.simplefilter("ignore")
+            popt, _ = curve_fit(lambda z, c0, a, z0, w: c0 + a * np.exp(-0.5 * ((z - z0) / w) ** 2),
+                                xc, prof, p0=p0, maxfev=5000)
         fwhm = 2.3548 * abs(popt[3]) / d
         if popt[1] > 0 and abs(popt[2] - xi0) < 5 * d and 0.3 < fwhm < 15.0:
             thick = fwhm
@@ -176,7 +179,9 @@ def displacement_width(x0: np.ndarray, x1: np.ndarray, d: float, keep: np.ndarra
 
     try:
         p0 = (np.percentile(ut, 5), 0.0, 0.0, np.percentile(ut, 95) - np.percentile(ut, 5), xi0, d)
-        popt, _ = curve_fit(model, np.vstack([z, zeta]), ut, p0=p0, maxfev=10000)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            popt, _ = curve_fit(model, np.vstack([z, zeta]), ut, p0=p0, maxfev=10000)
         fwhm = 2.3548 * abs(popt[5]) / d
         return float(fwhm) if 0.3 < fwhm < 20.0 and abs(popt[4] - xi0) < 6 * d else float("nan")
     except (RuntimeError, ValueError):
