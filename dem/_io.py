@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -22,13 +23,14 @@ def _tmp_in(path: Path) -> tuple[int, str]:
     return tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
 
 
-def atomic_write_text(path: str | os.PathLike, text: str) -> None:
-    """Write ``text`` to ``path`` via a temporary file and ``os.replace``."""
-    path = Path(path)
+@contextmanager
+def _atomic(path: Path, mode: str, **kw):
+    """Open a temporary file beside ``path``; on success fsync and rename it to
+    ``path`` (``os.replace``), on any error remove it."""
     fd, tmp = _tmp_in(path)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
+        with os.fdopen(fd, mode, **kw) as fh:
+            yield fh
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
@@ -36,6 +38,12 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> None:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> None:
+    """Write ``text`` to ``path`` via a temporary file and ``os.replace``."""
+    with _atomic(Path(path), "w", encoding="utf-8", newline="") as fh:
+        fh.write(text)
 
 
 def atomic_save_npz(path: str | os.PathLike, arrays: dict[str, np.ndarray],
@@ -51,17 +59,8 @@ def atomic_save_npz(path: str | os.PathLike, arrays: dict[str, np.ndarray],
             raise TypeError(f"array {k!r} has dtype object; NPZ files here hold no pickles")
     if meta is not None:
         out["_meta"] = np.array(json.dumps(meta, sort_keys=True))
-    fd, tmp = _tmp_in(path)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez_compressed(fh, **out)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with _atomic(path, "wb") as fh:
+        np.savez_compressed(fh, **out)
 
 
 def load_npz(path: str | os.PathLike, required: tuple[str, ...] = ()) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
