@@ -1,6 +1,8 @@
 """Evidence for docs/ERRATA.md: each printed form against the quadrature,
 and the corrected form used by the code."""
 
+from types import SimpleNamespace
+
 import numpy as np
 from scipy.integrate import quad
 
@@ -35,15 +37,20 @@ def test_E1_w3_typo():
     np.testing.assert_allclose(_printed_w3(q, x, y), w_functions(q, np.array([x, y]))[2, 0], rtol=1e-14)
 
 
+def _with_contact(p, eps, kappa):
+    """Quadrature reference (σ, μ), regions, ε, κ of the states that have any contact."""
+    ref = continuum.stress(p, eps, kappa, method="quadrature")
+    keep = np.abs(ref.sigma).max(axis=(1, 2)) > 0
+    reg = continuum.Regions(ref.regions.bounds[keep], ref.regions.modes[keep])
+    return SimpleNamespace(sigma=ref.sigma[keep], couple=ref.couple[keep]), reg, eps[keep], kappa[keep]
+
+
 def test_E2_R_term_has_a_free_alpha():
     # reading (2.13)'s R_αβj ε_αj with α summed gives a non-objective, wrong stress;
     # the integrand f^t t_α n_β = 2R kt ε_sj n_j (δ_sα − n_s n_α) n_β gives R_βj ε_αj
     p = PARAM_SETS[1]
     eps, kappa = random_states(p, 2000, seed=21, curvature=False)
-    ref = continuum.stress(p, eps, kappa, method="quadrature")
-    contact = np.abs(ref.sigma).max(axis=(1, 2)) > 0
-    eps, kappa, reg = eps[contact], kappa[contact], continuum.regions(p, eps[contact], kappa[contact])
-    ref = continuum.stress(p, eps, kappa, method="quadrature")
+    ref, reg, eps, kappa = _with_contact(p, eps, kappa)
     c = coefficients(p, reg.bounds, reg.modes)
     a = continuum.a_factor(p.nu0, p.R)
     common = c.P + np.einsum("zabmn,zmn->zab", c.Q, eps) + np.einsum("zabsj,zsj->zab", c.S, eps)
@@ -59,11 +66,7 @@ def test_E2_R_term_has_a_free_alpha():
 def test_E3_odd_terms_missing_from_2_13_and_2_14():
     p = PARAM_SETS[1]
     eps, kappa = random_states(p, 2000, seed=22)
-    ref = continuum.stress(p, eps, kappa, method="quadrature")
-    contact = np.abs(ref.sigma).max(axis=(1, 2)) > 0          # 6 states have no contact
-    eps, kappa = eps[contact], kappa[contact]
-    ref = continuum.stress(p, eps, kappa, method="quadrature")
-    reg = ref.regions
+    ref, reg, eps, kappa = _with_contact(p, eps, kappa)       # 6 states have no contact
     c = coefficients(p, reg.bounds, reg.modes)
     a = continuum.a_factor(p.nu0, p.R)
     sig_printed = a[..., None, None] * (c.P + np.einsum("zabmn,zmn->zab", c.Q, eps)
