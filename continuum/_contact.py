@@ -56,6 +56,11 @@ def contact_forces(p: ModelParams, theta, eps, kappa):
     if not np.all(np.isfinite(theta)):
         raise ValueError("theta contains non-finite values")
     eps, kappa = as_strain(p, eps, kappa)
+    return contact_laws(p, theta, eps, kappa)
+
+
+def contact_laws(p: ModelParams, theta, eps, kappa):
+    """contact_forces without the input checks, for callers that validated already."""
     eps, kappa = eps[..., None, :, :], kappa[..., None, :]
     n, t = directions(p, theta)
     dun = 2 * p.R * np.einsum("...a,...ab,...b->...", n, eps, n)

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ._contact import (MODE_NAMES, contact_forces, eval_harmonics,
+from ._contact import (MODE_NAMES, contact_laws, eval_harmonics,
                        normal_force_harmonics, tangential_displacement_harmonics)
 from ._params import ModelParams
 from ._state import as_strain
@@ -167,6 +167,11 @@ def regions(p: ModelParams, eps, kappa) -> Regions:
     and modes (..., 17) (fixed size: 16 possible roots plus 0 and 2π).
     """
     eps, kappa = as_strain(p, eps, kappa)
+    return mode_regions(p, eps, kappa)
+
+
+def mode_regions(p: ModelParams, eps, kappa) -> Regions:
+    """regions() without the input checks, for callers that validated already."""
     shape = np.broadcast_shapes(eps.shape[:-2], kappa.shape[:-1])
     eps = np.broadcast_to(eps, shape + (2, 2))
     kappa = np.broadcast_to(kappa, shape + (2,))
@@ -175,7 +180,7 @@ def regions(p: ModelParams, eps, kappa) -> Regions:
     zero, full = np.zeros(shape + (1,)), np.full(shape + (1,), TWO_PI)
     bounds = np.sort(np.concatenate([zero, roots, full], -1), -1)
     mid = 0.5 * (bounds[..., :-1] + bounds[..., 1:])
-    _, _, _, modes = contact_forces(p, mid, eps, kappa)
+    _, _, _, modes = contact_laws(p, mid, eps, kappa)
     return Regions(bounds, modes)
 
 

@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._appendix import coefficients
-from ._contact import NC, contact_density, contact_forces, directions
+from ._contact import NC, contact_density, contact_laws, directions
 from ._params import ModelParams, a_factor, coordination_number
-from ._regions import Regions, regions
+from ._regions import Regions, mode_regions
 from ._state import as_state
 from ._tensors import EPS
 
@@ -50,7 +50,7 @@ def stress(params: ModelParams, eps, kappa, nu=None, method: str = "closed") -> 
     """
     p = params
     eps, kappa, nu = as_state(p, eps, kappa, nu)
-    reg = regions(p, eps, kappa)
+    reg = mode_regions(p, eps, kappa)
     a = a_factor(nu, p.R)
     if method == "closed":
         sigma, couple = _closed(p, eps, kappa, reg, a)
@@ -86,7 +86,7 @@ def _quadrature(p, eps, kappa, reg, a):
     half = 0.5 * (hi - lo)
     theta = (lo + half * (_GL_NODES + 1)).reshape(reg.lower.shape[:-1] + (-1,))
     weight = (half * _GL_WEIGHTS).reshape(theta.shape)
-    fn, ft, M, _ = contact_forces(p, theta, eps, kappa)
+    fn, ft, M, _ = contact_laws(p, theta, eps, kappa)
     n, t = directions(p, theta)
     f = fn[..., None] * n + ft[..., None] * t                       # (2.1)
     w = weight * contact_density(p, theta, 1.0)                     # Φ/N dθ

@@ -20,7 +20,7 @@ import numpy as np
 from ._appendix import coefficients
 from ._contact import GS_PLUS, NC, directions, eval_harmonics
 from ._params import ModelParams, a_factor, da_factor_dnu
-from ._regions import Regions, regions, transition_harmonics
+from ._regions import Regions, mode_regions, transition_harmonics
 from ._state import as_state
 from ._stress import _closed
 from ._tensors import DELTA
@@ -61,7 +61,7 @@ def tangent(params: ModelParams, eps, kappa, nu=None) -> Tangent:
     """
     p = params
     eps, kappa, nu = as_state(p, eps, kappa, nu)
-    reg = regions(p, eps, kappa)
+    reg = mode_regions(p, eps, kappa)
     a = a_factor(nu, p.R)
     c = coefficients(p, reg.bounds, reg.modes)
     L = c.Q + np.einsum("ae,...bl->...abel", DELTA, c.R) + c.S
