@@ -53,7 +53,7 @@ def stress(params: ModelParams, eps, kappa, nu=None, method: str = "closed") -> 
     reg = mode_regions(p, eps, kappa)
     a = a_factor(nu, p.R)
     if method == "closed":
-        sigma, couple = _closed(p, eps, kappa, reg, a)
+        sigma, couple = closed_form(coefficients(p, reg.bounds, reg.modes), eps, kappa, a)
     elif method == "quadrature":
         sigma, couple = _quadrature(p, eps, kappa, reg, a)
     else:
@@ -68,9 +68,8 @@ def active_contacts(p: ModelParams, reg: Regions, nu):
     return coordination_number(nu) / (2 * np.pi) * np.where(reg.modes != NC, part, 0.0).sum(-1)
 
 
-def _closed(p, eps, kappa, reg, a):
-    """(2.13)–(2.14) with the corrected coefficients (incl. the E3 terms)."""
-    c = coefficients(p, reg.bounds, reg.modes)
+def closed_form(c, eps, kappa, a):
+    """(2.13)–(2.14) from the corrected coefficients c (incl. the E3 terms) and a(ν)."""
     sig = (c.P + np.einsum("...abmn,...mn->...ab", c.Q, eps)
            + np.einsum("...bj,...aj->...ab", c.R, eps)
            + np.einsum("...absj,...sj->...ab", c.S, eps)

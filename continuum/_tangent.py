@@ -22,7 +22,7 @@ from ._contact import GS_PLUS, NC, directions, eval_harmonics
 from ._params import ModelParams, a_factor, da_factor_dnu
 from ._regions import Regions, mode_regions, transition_harmonics
 from ._state import as_state
-from ._stress import _closed
+from ._stress import closed_form
 from ._tensors import DELTA
 
 __all__ = ["Tangent", "tangent"]
@@ -66,7 +66,7 @@ def tangent(params: ModelParams, eps, kappa, nu=None) -> Tangent:
     c = coefficients(p, reg.bounds, reg.modes)
     L = c.Q + np.einsum("ae,...bl->...abel", DELTA, c.R) + c.S
     G_bnd, H_bnd = _boundary_terms(p, eps, kappa, reg)
-    sigma, couple = _closed(p, eps, kappa, reg, a)
+    sigma, couple = closed_form(c, eps, kappa, a)
     ratio = da_factor_dnu(p.R) / a
     a4, a3, a2 = a[..., None, None, None, None], a[..., None, None, None], a[..., None, None]
     return Tangent(L=a4 * L, K=a3 * c.U, G=a3 * (c.Gc + G_bnd), H=a2 * (c.T + H_bnd),
