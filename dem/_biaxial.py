@@ -36,9 +36,9 @@ class SimulationError(RuntimeError):
 
 @dataclass
 class _Acc:
-    """Sums over the steps of one output interval."""
+    """Sums over the sampled steps of one output interval."""
 
-    steps: int = 0
+    steps: int = 0  # samples
     lw: np.ndarray = None  # type: ignore[assignment]
     plat: np.ndarray = None  # type: ignore[assignment]  # (2,) traction on top/bottom: sigma_12, sigma_22
     lat: np.ndarray = None  # type: ignore[assignment]  # (2,) sigma_11, sigma_21
@@ -126,11 +126,11 @@ class Biaxial:
         self.radii = radii
         self.step_count = 0 if state is None else int(state["step"])
         self.platen_speed = 0.0
-        self._contacts = Contacts(i=np.zeros(0, np.int64), j=np.zeros(0, np.int64),
-                                  f=np.zeros((0, 2)), n=np.zeros((0, 2)), key=np.zeros(0, np.int64))
-        self._force = np.zeros((self.nb, 2))
+        self._servo = False
+        self._contacts = Contacts.empty()
+        self._force = np.zeros((2, self.nb))
         self._torque = np.zeros(self.nb)
-        self._mload = None
+        self._mforce = None  # membrane force on each disk (2, N), last step
         self._origin = np.zeros(2)
         self._stepped = False  # no contacts read yet (fresh or resumed)
         self.acc = _Acc()
@@ -142,6 +142,10 @@ class Biaxial:
     # -- kinematics -------------------------------------------------------------
     def set_platen_speed(self, v: float) -> None:
         """Move the platens towards each other at ``v`` each (internal units)."""
+        self._servo = False
+        self._move_platens(v)
+
+    def _move_platens(self, v: float) -> None:
         self.platen_speed = float(v)
         n = self.n
         self.engine.extra[self.i_bot - n].velocity = (0.0, v)
@@ -151,9 +155,10 @@ class Biaxial:
         """Stress-controlled platens (used while holding): move them at up to
         ``v_max`` each so that the axial stress (exponential moving average
         over about 10 steps) approaches ``-target``; full speed beyond a 10 %
-        error."""
+        error.  The stress is sampled every step while servoing."""
         err = (target + self.s22_ema) / target  # > 0: too little compression
-        self.set_platen_speed(v_max * min(max(err / 0.1, -1.0), 1.0))
+        self._servo = True
+        self._move_platens(v_max * min(max(err / 0.1, -1.0), 1.0))
 
     def _refresh_geometry(self, detect: bool, full: bool = True) -> None:
         if full:
@@ -162,16 +167,16 @@ class Biaxial:
         else:
             self._pos, self._om = self.engine.positions_omegas()
         rw = WALL_RADIUS
-        pos = self._pos
-        self.y_bot = pos[self.i_bot, 1] + rw
-        self.y_top = pos[self.i_top, 1] - rw
+        pos = self._pos  # (2, B)
+        self.y_bot = pos[1, self.i_bot] + rw
+        self.y_top = pos[1, self.i_top] - rw
         if self.flexible:
             if detect:
                 self.membrane.detect(pos, self.y_bot, self.y_top)
                 self.area = self.membrane.area
         else:
-            self.x_left = pos[self.i_left, 0] + rw
-            self.x_right = pos[self.i_right, 0] - rw
+            self.x_left = pos[0, self.i_left] + rw
+            self.x_right = pos[0, self.i_right] - rw
             self.area = (self.x_right - self.x_left) * (self.y_top - self.y_bot)
 
     @property
@@ -188,33 +193,37 @@ class Biaxial:
     # -- one step -----------------------------------------------------------------
     def step(self) -> None:
         """Apply boundary loads and rolling moments, advance one step, and
-        accumulate the interval's stress sums."""
+        add the last step's stresses to the interval's sums (every
+        ``stress_sample_every`` steps, and every step while servoing)."""
         n = self.n
-        detect = self.flexible and self.step_count % self.config.membrane_update_every == 0
+        cfg = self.config
+        detect = self.flexible and self.step_count % cfg.membrane_update_every == 0
         self._refresh_geometry(detect, full=False)
         pos, om = self._pos, self._om
-        self._origin = pos[:n].mean(axis=0)
         c = self._contacts
-        self._accumulate(c)
+        sample = self._servo or self.step_count % cfg.stress_sample_every == 0
+        if sample:
+            self._origin = pos[:, :n].mean(axis=1)
+            self._accumulate(c)
         force = self._force
         torque = self._torque
         force[:] = 0.0
         torque[:] = 0.0
         if self.flexible:
-            load = self.membrane.load(pos, self.y_bot, self.y_top, origin=self._origin)
-            force[:n] = load.force
-            self._mload = load
-            self.acc.lw += load.lw / self.area
-            self.acc.bnd += load.boundary / self.area
-            self.acc.lat += np.array([-(load.fx_left - load.fx_right) / (2.0 * self.height), 0.0])
+            self._mforce, f_entries = self.membrane.forces(pos, self.y_bot, self.y_top)
+            force[:, :n] = self._mforce
+            if sample:
+                lw, bnd, fx_left, fx_right = self.membrane.sums(pos, f_entries, self._origin)
+                self.acc.lw += lw / self.area
+                self.acc.bnd += bnd / self.area
+                self.acc.lat[0] -= (fx_left - fx_right) / (2.0 * self.height)
         else:
             h = self.height
-            force[self.i_left] = (h, 0.0)
-            force[self.i_right] = (-h, 0.0)
+            force[0, self.i_left] = h
+            force[0, self.i_right] = -h
         if self.rolling is not None and self._stepped:  # (keep restored springs until contacts exist)
-            pp = c.j < n
-            fn = c.fn[pp]
-            _, tq = self.rolling.update(c.key[pp], c.i[pp], c.j[pp], fn, om[:n])
+            k = c.n_pp  # disk-disk contacts come first
+            _, tq = self.rolling.update(c.key[:k], c.i[:k], c.j[:k], c.fn[:k], om[:n])
             torque[:n] = tq
         self.engine.set_forces(force, torque)
         if not self.flexible:
@@ -227,30 +236,29 @@ class Biaxial:
         self._contacts = self.engine.contacts()
 
     def _accumulate(self, c: Contacts) -> None:
-        """Add the stresses of the contacts of the last step to the sums."""
+        """Add the stresses of the contacts of the last step to the sums (one
+        sample)."""
         a = self.acc
         a.steps += 1
         if c.i.shape[0] == 0:
             return
-        n = self.n
-        pos = self._pos
-        f = c.f
-        pp = (c.j < n)[:, None]
+        pos, f, k = self._pos, c.f, c.n_pp
         # branch vector for disk-disk contacts, centre -> contact point for
         # boundary contacts (the boundary body's "centre" is not a lever)
-        lvec = np.where(pp, pos[c.j] - pos[c.i], self.radii[c.i, None] * c.n)
-        a.lw += (f.T @ lvec) / self.area
-        bd = ~pp[:, 0]
-        fb, jb = f[bd], c.j[bd]
+        l_pp = pos.take(c.j[:k], axis=1) - pos.take(c.i[:k], axis=1)
+        ib, jb = c.i[k:], c.j[k:]
+        l_b = self.radii.take(ib) * c.n[:, k:]
+        fb = f[:, k:]
+        a.lw += (f[:, :k] @ l_pp.T + fb @ l_b.T) / self.area
         # boundary average (1/A) sum f (x) (x_c - origin) over boundary contacts
-        a.bnd += (fb.T @ (pos[c.i[bd]] + lvec[bd] - self._origin)) / self.area
+        a.bnd += fb @ (pos.take(ib, axis=1) + l_b - self._origin[:, None]).T / self.area
         w, h = self.width, self.height
         # traction of the platens on the specimen: sigma_{a2} on top, -sigma_{a2} on bottom
-        plat = 0.5 * (fb[jb == self.i_top].sum(axis=0) - fb[jb == self.i_bot].sum(axis=0)) / w
+        plat = 0.5 * (fb[:, jb == self.i_top].sum(axis=1) - fb[:, jb == self.i_bot].sum(axis=1)) / w
         a.plat += plat
         self.s22_ema = 0.9 * self.s22_ema + 0.1 * float(plat[1])
         if not self.flexible:
-            a.lat += 0.5 * (fb[jb == self.i_right].sum(axis=0) - fb[jb == self.i_left].sum(axis=0)) / h
+            a.lat += 0.5 * (fb[:, jb == self.i_right].sum(axis=1) - fb[:, jb == self.i_left].sum(axis=1)) / h
 
     # -- checks -------------------------------------------------------------------
     def check(self) -> float:
@@ -258,21 +266,21 @@ class Biaxial:
         blow-up or an escaped disk; return the kinetic-energy ratio KE/(p A)."""
         n = self.n
         self._refresh_geometry(detect=False, full=True)
-        pos, vel, om = self._pos[:n], self._vel[:n], self._om[:n]
+        pos, vel, om = self._pos[:, :n], self._vel[:, :n], self._om[:n]
         s = self.step_count
         if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(vel)) and np.all(np.isfinite(om))):
-            k = int(np.nonzero(~(np.isfinite(pos).all(1) & np.isfinite(vel).all(1) & np.isfinite(om)))[0][0])
+            k = int(np.nonzero(~(np.isfinite(pos).all(0) & np.isfinite(vel).all(0) & np.isfinite(om)))[0][0])
             raise SimulationError(f"non-finite position or velocity of disk {k} at step {s}")
         ke = self.kinetic_energy()
         ratio = ke / self.area
         if not math.isfinite(ratio) or ratio > KE_RATIO_MAX:
             raise SimulationError(f"kinetic-energy blow-up at step {s}: KE/(p A) = {ratio:.3g} "
                                   f"> {KE_RATIO_MAX:g}")
-        y = pos[:, 1]
+        y = pos[1]
         tol = 0.5
         out = (y - self.radii < self.y_bot - tol) | (y + self.radii > self.y_top + tol)
         if not self.flexible:
-            x = pos[:, 0]
+            x = pos[0]
             out |= (x - self.radii < self.x_left - tol) | (x + self.radii > self.x_right + tol)
         else:
             m = self.membrane
@@ -281,14 +289,14 @@ class Biaxial:
         if out.any():
             k = int(np.nonzero(out)[0][0])
             raise SimulationError(f"disk {k} escaped the specimen at step {s} "
-                                  f"(position {pos[k].tolist()} in mean diameters)")
+                                  f"(position {pos[:, k].tolist()} in mean diameters)")
         return ratio
 
     def kinetic_energy(self) -> float:
         """Translational + rotational kinetic energy of the disks (internal)."""
         n = self.n
         e = self.engine
-        return 0.5 * float(np.sum(e.mass * np.sum(self._vel[:n] ** 2, axis=1))
+        return 0.5 * float(np.sum(e.mass * np.sum(self._vel[:, :n] ** 2, axis=0))
                            + np.sum(e.moment * self._om[:n] ** 2))
 
     # -- measurements -------------------------------------------------------------
@@ -301,8 +309,8 @@ class Biaxial:
         fn, ft = c.fn, c.ft
         keep = fn < 0.0
         i, j = c.i[keep], c.j[keep]
-        nrm, fn, ft = c.n[keep], fn[keep], ft[keep]
-        pt = c.point[keep] if points else pos[i] + self.radii[i, None] * nrm
+        nrm, fn, ft = c.n[:, keep], fn[keep], ft[keep]
+        pt = c.point[:, keep] if points else pos[:, i] + self.radii[i] * nrm
         jj = j.copy()
         kind = np.full(i.shape[0], "particle", dtype="U13")
         for name, idx in (("platen_bottom", self.i_bot), ("platen_top", self.i_top),
@@ -314,19 +322,20 @@ class Biaxial:
             kind[sel] = name
         mu = np.where(j < n, self.mu, np.where((j == self.i_bot) | (j == self.i_top), self.mu_platen, 0.0))
         mode, slide = contact_modes(fn, ft, mu)
-        if self.flexible and self._mload is not None:
-            fm = self._mload.force
-            mag = np.hypot(fm[:, 0], fm[:, 1])
+        if self.flexible and self._mforce is not None:
+            fm = self._mforce
+            mag = np.hypot(fm[0], fm[1])
             ids = np.nonzero(mag > 0)[0]
-            nm = -fm[ids] / mag[ids, None]
+            nm = -fm[:, ids] / mag[ids]
             i = np.concatenate([i, ids])
             jj = np.concatenate([jj, np.full(ids.shape[0], BOUNDARY_IDS["membrane"])])
-            nrm = np.vstack([nrm, nm])
+            nrm = np.hstack([nrm, nm])
             fn = np.concatenate([fn, -mag[ids]])
             ft = np.concatenate([ft, np.zeros(ids.shape[0])])
-            pt = np.vstack([pt, pos[ids] + self.radii[ids, None] * nm])
+            pt = np.hstack([pt, pos[:, ids] + self.radii[ids] * nm])
             mode = np.concatenate([mode, np.full(ids.shape[0], "MS")])
             kind = np.concatenate([kind, np.full(ids.shape[0], "membrane", dtype="U13")])
+        # vectors "point", "n" are (2, C)
         return {"i": i, "j": jj, "point": pt, "n": nrm, "fn": fn, "ft": ft, "mode": mode,
                 "kind": kind, "slide": np.concatenate([slide, np.zeros(len(i) - len(slide), bool)])}
 
@@ -337,13 +346,13 @@ class Biaxial:
         n = self.n
         self._refresh_geometry(detect=self.flexible)
         ct = self.contact_table(points=True)
-        p = pd.DataFrame({"id": np.arange(n, dtype=np.int64), "x": self._pos[:n, 0] * u.length,
-                          "y": self._pos[:n, 1] * u.length, "r": self.radii * u.length,
-                          "angle": self._ang[:n], "vx": self._vel[:n, 0] * u.velocity,
-                          "vy": self._vel[:n, 1] * u.velocity, "omega": self._om[:n] / u.time})
+        p = pd.DataFrame({"id": np.arange(n, dtype=np.int64), "x": self._pos[0, :n] * u.length,
+                          "y": self._pos[1, :n] * u.length, "r": self.radii * u.length,
+                          "angle": self._ang[:n], "vx": self._vel[0, :n] * u.velocity,
+                          "vy": self._vel[1, :n] * u.velocity, "omega": self._om[:n] / u.time})
         c = pd.DataFrame({"i": ct["i"].astype(np.int64), "j": ct["j"].astype(np.int64),
-                          "cx": ct["point"][:, 0] * u.length, "cy": ct["point"][:, 1] * u.length,
-                          "nx": ct["n"][:, 0], "ny": ct["n"][:, 1], "fn": ct["fn"] * u.force,
+                          "cx": ct["point"][0] * u.length, "cy": ct["point"][1] * u.length,
+                          "nx": ct["n"][0], "ny": ct["n"][1], "fn": ct["fn"] * u.force,
                           "ft": ct["ft"] * u.force, "mode": ct["mode"].astype(str),
                           "kind": ct["kind"].astype(str)})
         b = {"y_bottom": self.y_bot * u.length, "y_top": self.y_top * u.length,
@@ -384,16 +393,17 @@ class Biaxial:
         """The dynamic state (internal units) for a checkpoint."""
         self._refresh_geometry(detect=False)
         n = self.n
-        st = {"pos": self._pos[:n], "angle": self._ang[:n], "vel": self._vel[:n],
+        # (N, 2) rows in the checkpoint, as the Engine is built from
+        st = {"pos": self._pos[:, :n].T.copy(), "angle": self._ang[:n], "vel": self._vel[:, :n].T.copy(),
               "omega": self._om[:n], "platens": np.array([self.y_bot, self.y_top]),
               "step": np.array(self.step_count), "platen_speed": np.array(self.platen_speed)}
         if self.flexible:  # the extent of the disks stands for the (absent) walls
-            st["walls"] = np.array([np.min(self._pos[:n, 0] - self.radii),
-                                    np.max(self._pos[:n, 0] + self.radii)])
+            st["walls"] = np.array([np.min(self._pos[0, :n] - self.radii),
+                                    np.max(self._pos[0, :n] + self.radii)])
             st["wall_vel"] = np.array([0.0, 0.0])
         else:
             st["walls"] = np.array([self.x_left, self.x_right])
-            st["wall_vel"] = np.array([self._vel[self.i_left, 0], self._vel[self.i_right, 0]])
+            st["wall_vel"] = np.array([self._vel[0, self.i_left], self._vel[0, self.i_right]])
         if self.rolling is not None:
             st["roll_keys"], st["roll_m"] = self.rolling.state()
         return st

@@ -33,8 +33,8 @@ class MembraneLoad:
 
     Attributes
     ----------
-    force : (N, 2) float
-        Force on each disk (zero off the boundary).
+    force : (2, N) float
+        Force on each disk (zero off the boundary), component-major.
     lw : (2, 2) float
         Sum over loaded disks of f (x) (x_c - x_p), the boundary term of the
         Love-Weber sum (lever -r_p f/|f|: the load acts on the outer surface).
@@ -69,7 +69,7 @@ class Membrane:
 
     >>> import numpy as np
     >>> y = np.arange(4) + 0.5
-    >>> pos = np.array([[x, yy] for x in (0.5, 1.5) for yy in y])
+    >>> pos = np.array([[x, yy] for x in (0.5, 1.5) for yy in y]).T  # (2, N)
     >>> m = Membrane(np.full(8, 0.5), pressure=1.0, gap=1.0)
     >>> m.detect(pos, 0.0, 4.0)
     >>> load = m.load(pos, 0.0, 4.0)
@@ -88,15 +88,17 @@ class Membrane:
         self.pp_b = np.zeros(0, np.int64)
         self.area = float("nan")
         self.boundary = np.zeros(0, np.int64)
+        self._idx = np.zeros(0, np.int64)
+        self._left = np.zeros(0, bool)
         self.detached = np.zeros(0, np.int64)
         self.detached_gap = np.zeros(0)
 
     def detect(self, pos: np.ndarray, y_bot: float, y_top: float) -> None:
-        """Find the boundary polygon for disk centres ``pos`` (N, 2) between
+        """Find the boundary polygon for disk centres ``pos`` (2, N) between
         platen surfaces ``y_bot`` < ``y_top``; sets the membrane edges,
         :attr:`area` (specimen area, outer surface) and :attr:`detached`."""
         n = self.n
-        pos = np.asarray(pos[:n], float)
+        pos = np.ascontiguousarray(np.asarray(pos, float)[:, :n].T)  # (N, 2) rows here
         # a row of points on each platen surface, spanning the disks that
         # touch it (within 0.25 d)
         rows = []
@@ -156,7 +158,10 @@ class Membrane:
         o = np.lexsort((self.c_qx, self.c_p))
         self.c_p, self.c_p_first, self.c_qx, self.c_qtop = (
             self.c_p[o], self.c_p_first[o], self.c_qx[o], self.c_qtop[o])
-        self.boundary = np.unique(np.concatenate([self.pp_a, self.pp_b, self.c_p]))
+        self._idx = np.concatenate([self.pp_a, self.pp_b, self.c_p])  # load entries' disks
+        self.boundary = np.unique(self._idx)
+        # side of each load entry (for the lateral stress), fixed until the next detect
+        self._left = pos[self._idx, 0] < 0.5 * (pos[:, 0].min() + pos[:, 0].max())
         # specimen area: kept triangles plus the outer strip along the
         # membrane (edge length x mean radius of its disk ends)
         lpp = np.hypot(*(pos[self.pp_b] - pos[self.pp_a]).T)
@@ -181,33 +186,44 @@ class Membrane:
         else:
             self.detached_gap = np.zeros(0)
 
-    def load(self, pos: np.ndarray, y_bot: float, y_top: float,
-             origin: np.ndarray | None = None) -> MembraneLoad:
-        """Membrane forces for current positions (topology of the last
-        :meth:`detect`); ``origin`` (2,) is the reference point of
-        :attr:`MembraneLoad.boundary`."""
+    def forces(self, pos: np.ndarray, y_bot: float, y_top: float) -> tuple[np.ndarray, np.ndarray]:
+        """Membrane forces for current positions ``pos`` (2, N) (topology of
+        the last :meth:`detect`): the force on each disk (2, N) and the force
+        of each load entry (2, K), entry k acting on disk ``self._idx[k]``."""
         n = self.n
         p = self.pressure
-        e = pos[self.pp_b] - pos[self.pp_a]
-        fe = 0.5 * p * np.column_stack([-e[:, 1], e[:, 0]])  # half to each end
+        e = pos.take(self.pp_b, axis=1) - pos.take(self.pp_a, axis=1)
+        fe = 0.5 * p * np.stack([-e[1], e[0]])  # half to each end
         qy = np.where(self.c_qtop, y_top, y_bot)
-        q = np.column_stack([self.c_qx, qy])
-        pc = pos[self.c_p]
-        ec = np.where(self.c_p_first[:, None], q - pc, pc - q)
-        fc = p * np.column_stack([-ec[:, 1], ec[:, 0]])
-        idx = np.concatenate([self.pp_a, self.pp_b, self.c_p])
-        f = np.concatenate([fe, fe, fc])
-        force = np.zeros((n, 2))
-        force[:, 0] = np.bincount(idx, weights=f[:, 0], minlength=n)
-        force[:, 1] = np.bincount(idx, weights=f[:, 1], minlength=n)
-        mag = np.hypot(f[:, 0], f[:, 1])
+        pc = pos.take(self.c_p, axis=1)
+        sg = np.where(self.c_p_first, 1.0, -1.0)  # edge p -> q, else q -> p
+        ec = sg * np.stack([self.c_qx - pc[0], qy - pc[1]])
+        fc = p * np.stack([-ec[1], ec[0]])
+        f = np.concatenate([fe, fe, fc], axis=1)
+        idx = self._idx
+        force = np.stack([np.bincount(idx, weights=f[0], minlength=n),
+                          np.bincount(idx, weights=f[1], minlength=n)])
+        return force, f
+
+    def sums(self, pos: np.ndarray, f: np.ndarray,
+             origin: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, float, float]:
+        """The membrane's stress sums for entry forces ``f`` (2, K) from
+        :meth:`forces`: (lw, boundary, fx_left, fx_right) as in
+        :class:`MembraneLoad`, ``boundary`` relative to ``origin`` (2,)."""
+        idx = self._idx
+        mag = np.hypot(f[0], f[1])
         w = np.where(mag > 0, self.radii[idx] / np.where(mag > 0, mag, 1.0), 0.0)
-        lw = -(f * w[:, None]).T @ f
+        lw = -(f * w) @ f.T
         # load points on the outer surface, relative to ``origin``
-        xcp = pos[idx] - w[:, None] * f - (0.0 if origin is None else origin)
-        bnd = f.T @ xcp
-        xc = 0.5 * (pos[:n, 0].min() + pos[:n, 0].max())
-        left = pos[idx, 0] < xc
-        return MembraneLoad(force=force, lw=lw, boundary=bnd,
-                            fx_left=float(np.sum(f[left, 0])),
-                            fx_right=float(np.sum(f[~left, 0])))
+        xcp = pos.take(idx, axis=1) - w * f
+        if origin is not None:
+            xcp -= np.asarray(origin, float)[:, None]
+        fx = f[0]
+        return lw, f @ xcp.T, float(np.sum(fx[self._left])), float(np.sum(fx[~self._left]))
+
+    def load(self, pos: np.ndarray, y_bot: float, y_top: float,
+             origin: np.ndarray | None = None) -> MembraneLoad:
+        """:meth:`forces` and :meth:`sums` together."""
+        force, f = self.forces(pos, y_bot, y_top)
+        lw, bnd, left, right = self.sums(pos, f, origin)
+        return MembraneLoad(force=force, lw=lw, boundary=bnd, fx_left=left, fx_right=right)

@@ -92,6 +92,10 @@ class BiaxialConfig:
         averages over the second half of them.
     membrane_update_every : int
         Steps between two detections of the flexible boundary.
+    stress_sample_every : int
+        Steps between two samples of the stress sums averaged over an output
+        interval (Love-Weber, boundary average, platens); 1 samples every
+        step.  Every step is sampled while the platens are servo-controlled.
     checkpoint_every_s : float, s
         Wall-clock interval between checkpoints (taken at output steps).
 
@@ -127,12 +131,13 @@ class BiaxialConfig:
     dt_scaled: float = 0.02
     solver_iterations: int = 10
     hold_steps: int = 1000
-    membrane_update_every: int = 100
+    membrane_update_every: int = 200
+    stress_sample_every: int = 5
     checkpoint_every_s: float = 120.0
 
     def __post_init__(self) -> None:
         for name in ("n_particles", "seed", "solver_iterations", "hold_steps",
-                     "membrane_update_every"):
+                     "membrane_update_every", "stress_sample_every"):
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool):
                 raise ValueError(f"{name} = {v!r}; expected an integer")
@@ -141,6 +146,7 @@ class BiaxialConfig:
         _check_range("solver_iterations", self.solver_iterations, 1, 1000)
         _check_range("hold_steps", self.hold_steps, 1, 10**7)
         _check_range("membrane_update_every", self.membrane_update_every, 1, 10**4)
+        _check_range("stress_sample_every", self.stress_sample_every, 1, 1000)
         _check_range("radius_mean", self.radius_mean, 0.0, 1.0e3, lo_open=True)
         _check_range("radius_ratio", self.radius_ratio, 1.0, 5.0)
         _check_range("density", self.density, 0.0, 1.0e9, lo_open=True)

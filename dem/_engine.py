@@ -23,9 +23,11 @@ WALL_GROUP = 1  # shape-filter group of all boundary bodies: they never collide
 _BF = pb.BodyFields
 _AF = pb.ArbiterFields
 _STATE_FIELDS = _BF.POSITION | _BF.ANGLE | _BF.VELOCITY | _BF.ANGULAR_VELOCITY
-_ARB_INT = _AF.BODY_A_ID | _AF.BODY_B_ID | _AF.CONTACT_COUNT
-_ARB_FLOAT = _AF.TOTAL_IMPULSE | _AF.NORMAL
-_ARB_FLOAT_PTS = _AF.TOTAL_IMPULSE | _AF.NORMAL | _AF.POINT_A_1 | _AF.POINT_B_1
+# ints: the two bodies; floats: total impulse, normal (A -> B)
+_ARB_FIELDS = _AF.BODY_A_ID | _AF.BODY_B_ID | _AF.TOTAL_IMPULSE | _AF.NORMAL
+_ARB_FIELDS_PTS = _ARB_FIELDS | _AF.POINT_A_1 | _AF.POINT_B_1  # ... and surface points
+_FORCE_FIELDS = _BF.FORCE | _BF.TORQUE
+_POS_OMEGA_FIELDS = _BF.POSITION | _BF.ANGULAR_VELOCITY
 SLIDING_TOL = 1e-9  # sliding when |f_t| >= (1 - SLIDING_TOL) mu |f_n|
 
 
@@ -48,19 +50,27 @@ def contact_modes(fn: np.ndarray, ft: np.ndarray, mu: np.ndarray | float) -> tup
 
 @dataclass
 class Contacts:
-    """Active contacts after a step, sorted by (i, j), i < j.
+    """pymunk's contacts (arbiters) after a step: disk-disk ones first, then
+    contacts with boundary bodies, each group sorted by (i, j) with i < j.
+    Includes pairs that carried no impulse (f = 0), e.g. just separated.
+
+    Vectors are stored component-major, shape (2, C), so that every per-step
+    operation runs along contiguous rows (numpy is several times slower on
+    (C, 2) arrays with their length-2 inner axis).
 
     Attributes
     ----------
     i, j : (C,) int64
         Body indices (j >= N for a boundary body).
-    f : (C, 2) float64
+    f : (2, C) float64
         Force that j exerts on i (internal force units), = impulse / dt.
-    n : (C, 2) float64
+    n : (2, C) float64
         Unit normal from i to j.
     key : (C,) int64
-        i * n_bodies + j (sorted ascending).
-    point : (C, 2) float64 or None
+        i * n_bodies + j; ascending within each group.
+    n_pp : int
+        Number of disk-disk contacts (the first ``n_pp`` entries).
+    point : (2, C) float64 or None
         Contact point (mid-point of the two surface points), when requested.
     """
 
@@ -69,17 +79,24 @@ class Contacts:
     f: np.ndarray
     n: np.ndarray
     key: np.ndarray
+    n_pp: int
     point: np.ndarray | None = None
+
+    @classmethod
+    def empty(cls) -> "Contacts":
+        """No contacts."""
+        z = np.zeros(0, np.int64)
+        return cls(i=z, j=z, f=np.zeros((2, 0)), n=np.zeros((2, 0)), key=z, n_pp=0)
 
     @property
     def fn(self) -> np.ndarray:
         """(C,) normal component f . n (< 0 in compression)."""
-        return self.f[:, 0] * self.n[:, 0] + self.f[:, 1] * self.n[:, 1]
+        return self.f[0] * self.n[0] + self.f[1] * self.n[1]
 
     @property
     def ft(self) -> np.ndarray:
         """(C,) tangential component f . t with t = (-ny, nx)."""
-        return -self.f[:, 0] * self.n[:, 1] + self.f[:, 1] * self.n[:, 0]
+        return self.f[1] * self.n[0] - self.f[0] * self.n[1]
 
 
 class Engine:
@@ -105,9 +122,11 @@ class Engine:
     >>> e = Engine(np.array([0.5, 0.5]), np.array([[0.0, 0.0], [0.999, 0.0]]),
     ...            dt=0.01, iterations=10, friction=0.25)
     >>> e.finalize()
-    >>> e.step(); c = e.contacts()
-    >>> c.i.tolist(), c.j.tolist(), (np.round(c.n, 12) + 0.0).tolist()
-    ([0], [1], [[1.0, 0.0]])
+    >>> for _ in range(10):  # push disk 0 onto disk 1
+    ...     e.set_forces(np.array([[1.0, 0.0], [0.0, 0.0]]), None); e.step()
+    >>> c = e.contacts()
+    >>> c.i.tolist(), c.j.tolist(), (np.round(c.n, 12) + 0.0).tolist(), round(float(c.fn[0]), 9)
+    ([0], [1], [[1.0], [0.0]], -0.5)
     """
 
     def __init__(self, radii: np.ndarray, positions: np.ndarray, dt: float,
@@ -215,11 +234,13 @@ class Engine:
                 shift -= 1
             span = int((self._sorted_ids[-1] - self._sorted_ids[0]) >> np.uint64(shift)) + 1
             if span <= 32_000_000:
-                table = np.full(span, -1, dtype=np.int32 if self.n_bodies < 2**31 else np.int64)
+                # one more slot, -1, for every pointer outside the span
+                table = np.full(span + 1, -1, dtype=np.int32 if self.n_bodies < 2**31 else np.int64)
                 table[((ids - self._sorted_ids[0]) >> np.uint64(shift)).astype(np.int64)] = np.arange(self.n_bodies)
                 self._table = table
                 self._base = self._sorted_ids[0]
                 self._shift = np.uint64(shift)
+                self._outside = np.uint64(span)
         # batch row -> our index (-1 for bodies we do not know, e.g. static)
         pos = np.searchsorted(self._sorted_ids, batch_ids)
         pos = np.clip(pos, 0, len(ids) - 1)
@@ -233,7 +254,7 @@ class Engine:
         self._idx_to_batch = np.empty(self.n_bodies, dtype=np.int64)
         self._idx_to_batch[self._batch_to_idx[known]] = np.nonzero(known)[0]
         self._identity = bool(np.array_equal(self._idx_to_batch, np.arange(self.n_bodies)))
-        self._force_buf = np.zeros((self._n_batch, 3))
+        self._force_buf = np.zeros((self._n_batch, 3))  # pymunk's row layout
         self._finalized = True
 
     def check_body_order(self) -> None:
@@ -249,74 +270,84 @@ class Engine:
         """Advance one time step."""
         self.space.step(self.dt)
 
-    def state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Positions (B, 2), angles (B,), velocities (B, 2), omegas (B,) of all
-        bodies (disks then boundary bodies), copies."""
+    def _read_bodies(self, fields: pb.BodyFields, width: int) -> np.ndarray:
+        """Body fields of all bodies as a (width, B) array in our order."""
         self._sbuf.clear()
-        pb.get_space_bodies(self.space, _STATE_FIELDS, self._sbuf)
-        a = np.frombuffer(bytes(self._sbuf.float_buf()), dtype=np.float64).reshape(-1, 6)
-        if not self._identity:
-            a = a[self._idx_to_batch]
-        else:
-            a = a[: self.n_bodies]
-        return a[:, 0:2].copy(), a[:, 2].copy(), a[:, 3:5].copy(), a[:, 5].copy()
+        pb.get_space_bodies(self.space, fields, self._sbuf)
+        a = np.frombuffer(self._sbuf.float_buf(), dtype=np.float64).reshape(-1, width)
+        a = a[: self.n_bodies] if self._identity else a.take(self._idx_to_batch, axis=0)
+        return a.T.copy()
+
+    def state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Positions (2, B), angles (B,), velocities (2, B), omegas (B,) of all
+        bodies (disks then boundary bodies), component-major."""
+        t = self._read_bodies(_STATE_FIELDS, 6)
+        return t[0:2], t[2], t[3:5], t[5]
 
     def positions_omegas(self) -> tuple[np.ndarray, np.ndarray]:
-        """Positions (B, 2) and angular velocities (B,) (the per-step read)."""
-        self._sbuf.clear()
-        pb.get_space_bodies(self.space, _BF.POSITION | _BF.ANGULAR_VELOCITY, self._sbuf)
-        a = np.frombuffer(self._sbuf.float_buf(), dtype=np.float64).reshape(-1, 3)
-        a = a[self._idx_to_batch] if not self._identity else a[: self.n_bodies]
-        return a[:, 0:2].copy(), a[:, 2].copy()
+        """Positions (2, B) and angular velocities (B,) (the per-step read)."""
+        t = self._read_bodies(_POS_OMEGA_FIELDS, 3)
+        return t[0:2], t[2]
 
     def set_forces(self, force: np.ndarray | None, torque: np.ndarray | None) -> None:
-        """Apply forces (B, 2) and torques (B,) for the next step (pymunk
+        """Apply forces (2, B) and torques (B,) for the next step (pymunk
         resets them after every step).  ``None`` means zero."""
-        buf = self._force_buf
-        buf[:] = 0.0
+        buf = self._force_buf  # rows of bodies unknown to us stay zero
         rows = slice(0, self.n_bodies) if self._identity else self._idx_to_batch
-        if force is not None:
-            buf[rows, 0:2] = force
-        if torque is not None:
-            buf[rows, 2] = torque
+        for col, val in ((0, None if force is None else force[0]),
+                         (1, None if force is None else force[1]), (2, torque)):
+            buf[rows, col] = 0.0 if val is None else val
         self._setbuf.set_float_buf(buf)
-        pb.set_space_bodies(self.space, _BF.FORCE | _BF.TORQUE, self._setbuf)
+        pb.set_space_bodies(self.space, _FORCE_FIELDS, self._setbuf)
 
     def contacts(self, points: bool = False) -> Contacts:
-        """Contacts solved in the last step, sorted by (i, j) with i < j."""
-        fields = _ARB_INT | (_ARB_FLOAT_PTS if points else _ARB_FLOAT)
+        """Contacts solved in the last step: disk-disk ones first, then
+        boundary ones, each sorted by (i, j) with i < j."""
         self._abuf.clear()
-        pb.get_space_arbiters(self.space, fields, self._abuf)
+        pb.get_space_arbiters(self.space, _ARB_FIELDS_PTS if points else _ARB_FIELDS, self._abuf)
         # views of pymunk's buffers (valid until the next call): copied below
-        ints = np.frombuffer(self._abuf.int_buf(), dtype=np.uintp).reshape(-1, 3)
-        nf = 8 if points else 4
-        live = ints[:, 2] != 0  # stale arbiters have no contact points
-        idx = self._index_of(ints[live, :2].ravel()).reshape(-1, 2)
-        swap = idx[:, 0] > idx[:, 1]
-        i = np.minimum(idx[:, 0], idx[:, 1])
-        j = np.maximum(idx[:, 0], idx[:, 1])
+        ids = np.frombuffer(self._abuf.int_buf(), dtype=np.uintp)  # body A, body B per arbiter
+        fl = np.frombuffer(self._abuf.float_buf(), dtype=np.float64).reshape(-1, 8 if points else 4)
+        # kept: arbiters that carried no impulse, among them the stale ones
+        # pymunk caches for one step (no contact points): f = 0 exerts
+        # nothing and caps the rolling moment at 0 (filter on f_n < 0)
+        idx = self._index_of(ids)
+        if idx.size and idx.min() < 0:
+            raise RuntimeError("arbiter refers to a body unknown to the engine")
+        ia, ib = idx[0::2], idx[1::2]
+        i, j = np.minimum(ia, ib).astype(np.int64), np.maximum(ia, ib).astype(np.int64)
         key = i * self.n_bodies + j
-        order = np.argsort(key)  # keys are unique: any sort gives the same order
-        fl = np.frombuffer(self._abuf.float_buf(), dtype=np.float64).reshape(-1, nf)[live][order]
-        sgn = np.where(swap[order], -1.0, 1.0)  # impulse acts on A, normal A -> B
-        f = fl[:, 0:2] * (sgn / self.dt)[:, None]
-        nrm = fl[:, 2:4] * sgn[:, None]
-        point = 0.5 * (fl[:, 4:6] + fl[:, 6:8]) if points else None
-        return Contacts(i=i[order], j=j[order], f=f, n=nrm, key=key[order], point=point)
+        boundary = j >= self.n
+        order = _order(key + boundary * self.n_bodies ** 2, 2 * self.n_bodies ** 2)
+        g = fl.take(order, axis=0).T.copy()  # (fields, C), contiguous rows
+        sgn = np.where(ia > ib, -1.0, 1.0).take(order)  # impulse acts on A, normal A -> B
+        return Contacts(i=i.take(order), j=j.take(order), f=g[0:2] * (sgn * (1.0 / self.dt)),
+                        n=g[2:4] * sgn, key=key.take(order),
+                        n_pp=int(boundary.shape[0] - np.count_nonzero(boundary)),
+                        point=0.5 * (g[4:6] + g[6:8]) if points else None)
 
     def _index_of(self, ids: np.ndarray) -> np.ndarray:
+        """Our body index of each body pointer; -1 for an unknown one."""
         ids = ids.astype(np.uint64, copy=False)
         if self._table is not None:
-            # an id below the base wraps to a huge slot: caught by the max check
-            slot = ((ids - self._base) >> self._shift).astype(np.int64)
-            if slot.size and (slot.max() >= self._table.shape[0] or slot.min() < 0):
-                raise RuntimeError("arbiter refers to a body unknown to the engine")
-            idx = self._table[slot]
-            if idx.size and idx.min() < 0:
-                raise RuntimeError("arbiter refers to a body unknown to the engine")
-            return idx.astype(np.int64)
-        pos = np.searchsorted(self._sorted_ids, ids)
-        pos = np.clip(pos, 0, len(self._sorted_ids) - 1)
-        if not np.array_equal(self._sorted_ids[pos], ids):
-            raise RuntimeError("arbiter refers to a body unknown to the engine")
-        return self._sorted_idx[pos]
+            # a pointer below the base wraps to a huge slot: clipped to -1 too
+            return self._table.take(np.minimum((ids - self._base) >> self._shift, self._outside))
+        pos = np.minimum(np.searchsorted(self._sorted_ids, ids), len(self._sorted_ids) - 1)
+        return np.where(self._sorted_ids.take(pos) == ids, self._sorted_idx.take(pos), -1)
+
+
+def _order(keys: np.ndarray, bound: int) -> np.ndarray:
+    """The permutation that sorts unique non-negative int64 ``keys`` < ``bound``.
+
+    Packs each position into the low bits of its key and sorts values
+    (numpy's SIMD sort is about 3x faster than ``argsort`` here); falls back
+    to ``argsort`` when key and position do not fit in 63 bits.  Keys are
+    unique, so every sort gives the same order.
+
+    >>> _order(np.array([30, 10, 20]), 31).tolist()
+    [1, 2, 0]
+    """
+    bits = max(int(keys.shape[0] - 1).bit_length(), 1)
+    if int(bound).bit_length() + bits > 63:
+        return np.argsort(keys)
+    return np.sort((keys << bits) | np.arange(keys.shape[0])) & ((1 << bits) - 1)

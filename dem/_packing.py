@@ -183,7 +183,7 @@ def _compact(config: BiaxialConfig, progress: bool = False) -> Packing:
     bodies = [eng.extra[w - n] for w in walls]
     eng.space.damping = 0.5
     nb = eng.n_bodies
-    force = np.zeros((nb, 2))
+    force = np.zeros((2, nb))
     window = 100
     acc = np.zeros(4)
     area_hist: list[float] = []
@@ -199,10 +199,7 @@ def _compact(config: BiaxialConfig, progress: bool = False) -> Packing:
         yt = bodies[3].position.y - rw
         w, h = xr - xl, yt - yb
         sp = phase_pressure
-        force[walls[0]] = (sp * h, 0.0)
-        force[walls[1]] = (-sp * h, 0.0)
-        force[walls[2]] = (0.0, sp * w)
-        force[walls[3]] = (0.0, -sp * w)
+        force[:, walls] = [[sp * h, -sp * h, 0.0, 0.0], [0.0, 0.0, sp * w, -sp * w]]
         eng.set_forces(force, None)
         for k, b in enumerate(bodies):  # remove tangential wall velocity (4 bodies)
             v = b.velocity
@@ -210,18 +207,17 @@ def _compact(config: BiaxialConfig, progress: bool = False) -> Packing:
         eng.step()
         steps += 1
         c = eng.contacts()
-        onwall = c.j >= n
+        jw = c.j[c.n_pp:]  # wall contacts come last
         # force of the disks on each wall = -(force of the wall on the disk)
-        fw = np.zeros((nb, 2))
-        fw[:, 0] = -np.bincount(c.j[onwall], weights=c.f[onwall, 0], minlength=nb)
-        fw[:, 1] = -np.bincount(c.j[onwall], weights=c.f[onwall, 1], minlength=nb)
-        acc += np.array([-fw[walls[0], 0] / h, fw[walls[1], 0] / h,
-                         -fw[walls[2], 1] / w, fw[walls[3], 1] / w])
+        fwx = -np.bincount(jw, weights=c.f[0, c.n_pp:], minlength=nb)
+        fwy = -np.bincount(jw, weights=c.f[1, c.n_pp:], minlength=nb)
+        acc += np.array([-fwx[walls[0]] / h, fwx[walls[1]] / h,
+                         -fwy[walls[2]] / w, fwy[walls[3]] / w])
         if steps % window == 0:
             stresses = acc / window  # pressure magnitudes on the 4 walls
             acc[:] = 0.0
             _, _, vel, om = eng.state()
-            ke = 0.5 * float(np.sum(eng.mass * np.sum(vel[:n] ** 2, axis=1))
+            ke = 0.5 * float(np.sum(eng.mass * np.sum(vel[:, :n] ** 2, axis=0))
                              + np.sum(eng.moment * om[:n] ** 2))
             ke_ratio = ke / (sp * w * h)
             area_hist.append(w * h)
@@ -253,5 +249,5 @@ def _compact(config: BiaxialConfig, progress: bool = False) -> Packing:
     L = units.length
     info = {"steps": steps, "void_fraction": void, "wall_stress_ratio": stresses.tolist(),
             "kinetic_energy_ratio": ke_ratio}
-    return Packing(radii=radii * L, positions=pos[:n] * L, box=box * L, key=config.packing_key(),
+    return Packing(radii=radii * L, positions=pos[:, :n].T * L, box=box * L, key=config.packing_key(),
                    info=info)

@@ -60,7 +60,7 @@ class RollingSpring:
         self.dt = float(dt)
         self.keys = np.zeros(0, dtype=np.int64)
         self.m = np.zeros(0)
-        self.last_capped = np.zeros(0, dtype=bool)
+        self.coef: np.ndarray | None = np.zeros((2, 0))  # per-pair constants, see _pair_constants
 
     def update(self, key: np.ndarray, i: np.ndarray, j: np.ndarray,
                fn: np.ndarray, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -85,31 +85,38 @@ class RollingSpring:
             Per-disk torque, summed over contacts in key order.
         """
         n = self.radii.shape[0]
-        if key.shape[0] == 0:
-            self.keys, self.m = key.copy(), np.zeros(0)
+        nc = key.shape[0]
+        if nc == 0:
+            self.keys, self.m, self.coef = key.copy(), np.zeros(0), np.zeros((2, 0))
             return np.zeros(0), np.zeros(n)
-        m_old = np.zeros(key.shape[0])
         if self.keys.shape[0]:
-            pos = np.searchsorted(self.keys, key)
-            pos = np.minimum(pos, self.keys.shape[0] - 1)
-            hit = self.keys[pos] == key
-            m_old[hit] = self.m[pos[hit]]
-        ri, rj = self.radii[i], self.radii[j]
-        r_eff = ri * rj / (ri + rj)
-        cap = self.eta * r_eff * np.abs(fn)
-        w_rel = omega[j] - omega[i]
-        m_spring = np.clip(m_old + self.k * w_rel * self.dt, -cap, cap)
-        if self.zeta > 0.0:
-            ii, ij = self.moment[i], self.moment[j]
-            c = 2.0 * self.zeta * np.sqrt(self.k * ii * ij / (ii + ij))
-            m_tot = np.clip(m_spring + c * w_rel, -cap, cap)
+            pos = np.minimum(np.searchsorted(self.keys, key), self.keys.shape[0] - 1)
+            new = np.flatnonzero(self.keys.take(pos) != key)  # contacts that just closed
+            m_old = self.m.take(pos)
+            m_old[new] = 0.0  # no spring yet
         else:
-            m_tot = m_spring
-        self.keys = key.copy()
-        self.m = m_spring
-        self.last_capped = np.abs(m_spring) >= cap * (1.0 - 1e-12)
+            pos, new, m_old = None, np.arange(nc), np.zeros(nc)
+        if self.coef is None or pos is None:  # restored from a checkpoint, or no springs
+            coef = self._pair_constants(i, j)
+        else:
+            coef = self.coef.take(pos, axis=1)
+            if new.shape[0]:
+                coef[:, new] = self._pair_constants(i[new], j[new])
+        cap = coef[0] * np.abs(fn)
+        w_rel = omega.take(j) - omega.take(i)
+        m_spring = _clamp(m_old + (self.k * self.dt) * w_rel, cap)
+        m_tot = _clamp(m_spring + coef[1] * w_rel, cap) if self.zeta > 0.0 else m_spring
+        self.keys, self.m, self.coef = key.copy(), m_spring, coef
         torque = np.bincount(i, weights=m_tot, minlength=n) - np.bincount(j, weights=m_tot, minlength=n)
         return m_tot, torque
+
+    def _pair_constants(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+        """(2, C): the cap per unit |f_n|, eta R_eff, and the damping
+        coefficient c = 2 zeta sqrt(k_r I_i I_j / (I_i + I_j)) of pairs (i, j)."""
+        ri, rj = self.radii[i], self.radii[j]
+        ii, ij = self.moment[i], self.moment[j]
+        return np.stack([self.eta * ri * rj / (ri + rj),
+                         2.0 * self.zeta * np.sqrt(self.k * ii * ij / (ii + ij))])
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         """(keys, spring moments) for a checkpoint."""
@@ -119,3 +126,9 @@ class RollingSpring:
         """Restore from :meth:`state`."""
         self.keys = np.asarray(keys, dtype=np.int64).copy()
         self.m = np.asarray(m, dtype=float).copy()
+        self.coef = None  # pairs unknown: recomputed at the next update
+
+
+def _clamp(x: np.ndarray, cap: np.ndarray) -> np.ndarray:
+    """x clipped to [-cap, cap] (cap >= 0; np.clip is slower here)."""
+    return np.minimum(np.maximum(x, -cap), cap)

@@ -41,7 +41,7 @@ HISTORY_COLUMNS = (
     "sigma11_b", "sigma22_b", "sigma12_b", "sigma21_b", "stress_ratio",
     "void_fraction", "Z", "Z_mech", "n_contacts", "sliding_fraction",
     "inertial_number", "kinetic_energy", "kinetic_energy_ratio", "width", "height",
-    "area", "averaged_steps",
+    "area", "averaged_samples",
 )
 _CHECK_EVERY = 50  # steps between checks for non-finite values, blow-up, escape
 _PROGRESS_EVERY = 200
@@ -354,7 +354,7 @@ class _Loop:
             "kinetic_energy": sim.kinetic_energy() * u.energy,
             "kinetic_energy_ratio": ke_ratio,
             "width": w * u.length, "height": h * u.length, "area": sim.area * u.length ** 2,
-            "averaged_steps": avg["steps"],
+            "averaged_samples": avg["steps"],
         }
         snap.meta.update({"time": row["time"], "eps22": row["eps22"], "eps11": row["eps11"]})
         snap.save(self.out / "snapshots" / _snap_name(k))

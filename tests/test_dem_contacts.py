@@ -27,14 +27,14 @@ def test_pressed_pair_force_equals_applied_load(theta):
     n = np.array([math.cos(theta), math.sin(theta)])
     F = 2.0
     m0, m1 = e.mass
-    load = np.zeros((e.n_bodies, 2))
-    load[0] = F * n
+    load = np.zeros((2, e.n_bodies))  # component-major
+    load[:, 0] = F * n
     for _ in range(200):  # let the warm-started solver settle
         e.set_forces(load, None)
         e.step()
     c = e.contacts()
     assert c.i.tolist() == [0] and c.j.tolist() == [1]
-    np.testing.assert_allclose(c.n[0], n, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(c.n[:, 0], n, rtol=0, atol=1e-12)
     np.testing.assert_allclose(c.fn[0], -F * m1 / (m0 + m1), rtol=1e-9)
     np.testing.assert_allclose(c.ft[0], 0.0, atol=1e-12)
 
@@ -43,9 +43,9 @@ def test_impulse_momentum_balance():
     """Per step, m dv = (F_ext + f_contact) dt for both disks, with the
     force on disk 1 equal and opposite to the force on disk 0 (to 1e-12)."""
     e = _pair(0.4)
-    load = np.zeros((e.n_bodies, 2))
-    load[0] = (1.3, 0.9)
-    load[1] = (-0.4, 0.2)
+    load = np.zeros((2, e.n_bodies))
+    load[:, 0] = (1.3, 0.9)
+    load[:, 1] = (-0.4, 0.2)
     for _ in range(20):
         e.set_forces(load, None)
         e.step()
@@ -54,12 +54,12 @@ def test_impulse_momentum_balance():
     e.step()
     _, _, v1, w1 = e.state()
     c = e.contacts()
-    f = c.f[0]  # force of disk 1 on disk 0
-    dp0 = e.mass[0] * (v1[0] - v0[0])
-    dp1 = e.mass[1] * (v1[1] - v0[1])
-    np.testing.assert_allclose(dp0, (load[0] + f) * e.dt, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(dp1, (load[1] - f) * e.dt, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(dp0 + dp1, (load[0] + load[1]) * e.dt, rtol=0, atol=1e-12)
+    f = c.f[:, 0]  # force of disk 1 on disk 0
+    dp0 = e.mass[0] * (v1[:, 0] - v0[:, 0])
+    dp1 = e.mass[1] * (v1[:, 1] - v0[:, 1])
+    np.testing.assert_allclose(dp0, (load[:, 0] + f) * e.dt, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(dp1, (load[:, 1] - f) * e.dt, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(dp0 + dp1, (load[:, 0] + load[:, 1]) * e.dt, rtol=0, atol=1e-12)
 
 
 def test_sliding_starts_at_coulomb_limit_and_is_labelled_gs():
@@ -73,11 +73,11 @@ def test_sliding_starts_at_coulomb_limit_and_is_labelled_gs():
     plate = e.add_segment_body((-50, 0), (50, 0), 0.5, (0.0, -0.5), "kinematic",
                                friction=math.sqrt(mu))
     e.finalize()
-    load = np.zeros((e.n_bodies, 2))
+    load = np.zeros((2, e.n_bodies))
     rows = []
     for k in range(400):
         T = 2.0 * mu * N * k / 400
-        load[0] = (T, -N)
+        load[:, 0] = (T, -N)
         e.set_forces(load, None)
         e.step()
         c = e.contacts()
@@ -98,14 +98,20 @@ def test_sliding_starts_at_coulomb_limit_and_is_labelled_gs():
 
 
 def test_arbiter_order_does_not_change_sorted_contacts():
-    """Contacts come out sorted by (i, j), i < j, whatever pymunk's order."""
+    """Contacts come out disk-disk first, then boundary ones, each group
+    sorted by (i, j), i < j, whatever pymunk's order."""
     rng = np.random.default_rng(3)
     pos = rng.uniform(0, 6, size=(60, 2))
     e = Engine(np.full(60, 0.5), pos, dt=0.01, iterations=10, friction=0.5)
+    e.add_segment_body((-10, 0), (10, 0), 0.5, (3.0, -0.2), "kinematic")
     e.finalize()
-    for _ in range(5):
+    e.space.gravity = (0.0, -1.0)  # a loaded pile: contacts that carry impulse
+    for _ in range(50):
         e.step()
     c = e.contacts()
+    k = c.n_pp
+    assert 0 < k < c.i.shape[0]  # both groups present
     assert np.all(c.i < c.j)
-    assert np.all(np.diff(c.key) > 0)
+    assert np.all(c.j[:k] < 60) and np.all(c.j[k:] == 60)
+    assert np.all(np.diff(c.key[:k]) > 0) and np.all(np.diff(c.key[k:]) > 0)
     assert isinstance(e.space, pymunk.Space)

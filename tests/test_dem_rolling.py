@@ -20,8 +20,7 @@ def _roll(torque_fraction: float, steps: int = 3000):
     rs = RollingSpring(e.radii, e.moment, stiffness=k, eta=eta, damping=0.3, dt=e.dt)
     cap = eta * (r / 2) * F
     T = torque_fraction * cap
-    force = np.zeros((2, 2))
-    force[0], force[1] = (F, 0.0), (-F, 0.0)
+    force = np.array([[F, -F], [0.0, 0.0]])  # (2, B): +F on disk 0, -F on disk 1
     ext = np.array([T, -T])
     m_hist, w_hist = [], []
     for _ in range(steps):
