@@ -39,10 +39,13 @@ class Regions:
     bounds (..., K+1): sorted, bounds[..., 0] = 0, bounds[..., -1] = 2π; may
     contain repeated values (empty intervals). modes (..., K): mode code of
     each interval [bounds[k], bounds[k+1]] (NC, MS, GS_PLUS, GS_MINUS).
+    harmonics (..., 4, 5), when built by :func:`regions`: the transition
+    conditions whose roots are the bounds (see :func:`transition_harmonics`).
     """
 
     bounds: np.ndarray
     modes: np.ndarray
+    harmonics: np.ndarray | None = None
 
     @property
     def lower(self) -> np.ndarray:
@@ -175,12 +178,13 @@ def mode_regions(p: ModelParams, eps, kappa) -> Regions:
     shape = np.broadcast_shapes(eps.shape[:-2], kappa.shape[:-1])
     eps = np.broadcast_to(eps, shape + (2, 2))
     kappa = np.broadcast_to(kappa, shape + (2,))
-    roots = harmonic_roots(transition_harmonics(p, eps, kappa)).reshape(shape + (16,))
+    h = transition_harmonics(p, eps, kappa)
+    roots = harmonic_roots(h).reshape(shape + (16,))
     roots = np.where(np.isnan(roots), TWO_PI, roots)
     zero, full = np.zeros(shape + (1,)), np.full(shape + (1,), TWO_PI)
     bounds = np.sort(np.concatenate([zero, roots, full], -1), -1)
     mid = 0.5 * (bounds[..., :-1] + bounds[..., 1:])
     _, _, _, modes = contact_laws(p, mid, eps, kappa)
-    return Regions(bounds, modes)
+    return Regions(bounds, modes, h)
 
 

@@ -20,7 +20,7 @@ import numpy as np
 from ._appendix import coefficients
 from ._contact import GS_PLUS, NC, directions, eval_harmonics
 from ._params import ModelParams, a_factor, da_factor_dnu
-from ._regions import Regions, mode_regions, transition_harmonics
+from ._regions import Regions, mode_regions
 from ._state import as_state
 from ._stress import closed_form
 from ._tensors import DELTA
@@ -94,7 +94,7 @@ def _boundary_terms(p: ModelParams, eps, kappa, reg: Regions):
                     np.where((left == GS_PLUS) | (right == GS_PLUS), 1, 2))
     cond = np.where(active, cond, 0)
     n, t = directions(p, lo)
-    h = transition_harmonics(p, eps, kappa)[..., :3, :]      # (..., 3, 5)
+    h = reg.harmonics[..., :3, :]                            # (..., 3, 5)
     dg = np.stack([eval_harmonics(h[..., i, :], lo, derivative=True) for i in range(3)], -1)
     dg_theta = np.take_along_axis(dg, cond[..., None], -1)[..., 0]
     sgn = np.where(cond == 1, 1.0, np.where(cond == 2, -1.0, 0.0))
