@@ -17,39 +17,13 @@ gap) whatever the shape of the side.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial import Delaunay
 
-__all__ = ["Membrane", "MembraneLoad", "PLATEN_POINT_SPACING"]
+__all__ = ["Membrane", "PLATEN_POINT_SPACING"]
 
 PLATEN_POINT_SPACING = 0.25  # internal length units (mean diameters)
-
-
-@dataclass
-class MembraneLoad:
-    """Forces of the membrane on the disks for one step.
-
-    Attributes
-    ----------
-    force : (2, N) float
-        Force on each disk (zero off the boundary), component-major.
-    lw : (2, 2) float
-        Sum over loaded disks of f (x) (x_c - x_p), the boundary term of the
-        Love-Weber sum (lever -r_p f/|f|: the load acts on the outer surface).
-    boundary : (2, 2) float
-        Sum of f (x) (x_c - origin) over the load points x_c on the outer
-        surface: the membrane's part of the boundary average of the stress.
-    fx_left, fx_right : float
-        Sum of the x forces on the left / right side (left > 0, right < 0).
-    """
-
-    force: np.ndarray
-    lw: np.ndarray
-    boundary: np.ndarray
-    fx_left: float
-    fx_right: float
 
 
 class Membrane:
@@ -72,8 +46,9 @@ class Membrane:
     >>> pos = np.array([[x, yy] for x in (0.5, 1.5) for yy in y]).T  # (2, N)
     >>> m = Membrane(np.full(8, 0.5), pressure=1.0, gap=1.0)
     >>> m.detect(pos, 0.0, 4.0)
-    >>> load = m.load(pos, 0.0, 4.0)
-    >>> round(load.fx_left, 12), round(load.fx_right, 12)
+    >>> force, f = m.forces(pos, 0.0, 4.0)
+    >>> lw, bnd, fx_left, fx_right = m.sums(pos, f)
+    >>> round(fx_left, 12), round(fx_right, 12)
     (4.0, -4.0)
     >>> round(m.area, 1)  # the platen points zig-zag by 0.01
     8.0
@@ -208,8 +183,19 @@ class Membrane:
     def sums(self, pos: np.ndarray, f: np.ndarray,
              origin: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, float, float]:
         """The membrane's stress sums for entry forces ``f`` (2, K) from
-        :meth:`forces`: (lw, boundary, fx_left, fx_right) as in
-        :class:`MembraneLoad`, ``boundary`` relative to ``origin`` (2,)."""
+        :meth:`forces`, for positions ``pos`` (2, N).
+
+        Returns
+        -------
+        lw : (2, 2)
+            Sum over the loads of f (x) (x_c - x_p), the boundary term of the
+            Love-Weber sum (lever -r_p f/|f|: the load acts on the outer surface).
+        boundary : (2, 2)
+            Sum of f (x) (x_c - origin) over the load points x_c on the outer
+            surface: the membrane's part of the boundary average of the stress.
+        fx_left, fx_right : float
+            Sum of the x forces on the left / right side (left > 0, right < 0).
+        """
         idx = self._idx
         mag = np.hypot(f[0], f[1])
         w = np.where(mag > 0, self.radii[idx] / np.where(mag > 0, mag, 1.0), 0.0)
@@ -220,10 +206,3 @@ class Membrane:
             xcp -= np.asarray(origin, float)[:, None]
         fx = f[0]
         return lw, f @ xcp.T, float(np.sum(fx[self._left])), float(np.sum(fx[~self._left]))
-
-    def load(self, pos: np.ndarray, y_bot: float, y_top: float,
-             origin: np.ndarray | None = None) -> MembraneLoad:
-        """:meth:`forces` and :meth:`sums` together."""
-        force, f = self.forces(pos, y_bot, y_top)
-        lw, bnd, left, right = self.sums(pos, f, origin)
-        return MembraneLoad(force=force, lw=lw, boundary=bnd, fx_left=left, fx_right=right)
