@@ -17,7 +17,6 @@ gap) whatever the shape of the side.
 
 from __future__ import annotations
 
-
 import numpy as np
 from scipy.spatial import Delaunay
 
