@@ -1,7 +1,37 @@
-"""Measures, scoring, pairing and report (comparison layer; not built yet).
+"""Measures, scoring, pairing and report (comparison layer).
 
-Planned in DESIGN.md ("compare"): measures from DEM snapshots, the same
-measures from the continuum model, scores and an HTML report.
+Built so far: the DEM measures and, by the same estimators, the model's
+(DESIGN.md "compare"; definitions in shared/notes/measures.md).  SI units,
+angles in radians counter-clockwise from x1, the paper's sign (f_n < 0 in
+compression).  Every DEM contact is counted from both particles, so
+direction densities integrate to the coordination number Z and compare with
+the model's Φ.
+
+* region: :func:`region_mask` (particles, boundary layer ``exclude`` in mean
+  diameters, default 2).
+* fabric: :func:`fabric` / :func:`model_fabric` → :class:`Fabric`;
+  :func:`direction_density` / :func:`model_direction_density` →
+  :class:`DirectionDensity`.
+* forces: :func:`force_anisotropy` / :func:`model_force_anisotropy` →
+  :class:`ForceAnisotropy`; :func:`stress_ratio_from_anisotropy`.
+* voids: :func:`void_fraction` → :class:`VoidFraction`;
+  :func:`power_tessellation` → :class:`PowerCells`.
+
+Scoring, stage pairing, the report and the CLI are not built yet.
 """
 
-__all__: list[str] = []
+from ._fabric import (DirectionDensity, Fabric, direction_density, fabric,
+                      model_direction_density, model_fabric)
+from ._forces import (ForceAnisotropy, force_anisotropy, model_force_anisotropy,
+                      stress_ratio_from_anisotropy)
+from ._region import DEFAULT_EXCLUDE, region_mask
+from ._voids import PowerCells, VoidFraction, power_tessellation, void_fraction
+
+__all__ = [
+    "region_mask", "DEFAULT_EXCLUDE",
+    "Fabric", "fabric", "model_fabric",
+    "DirectionDensity", "direction_density", "model_direction_density",
+    "ForceAnisotropy", "force_anisotropy", "model_force_anisotropy",
+    "stress_ratio_from_anisotropy",
+    "PowerCells", "power_tessellation", "VoidFraction", "void_fraction",
+]

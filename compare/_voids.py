@@ -1,0 +1,204 @@
+"""Void fraction from the radical (power, Laguerre) tessellation of the disks.
+
+The power cell of disk k is {x : |x − x_k|² − r_k² ≤ |x − x_m|² − r_m² ∀m}.
+It is computed through the lifting map (Aurenhammer 1987): the lower convex
+hull of the points (x_k, y_k, x_k² + y_k² − r_k²) (scipy.spatial.ConvexHull,
+Qhull) is the regular triangulation; the facet z = αx + βy + γ has the power
+vertex (α/2, β/2), equidistant (in power) from its three disks.  Region value
+ν = 1 − ΣA_disk/ΣA_cell, e = ΣA_cell/ΣA_disk − 1 (measures.md: never the
+average of per-cell ratios).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import ConvexHull
+
+from ._region import DEFAULT_EXCLUDE, region_mask
+
+__all__ = ["PowerCells", "power_tessellation", "VoidFraction", "void_fraction"]
+
+
+@dataclass(frozen=True, eq=False)
+class PowerCells:
+    """Power cells of N disks and their dual regular triangulation.
+
+    area : (N,) ndarray
+        Cell areas, m² (nan for unbounded or empty cells).
+    bounded : (N,) bool ndarray
+        False for disks on the boundary of the triangulation (convex hull of
+        the centres: unbounded cells) and for disks with an empty cell
+        (hidden by larger neighbours; not possible for disjoint disks).
+    triangles : (M, 3) int ndarray
+        Regular (weighted Delaunay) triangles, counter-clockwise; the cell
+        of disk k has the power vertices of the triangles that contain k.
+    vertices : (M, 2) ndarray
+        Power vertex of each triangle, m.
+    """
+
+    area: np.ndarray
+    bounded: np.ndarray
+    triangles: np.ndarray
+    vertices: np.ndarray
+
+    def cell_max(self, values) -> np.ndarray:
+        """Max over each cell's vertices of ``values`` (M,), per disk (N,)
+        (−inf for a disk in no triangle)."""
+        out = np.full(self.area.shape, -np.inf)
+        v = np.asarray(values, dtype=float)
+        for corner in range(3):
+            np.maximum.at(out, self.triangles[:, corner], v)
+        return out
+
+
+def power_tessellation(points, radii) -> PowerCells:
+    """Radical (power) tessellation with weights r² of disks at ``points``.
+
+    ``points`` (N, 2) m, ``radii`` (N,) m, N ≥ 3 not all collinear.
+    Numerically vectorised: one Qhull call and array sums; each cell's area is
+    the signed fan from its centre over the power vertices and the points
+    where the radical axes cross the triangulation edges (valid also when a
+    centre lies outside its own cell).
+
+    >>> import numpy as np
+    >>> g = np.arange(5) * 2.0
+    >>> xy = np.stack(np.meshgrid(g, g), -1).reshape(-1, 2)
+    >>> cells = power_tessellation(xy, np.ones(25))
+    >>> int(cells.bounded.sum()), np.unique(cells.area[cells.bounded].round(9)).tolist()
+    (9, [4.0])
+    """
+    pts = np.asarray(points, dtype=float)
+    r = np.asarray(radii, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValueError(f"points.shape = {pts.shape}; expected (N, 2)")
+    n = pts.shape[0]
+    if r.shape != (n,):
+        raise ValueError(f"radii.shape = {r.shape}; expected ({n},)")
+    if n < 3:
+        raise ValueError(f"{n} disks; expected at least 3")
+    # centre and scale for Qhull (lengths near 1)
+    origin = pts.mean(axis=0)
+    scale = 2.0 * float(np.mean(r)) if np.mean(r) > 0 else float(np.ptp(pts))
+    p = (pts - origin) / scale
+    w = r / scale
+    lifted = np.column_stack([p, np.sum(p * p, axis=1) - w * w])
+    hull = ConvexHull(lifted, qhull_options="Qs")   # search all points for the
+    # initial simplex: the default choice can be flat on a lattice
+    eq = hull.equations
+    lower = eq[:, 2] < -1e-12
+    tri = hull.simplices[lower]
+    eq = eq[lower]
+    # power vertices: plane n·x + c = 0  ->  z = αx + βy + γ, α = −n_x/n_z
+    vert = np.column_stack([-eq[:, 0] / eq[:, 2], -eq[:, 1] / eq[:, 2]]) / 2.0
+    # orient triangles counter-clockwise
+    a, b, c = p[tri[:, 0]], p[tri[:, 1]], p[tri[:, 2]]
+    cross = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    keep = np.abs(cross) > 1e-14
+    tri, vert, cross = tri[keep], vert[keep], cross[keep]
+    tri = np.where((cross < 0)[:, None], tri[:, [0, 2, 1]], tri)
+
+    def radical_point(k, m):
+        d = p[m] - p[k]
+        t = 0.5 * (1.0 + (w[k] ** 2 - w[m] ** 2) / np.sum(d * d, axis=1))
+        return p[k] + t[:, None] * d
+
+    def cross2(u, v):
+        return u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+
+    area = np.zeros(n)
+    for corner in range(3):
+        k, nxt, prv = tri[:, corner], tri[:, (corner + 1) % 3], tri[:, (corner + 2) % 3]
+        pk = p[k]
+        q1, q2 = radical_point(k, nxt) - pk, radical_point(k, prv) - pk
+        v = vert - pk
+        area += np.bincount(k, 0.5 * (cross2(q1, v) + cross2(v, q2)), minlength=n)
+    # boundary of the triangulation: edges in one triangle only
+    edges = np.sort(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]]), axis=1)
+    key, count = np.unique(edges[:, 0] * n + edges[:, 1], return_counts=True)
+    on_hull = np.zeros(n, dtype=bool)
+    on_hull[key[count == 1] // n] = True
+    on_hull[key[count == 1] % n] = True
+    present = np.bincount(tri.ravel(), minlength=n) > 0
+    bounded = present & ~on_hull
+    area = np.where(bounded, area * scale ** 2, np.nan)
+    return PowerCells(area=area, bounded=bounded, triangles=tri,
+                      vertices=vert * scale + origin)
+
+
+@dataclass(frozen=True)
+class VoidFraction:
+    """Void measures of a set of power cells.
+
+    nu : float
+        The paper's void ratio (a porosity), 1 − ΣA_disk/ΣA_cell.
+    e : float
+        Void ratio V_v/V_s = ΣA_cell/ΣA_disk − 1.
+    n_cells : int
+        Cells used.
+    cell_area, disk_area : float
+        ΣA_cell and Σπr² over those cells, m².
+    """
+
+    nu: float
+    e: float
+    n_cells: int
+    cell_area: float
+    disk_area: float
+
+
+def void_fraction(snapshot, *, particles=None, exclude: float = DEFAULT_EXCLUDE) -> VoidFraction:
+    """Void fraction of a region of a DEM snapshot from the power tessellation
+    of all its disks (weights r²; :func:`power_tessellation`).
+
+    Cells used: disks in the region (:func:`compare.region_mask`) whose cell
+    is bounded and does not touch the specimen boundary, i.e. the disk is
+    not a membrane disk, has no contact with a platen, wall or membrane
+    (``kind != "particle"``), and every vertex of its cell lies between the
+    platens (``y_bottom``, ``y_top``) and the walls (``x_left``, ``x_right``)
+    when the snapshot has them, and within r_max of the convex hull of the
+    disk centres (this catches an outer disk the membrane missed, whose
+    cell runs far outside; a cell reaching into a concave notch of the
+    outline inside the hull is not caught — the default ``exclude`` keeps
+    such disks out anyway).  No cell is clipped.  ν = 1 − ΣA_disk/ΣA_cell,
+    e = ΣA_cell/ΣA_disk − 1 over those cells (never a mean of cell ratios).
+
+    >>> import numpy as np, pandas as pd, dem
+    >>> g = np.arange(6) * 0.01
+    >>> x, y = (a.ravel() for a in np.meshgrid(g, g))
+    >>> p = pd.DataFrame({"id": range(36), "x": x, "y": y, "r": 0.005, "angle": 0.0,
+    ...                   "vx": 0.0, "vy": 0.0, "omega": 0.0})
+    >>> c = pd.DataFrame(columns=["i", "j", "cx", "cy", "nx", "ny", "fn", "ft"])
+    >>> v = void_fraction(dem.Snapshot.from_frames(p, c), exclude=0)
+    >>> v.n_cells, round(v.nu, 6), round(1 - np.pi / 4, 6)
+    (16, 0.214602, 0.214602)
+    """
+    mask = region_mask(snapshot, particles, exclude)
+    P, C = snapshot.particles, snapshot.contacts
+    ids = P["id"].to_numpy()
+    x, y, r = (P[k].to_numpy(dtype=float) for k in ("x", "y", "r"))
+    cells = power_tessellation(np.column_stack([x, y]), r)
+    use = mask & cells.bounded
+    b = snapshot.boundary
+    use &= ~np.isin(ids, np.asarray(b.get("membrane_ids", []), dtype=np.int64))
+    use &= ~np.isin(ids, C["i"].to_numpy()[C["kind"].to_numpy() != "particle"])
+    # how far each power vertex lies outside the specimen (m): platens,
+    # walls, and the convex hull of the disk centres widened by r_max
+    v = cells.vertices
+    out = [np.zeros(len(v))]
+    for key, axis, sign in (("y_bottom", 1, -1), ("y_top", 1, 1), ("x_left", 0, -1),
+                            ("x_right", 0, 1)):
+        if key in b:
+            out.append(sign * (v[:, axis] - float(b[key])))
+    hull = ConvexHull(np.column_stack([x, y]))
+    out.append(np.max(v @ hull.equations[:, :2].T + hull.equations[:, 2], axis=1) - r.max())
+    outside = cells.cell_max(np.max(out, axis=0))
+    use &= outside <= 1e-9 * float(np.mean(r))
+    n = int(np.count_nonzero(use))
+    if n == 0:
+        raise ValueError("no bounded interior cell in the region (check particles= and exclude=)")
+    a_cell = float(np.sum(cells.area[use]))
+    a_disk = float(np.sum(np.pi * r[use] ** 2))
+    return VoidFraction(nu=1.0 - a_disk / a_cell, e=a_cell / a_disk - 1.0, n_cells=n,
+                        cell_area=a_cell, disk_area=a_disk)

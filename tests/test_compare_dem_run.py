@@ -1,0 +1,92 @@
+"""The compare measures on a real (small) DEM run: N = 300, 0.4 % axial strain,
+five snapshots; about 5 s for the run."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import compare
+import dem
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    cfg = dem.BiaxialConfig(n_particles=300, axial_strain_max=0.004, output_every=0.001,
+                            hold_steps=400)
+    return dem.run_biaxial(cfg, tmp_path_factory.mktemp("compare_dem") / "run", progress=False)
+
+
+def test_coordination_matches_history(run):
+    """Whole specimen (exclude=0): the same contacts (disk–disk, f_n < 0) and
+    formulas as dem's history.csv, so equal to rounding."""
+    h = run.history
+    for k in range(run.n_snapshots):
+        s = run.snapshot(k)
+        f = compare.fabric(s, exclude=0)
+        assert f.n_contacts == 2 * int(h["n_contacts"][k])
+        assert f.Z == pytest.approx(h["Z"][k], rel=1e-12)
+        assert f.Z_mech == pytest.approx(h["Z_mech"][k], rel=1e-12)
+        d = compare.direction_density(s, exclude=0, by_mode=True)
+        assert np.sum(d.density) * d.bin_width == pytest.approx(h["Z"][k], rel=1e-12)
+    # the default region (2 d̄ from platens and membrane) has fewer disks and
+    # a higher Z than the whole specimen (measured 3.67 vs 3.37 at the start):
+    # the boundary disks have fewer disk–disk contacts
+    inner = compare.fabric(run.snapshot(0))
+    assert 100 < inner.n_particles < 300
+    assert inner.Z > h["Z"][0]
+
+
+def test_isotropic_start_is_at_the_noise_floor(run):
+    """After isotropic compaction and the servo hold the fabric is isotropic:
+    a_c is within the sampling noise.  For an isotropic sample â_c is
+    Rayleigh-like with mean √(π/N), and P(â_c > 3√(π/N)) = e^{−9π/4} = 8e-4.
+    Measured: a_c = 0.073, floor 0.079 (whole specimen)."""
+    s = run.snapshot(0)
+    for exclude in (0, 2):
+        f = compare.fabric(s, exclude=exclude)
+        assert f.a_c < 3 * f.noise_floor, (exclude, f.a_c, f.noise_floor)
+
+
+def test_loaded_state_is_anisotropic_along_x2(run):
+    """At −ε22 = 0.4 % (q/p ≈ 0.33) contacts and normal forces concentrate
+    along the compression axis x2.  Measured at the last snapshot (whole
+    specimen, 397 contacts): a_c = 0.22 (floor 0.089, SE 0.071), θ_c =
+    −86.6° (SE 9.1°); a_n = 0.37 (SE 0.047), θ_n = −86.4° (SE 3.9°); a_t =
+    0.10.  Bounds: a_c above twice the floor; angles within 30° of x2
+    (3.3 SE(θ_c)); a_n > 0.2 (3.5 SE below the measured value)."""
+    s = run.snapshot(-1)
+    fab = compare.fabric(s, exclude=0)
+    fa = compare.force_anisotropy(s, exclude=0)
+    assert fab.a_c > 2 * fab.noise_floor
+    assert abs(compare._angles.wrap_axial(fab.theta_c - np.pi / 2)) < np.radians(30)
+    assert fa.a_n > 0.2 and fa.f0 < 0
+    assert abs(compare._angles.wrap_axial(fa.theta_n - np.pi / 2)) < np.radians(30)
+    # stress–force–fabric against the boundary stress ratio of the history
+    # (measured 0.334 vs 0.327).  The history averages over the output
+    # interval while the snapshot is one instant (rigid-contact forces
+    # fluctuate ~15 % per step), and the relation neglects higher harmonics
+    # and branch-length anisotropy: 0.1 covers both (largest difference over
+    # the loaded snapshots 0.07, at the first, still transient one)
+    pred = compare.stress_ratio_from_anisotropy(fab.a_c, fa.a_n, fa.a_t)
+    assert pred == pytest.approx(run.history["stress_ratio"].iloc[-1], abs=0.1)
+    # strong network in dense disk packings: ~40 % of contacts carrying ~70 %
+    # (Radjai et al. 1998); measured 0.44 and 0.74
+    assert 0.3 < fa.strong_fraction < 0.5 and 0.6 < fa.strong_share < 0.85
+
+
+def test_tessellation_void_fraction_on_real_data(run):
+    """Interior power-cell ν against the history's specimen value ν = 1 −
+    Σπr²/A (A with an outer strip one radius wide along the membrane, and
+    the looser boundary layer included): measured 0.168 vs 0.186 at the last
+    snapshot; the two definitions differ by this wall effect, bounded
+    here by 0.04."""
+    h = run.history
+    s = run.snapshot(-1)
+    v = compare.void_fraction(s)
+    assert v.n_cells > 100
+    assert v.nu == pytest.approx(h["void_fraction"].iloc[-1], abs=0.04)
+    # whole specimen but still only interior cells: between the two (0.173)
+    v0 = compare.void_fraction(s, exclude=0)
+    assert v0.n_cells > v.n_cells
+    assert v0.nu == pytest.approx(h["void_fraction"].iloc[-1], abs=0.04)
