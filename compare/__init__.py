@@ -16,15 +16,24 @@ the model's Φ.
   :class:`ForceAnisotropy`; :func:`stress_ratio_from_anisotropy`.
 * voids: :func:`void_fraction` → :class:`VoidFraction`;
   :func:`power_tessellation` → :class:`PowerCells`.
+* stages: :func:`model_stages` (a continuum result's stages 1–3) and
+  :func:`dem_stage` (one DEM snapshot) → rows of :data:`STAGE_COLUMNS`.
+* scores: :func:`score_stages` → the score table (:data:`SCORE_COLUMNS`,
+  tolerances :data:`DEFAULT_TOLERANCES`).
+* angles: :func:`wrap_axial`.
 
-Scoring, stage pairing, the report and the CLI are not built yet.
+The choice of the DEM snapshots of stages 2 and 3, the report and the CLI
+are not built yet.
 """
 
 from ._fabric import (DirectionDensity, Fabric, direction_density, fabric,
                       model_direction_density, model_fabric)
 from ._forces import (ForceAnisotropy, force_anisotropy, model_force_anisotropy,
                       stress_ratio_from_anisotropy)
+from ._angles import wrap_axial
 from ._region import DEFAULT_EXCLUDE, region_mask
+from ._scores import DEFAULT_TOLERANCES, SCORE_COLUMNS, score_stages
+from ._stages import STAGE_COLUMNS, dem_stage, model_stages
 from ._voids import PowerCells, VoidFraction, power_tessellation, void_fraction
 
 __all__ = [
@@ -34,4 +43,6 @@ __all__ = [
     "ForceAnisotropy", "force_anisotropy", "model_force_anisotropy",
     "stress_ratio_from_anisotropy",
     "PowerCells", "power_tessellation", "VoidFraction", "void_fraction",
+    "STAGE_COLUMNS", "model_stages", "dem_stage",
+    "DEFAULT_TOLERANCES", "SCORE_COLUMNS", "score_stages", "wrap_axial",
 ]

@@ -90,3 +90,18 @@ def test_tessellation_void_fraction_on_real_data(run):
     v0 = compare.void_fraction(s, exclude=0)
     assert v0.n_cells > v.n_cells
     assert v0.nu == pytest.approx(h["void_fraction"].iloc[-1], abs=0.04)
+
+
+def test_dem_stage_row_matches_history(run):
+    """compare.dem_stage over the whole specimen: the mode fractions split
+    the disk–disk contacts (MS + GS = 1), and GS is dem's sliding fraction
+    of the same contacts (history.csv) to rounding."""
+    h = run.history
+    for k in (0, run.n_snapshots - 1):
+        row = compare.dem_stage(run.snapshot(k), stage=1, stress_ratio=h["stress_ratio"][k],
+                                exclude=0)
+        assert set(compare.STAGE_COLUMNS) <= set(row)
+        assert row["frac_MS"] + row["frac_GS"] == pytest.approx(1.0, rel=1e-12)
+        assert row["frac_GS"] == pytest.approx(h["sliding_fraction"][k], rel=1e-12, abs=1e-15)
+        assert row["Z"] == pytest.approx(h["Z"][k], rel=1e-12)
+        assert row["stress_ratio"] == h["stress_ratio"][k]

@@ -1,0 +1,95 @@
+"""The measures of a stage, from the model's stage tables and from a DEM
+snapshot, in one layout, so that every score compares like with like.
+
+Stages (DESIGN.md, "compare"): 1 = start of the biaxial stage; 2 = the
+model's bifurcation vs the DEM's onset of localisation; 3 = the band centre
+at the end of the model's band stage vs the DEM band at the same
+accumulated band shear.  Which DEM snapshot stands for a stage is the
+caller's choice here (the pairing rules need the band analysis).
+
+One row per stage, columns :data:`STAGE_COLUMNS`; the DEM's standard errors
+in ``se_<measure>`` columns (0 for the model, which has no sampling error).
+Angles in radians from x1 (axial directions in (−π/2, π/2]); forces in N
+(per unit thickness), f0 < 0 in compression.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from ._fabric import direction_density, fabric, model_fabric
+from ._forces import force_anisotropy, model_force_anisotropy
+from ._region import DEFAULT_EXCLUDE
+from ._voids import void_fraction
+
+__all__ = ["STAGE_COLUMNS", "model_stages", "dem_stage"]
+
+#: measures of a stage (the DEM adds ``se_`` columns for a_c .. theta_t)
+STAGE_COLUMNS = ("stage", "source", "Z", "a_c", "theta_c", "a_n", "theta_n", "a_t", "theta_t",
+                 "f0", "frac_MS", "frac_GS", "nu", "stress_ratio")
+_SE = ("a_c", "theta_c", "a_n", "theta_n", "a_t", "theta_t")
+
+
+def _stress_ratio(s11: float, s22: float) -> float:
+    """q/p = (σ11 − σ22)/(−σ11 − σ22), > 0 when the axial stress is the larger
+    compression (the DEM history's ``stress_ratio``)."""
+    return float((s11 - s22) / (-s11 - s22))
+
+
+def model_stages(result) -> pd.DataFrame:
+    """Stage measures of a :class:`continuum.BiaxialResult` (or anything with
+    the same ``stages`` tables: "states" and "forces" with columns stage,
+    theta (rad from x1, one period), phi, fn, ft, mode).
+
+    Z is ∫Φ over the active directions; the mode fractions are
+    ∫Φ·1[mode] / ∫Φ (MS, and GS+ and GS− together); ν is the model's void
+    ratio at the stage; the stress ratio from the stage's σ11, σ22.
+    """
+    forces, states = result.stages["forces"], result.stages["states"].set_index("stage")
+    if "phi" not in forces:
+        raise ValueError("the stage force table has no 'phi' column (active contact density); "
+                         "rerun the model with this version of continuum")
+    rows = []
+    for stage, f in forces.groupby("stage"):
+        th, phi = f["theta"].to_numpy(), f["phi"].to_numpy()
+        mode = f["mode"].to_numpy()
+        fab = model_fabric(th, phi)
+        fa = model_force_anisotropy(th, phi, f["fn"].to_numpy(), f["ft"].to_numpy())
+        frac = {m: np.trapezoid(np.where(np.isin(mode, m), phi, 0.0), th) / fab.Z
+                for m in ("MS", ("GS+", "GS-"))}
+        s = states.loc[stage]
+        rows.append({"stage": int(stage), "source": "model", "Z": fab.Z, "a_c": fab.a_c,
+                     "theta_c": fab.theta_c, "a_n": fa.a_n, "theta_n": fa.theta_n, "a_t": fa.a_t,
+                     "theta_t": fa.theta_t, "f0": fa.f0, "frac_MS": frac["MS"],
+                     "frac_GS": frac[("GS+", "GS-")], "nu": float(s["nu"]),
+                     "stress_ratio": _stress_ratio(s["sigma11"], s["sigma22"]),
+                     **{f"se_{k}": 0.0 for k in _SE}})
+    return pd.DataFrame(rows)
+
+
+def dem_stage(snapshot, stage: int, *, stress_ratio: float = float("nan"),
+              particles=None, exclude: float = DEFAULT_EXCLUDE) -> dict:
+    """Stage measures of a DEM snapshot (a row for :data:`STAGE_COLUMNS`).
+
+    Region particles as in :func:`compare.region_mask` (platen and membrane
+    layers excluded by default).  Z, fabric, force anisotropy and the mode
+    fractions (MS; GS+ and GS− together) over the region's disk–disk
+    contacts; ν from the power tessellation of the region's interior cells.
+    ``stress_ratio`` is passed in (the DEM's is a time average over the
+    output interval, in the run's history, not a snapshot quantity).
+    """
+    fab = fabric(snapshot, particles=particles, exclude=exclude)
+    fa = force_anisotropy(snapshot, particles=particles, exclude=exclude)
+    dd = direction_density(snapshot, by_mode=True, particles=particles, exclude=exclude)
+    total = dd.density.sum()
+    frac = {k: float(sum(dd.by_mode.get(m, 0.0 * total) for m in ms).sum() / total)
+            for k, ms in (("MS", ("MS",)), ("GS", ("GS+", "GS-")))}
+    vf = void_fraction(snapshot, particles=particles, exclude=exclude)
+    se = {"a_c": fab.se_a_c, "theta_c": fab.se_theta_c, "a_n": fa.se_a_n,
+          "theta_n": fa.se_theta_n, "a_t": fa.se_a_t, "theta_t": fa.se_theta_t}
+    return {"stage": int(stage), "source": "dem", "Z": fab.Z, "a_c": fab.a_c,
+            "theta_c": fab.theta_c, "a_n": fa.a_n, "theta_n": fa.theta_n, "a_t": fa.a_t,
+            "theta_t": fa.theta_t, "f0": fa.f0, "frac_MS": frac["MS"], "frac_GS": frac["GS"],
+            "nu": vf.nu, "stress_ratio": float(stress_ratio),
+            **{f"se_{k}": float(v) for k, v in se.items()}}
