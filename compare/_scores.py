@@ -5,7 +5,8 @@
   tangential force a_t, θ_t) are compared as phasors A = a e^{2iθ}: error
   |A_DEM − A_model| (the L2 distance of the two densities is this over 2√π),
   and the angle error ½|arg(A_DEM Ā_model)| in (0, π/2), skipped (NaN) when
-  the DEM's a is below three times its noise floor.
+  the DEM's or the model's a is below three times the DEM's noise floor
+  (an isotropic model has no direction to compare).
 * Scalars (Z, mode fractions, ν, q/p): absolute error.
 * z = error / √(τ² + σ²) with the tolerance τ and the DEM's standard error
   σ; score = exp(−z²/2); passed when z ≤ 1 (the error is within the
@@ -85,7 +86,8 @@ def score_stages(dem: pd.DataFrame, model: pd.DataFrame,
             # SE of the phasor per component: radial se_a, tangential 2 a se_θ
             sig = math.sqrt(0.5 * (se_a ** 2 + (2.0 * d[a] * se_th) ** 2)) if np.isfinite(se_th) else se_a
             rows.append(_row(stage, name, "-", d[a], m[a], abs(ad - am), tol[name], sig))
-            resolved = d[a] > 3.0 * _FLOOR * se_a
+            # a direction needs an amplitude the DEM resolves, on both sides
+            resolved = min(d[a], m[a]) > 3.0 * _FLOOR * se_a
             dth = 0.5 * abs(np.angle(ad * np.conj(am))) if resolved else float("nan")
             rows.append(_row(stage, th, "rad", d[th], m[th], dth, tol[th],
                              se_th if resolved else 0.0))

@@ -45,6 +45,12 @@ def model_stages(result) -> pd.DataFrame:
     Z is ∫Φ over the active directions; the mode fractions are
     ∫Φ·1[mode] / ∫Φ (MS, and GS+ and GS− together); ν is the model's void
     ratio at the stage; the stress ratio from the stage's σ11, σ22.
+
+    Where the model has lost so many contacts that a_c ≥ 1 (after the
+    bifurcation of the paper's test: contacts only within ±45° of the
+    compression axis), the inverse-density weights w = 1 + a_c cos 2(θ − θ_c)
+    of the force-anisotropy estimator change sign: f0, a_n, θ_n, a_t, θ_t
+    are then NaN (not comparable by that estimator), not an error.
     """
     forces, states = result.stages["forces"], result.stages["states"].set_index("stage")
     if "phi" not in forces:
@@ -55,13 +61,16 @@ def model_stages(result) -> pd.DataFrame:
         th, phi = f["theta"].to_numpy(), f["phi"].to_numpy()
         mode = f["mode"].to_numpy()
         fab = model_fabric(th, phi)
-        fa = model_force_anisotropy(th, phi, f["fn"].to_numpy(), f["ft"].to_numpy())
+        fa = (model_force_anisotropy(th, phi, f["fn"].to_numpy(), f["ft"].to_numpy())
+              if fab.a_c < 1.0 else None)
         frac = {m: np.trapezoid(np.where(np.isin(mode, m), phi, 0.0), th) / fab.Z
                 for m in ("MS", ("GS+", "GS-"))}
         s = states.loc[stage]
+        forces_ = ({k: getattr(fa, k) for k in ("a_n", "theta_n", "a_t", "theta_t", "f0")}
+                   if fa is not None else dict.fromkeys(("a_n", "theta_n", "a_t", "theta_t", "f0"),
+                                                        float("nan")))
         rows.append({"stage": int(stage), "source": "model", "Z": fab.Z, "a_c": fab.a_c,
-                     "theta_c": fab.theta_c, "a_n": fa.a_n, "theta_n": fa.theta_n, "a_t": fa.a_t,
-                     "theta_t": fa.theta_t, "f0": fa.f0, "frac_MS": frac["MS"],
+                     "theta_c": fab.theta_c, **forces_, "frac_MS": frac["MS"],
                      "frac_GS": frac[("GS+", "GS-")], "nu": float(s["nu"]),
                      "stress_ratio": _stress_ratio(s["sigma11"], s["sigma22"]),
                      **{f"se_{k}": 0.0 for k in _SE}})

@@ -122,6 +122,11 @@ def test_angle_skipped_below_the_noise_floor():
     t = compare.score_stages(d, _rows()).set_index("measure")
     assert math.isnan(t.loc["theta_c", "error"]) and t.loc["theta_c", "passed"] is None
     assert np.isfinite(t.loc["fabric", "error"])
+    # nor has an isotropic model (a = 0 up to rounding) against a resolved DEM
+    d = _rows(a_c=0.2, se_a_c=0.01, se_theta_c=0.02)
+    t = compare.score_stages(d, _rows(a_c=1e-17)).set_index("measure")
+    assert math.isnan(t.loc["theta_c", "error"])
+    assert t.loc["fabric", "error"] == pytest.approx(0.2, rel=1e-12)
 
 
 def test_bad_score_input_names_what_is_wrong():
@@ -129,3 +134,24 @@ def test_bad_score_input_names_what_is_wrong():
         compare.score_stages(_rows(), _rows(), tolerances={"fabrik": 0.1})
     with pytest.raises(ValueError, match="stage 2 of the DEM has no model row"):
         compare.score_stages(_rows(stage=2), _rows())
+
+
+def test_model_force_anisotropy_undefined_beyond_unit_fabric():
+    """Contacts only within ±30° of x2 (a second-order fit a_c > 1): the
+    weights of the force estimator change sign, so the force measures are
+    NaN while the fabric is still reported: a_c = 2 |∫Φ e^{2iθ}| / ∫Φ =
+    2 sin(2·30°)/(2·30° in rad) for a uniform Φ on the cone and its opposite."""
+    th = np.linspace(0.0, 2 * np.pi, 721)
+    deg = np.degrees(th) % 180.0
+    on = (deg > 60.25) & (deg < 119.75)  # ±29.75° about 90°, edges between grid points
+    forces = pd.DataFrame({"stage": 2, "theta": th, "phi": np.where(on, 1.0, 0.0),
+                           "fn": np.where(on, -1.0, 0.0), "ft": 0 * th,
+                           "mode": np.where(on, "MS", "NC")})
+    states = pd.DataFrame([{"stage": 2, "nu": 0.2, "sigma11": -1.0, "sigma22": -3.0}])
+    r = compare.model_stages(SimpleNamespace(stages={"forces": forces, "states": states})).iloc[0]
+    half = math.radians(29.75)
+    # trapezoid of the step = exact integral over the cone (edges halfway between points);
+    # of the smooth e^{2iθ} factor up to O(Δθ²)
+    assert r["a_c"] == pytest.approx(2 * math.sin(2 * half) / (2 * half), rel=1e-4)
+    assert r["a_c"] > 1.0
+    assert all(math.isnan(r[k]) for k in ("f0", "a_n", "theta_n", "a_t", "theta_t"))
