@@ -2,18 +2,11 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 import dem
-
-_spec = importlib.util.spec_from_file_location(
-    "dem_band_figure", Path(__file__).resolve().parents[1] / "scripts" / "dem_band_figure.py")
-bf = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(bf)
+from compare._band import LOCALISATION_ONSET, analyse_band
 
 
 @pytest.mark.slow
@@ -25,12 +18,12 @@ def test_default_config_forms_a_shear_band(tmp_path):
     k_peak = int(np.argmax(q))
     # peak then softening by at least a fifth
     assert q[-1] < 0.8 * q[k_peak]
-    res = bf.analyse(run)
-    assert res["onset"] is not None
-    assert res["onset"]["eps_to"] < 0.15
-    band = res["band"]
-    assert band["localisation"] >= bf.LOCALISATION_ONSET
-    assert 35.0 <= band["angle_to_x1_deg"] <= 75.0
+    res = analyse_band(run)
+    assert res.onset is not None
+    assert res.onset.eps_to < 0.15
+    band = res.band
+    assert band.localisation >= LOCALISATION_ONSET
+    assert 35.0 <= band.angle_to_x1_deg <= 75.0
     # Love-Weber vs boundary average during loading
     np.testing.assert_allclose(h["sigma22_lw"], h["sigma22_b"], rtol=0.05)
     np.testing.assert_allclose(h["sigma11_lw"], h["sigma11_b"], rtol=0.05)

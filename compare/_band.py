@@ -1,0 +1,500 @@
+"""Shear band of a DEM biaxial run: direction, position and thickness of the
+band of local shear strain, and the onset of localisation.
+
+* Band scan (a Radon-type scan; measures.md, "Shear band"): for each band
+  direction β (band at β to x1, counter-clockwise, 1° steps over [0°, 180°))
+  the particles are projected on the band normal n(β) = (−sin β, cos β),
+  ξ = x · n, and the mean of the field (the shear strain γ of
+  :func:`compare._strain.local_strain`) is taken in strips parallel to the
+  band; the band contrast is max strip mean / overall mean.  The same scan of
+  the field with its values shuffled among the disks gives the contrast that
+  heterogeneity alone produces; their ratio is the *localisation* ratio.
+* Onset of localisation (:func:`localisation_onset`): the first window of
+  axial strain that starts two consecutive windows, each with a localisation
+  ratio ≥ :data:`LOCALISATION_ONSET`, showing the same band (directions
+  within :data:`PERSIST_ANGLE`, positions within :data:`PERSIST_SHIFT`
+  d).  One window alone is not enough: transient microbands (Kuhn 1999) give
+  high contrasts before the peak.
+* Thickness, two estimators, in mean particle diameters d: the FWHM of a
+  Gaussian fitted to the 0.5 d profile of the strain across the band
+  (:func:`band_scan`), and the erf fit of the tangential displacement across
+  the band, u_t(ξ) = u₀ + (Δ/2)[1 + erf((ξ − ξ₀)/(√2 w))], whose strain is a
+  Gaussian of σ = w, FWHM = 2.355 w (:func:`displacement_width`).  The
+  first is broadened by the 1.5 d neighbourhood of the local strain
+  (FWHM² ≈ W² + (1.3 d)² for a planted band of strain FWHM W); the second
+  uses the displacements themselves and is not.  Apply the same estimators
+  to the model's profiles.
+* :func:`analyse_band`: the whole run — windows of axial strain, the onset,
+  and the band of the strain accumulated from the peak of q/p to the end.
+
+References: Falk & Langer (1998) local strain; Bardet & Proubet (1991) band
+thickness of 2D disk assemblies; Kuhn (1999) transient microbands.
+Definitions: shared/notes/measures.md, "Local strain" and "Shear band".
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, fields
+
+import numpy as np
+from scipy.optimize import curve_fit
+from scipy.special import erf
+
+from ._strain import NEIGHBOUR_RADIUS, _aligned, local_strain
+
+__all__ = ["LOCALISATION_ONSET", "PERSIST_ANGLE", "PERSIST_SHIFT", "STRIP_WIDTH",
+           "BAND_STRIP_WIDTH", "PLATEN_EXCLUSION", "FWHM_PER_SIGMA",
+           "BandScan", "StrainWindow", "ShearBand", "BandAnalysis",
+           "strip_profile", "band_scan", "shuffled_contrast", "displacement_width",
+           "away_from_platens", "localisation_onset", "analyse_band"]
+
+#: onset threshold: band contrast / contrast of the shuffled field
+LOCALISATION_ONSET = 2.0
+#: degrees: two consecutive windows show the same band if their directions
+#: differ by at most this (modulo 180°) ...
+PERSIST_ANGLE = 10.0
+#: ... and their positions ξ₀ by at most this many mean diameters
+PERSIST_SHIFT = 5.0
+#: mean diameters: strip width of the scans of the window (incremental) fields
+STRIP_WIDTH = 5
+#: mean diameters: strip width of the scan of the accumulated field after the peak
+BAND_STRIP_WIDTH = 8
+#: mean diameters: disks whose centre is closer than this to a platen are left out
+PLATEN_EXCLUSION = 3.0
+#: FWHM / σ of a Gaussian, 2√(2 ln 2) = 2.35482 rounded to 2.3548 (the value
+#: every published number of this project was computed with)
+FWHM_PER_SIGMA = 2.3548
+
+_SCAN_STEP_DEG = 1.0  # degrees between scanned band directions
+_MIN_PER_BIN = 5  # disks per 1 d bin, on average over a strip, for the strip to count
+_PROFILE_BIN = 0.5  # mean diameters: bin of the strain profile across the band
+_PROFILE_HALF = 10.0  # mean diameters: the profile spans ξ₀ ± this
+_PROFILE_MIN = 3  # disks in a 0.5 d bin of the profile for the bin to count
+_GAUSS_SIGMA0 = 1.5  # mean diameters: initial σ of the Gaussian fit
+_GAUSS_SHIFT = 5.0  # mean diameters: accepted |z₀ − ξ₀| of the Gaussian fit
+_GAUSS_FWHM = (0.3, 15.0)  # mean diameters: accepted FWHM of the Gaussian fit (open)
+_ERF_HALF = 12.0  # mean diameters: disks within this of the band enter the erf fit
+_ERF_SHIFT = 6.0  # mean diameters: accepted |ξ₀' − ξ₀| of the erf fit
+_ERF_FWHM = (0.3, 20.0)  # mean diameters: accepted FWHM of the erf fit (open)
+
+
+def _normal(beta: float) -> np.ndarray:
+    """Band normal n(β) = (−sin β, cos β), β in rad."""
+    return np.array([-math.sin(beta), math.cos(beta)])
+
+
+def _as_dict(obj) -> dict:
+    return {f.name: getattr(obj, f.name) for f in fields(obj)}
+
+
+@dataclass(frozen=True)
+class BandScan:
+    """The band of a field found by :func:`band_scan`.
+
+    beta_deg : float
+        Band direction, degrees counter-clockwise from x1, in [0, 180).
+    angle_to_x1_deg : float
+        Acute angle between band and x1, min(β, 180° − β), 0 … 90.
+    contrast : float
+        Max strip mean / overall mean of the field (1 for a uniform field).
+    xi0 : float
+        Band position along its normal n = (−sin β, cos β): ξ₀ = x · n of the
+        band centre line, m (origin of the coordinates of x).
+    thickness_d : float
+        FWHM of a Gaussian fitted to the 0.5 d profile of the field across
+        the band, mean diameters; nan if the fit fails or is rejected.
+    """
+
+    beta_deg: float
+    angle_to_x1_deg: float
+    contrast: float
+    xi0: float
+    thickness_d: float
+
+    @property
+    def beta(self) -> float:
+        """β in rad."""
+        return math.radians(self.beta_deg)
+
+    @property
+    def normal(self) -> np.ndarray:
+        """n(β) = (−sin β, cos β)."""
+        return _normal(self.beta)
+
+    def to_dict(self) -> dict:
+        return _as_dict(self)
+
+
+@dataclass(frozen=True)
+class StrainWindow:
+    """Band scan of the incremental shear strain over one window of axial
+    strain, snapshots k0 → k1 (fields of :class:`BandScan`, then):
+
+    k0, k1 : int
+        Snapshot indices of the window.
+    eps_from, eps_to : float
+        Axial strain −ε₂₂ at k0 and k1 (compression > 0).
+    contrast_shuffled : float
+        Contrast of the same scan with γ shuffled among the scanned disks.
+    localisation : float
+        contrast / contrast_shuffled.
+    """
+
+    beta_deg: float
+    angle_to_x1_deg: float
+    contrast: float
+    xi0: float
+    thickness_d: float
+    k0: int
+    k1: int
+    eps_from: float
+    eps_to: float
+    contrast_shuffled: float
+    localisation: float
+
+    def to_dict(self) -> dict:
+        return _as_dict(self)
+
+
+@dataclass(frozen=True)
+class ShearBand:
+    """The band of the shear strain accumulated from snapshot k0 (the peak of
+    q/p) to k1 (the end of the run), scanned with strips
+    :data:`BAND_STRIP_WIDTH` d wide (fields as :class:`StrainWindow`, plus):
+
+    thickness_erf_d : float
+        :func:`displacement_width`: strain FWHM 2.355 w of the erf fit of the
+        tangential displacement across the band, mean diameters (nan if the
+        fit fails).
+    thickness_windows_median_d : float
+        Median ``thickness_d`` of the windows that start at or after the
+        peak (nan if none has a thickness).
+    """
+
+    beta_deg: float
+    angle_to_x1_deg: float
+    contrast: float
+    xi0: float
+    thickness_d: float
+    contrast_shuffled: float
+    localisation: float
+    thickness_erf_d: float
+    k0: int
+    k1: int
+    eps_from: float
+    eps_to: float
+    thickness_windows_median_d: float
+
+    def to_dict(self) -> dict:
+        return _as_dict(self)
+
+
+@dataclass(frozen=True)
+class BandAnalysis:
+    """Result of :func:`analyse_band`.
+
+    windows : tuple of :class:`StrainWindow`
+        Consecutive windows of axial strain.
+    onset : :class:`StrainWindow` or None
+        The first window of a persistent band (:func:`localisation_onset`).
+    band : :class:`ShearBand`
+        The band after the peak.
+    peak_stress_ratio, peak_axial_strain : float
+        max q/p of the run's history and −ε₂₂ there.
+    window : float
+        Requested window of axial strain.
+    localisation_onset, strip_width_d, band_strip_width_d, neighbour_radius_d
+        The constants used (:data:`LOCALISATION_ONSET`, :data:`STRIP_WIDTH`,
+        :data:`BAND_STRIP_WIDTH`, :data:`compare._strain.NEIGHBOUR_RADIUS`).
+    """
+
+    windows: tuple[StrainWindow, ...]
+    onset: StrainWindow | None
+    band: ShearBand
+    peak_stress_ratio: float
+    peak_axial_strain: float
+    window: float
+    localisation_onset: float = LOCALISATION_ONSET
+    strip_width_d: int = STRIP_WIDTH
+    band_strip_width_d: int = BAND_STRIP_WIDTH
+    neighbour_radius_d: float = NEIGHBOUR_RADIUS
+
+    def to_dict(self) -> dict:
+        """Plain dict (JSON-ready; windows a list, onset None or a dict)."""
+        out = _as_dict(self)
+        out["windows"] = [w.to_dict() for w in self.windows]
+        out["onset"] = None if self.onset is None else self.onset.to_dict()
+        out["band"] = self.band.to_dict()
+        return out
+
+
+def strip_profile(xi, value, d: float, width: int) -> tuple[np.ndarray, np.ndarray]:
+    """Mean of ``value`` (N,) in strips ``width`` mean diameters wide across
+    coordinates ``xi`` (N,) m: a moving sum of 1 d bins starting at min ξ.
+
+    Returns (centres (K,) m, means (K,)) of the strips whose disks number at
+    least 5 per bin on average (5 · width); others are left out.
+
+    >>> c, m = strip_profile(np.arange(60.0) / 6, np.ones(60), 1.0, 2)
+    >>> c.tolist()[:3], m.tolist()[:3]
+    ([1.0, 2.0, 3.0], [1.0, 1.0, 1.0])
+    """
+    xi = np.asarray(xi, dtype=float)
+    v = np.asarray(value, dtype=float)
+    k = np.floor((xi - xi.min()) / d).astype(int)
+    cnt = np.bincount(k)
+    s = np.bincount(k, weights=v)
+    ker = np.ones(width)
+    cs = np.convolve(s, ker, "valid")
+    cc = np.convolve(cnt, ker, "valid")
+    m = cc >= _MIN_PER_BIN * width
+    centre = xi.min() + (np.arange(cs.shape[0]) + 0.5 * width) * d
+    return centre[m], cs[m] / cc[m]
+
+
+def _gaussian_fwhm(xi: np.ndarray, v: np.ndarray, xi0: float, d: float) -> float:
+    """FWHM (mean diameters) of c₀ + a exp(−½((ξ − z₀)/σ)²) fitted to the
+    0.5 d profile of v over ξ₀ ± 10 d; nan unless a > 0, |z₀ − ξ₀| < 5 d and
+    0.3 < FWHM < 15 d."""
+    sel = np.abs(xi - xi0) < _PROFILE_HALF * d
+    h = _PROFILE_BIN * d
+    lo = xi0 - _PROFILE_HALF * d
+    k = np.floor((xi[sel] - lo) / h).astype(int)
+    cnt = np.bincount(k)
+    sm = np.bincount(k, weights=v[sel])
+    m = cnt >= _PROFILE_MIN
+    xc = lo + (np.nonzero(m)[0] + 0.5) * h
+    prof = sm[m] / cnt[m]
+    try:
+        p0 = (prof.min(), prof.max() - prof.min(), xi0, _GAUSS_SIGMA0 * d)
+        with warnings.catch_warnings():  # covariance not needed
+            warnings.simplefilter("ignore")
+            popt, _ = curve_fit(lambda z, c0, a, z0, w: c0 + a * np.exp(-0.5 * ((z - z0) / w) ** 2),
+                                xc, prof, p0=p0, maxfev=5000)
+        fwhm = FWHM_PER_SIGMA * abs(popt[3]) / d
+        if popt[1] > 0 and abs(popt[2] - xi0) < _GAUSS_SHIFT * d and _GAUSS_FWHM[0] < fwhm < _GAUSS_FWHM[1]:
+            return float(fwhm)
+    except (RuntimeError, ValueError):
+        pass
+    return float("nan")
+
+
+def _check_field(x, value, keep) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 2 or x.shape[1] != 2:
+        raise ValueError(f"x.shape = {x.shape}; expected (N, 2)")
+    n = x.shape[0]
+    value = np.asarray(value, dtype=float)
+    if value.shape != (n,):
+        raise ValueError(f"value.shape = {value.shape}; expected ({n},)")
+    keep = np.ones(n, bool) if keep is None else np.asarray(keep, dtype=bool)
+    if keep.shape != (n,):
+        raise ValueError(f"keep.shape = {keep.shape}; expected ({n},)")
+    return x, value, keep
+
+
+def band_scan(x, value, d: float, keep=None, strip: int = STRIP_WIDTH,
+              betas_deg=None) -> BandScan:
+    """Direction, position and thickness of the band of ``value``.
+
+    ``x`` ((N, 2) ndarray, m): positions; ``value`` (N,): the field (nan
+    values are ignored); ``d`` (m): mean particle diameter; ``keep`` (N,)
+    bool: the disks scanned (None: all); ``strip`` (mean diameters): strip
+    width; ``betas_deg``: directions scanned (default 0°, 1°, …, 179°).
+
+    For each β the mean of the field in strips ``strip`` d wide parallel to
+    the band (:func:`strip_profile` of ξ = x · n(β)); the band is the
+    (β, strip) of the largest strip mean, contrast = that mean / overall
+    mean (ties: the first β).  Its thickness is the FWHM of a Gaussian
+    fitted to the 0.5 d profile over ξ₀ ± 10 d (initial σ 1.5 d), kept if
+    the amplitude is positive, the centre within 5 d of ξ₀ and
+    0.3 < FWHM < 15 d, nan otherwise.  The loop runs over directions; each
+    direction is vectorised over the disks.
+
+    Resolution: the direction is found to the scan step when the strips are
+    no wider than the band.  Strips wider than the band hold it whole over a
+    range of directions, where the contrast is flat (to 0.5 % over ±2° for a
+    6 d band and 8 d strips across a 40 d specimen): the direction is then
+    known to a few degrees only, and ties are decided by noise.
+
+    >>> rng = np.random.default_rng(0)
+    >>> x = rng.uniform(0.0, 60.0, (6000, 2))
+    >>> xi = x @ np.array([-np.sin(np.radians(30)), np.cos(np.radians(30))])
+    >>> g = 0.1 + np.exp(-0.5 * ((xi - 10.0) / 2.0) ** 2)
+    >>> b = band_scan(x, g, 1.0, strip=3)
+    >>> round(b.beta_deg, 9), round(b.xi0), round(b.thickness_d, 1)
+    (30.0, 10, 4.7)
+    """
+    x, value, keep = _check_field(x, value, keep)
+    if betas_deg is None:
+        betas_deg = np.arange(0.0, 180.0, _SCAN_STEP_DEG)
+    xs, vs = x[keep], value[keep]
+    good = np.isfinite(vs)
+    xs, vs = xs[good], vs[good]
+    if vs.size == 0:
+        raise ValueError("no finite values among the scanned disks (check keep=)")
+    mean = vs.mean()
+    best = (-1.0, 0.0, 0.0)
+    for b in np.radians(betas_deg):  # over directions, not particles
+        c_xi, prof = strip_profile(xs @ _normal(b), vs, d, strip)
+        if prof.size and prof.max() / mean > best[0]:
+            best = (prof.max() / mean, b, c_xi[np.argmax(prof)])
+    c, b, xi0 = best
+    thick = _gaussian_fwhm(xs @ _normal(b), vs, xi0, d)
+    bd = float(np.degrees(b))
+    return BandScan(beta_deg=bd, angle_to_x1_deg=min(bd, 180.0 - bd), contrast=float(c),
+                    xi0=float(xi0), thickness_d=thick)
+
+
+def shuffled_contrast(x, value, d: float, keep, rng: np.random.Generator,
+                      strip: int = STRIP_WIDTH) -> float:
+    """Contrast of :func:`band_scan` of ``value`` with its values on the
+    ``keep`` disks permuted by ``rng`` (one ``rng.permutation`` call): the
+    contrast heterogeneity alone produces, without any band."""
+    x, value, keep = _check_field(x, value, keep)
+    shuffled = value.copy()
+    shuffled[keep] = rng.permutation(value[keep])
+    return band_scan(x, shuffled, d, keep, strip=strip).contrast
+
+
+def displacement_width(x0, x1, d: float, keep, beta_deg: float, xi0: float) -> float:
+    """Band thickness from the tangential displacement across the band.
+
+    Fits
+
+    .. math::
+
+        u_t = u_0 + g_1 (ξ − ξ_0) + g_2 ζ + (Δ/2)[1 + erf((ξ − ξ_0')/(√2 w))]
+
+    to the displacement along the band, u_t = (x1 − x0) · s with
+    s = (cos β, sin β), of the ``keep`` disks within 12 d of the band
+    (ξ = x0 · n across, ζ = x0 · s along the band, centred; the linear terms
+    take the homogeneous part of the deformation).  Returns the FWHM of the
+    strain, 2.355 w, in mean diameters: nan if the fit fails, or unless
+    0.3 < FWHM < 20 d and |ξ₀' − ξ₀| < 6 d.  The fit does not tell whether
+    there is a band (on a homogeneous field it may return any width): use
+    the localisation ratio of :func:`band_scan` for that.
+
+    ``x0``, ``x1`` ((N, 2), m), ``d`` (m), ``keep`` (N,) bool, ``beta_deg``
+    (degrees) and ``xi0`` (m): the band of :func:`band_scan` (or the model's).
+    """
+    b = math.radians(beta_deg)
+    s = np.array([math.cos(b), math.sin(b)])
+    nrm = _normal(b)
+    x0 = np.asarray(x0, dtype=float)
+    x1 = np.asarray(x1, dtype=float)
+    keep = np.asarray(keep, dtype=bool)
+    x0k, x1k = x0[keep], x1[keep]
+    xi = x0k @ nrm
+    sel = np.abs(xi - xi0) < _ERF_HALF * d
+    ut = (x1k[sel] - x0k[sel]) @ s
+    z, zeta = xi[sel], x0k[sel] @ s
+    zeta = zeta - zeta.mean()
+
+    def model(q, u0, g1, g2, D, q0, w):
+        xi_, ze_ = q
+        return u0 + g1 * (xi_ - xi0) + g2 * ze_ + 0.5 * D * (1 + erf((xi_ - q0) / (math.sqrt(2) * w)))
+
+    try:
+        p0 = (np.percentile(ut, 5), 0.0, 0.0, np.percentile(ut, 95) - np.percentile(ut, 5), xi0, d)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            popt, _ = curve_fit(model, np.vstack([z, zeta]), ut, p0=p0, maxfev=10000)
+        fwhm = FWHM_PER_SIGMA * abs(popt[5]) / d
+        if _ERF_FWHM[0] < fwhm < _ERF_FWHM[1] and abs(popt[4] - xi0) < _ERF_SHIFT * d:
+            return float(fwhm)
+        return float("nan")
+    except (RuntimeError, ValueError, IndexError):
+        return float("nan")
+
+
+def away_from_platens(x, boundary: dict, d: float, exclude: float = PLATEN_EXCLUSION) -> np.ndarray:
+    """Mask (N,) of the disks whose centre is more than ``exclude`` mean
+    diameters d (m) from both platens (``boundary['y_bottom']``,
+    ``boundary['y_top']``, m; positions ``x`` (N, 2) m).  Only the platens
+    are excluded (membrane disks stay): the band runs between the lateral
+    sides and the strips need them.
+
+    >>> away_from_platens(np.array([[0.0, 0.5], [0.0, 2.0], [0.0, 9.5]]),
+    ...                   {"y_bottom": 0.0, "y_top": 10.0}, 0.5).tolist()
+    [False, True, False]
+    """
+    x = np.asarray(x, dtype=float)
+    yb, yt = float(boundary["y_bottom"]), float(boundary["y_top"])
+    return (x[:, 1] > yb + exclude * d) & (x[:, 1] < yt - exclude * d)
+
+
+def localisation_onset(windows, d: float, threshold: float = LOCALISATION_ONSET,
+                       angle_deg: float = PERSIST_ANGLE, shift: float = PERSIST_SHIFT):
+    """The first of ``windows`` (a sequence of :class:`StrainWindow`, in
+    order of strain) that starts two consecutive windows, each with
+    ``localisation`` ≥ ``threshold``, whose directions differ by at most
+    ``angle_deg`` (modulo 180°) and positions ξ₀ by at most ``shift`` mean
+    diameters d (m); None if there is none."""
+    for w0, w1 in zip(windows, windows[1:]):
+        db = abs((w1.beta_deg - w0.beta_deg + 90.0) % 180.0 - 90.0)
+        if (w0.localisation >= threshold and w1.localisation >= threshold
+                and db <= angle_deg and abs(w1.xi0 - w0.xi0) <= shift * d):
+            return w0
+    return None
+
+
+def analyse_band(run, window: float = 0.01, seed: int = 0) -> BandAnalysis:
+    """Band scans of a whole biaxial run.
+
+    ``run``: a :class:`dem.Run` or anything with ``history`` (a DataFrame
+    with ``eps22`` and ``stress_ratio`` per snapshot), ``config``
+    (``radius_mean``, m; ``output_every``, axial strain between snapshots),
+    ``n_snapshots`` and ``snapshot(k)`` (particles id, x, y, angle; boundary
+    ``y_bottom``, ``y_top``).  ``window``: axial strain per window (rounded
+    to a whole number of snapshots, at least one); ``seed``: of the
+    generator that shuffles the fields (one permutation per window, then one
+    for the band).  The mean diameter is d = 2 · radius_mean.
+
+    1. For consecutive windows k0 → k0 + step, the incremental
+       :func:`~compare._strain.local_strain` γ of the disks away from the
+       platens, :func:`band_scan` with :data:`STRIP_WIDTH` d strips and the
+       shuffled contrast → :class:`StrainWindow`.
+    2. :func:`localisation_onset` of the windows.
+    3. From the snapshot of peak q/p to the last one: the accumulated γ,
+       :func:`band_scan` with :data:`BAND_STRIP_WIDTH` d strips, its shuffled
+       contrast and :func:`displacement_width` → :class:`ShearBand`.
+    """
+    h = run.history
+    eps = -h["eps22"].to_numpy()
+    d = 2.0 * run.config.radius_mean
+    step = max(1, int(round(window / run.config.output_every)))
+    rng = np.random.default_rng(seed)
+
+    def scan(k0: int, k1: int, strip: int):
+        s0, s1 = run.snapshot(k0), run.snapshot(k1)
+        x0, x1, _, _ = _aligned(s0, s1)
+        gamma = local_strain(x0, x1, d).gamma
+        keep = away_from_platens(x0, s0.boundary, d)
+        res = band_scan(x0, gamma, d, keep, strip=strip)
+        ref = shuffled_contrast(x0, gamma, d, keep, rng, strip=strip)
+        return x0, x1, keep, res, ref
+
+    windows = []
+    for k0 in range(0, run.n_snapshots - step, step):
+        k1 = k0 + step
+        _, _, _, res, ref = scan(k0, k1, STRIP_WIDTH)
+        windows.append(StrainWindow(**res.to_dict(), k0=k0, k1=k1, eps_from=float(eps[k0]),
+                                    eps_to=float(eps[k1]), contrast_shuffled=ref,
+                                    localisation=res.contrast / ref))
+    q = h["stress_ratio"].to_numpy()
+    kpk = int(np.nanargmax(q))
+    onset = localisation_onset(windows, d)
+    k0, k1 = kpk, run.n_snapshots - 1
+    x0, x1, keep, res, ref = scan(k0, k1, BAND_STRIP_WIDTH)
+    after = [w.thickness_d for w in windows
+             if w.eps_from >= eps[kpk] - 1e-12 and np.isfinite(w.thickness_d)]
+    band = ShearBand(**res.to_dict(), contrast_shuffled=ref, localisation=res.contrast / ref,
+                     thickness_erf_d=displacement_width(x0, x1, d, keep, res.beta_deg, res.xi0),
+                     k0=k0, k1=k1, eps_from=float(eps[k0]), eps_to=float(eps[k1]),
+                     thickness_windows_median_d=float(np.median(after)) if after else float("nan"))
+    return BandAnalysis(windows=tuple(windows), onset=onset, band=band,
+                        peak_stress_ratio=float(q[kpk]), peak_axial_strain=float(eps[kpk]),
+                        window=window)
