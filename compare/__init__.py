@@ -21,6 +21,13 @@ the model's Φ.
 * scores: :func:`score_stages` → the score table (:data:`SCORE_COLUMNS`,
   tolerances :data:`DEFAULT_TOLERANCES`).
 * angles: :func:`wrap_axial`.
+* local strain: :func:`local_strain` (Falk & Langer best fit, D²min),
+  :func:`snapshot_strain`, :func:`shear_strain`, :func:`relative_rotation`.
+* shear band: :func:`analyse_band` (a whole DEM run: windows, localisation
+  onset, band direction, position and thickness) → :class:`BandAnalysis`;
+  the pieces :func:`band_scan`, :func:`strip_profile`,
+  :func:`shuffled_contrast`, :func:`displacement_width`,
+  :func:`localisation_onset`, :func:`away_from_platens`.
 
 The choice of the DEM snapshots of stages 2 and 3, the report and the CLI
 are not built yet.
@@ -31,9 +38,15 @@ from ._fabric import (DirectionDensity, Fabric, direction_density, fabric,
 from ._forces import (ForceAnisotropy, force_anisotropy, model_force_anisotropy,
                       stress_ratio_from_anisotropy)
 from ._angles import wrap_axial
+from ._band import (BAND_STRIP_WIDTH, FWHM_PER_SIGMA, LOCALISATION_ONSET, PERSIST_ANGLE,
+                    PERSIST_SHIFT, PLATEN_EXCLUSION, STRIP_WIDTH, BandAnalysis, BandScan,
+                    ShearBand, StrainWindow, analyse_band, away_from_platens, band_scan,
+                    displacement_width, localisation_onset, shuffled_contrast, strip_profile)
 from ._region import DEFAULT_EXCLUDE, region_mask
 from ._scores import DEFAULT_TOLERANCES, SCORE_COLUMNS, score_stages
 from ._stages import STAGE_COLUMNS, dem_stage, model_stages
+from ._strain import (NEIGHBOUR_RADIUS, LocalStrain, local_strain, relative_rotation,
+                      shear_strain, snapshot_strain)
 from ._voids import PowerCells, VoidFraction, power_tessellation, void_fraction
 
 __all__ = [
@@ -45,4 +58,10 @@ __all__ = [
     "PowerCells", "power_tessellation", "VoidFraction", "void_fraction",
     "STAGE_COLUMNS", "model_stages", "dem_stage",
     "DEFAULT_TOLERANCES", "SCORE_COLUMNS", "score_stages", "wrap_axial",
+    "NEIGHBOUR_RADIUS", "LocalStrain", "local_strain", "shear_strain", "relative_rotation",
+    "snapshot_strain",
+    "LOCALISATION_ONSET", "PERSIST_ANGLE", "PERSIST_SHIFT", "STRIP_WIDTH", "BAND_STRIP_WIDTH",
+    "PLATEN_EXCLUSION", "FWHM_PER_SIGMA", "BandScan", "StrainWindow", "ShearBand",
+    "BandAnalysis", "strip_profile", "band_scan", "shuffled_contrast", "displacement_width",
+    "away_from_platens", "localisation_onset", "analyse_band",
 ]

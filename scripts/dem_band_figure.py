@@ -6,7 +6,7 @@ Usage::
         [--window 0.01] [--json band.json]
 
 Reads a run directory written by ``dem.run_biaxial``, runs
-``compare._band.analyse_band`` (windows of axial strain ``window``, default
+``compare.analyse_band`` (windows of axial strain ``window``, default
 1 %: incremental best-fit local strain of Falk & Langer over neighbours
 within 1.5 mean diameters, band scans with the shuffled-field contrast, the
 onset of localisation, and the band of the strain accumulated after the
@@ -30,8 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from compare._band import LOCALISATION_ONSET, BandAnalysis, analyse_band
-from compare._strain import snapshot_strain
+from compare import LOCALISATION_ONSET, BandAnalysis, analyse_band, snapshot_strain
 
 
 def figure(run, result: BandAnalysis, out: Path) -> None:

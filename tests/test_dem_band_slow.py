@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import dem
-from compare._band import LOCALISATION_ONSET, analyse_band
+from compare import LOCALISATION_ONSET, analyse_band
 
 
 @pytest.mark.slow
