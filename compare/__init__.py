@@ -29,8 +29,10 @@ the model's Φ.
   :func:`shuffled_contrast`, :func:`displacement_width`,
   :func:`localisation_onset`, :func:`away_from_platens`.
 
-The choice of the DEM snapshots of stages 2 and 3, the report and the CLI
-are not built yet.
+* pairing: :func:`stage_snapshots` (the DEM snapshots of stages 1–3),
+  :func:`band_particles`, :func:`model_band_shear`.
+
+The report and the CLI are not built yet.
 """
 
 from ._fabric import (DirectionDensity, Fabric, direction_density, fabric,
@@ -42,6 +44,7 @@ from ._band import (BAND_STRIP_WIDTH, FWHM_PER_SIGMA, LOCALISATION_ONSET, PERSIS
                     PERSIST_SHIFT, PLATEN_EXCLUSION, STRIP_WIDTH, BandAnalysis, BandScan,
                     ShearBand, StrainWindow, analyse_band, away_from_platens, band_scan,
                     displacement_width, localisation_onset, shuffled_contrast, strip_profile)
+from ._pairing import band_particles, model_band_shear, stage_snapshots
 from ._region import DEFAULT_EXCLUDE, region_mask
 from ._scores import DEFAULT_TOLERANCES, SCORE_COLUMNS, score_stages
 from ._stages import STAGE_COLUMNS, dem_stage, model_stages
@@ -64,4 +67,5 @@ __all__ = [
     "PLATEN_EXCLUSION", "FWHM_PER_SIGMA", "BandScan", "StrainWindow", "ShearBand",
     "BandAnalysis", "strip_profile", "band_scan", "shuffled_contrast", "displacement_width",
     "away_from_platens", "localisation_onset", "analyse_band",
+    "band_particles", "model_band_shear", "stage_snapshots",
 ]

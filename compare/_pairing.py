@@ -1,0 +1,72 @@
+"""Which DEM snapshots stand for the model's stages (DESIGN.md, "compare").
+
+* stage 1, the start of the biaxial stage: the first snapshot;
+* stage 2, the model's bifurcation: the DEM's onset of localisation, the
+  first snapshot of the onset window of :func:`compare.analyse_band`;
+* stage 3, the model's band centre at the end of its band stage: the first
+  DEM snapshot at which the band particles' mean shear strain, accumulated
+  since the onset, reaches the model's band-centre shear accumulated since
+  the bifurcation.  Both as the tensor shear γ = √(((ε11 − ε22)/2)² + ε12²)
+  (:func:`compare.shear_strain`, the DEM's from the Falk & Langer fit): the
+  model's band shear du_t/dy (an engineering shear, docs/band-method.md
+  OPEN 4) is Γ, so its γ is Γ/2.  Measuring from the start instead would
+  pair by the homogeneous strain: the model bifurcates at |ε| ≈ 0.27, the
+  DEM localises at a few percent.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._strain import snapshot_strain
+
+__all__ = ["band_particles", "model_band_shear", "stage_snapshots"]
+
+
+def band_particles(snapshot, band, reference) -> np.ndarray:
+    """Boolean mask over ``snapshot.particles``: the particles that were
+    inside the band in ``reference`` (the snapshot the band was scanned in,
+    ``band.k0`` of :class:`compare.ShearBand`): |x·n(β) − ξ0| ≤ D/2 with
+    n(β) = (−sin β, cos β) and D the band's strain FWHM (at least 1 d).
+    Particles absent from ``reference`` are outside."""
+    p, ref = snapshot.particles, reference.particles.set_index("id")
+    d = 2.0 * float(np.mean(ref["r"].to_numpy()))
+    beta = np.radians(band.beta_deg)
+    xi = ref["x"].to_numpy() * -np.sin(beta) + ref["y"].to_numpy() * np.cos(beta)
+    width = max(band.thickness_d, 1.0) if np.isfinite(band.thickness_d) else 1.0
+    inside = np.abs(xi - band.xi0) <= 0.5 * width * d
+    inside_ids = ref.index.to_numpy()[inside]
+    return np.isin(p["id"].to_numpy(), inside_ids)
+
+
+def model_band_shear(band) -> float:
+    """γ = Γ/2 of the model's band-centre shear Γ = du_t/dy at the end of its
+    band stage (the last ``shear`` of continuum's band table, since the
+    bifurcation); 0 when the table is empty."""
+    return 0.5 * float(band["shear"].iloc[-1]) if len(band) else 0.0
+
+
+def stage_snapshots(run, band_analysis, target_shear: float) -> dict:
+    """Snapshot index of each stage (None when the DEM does not reach it).
+
+    ``band_analysis`` from :func:`compare.analyse_band`; ``target_shear``
+    the model's γ (:func:`model_band_shear`).  Returns
+    ``{1: 0, 2: k or None, 3: k or None, "band_shear": [(k, γ̄), ...]}``, the
+    last entry the band particles' mean γ since the onset at each snapshot
+    scanned for stage 3 (m/m).
+    """
+    out = {1: 0, 2: None, 3: None, "band_shear": []}
+    onset = band_analysis.onset
+    if onset is None:
+        return out
+    out[2] = int(onset.k0)
+    s0 = run.snapshot(out[2])
+    inside = band_particles(s0, band_analysis.band, run.snapshot(band_analysis.band.k0))
+    for k in range(out[2], run.n_snapshots):
+        ls, _ = snapshot_strain(s0, run.snapshot(k))
+        g = float(np.mean(ls.gamma[inside]))
+        out["band_shear"].append((k, g))
+        if g >= target_shear:
+            out[3] = k
+            break
+    return out

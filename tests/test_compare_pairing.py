@@ -1,0 +1,69 @@
+"""Stage pairing: which DEM snapshots stand for the model's stages."""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import compare
+
+
+def _grid(n=30, d=1.0):
+    x, y = np.meshgrid(np.arange(n) * d, np.arange(n) * d)
+    return np.column_stack([x.ravel(), y.ravel()])
+
+
+def _snap(xy, ids=None):
+    n = xy.shape[0]
+    ids = np.arange(n) if ids is None else ids
+    return SimpleNamespace(particles=pd.DataFrame({"id": ids, "x": xy[:, 0], "y": xy[:, 1],
+                                                   "r": np.full(n, 0.5), "angle": np.zeros(n)}))
+
+
+def test_band_particles_is_the_strip_of_the_reference_snapshot():
+    """Band at β = 30° through ξ0 = 8 (ξ = x·(−sin β, cos β)), FWHM 4 d: the
+    mask picks exactly the reference particles with |ξ − 8| ≤ 2, matched by
+    id into a snapshot whose rows are permuted."""
+    xy = _grid()
+    beta = math.radians(30.0)
+    xi = xy @ np.array([-math.sin(beta), math.cos(beta)])
+    band = SimpleNamespace(beta_deg=30.0, xi0=8.0, thickness_d=4.0)
+    ref = _snap(xy)
+    perm = np.random.default_rng(0).permutation(xy.shape[0])
+    later = _snap(xy[perm] + 0.1, ids=perm)
+    mask = compare.band_particles(later, band, ref)
+    np.testing.assert_array_equal(mask, (np.abs(xi - 8.0) <= 2.0)[perm])
+    assert 100 < mask.sum() < 200
+
+
+def test_model_band_shear_is_half_the_engineering_shear():
+    """Simple shear Γ: ε12 = Γ/2, ε11 = ε22 = 0, so γ = Γ/2."""
+    band = pd.DataFrame({"shear": [0.0, 0.04, 0.098]})
+    assert compare.model_band_shear(band) == pytest.approx(0.049, rel=1e-12)
+    assert compare.shear_strain(np.array([[0.0, 0.049], [0.049, 0.0]])) == pytest.approx(0.049)
+    assert compare.model_band_shear(band.iloc[:0]) == 0.0
+
+
+def test_stage_snapshots_find_the_first_snapshot_at_the_model_shear():
+    """Homogeneous simple shear u_x = Γ_k y with Γ_k = 0.02 k: the Falk &
+    Langer γ between snapshots 3 and k is (Γ_k − Γ_3)/2 = 0.01 (k − 3), so
+    the band particles reach γ = 0.04 first at k = 7; stage 2 is the onset
+    window's first snapshot."""
+    xy = _grid()
+    snaps = [_snap(xy + np.column_stack([0.02 * k * xy[:, 1], 0 * xy[:, 1]])) for k in range(12)]
+    run = SimpleNamespace(n_snapshots=len(snaps), snapshot=lambda k: snaps[k])
+    ba = SimpleNamespace(onset=SimpleNamespace(k0=3),
+                         band=SimpleNamespace(beta_deg=0.0, xi0=15.0, thickness_d=6.0, k0=3))
+    out = compare.stage_snapshots(run, ba, target_shear=0.04 - 1e-9)
+    assert (out[1], out[2], out[3]) == (0, 3, 7)
+    ks, gs = zip(*out["band_shear"])
+    assert ks == (3, 4, 5, 6, 7)
+    np.testing.assert_allclose(gs, 0.01 * (np.array(ks) - 3), rtol=1e-9, atol=1e-15)
+    # never reached: stage 3 is None; no onset: neither 2 nor 3
+    assert compare.stage_snapshots(run, ba, target_shear=1.0)[3] is None
+    none = compare.stage_snapshots(run, SimpleNamespace(onset=None, band=ba.band), 0.07)
+    assert (none[2], none[3]) == (None, None)
