@@ -43,3 +43,14 @@ def snapshot_arrays(run: dem.Run, k: int) -> dict[str, np.ndarray]:
     out = {f"p_{c}": s.particles[c].to_numpy() for c in dem.PARTICLE_COLUMNS}
     out.update({f"c_{c}": s.contacts[c].to_numpy() for c in dem.CONTACT_COLUMNS})
     return out
+
+
+def assert_love_weber_matches_boundary(h) -> None:
+    """Time-averaged Love-Weber stress vs the boundary average of a history:
+    2 % in the isotropic row 0, 5 % in every row; and vs the engineering
+    stresses (lateral force / H, platen force / mean width), 5 %."""
+    p0 = h.loc[0]
+    for a in ("11", "22"):
+        np.testing.assert_allclose(p0[f"sigma{a}_lw"], p0[f"sigma{a}_b"], rtol=0.02)
+        np.testing.assert_allclose(h[f"sigma{a}_lw"], h[f"sigma{a}_b"], rtol=0.05)
+        np.testing.assert_allclose(h[f"sigma{a}_lw"], h[f"sigma{a}"], rtol=0.05)

@@ -9,19 +9,10 @@ import pytest
 
 import compare
 import dem
+from compare_helpers import sample_directions
 
 R = 0.005   # disk radius, m
 F0 = -1000.0  # planted mean normal force, N (compression negative)
-
-
-def sample_directions(rng, n, a, theta0):
-    """n directions from E(θ) = (1/2π)[1 + a cos 2(θ − θ0)] (rejection)."""
-    out = np.empty(0)
-    while out.size < n:
-        th = rng.uniform(0.0, 2 * np.pi, 2 * n)
-        keep = rng.uniform(0.0, 1.0 + a, th.size) < 1.0 + a * np.cos(2 * (th - theta0))
-        out = np.concatenate([out, th[keep]])
-    return out[:n]
 
 
 def pair_snapshot(theta, fn, ft):

@@ -21,6 +21,7 @@ from scipy.spatial import cKDTree
 
 import dem
 import dem._run as dem_run
+from dem_helpers import assert_love_weber_matches_boundary
 
 # ---------------------------------------------------------------------------
 # 1. walls mode at N = 2000
@@ -72,12 +73,7 @@ def test_walls_2000_love_weber_equals_boundary_stress(walls_2000):
     And it is a real biaxial state at 2 % axial strain: both stresses
     compressive, the axial one at least 1.3 times the lateral one."""
     h = walls_2000.history
-    p0 = h.loc[0]
-    for a in ("11", "22"):
-        np.testing.assert_allclose(p0[f"sigma{a}_lw"], p0[f"sigma{a}_b"], rtol=0.02)
-        np.testing.assert_allclose(h[f"sigma{a}_lw"], h[f"sigma{a}_b"], rtol=0.05)
-    np.testing.assert_allclose(h["sigma11_lw"], h["sigma11"], rtol=0.05)
-    np.testing.assert_allclose(h["sigma22_lw"], h["sigma22"], rtol=0.05)
+    assert_love_weber_matches_boundary(h)
     s11, s22 = h["sigma11"].iloc[-1], h["sigma22"].iloc[-1]
     assert s11 < 0 and s22 < 0
     assert s22 < 1.3 * s11

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import dem
-from dem_helpers import small_config
+from dem_helpers import assert_love_weber_matches_boundary, small_config
 
 
 @pytest.fixture(scope="module")
@@ -58,14 +58,8 @@ def test_love_weber_equals_boundary_stress(name, request):
     (internal contact forces with branch vectors vs external forces with
     positions) that agree at equilibrium."""
     h = request.getfixturevalue(name).history
-    p0 = h.loc[0]
-    for a in ("11", "22"):
-        np.testing.assert_allclose(p0[f"sigma{a}_lw"], p0[f"sigma{a}_b"], rtol=0.02)
-        np.testing.assert_allclose(h[f"sigma{a}_lw"], h[f"sigma{a}_b"], rtol=0.05)
-    # the engineering stresses (lateral boundary force / H, platen force /
-    # mean width) agree too while the specimen is still nearly rectangular
-    np.testing.assert_allclose(h["sigma11_lw"], h["sigma11"], rtol=0.05)
-    np.testing.assert_allclose(h["sigma22_lw"], h["sigma22"], rtol=0.05)
+    # the engineering stresses agree too while the specimen is still nearly rectangular
+    assert_love_weber_matches_boundary(h)
     # and it is a real biaxial state: axial stress well above the lateral one
     assert h["sigma22"].iloc[-1] < 1.3 * h["sigma11"].iloc[-1]
 
