@@ -31,8 +31,14 @@ the model's Φ.
 
 * pairing: :func:`stage_snapshots` (the DEM snapshots of stages 1–3),
   :func:`band_particles`, :func:`model_band_shear`.
+* the whole comparison: :func:`compare_runs` (a DEM run against a model
+  run) → :class:`Comparison` (stages, scores, pairing, band; save/load).
 
-The report and the CLI are not built yet.
+* scenarios: :func:`load_scenario` (paired scenario files, ``[model]``,
+  ``[biaxial]``, ``[dem]``, ``[compare]``) → :class:`Scenario`;
+  :func:`shipped_scenarios`.
+* the command line ``mpdem`` (:mod:`compare._cli`): ``list``, ``run``,
+  ``report``, ``show``.
 """
 
 from ._fabric import (DirectionDensity, Fabric, direction_density, fabric,
@@ -46,6 +52,8 @@ from ._band import (BAND_STRIP_WIDTH, FWHM_PER_SIGMA, LOCALISATION_ONSET, PERSIS
                     displacement_width, localisation_onset, shuffled_contrast, strip_profile)
 from ._pairing import band_particles, model_band_shear, stage_snapshots
 from ._region import DEFAULT_EXCLUDE, region_mask
+from ._runner import Comparison, compare_runs
+from ._scenario import Scenario, load_scenario, shipped_scenarios
 from ._scores import DEFAULT_TOLERANCES, SCORE_COLUMNS, score_stages
 from ._stages import STAGE_COLUMNS, dem_stage, model_stages
 from ._strain import (NEIGHBOUR_RADIUS, LocalStrain, local_strain, relative_rotation,
@@ -68,4 +76,5 @@ __all__ = [
     "BandAnalysis", "strip_profile", "band_scan", "shuffled_contrast", "displacement_width",
     "away_from_platens", "localisation_onset", "analyse_band",
     "band_particles", "model_band_shear", "stage_snapshots",
+    "Comparison", "compare_runs", "Scenario", "load_scenario", "shipped_scenarios",
 ]

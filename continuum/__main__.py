@@ -27,10 +27,8 @@ def main(argv=None):
     print(f"scenario {args.scenario}: {params}")
     print(f"isotropic state: sigma11 = sigma22 = {s0.sigma[0, 0]:.6e} N/m, "
           f"N = {float(s0.n_active):.4f}")
-    band_angle = opts.pop("band_angle_deg", None)
-    max_shear = opts.pop("max_band_shear", 0.8)
     t0 = time.perf_counter()
-    result = continuum.biaxial(params, band_angle=band_angle, max_band_shear=max_shear, **opts)
+    result = continuum.biaxial_from_scenario(params, opts)
     elapsed = time.perf_counter() - t0
     result.save(out)
     figures = continuum.paper_figures(result, out / "figures")

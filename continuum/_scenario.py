@@ -12,10 +12,10 @@ import tomllib
 from dataclasses import fields
 from pathlib import Path
 
-from ._biaxial import BiaxialSettings
+from ._biaxial import BiaxialResult, BiaxialSettings, biaxial
 from ._params import ModelParams
 
-__all__ = ["load_model_scenario"]
+__all__ = ["load_model_scenario", "biaxial_from_scenario"]
 
 
 def load_model_scenario(path) -> tuple[ModelParams, dict]:
@@ -50,3 +50,12 @@ def load_model_scenario(path) -> tuple[ModelParams, dict]:
     except (ValueError, TypeError) as err:
         raise ValueError(f"{path}: {err}") from None
     return params, dict(opts)
+
+
+def biaxial_from_scenario(params: ModelParams, options: dict) -> BiaxialResult:
+    """:func:`continuum.biaxial` with the ``[biaxial]`` options of a scenario
+    (as returned by :func:`load_model_scenario`)."""
+    opts = dict(options)
+    band_angle = opts.pop("band_angle_deg", None)
+    max_shear = opts.pop("max_band_shear", 0.8)
+    return biaxial(params, band_angle=band_angle, max_band_shear=max_shear, **opts)

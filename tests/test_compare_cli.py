@@ -1,0 +1,99 @@
+"""Paired scenario files and the mpdem command line."""
+
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+
+import compare
+from compare._cli import main
+from compare._scenario import SCENARIO_DIR, load_scenario
+
+PAPER = (SCENARIO_DIR / "paper.toml").read_text()
+
+
+def _write(tmp_path, text, name="s.toml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_shipped_scenarios_load():
+    s = load_scenario(SCENARIO_DIR / "paper.toml")
+    assert (s.params.mu, s.params.k_gs, s.biaxial["band_angle_deg"]) == (0.1, 1700.0, 65.0)
+    assert (s.dem.n_particles, s.dem.radius_mean, s.dem.platen_friction) == (4000, 0.005, 0.1)
+    # the DEM disks are the model's particles
+    assert s.dem.radius_mean == s.params.R
+    q = load_scenario(SCENARIO_DIR / "quick.toml")
+    assert q.params == s.params and q.dem.n_particles == 1000
+
+
+@pytest.mark.parametrize("text, match", [
+    (PAPER + "\n[extra]\na = 1\n", r"unknown table\(s\) \['extra'\]"),
+    (PAPER.replace("n_particles = 4000", "n_particles = 5"), r"\[dem\]: n_particles = 5"),
+    (PAPER.replace("seed = 0", "seeed = 0"), r"\[dem\]: unknown BiaxialConfig fields \['seeed'\]"),
+    (PAPER + "\n[compare]\nfabrik = 0.1\n", r"unknown key\(s\) \['fabrik'\] in \[compare\]"),
+    (PAPER + "\n[compare]\nnu = -1.0\n", r"\[compare\] nu = -1.0; expected a number > 0"),
+    (PAPER.replace("mu = 0.1", "mu = -0.1"), r"mu"),
+])
+def test_bad_scenarios_name_the_table_and_key(tmp_path, text, match):
+    with pytest.raises(ValueError, match=match) as err:
+        load_scenario(_write(tmp_path, text))
+    assert "s.toml" in str(err.value)
+
+
+def test_cli_errors_are_one_line_with_status_2(tmp_path, capsys):
+    assert main(["show", str(tmp_path)]) == 2
+    assert "stages.csv does not exist" in capsys.readouterr().err
+    assert main(["run", "no-such-scenario"]) == 2
+    assert "shipped: ['paper', 'quick']" in capsys.readouterr().err
+
+
+def test_list_names_the_shipped_scenarios(capsys):
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    assert "paper" in out and "quick" in out and "N = 4000" in out
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    """The paper model (band stage cut at shear 0.02) and 200 disks to 0.3 %."""
+    tmp = tmp_path_factory.mktemp("mpdem")
+    text = PAPER.replace("max_band_shear = 0.8", "max_band_shear = 0.02")
+    text = text.replace("n_particles = 4000", "n_particles = 200\nhold_steps = 200")
+    text = text.replace("axial_strain_max = 0.15", "axial_strain_max = 0.003")
+    text = text.replace("output_every = 0.0025", "output_every = 0.001")
+    text += "\n[compare]\nnu = 0.02\n"
+    sc = _write(tmp, text, "tiny.toml")
+    out = tmp / "run"
+    assert main(["run", str(sc), "--out", str(out), "--quiet"]) == 0
+    return out
+
+
+def test_run_writes_the_three_parts(tiny_run):
+    out = tiny_run
+    assert (out / "scenario.toml").is_file()
+    assert (out / "model" / "band.csv").is_file() and (out / "model" / "figures").is_dir()
+    assert (out / "dem" / "history.csv").is_file()
+    c = compare.Comparison.load(out / "compare")
+    # 0.3 % of strain does not localise: only stage 1 is paired
+    assert c.pairing["unreached"] == [2, 3]
+    assert set(c.scores["stage"]) == {1}
+    # the scenario's [compare] tolerance was used
+    assert c.scores.set_index("measure").loc["nu", "tolerance"] == 0.02
+
+
+def test_report_recomputes_the_same_scores_and_show_prints_them(tiny_run, capsys):
+    before = pd.read_csv(tiny_run / "compare" / "scores.csv")
+    assert main(["report", str(tiny_run)]) == 0
+    pd.testing.assert_frame_equal(pd.read_csv(tiny_run / "compare" / "scores.csv"), before)
+    capsys.readouterr()
+    assert main(["show", str(tiny_run)]) == 0
+    out = capsys.readouterr().out
+    assert "fabric" in out and "stress_ratio" in out
+
+
+def test_run_refuses_to_overwrite_a_dem_run(tiny_run, capsys):
+    assert main(["run", str(tiny_run / "scenario.toml"), "--out", str(tiny_run), "--only",
+                 "dem", "--quiet"]) == 2
+    assert "run directory exists" in capsys.readouterr().err
