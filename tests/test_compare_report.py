@@ -1,0 +1,272 @@
+"""The HTML report (compare._report.write_report) on a real small comparison:
+a DEM run of N = 300 to 0.4 % axial strain (about 5 s; it does not localise,
+so stages 2 and 3 are unreached) against the paper's model (about 4 s), and
+on a synthetic comparison of the same runs in which all three stages exist."""
+
+from __future__ import annotations
+
+import base64
+import dataclasses
+import html
+import math
+import re
+from html.parser import HTMLParser
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import compare
+import continuum
+import dem
+from compare._report import REPORT_FIGURES, format_scores, write_report
+
+SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "paper.toml"
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+PLANTED = "<script>alert('x')</script> & \"quoted\""
+_VOID = {"area", "base", "br", "col", "embed", "hr", "img", "input", "link", "meta", "source",
+         "track", "wbr"}
+
+
+class _StrictParser(HTMLParser):
+    """html.parser with the checks it does not make itself: every element
+    closed in order, and the references (src, href) collected, plus the rows
+    of the table with id "scores"."""
+
+    def __init__(self):
+        super().__init__(convert_charrefs=True)
+        self.stack: list[str] = []
+        self.errors: list[str] = []
+        self.refs: list[tuple[str, str, str]] = []
+        self.tags: set[str] = set()
+        self.score_rows: list[list[str]] = []
+        self.score_classes: list[str] = []
+        self._in_scores = False
+        self._cell: list[str] | None = None
+        self._row: list[str] | None = None
+
+    def handle_starttag(self, tag, attrs):
+        self.tags.add(tag)
+        a = dict(attrs)
+        for name in ("src", "href", "action", "data", "poster"):
+            if name in a:
+                self.refs.append((tag, name, a[name] or ""))
+        if tag not in _VOID:
+            self.stack.append(tag)
+        if tag == "table" and a.get("id") == "scores":
+            self._in_scores = True
+        elif self._in_scores and tag == "tr":
+            self._row = []
+            self.score_classes.append(a.get("class", ""))
+        elif self._in_scores and tag == "td":
+            self._cell = []
+
+    def handle_startendtag(self, tag, attrs):
+        self.handle_starttag(tag, attrs)
+        if tag not in _VOID:
+            self.stack.pop()
+
+    def handle_endtag(self, tag):
+        if tag in _VOID:
+            return
+        if not self.stack or self.stack[-1] != tag:
+            self.errors.append(f"</{tag}> closes {self.stack[-1:] or 'nothing'}")
+        else:
+            self.stack.pop()
+        if self._in_scores:
+            if tag == "td" and self._cell is not None:
+                self._row.append("".join(self._cell))
+                self._cell = None
+            elif tag == "tr" and self._row is not None:
+                if self._row:  # the header row has <th> cells only
+                    self.score_rows.append(self._row)
+                else:
+                    self.score_classes.pop()
+                self._row = None
+            elif tag == "table":
+                self._in_scores = False
+
+    def handle_data(self, data):
+        if self._cell is not None:
+            self._cell.append(data)
+
+
+def _parse(page: str) -> _StrictParser:
+    p = _StrictParser()
+    p.feed(page)
+    p.close()
+    return p
+
+
+def _model():
+    params, opts = continuum.load_model_scenario(SCENARIO)
+    opts = dict(opts)  # as python -m continuum does
+    band_angle = opts.pop("band_angle_deg", None)
+    max_shear = opts.pop("max_band_shear", 0.8)
+    return continuum.biaxial(params, band_angle=band_angle, max_band_shear=max_shear, **opts)
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    # the run directory's name is shown in the page: plant HTML in it
+    out = tmp_path_factory.mktemp("report") / "run<&>dir"
+    cfg = dem.BiaxialConfig(n_particles=300, axial_strain_max=0.004, output_every=0.001,
+                            hold_steps=400)
+    run = dem.run_biaxial(cfg, out, progress=False)
+    return run, _model()
+
+
+@pytest.fixture(scope="module")
+def real(runs, tmp_path_factory):
+    """The report of the real comparison (no localisation: stages 2, 3 unreached)."""
+    import matplotlib
+    import matplotlib.pyplot as plt
+
+    run, model = runs
+    c = compare.compare_runs(run, model)
+    backend, figs = matplotlib.get_backend(), plt.get_fignums()
+    path = write_report(tmp_path_factory.mktemp("out") / "sub" / "report.html", c, run, model,
+                        dpi=40)
+    state = (matplotlib.get_backend(), plt.get_fignums())
+    return {"comparison": c, "path": path, "page": path.read_text(encoding="utf-8"),
+            "state_before": (backend, figs), "state_after": state}
+
+
+def _synthetic(run, model):
+    """A Comparison of the small run in which stages 1, 2, 3 are snapshots 0,
+    2, 4 (the DEM measures computed as compare_runs does), with windows of
+    0.1 % so the band-thickness figure has points and an onset."""
+    ba = compare.analyse_band(run, window=0.001)
+    onset = next(w for w in ba.windows if w.k0 == 2)
+    pairs = {1: 0, 2: 2, 3: 4}
+    h = run.history
+    rows = []
+    for stage, k in pairs.items():
+        s = run.snapshot(k)
+        region = (compare.band_particles(s, ba.band, run.snapshot(ba.band.k0))
+                  if stage == 3 else None)
+        row = compare.dem_stage(s, stage, stress_ratio=float(h["stress_ratio"][k]),
+                                particles=region)
+        rows.append({**row, "snapshot": k, "axial_strain": float(-h["eps22"][k])})
+    d = pd.DataFrame(rows)
+    m = compare.model_stages(model)
+    band = ba.to_dict()
+    band["onset"] = onset.to_dict()
+    pairing = {"snapshots": {str(k): v for k, v in pairs.items()},
+               "model_band_shear": compare.model_band_shear(model.band),
+               "band_shear": [(2, 0.0), (3, 0.03), (4, 0.06)], "unreached": []}
+    return compare.Comparison(stages=pd.concat([d, m], ignore_index=True),
+                              scores=compare.score_stages(d, m), pairing=pairing, band=band)
+
+
+@pytest.fixture(scope="module")
+def synthetic(runs, tmp_path_factory):
+    run, model = runs
+    planted = dataclasses.replace(model, bifurcation={**model.bifurcation,
+                                                      "band_stop_reason": PLANTED})
+    c = _synthetic(run, planted)
+    path = write_report(tmp_path_factory.mktemp("out_all") / "report.html", c, run, planted,
+                        dpi=40)
+    return {"comparison": c, "path": path, "page": path.read_text(encoding="utf-8")}
+
+
+def _check_page(page: str) -> _StrictParser:
+    p = _parse(page)
+    assert p.errors == []
+    assert p.stack == [], f"unclosed elements {p.stack}"
+    assert page.startswith("<!DOCTYPE html>")
+    # self-contained: no script, no external resource of any kind
+    assert not {"script", "link", "iframe", "object", "embed"} & p.tags
+    assert 'src="http' not in page and "href=" not in page and "url(" not in page
+    assert "@import" not in page
+    assert all(v.startswith("data:image/png;base64,") for _, _, v in p.refs), p.refs
+    imgs = [v for tag, name, v in p.refs if tag == "img" and name == "src"]
+    assert len(imgs) == len(REPORT_FIGURES) == 7
+    for uri in imgs:
+        raw = base64.b64decode(uri.split(",", 1)[1], validate=True)
+        assert raw[:8] == PNG_SIGNATURE
+        assert len(raw) > 1000
+    return p
+
+
+def _check_scores(p: _StrictParser, scores: pd.DataFrame) -> None:
+    expected = format_scores(scores)
+    assert len(p.score_rows) == len(scores) == len(expected)
+    assert p.score_rows == expected.values.tolist()
+    for cls, (_, r) in zip(p.score_classes, scores.iterrows()):
+        want = "na" if r["passed"] is None else ("pass" if r["passed"] else "fail")
+        assert cls == want
+    # independently of format_scores: angles in degrees, NaN as a dash
+    for row, (_, r) in zip(p.score_rows, scores.iterrows()):
+        assert row[0] == str(int(r["stage"])) and row[1] == r["measure"]
+        if r["unit"] == "rad":
+            assert row[2] == "deg"
+            assert row[3] == f"{math.degrees(r['dem']):.1f}"
+            assert row[6] == f"{math.degrees(r['tolerance']):.1f}"
+        for col, name in ((4, "model"), (5, "error"), (8, "z"), (9, "score")):
+            if not np.isfinite(r[name]):
+                assert row[col] == "—"
+        if r["passed"] is None:
+            assert row[10] == "—"
+
+
+def test_report_of_a_run_that_does_not_localise(real, runs):
+    run, _ = runs
+    page, c = real["page"], real["comparison"]
+    assert real["path"].is_file() and real["path"].name == "report.html"
+    assert c.pairing["unreached"] == [2, 3]
+    p = _check_page(page)
+    _check_scores(p, c.scores)
+    assert set(c.scores["stage"]) == {1}
+    # the unreached stages are stated in the page
+    assert "The DEM did not reach stages 2 and 3" in html.unescape(page)
+    assert "no localisation onset detected" in page
+    # the run directory's name (with <, & and >) is escaped
+    assert "run<&>dir" not in page
+    assert html.escape(str(run.path)) in page
+    # the model's band stop reason "mode lost (disc >= 0)" is escaped too
+    assert "disc &gt;= 0" in page and "disc >= 0" not in page
+    # the DEM configuration and model parameters are in the header
+    text = html.unescape(re.sub(r"<[^>]+>", " ", page))
+    for s in ("N (disks)", "300", "elastic_plastic (η = 0.1)", "platen friction μ", "flexible",
+              "k_GS", "1700 N·m", "ν0"):
+        assert s in text, s
+
+
+def test_report_leaves_matplotlib_state_alone(real):
+    assert real["state_after"] == real["state_before"]
+
+
+def test_report_with_all_three_stages(synthetic):
+    page, c = synthetic["page"], synthetic["comparison"]
+    p = _check_page(page)
+    _check_scores(p, c.scores)
+    assert set(c.scores["stage"]) == {1, 2, 3}
+    assert "The DEM reached all three stages." in page
+    assert "not reached" not in page
+    # the planted text is shown, escaped, nowhere raw
+    assert PLANTED not in page and "<script" not in page
+    assert html.escape(PLANTED, quote=True) in page
+    # the stage table shows the snapshots and the band shear of stage 3
+    assert "band shear since the onset γ̄ = 0.060" in page
+
+
+def test_format_scores():
+    t = pd.DataFrame([
+        {"stage": 1, "measure": "fabric", "unit": "-", "dem": 0.123456, "model": 6.5e-17,
+         "error": 0.123456, "tolerance": 0.05, "sigma": 0.01, "z": 2.4, "score": 1.2e-5,
+         "passed": False},
+        {"stage": 2, "measure": "theta_n", "unit": "rad", "dem": -np.pi / 4, "model": np.nan,
+         "error": np.nan, "tolerance": np.radians(5), "sigma": np.radians(1.5), "z": np.nan,
+         "score": np.nan, "passed": None},
+        {"stage": 3, "measure": "Z", "unit": "-", "dem": 2.5, "model": 2.4, "error": 0.1,
+         "tolerance": 0.25, "sigma": 0.0, "z": 0.4, "score": 0.923116, "passed": True},
+    ])
+    f = format_scores(t)
+    assert f.iloc[0].tolist() == ["1", "fabric", "-", "0.1235", "0", "0.1235", "0.05", "0.01",
+                                  "2.40", "1.2e-05", "fail"]
+    assert f.iloc[1].tolist() == ["2", "theta_n", "deg", "-45.0", "—", "—", "5.0", "1.5", "—",
+                                  "—", "—"]
+    assert f.iloc[2].tolist() == ["3", "Z", "-", "2.5", "2.4", "0.1", "0.25", "0", "0.40",
+                                  "0.923", "pass"]
