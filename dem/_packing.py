@@ -21,6 +21,8 @@ WALL_RADIUS = 1.0  # half-thickness of boundary segments, internal units (2 R)
 _PLACEMENT_FRACTION = 0.40
 _MAX_COMPACTION_STEPS = 200_000
 _RELAX_AFTER = 5000  # steps at the final pressure before the criteria relax
+_SQUEEZE_FRACTION = 0.75  # area fraction reached by isotropic strain before the stress phases
+_SQUEEZE_RATE = 2e-4  # strain per step of each axis in that phase
 
 
 @dataclass(frozen=True)
@@ -156,6 +158,32 @@ def radii_for(config: BiaxialConfig, rng: np.random.Generator) -> np.ndarray:
     return rng.uniform(r_min, q * r_min, config.n_particles)
 
 
+def _squeeze(eng: Engine, bodies: list, a_disks: float) -> int:
+    """Close the box by isotropic strain, the walls moved kinematically at
+    _SQUEEZE_RATE per step on each axis, to the area fraction
+    _SQUEEZE_FRACTION; return the steps taken.  Force-driven walls would
+    snowplow the loose disks at a speed independent of the length of their
+    side, so the long sides would close faster: the aspect ratio grew from
+    2 to 2.8-3.3 that way."""
+    rw, dt, steps = WALL_RADIUS, eng.dt, 0
+    while True:
+        w = bodies[1].position.x - bodies[0].position.x - 2 * rw
+        h = bodies[3].position.y - bodies[2].position.y - 2 * rw
+        if a_disks / (w * h) >= _SQUEEZE_FRACTION:
+            break
+        vx, vy = 0.5 * _SQUEEZE_RATE * w / dt, 0.5 * _SQUEEZE_RATE * h / dt
+        # set before the step: pymunk integrates positions first, so the
+        # walls move exactly so (contacts only change the velocity after)
+        for b, v in zip(bodies, ((vx, 0.0), (-vx, 0.0), (0.0, vy), (0.0, -vy))):
+            b.velocity = v
+        eng.set_forces(None, None)
+        eng.step()
+        steps += 1
+    for b in bodies:
+        b.velocity = (0.0, 0.0)
+    return steps
+
+
 def _compact(config: BiaxialConfig, progress: bool = False) -> Packing:
     units = Units.from_si(config.radius_mean, config.density, config.confining_pressure)
     rng = np.random.default_rng(config.seed)
@@ -192,6 +220,7 @@ def _compact(config: BiaxialConfig, progress: bool = False) -> Packing:
     phase_start = 0
     stresses = np.full(4, np.nan)
     ke_ratio = np.nan
+    squeeze_steps = _squeeze(eng, bodies, a_disks)
     while True:
         xl = bodies[0].position.x + rw
         xr = bodies[1].position.x - rw
@@ -247,7 +276,8 @@ def _compact(config: BiaxialConfig, progress: bool = False) -> Packing:
     box = np.array([xl, xr, yb, yt])
     void = 1.0 - a_disks / (w * h)
     L = units.length
-    info = {"steps": steps, "void_fraction": void, "wall_stress_ratio": stresses.tolist(),
+    info = {"steps": squeeze_steps + steps, "squeeze_steps": squeeze_steps,
+            "void_fraction": void, "wall_stress_ratio": stresses.tolist(),
             "kinetic_energy_ratio": ke_ratio}
     return Packing(radii=radii * L, positions=pos[:, :n].T * L, box=box * L, key=config.packing_key(),
                    info=info)

@@ -61,3 +61,19 @@ def test_saved_packing_is_reused(tmp_path):
     assert not np.array_equal(p1.positions, p3.positions)
     with pytest.raises(ValueError, match="seed"):
         dem.run_biaxial(cfg, tmp_path / "r", packing=p3, progress=False)
+
+
+@pytest.mark.parametrize("aspect", [1.0, 2.0, 3.0])
+def test_packing_keeps_the_aspect_ratio(aspect):
+    """The box of the packing has height / width = aspect_ratio within 10 %:
+    the loose disks are closed by isotropic strain to an area fraction of
+    0.75, and the stress-controlled phases after it change the area by about
+    10 % (to ~0.82), which bounds the drift of the shape.  (Force-driven
+    walls from the start gave 2.8-3.3 for 2.)"""
+    pk = dem.make_packing(small_config(n_particles=300, aspect_ratio=aspect))
+    x0, x1, y0, y1 = pk.box
+    assert (y1 - y0) / (x1 - x0) == pytest.approx(aspect, rel=0.10)
+    # the disks fill the box: their extent is the box
+    lo = (pk.positions - pk.radii[:, None]).min(axis=0)
+    hi = (pk.positions + pk.radii[:, None]).max(axis=0)
+    np.testing.assert_allclose([lo[0], hi[0], lo[1], hi[1]], pk.box, atol=0.05 * pk.radii.mean())
