@@ -34,6 +34,10 @@ the model's Φ.
 * the whole comparison: :func:`compare_runs` (a DEM run against a model
   run) → :class:`Comparison` (stages, scores, pairing, band; save/load).
 
+* report: :func:`write_report` (one self-contained HTML page, model beside
+  DEM: stress ratio, contact modes and normal forces by direction at the
+  three stages, void ratio, band thickness, rotations, force chains, the
+  score table).
 * scenarios: :func:`load_scenario` (paired scenario files, ``[model]``,
   ``[biaxial]``, ``[dem]``, ``[compare]``) → :class:`Scenario`;
   :func:`shipped_scenarios`.
@@ -52,6 +56,7 @@ from ._band import (BAND_STRIP_WIDTH, FWHM_PER_SIGMA, LOCALISATION_ONSET, PERSIS
                     displacement_width, localisation_onset, shuffled_contrast, strip_profile)
 from ._pairing import band_particles, model_band_shear, stage_snapshots
 from ._region import DEFAULT_EXCLUDE, region_mask
+from ._report import REPORT_FIGURES, format_scores, write_report
 from ._runner import Comparison, compare_runs
 from ._scenario import Scenario, load_scenario, shipped_scenarios
 from ._scores import DEFAULT_TOLERANCES, SCORE_COLUMNS, score_stages
@@ -77,4 +82,5 @@ __all__ = [
     "away_from_platens", "localisation_onset", "analyse_band",
     "band_particles", "model_band_shear", "stage_snapshots",
     "Comparison", "compare_runs", "Scenario", "load_scenario", "shipped_scenarios",
+    "write_report", "format_scores", "REPORT_FIGURES",
 ]

@@ -8,8 +8,8 @@
 ``run`` writes a run directory (default ``runs/<scenario>``): ``model/`` (the
 model's result and Figs 5–9, as ``python -m continuum``), ``dem/`` (the DEM
 run directory of :func:`dem.run_biaxial`), ``compare/`` (stages, scores,
-pairing and band of :func:`compare.compare_runs`, and ``report.html`` when
-the report module is available) and a copy of the scenario.  A DEM run
+pairing and band of :func:`compare.compare_runs`, and ``report.html`` of
+:func:`compare.write_report`) and a copy of the scenario.  A DEM run
 that was interrupted continues with ``--resume``.  SCENARIO is a path or
 the name of a shipped scenario.
 """
@@ -26,6 +26,7 @@ import pandas as pd
 import continuum
 import dem
 
+from ._report import write_report
 from ._runner import Comparison, compare_runs
 from ._scenario import SCENARIO_DIR, load_scenario, shipped_scenarios
 
@@ -54,10 +55,6 @@ def _list(_args) -> int:
 def _compare(out: Path, model, run, tolerances: dict) -> Comparison:
     c = compare_runs(run, model, tolerances)
     c.save(out / "compare")
-    try:
-        from ._report import write_report
-    except ImportError:  # the report module is optional until it lands
-        return c
     write_report(out / "compare" / "report.html", c, run, model)
     return c
 

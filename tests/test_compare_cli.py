@@ -75,6 +75,7 @@ def test_run_writes_the_three_parts(tiny_run):
     assert (out / "scenario.toml").is_file()
     assert (out / "model" / "band.csv").is_file() and (out / "model" / "figures").is_dir()
     assert (out / "dem" / "history.csv").is_file()
+    assert (out / "compare" / "report.html").stat().st_size > 10_000
     c = compare.Comparison.load(out / "compare")
     # 0.3 % of strain does not localise: only stage 1 is paired
     assert c.pairing["unreached"] == [2, 3]

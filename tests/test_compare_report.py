@@ -100,11 +100,7 @@ def _parse(page: str) -> _StrictParser:
 
 
 def _model():
-    params, opts = continuum.load_model_scenario(SCENARIO)
-    opts = dict(opts)  # as python -m continuum does
-    band_angle = opts.pop("band_angle_deg", None)
-    max_shear = opts.pop("max_band_shear", 0.8)
-    return continuum.biaxial(params, band_angle=band_angle, max_band_shear=max_shear, **opts)
+    return continuum.biaxial_from_scenario(*continuum.load_model_scenario(SCENARIO))
 
 
 @pytest.fixture(scope="module")
