@@ -2,7 +2,8 @@
 
 Runs continuum.biaxial on a model scenario (default: scenarios/paper.toml),
 writes the result (CSV + JSON) and the paper's Figures 5–9 (PNG) into DIR
-(default runs/<scenario name>), and prints a summary.
+(default runs/<scenario name>/model, where ``mpdem run`` puts the model's
+part of a paired run), and prints a summary.
 """
 
 import argparse
@@ -22,7 +23,7 @@ def main(argv=None):
     ap.add_argument("--out", type=Path, default=None)
     args = ap.parse_args(argv)
     params, opts = continuum.load_model_scenario(args.scenario)
-    out = args.out or Path("runs") / args.scenario.stem
+    out = args.out or Path("runs") / args.scenario.stem / "model"  # the layout of mpdem run
     s0 = continuum.stress(params, np.zeros((2, 2)), np.zeros(2))
     print(f"scenario {args.scenario}: {params}")
     print(f"isotropic state: sigma11 = sigma22 = {s0.sigma[0, 0]:.6e} N/m, "
