@@ -41,8 +41,11 @@ the model's Φ.
 * scenarios: :func:`load_scenario` (paired scenario files, ``[model]``,
   ``[biaxial]``, ``[dem]``, ``[compare]``) → :class:`Scenario`;
   :func:`shipped_scenarios`.
+* running: :func:`run_scenario` (model, DEM, comparison and report into a
+  run directory), :func:`compare_dir` (again from one), :func:`sweep` (a
+  grid of variants, in parallel, packings shared).
 * the command line ``mpdem`` (:mod:`compare._cli`): ``list``, ``run``,
-  ``report``, ``show``.
+  ``report``, ``show``, ``sweep``.
 """
 
 from ._fabric import (DirectionDensity, Fabric, direction_density, fabric,
@@ -58,7 +61,8 @@ from ._pairing import band_particles, model_band_shear, stage_snapshots
 from ._region import DEFAULT_EXCLUDE, region_mask
 from ._report import REPORT_FIGURES, format_scores, write_report
 from ._runner import Comparison, compare_runs
-from ._scenario import Scenario, load_scenario, shipped_scenarios
+from ._scenario import Scenario, dump_scenario, load_scenario, scenario_from_dict, shipped_scenarios
+from ._workbench import SWEEP_COLUMNS, compare_dir, run_scenario, sweep
 from ._scores import DEFAULT_TOLERANCES, SCORE_COLUMNS, score_stages
 from ._stages import STAGE_COLUMNS, dem_stage, model_stages
 from ._strain import (NEIGHBOUR_RADIUS, LocalStrain, local_strain, relative_rotation,
@@ -82,5 +86,7 @@ __all__ = [
     "away_from_platens", "localisation_onset", "analyse_band",
     "band_particles", "model_band_shear", "stage_snapshots",
     "Comparison", "compare_runs", "Scenario", "load_scenario", "shipped_scenarios",
+    "scenario_from_dict", "dump_scenario", "run_scenario", "compare_dir", "sweep",
+    "SWEEP_COLUMNS",
     "write_report", "format_scores", "REPORT_FIGURES",
 ]

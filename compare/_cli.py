@@ -4,6 +4,7 @@
     mpdem run SCENARIO [--out DIR] [--only model|dem] [--resume | --overwrite] [--quiet]
     mpdem report DIR                      compare DIR/dem with DIR/model again
     mpdem show DIR                        the score table of DIR/compare
+    mpdem sweep SCENARIO --set TABLE.KEY=V1,V2 [--set ...] [--jobs N] [--out DIR] [--only ...]
 
 ``run`` writes a run directory (default ``runs/<scenario>``): ``model/`` (the
 model's result and Figs 5–9, as ``python -m continuum``), ``dem/`` (the DEM
@@ -11,24 +12,23 @@ run directory of :func:`dem.run_biaxial`), ``compare/`` (stages, scores,
 pairing and band of :func:`compare.compare_runs`, and ``report.html`` of
 :func:`compare.write_report`) and a copy of the scenario.  A DEM run
 that was interrupted continues with ``--resume``.  SCENARIO is a path or
-the name of a shipped scenario.
+the name of a shipped scenario.  ``sweep`` runs the grid of the ``--set``
+values (each a TOML value; bare words are strings) into ``DIR/<index>/``
+and writes ``DIR/sweep.csv`` (default DIR: ``runs/<scenario>-sweep``).
 """
 
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
+import tomllib
 from pathlib import Path
 
 import pandas as pd
 
-import continuum
-import dem
-
-from ._report import write_report
-from ._runner import Comparison, compare_runs
+from ._runner import Comparison
 from ._scenario import SCENARIO_DIR, load_scenario, shipped_scenarios
+from ._workbench import compare_dir, run_scenario, sweep
 
 
 def _scenario_path(name: str) -> Path:
@@ -52,59 +52,25 @@ def _list(_args) -> int:
     return 0
 
 
-def _compare(out: Path, model, run, tolerances: dict) -> Comparison:
-    c = compare_runs(run, model, tolerances)
-    c.save(out / "compare")
-    write_report(out / "compare" / "report.html", c, run, model)
-    return c
-
-
-def _run(args) -> int:
-    sc = load_scenario(_scenario_path(args.scenario))
-    out = args.out or Path("runs") / sc.name
-    d = out / "dem"
-    if (args.only in (None, "dem") and sc.dem is not None and d.is_dir() and any(d.iterdir())
-            and not (args.resume or args.overwrite)):  # refuse before anything is written
-        raise FileExistsError(f"{d}: run directory exists and is not empty "
-                              "(use --resume or --overwrite)")
-    out.mkdir(parents=True, exist_ok=True)
-    if sc.path.resolve() != (out / "scenario.toml").resolve():
-        shutil.copyfile(sc.path, out / "scenario.toml")
-    model = run = None
-    if args.only in (None, "model"):
-        model = continuum.biaxial_from_scenario(sc.params, sc.biaxial)
-        model.save(out / "model")
-        continuum.paper_figures(model, out / "model" / "figures")
-        print(f"model: wrote {out / 'model'}")
-    if args.only in (None, "dem"):
-        if sc.dem is None:
-            print(f"scenario {sc.name} has no [dem] table: DEM skipped", file=sys.stderr)
-        else:
-            run = dem.run_biaxial(sc.dem, out / "dem", progress=not args.quiet,
-                                  resume=args.resume, overwrite=args.overwrite)
-            print(f"DEM: wrote {out / 'dem'} ({run.n_snapshots} snapshots)")
-    if model is not None and run is not None:
-        c = _compare(out, model, run, sc.tolerances)
-        _print_scores(c.scores)
-        print(f"comparison: wrote {out / 'compare'}")
-    return 0
-
-
-def _report(args) -> int:
-    out = args.dir
-    sc = load_scenario(out / "scenario.toml") if (out / "scenario.toml").is_file() else None
-    model = continuum.BiaxialResult.load(out / "model")
-    run = dem.load_run(out / "dem")
-    c = _compare(out, model, run, sc.tolerances if sc else {})
-    _print_scores(c.scores)
-    print(f"comparison: wrote {out / 'compare'}")
-    return 0
-
-
 def _print_scores(scores: pd.DataFrame) -> None:
     cols = ["stage", "measure", "unit", "dem", "model", "error", "tolerance", "z", "passed"]
     with pd.option_context("display.width", 160, "display.max_rows", 200, "display.precision", 4):
         print(scores[cols].to_string(index=False))
+
+
+def _run(args) -> int:
+    sc = load_scenario(_scenario_path(args.scenario))
+    res = run_scenario(sc, args.out or Path("runs") / sc.name, only=args.only,
+                       resume=args.resume, overwrite=args.overwrite, progress=not args.quiet)
+    if res["comparison"] is not None:
+        _print_scores(res["comparison"].scores)
+    return 0
+
+
+def _report(args) -> int:
+    _print_scores(compare_dir(args.dir).scores)
+    print(f"comparison: wrote {args.dir / 'compare'}")
+    return 0
 
 
 def _show(args) -> int:
@@ -112,21 +78,59 @@ def _show(args) -> int:
     return 0
 
 
+def _value(text: str):
+    """A --set value: a TOML value, or else the bare word as a string."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def _grid(settings: list[str]) -> dict:
+    grid = {}
+    for s in settings:
+        key, eq, values = s.partition("=")
+        if not eq or not values:
+            raise ValueError(f"--set {s!r}: expected TABLE.KEY=V1,V2,...")
+        grid[key.strip()] = [_value(v.strip()) for v in values.split(",")]
+    return grid
+
+
+def _sweep(args) -> int:
+    sc = load_scenario(_scenario_path(args.scenario))
+    out = args.out or Path("runs") / f"{sc.name}-sweep"
+    table = sweep(sc, _grid(args.set), out, jobs=args.jobs, only=args.only,
+                  progress=not args.quiet)
+    status = table.drop_duplicates("variant")
+    failed = status[status["status"] != "ok"]
+    print(f"sweep: {len(status)} variants, {len(failed)} failed; wrote {out / 'sweep.csv'}")
+    for _, r in failed.iterrows():
+        print(f"  variant {r['variant']}: {r['status']}", file=sys.stderr)
+    return 0 if failed.empty else 1
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``mpdem`` console script; returns the exit status
     (2 with a one-line message for a bad scenario, a missing directory or
-    an unreadable file)."""
+    an unreadable file; 1 when variants of a sweep failed)."""
     ap = argparse.ArgumentParser(prog="mpdem", description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="command", required=True)
     sub.add_parser("list", help="the shipped scenarios").set_defaults(func=_list)
     r = sub.add_parser("run", help="run a paired scenario: model, DEM, comparison")
-    r.add_argument("scenario", help="a scenario file or the name of a shipped one")
-    r.add_argument("--out", type=Path, default=None, help="run directory (default runs/<name>)")
-    r.add_argument("--only", choices=("model", "dem"), default=None, help="run one side only")
     r.add_argument("--resume", action="store_true", help="continue an interrupted DEM run")
     r.add_argument("--overwrite", action="store_true", help="replace an existing DEM run")
-    r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.set_defaults(func=_run)
+    w = sub.add_parser("sweep", help="run a grid of variants of a scenario")
+    w.add_argument("--set", action="append", required=True, metavar="TABLE.KEY=V1,V2",
+                   help="values of one parameter (repeat for a grid)")
+    w.add_argument("--jobs", type=int, default=1, help="variants run at a time")
+    w.set_defaults(func=_sweep)
+    for p, default in ((r, "runs/<name>"), (w, "runs/<name>-sweep")):
+        p.add_argument("scenario", help="a scenario file or the name of a shipped one")
+        p.add_argument("--out", type=Path, default=None, help=f"output directory ({default})")
+        p.add_argument("--only", choices=("model", "dem"), default=None,
+                       help="run one side only")
+        p.add_argument("--quiet", action="store_true", help="no progress bar")
     for name, func, text in (("report", _report, "compare DIR/dem with DIR/model again"),
                              ("show", _show, "print the score table of DIR/compare")):
         p = sub.add_parser(name, help=text)

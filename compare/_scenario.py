@@ -15,6 +15,7 @@ the table and the key.
 
 from __future__ import annotations
 
+import json
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,7 +25,8 @@ import dem
 
 from ._scores import DEFAULT_TOLERANCES
 
-__all__ = ["Scenario", "load_scenario", "shipped_scenarios", "SCENARIO_DIR"]
+__all__ = ["Scenario", "load_scenario", "scenario_from_dict", "dump_scenario", "shipped_scenarios",
+           "SCENARIO_DIR"]
 
 #: the scenarios shipped with the repository
 SCENARIO_DIR = Path(__file__).resolve().parents[1] / "scenarios"
@@ -36,12 +38,13 @@ class Scenario:
     """A loaded scenario (see the module docstring)."""
 
     name: str
-    path: Path
+    path: Path | None
     description: str
     params: continuum.ModelParams
     biaxial: dict
     dem: dem.BiaxialConfig | None
     tolerances: dict
+    tables: dict  # the parsed tables, for variants (sweeps)
 
 
 def load_scenario(path) -> Scenario:
@@ -55,29 +58,64 @@ def load_scenario(path) -> Scenario:
     ('paper', 0.1, 4000)
     """
     path = Path(path)
-    params, biaxial = continuum.load_model_scenario(path)  # checks [model], [biaxial]
-    cfg = tomllib.loads(path.read_text())
+    continuum.load_model_scenario(path)  # file, TOML syntax, [model], [biaxial]
+    text = path.read_text()
+    first = text.splitlines()[0] if text else ""
+    return scenario_from_dict(tomllib.loads(text), name=path.stem, path=path,
+                              description=first.lstrip("# ").strip() if first.startswith("#") else "")
+
+
+def scenario_from_dict(cfg: dict, name: str, path: Path | None = None,
+                       description: str = "") -> Scenario:
+    """A :class:`Scenario` from parsed tables ``cfg`` (errors name ``path``
+    or ``name``)."""
+    where = str(path) if path is not None else name
+    params, biaxial = continuum.model_scenario_from_dict(cfg, where=where)
     unknown = sorted(set(cfg) - set(_TABLES))
     if unknown:
-        raise ValueError(f"{path}: unknown table(s) {unknown}; allowed: {list(_TABLES)}")
+        raise ValueError(f"{where}: unknown table(s) {unknown}; allowed: {list(_TABLES)}")
     cfg_dem = None
     if "dem" in cfg:
         try:
             cfg_dem = dem.BiaxialConfig.from_dict(cfg["dem"])
         except (ValueError, TypeError) as err:
-            raise ValueError(f"{path}: [dem]: {err}") from None
+            raise ValueError(f"{where}: [dem]: {err}") from None
     tol = cfg.get("compare", {})
     bad = sorted(set(tol) - set(DEFAULT_TOLERANCES))
     if bad:
-        raise ValueError(f"{path}: unknown key(s) {bad} in [compare]; "
+        raise ValueError(f"{where}: unknown key(s) {bad} in [compare]; "
                          f"allowed: {sorted(DEFAULT_TOLERANCES)}")
     for k, v in tol.items():
         if not isinstance(v, (int, float)) or isinstance(v, bool) or not v > 0:
-            raise ValueError(f"{path}: [compare] {k} = {v!r}; expected a number > 0")
-    first = path.read_text().splitlines()[0] if path.read_text() else ""
-    return Scenario(name=path.stem, path=path,
-                    description=first.lstrip("# ").strip() if first.startswith("#") else "",
-                    params=params, biaxial=biaxial, dem=cfg_dem, tolerances=dict(tol))
+            raise ValueError(f"{where}: [compare] {k} = {v!r}; expected a number > 0")
+    return Scenario(name=name, path=path, description=description, params=params,
+                    biaxial=biaxial, dem=cfg_dem, tolerances=dict(tol), tables=cfg)
+
+
+def dump_scenario(tables: dict) -> str:
+    """TOML text of scenario tables of scalars (numbers, strings, booleans),
+    readable by :func:`load_scenario`.
+
+    >>> print(dump_scenario({"dem": {"n_particles": 300, "rolling": "none"}}))
+    [dem]
+    n_particles = 300
+    rolling = "none"
+    <BLANKLINE>
+    """
+    out = []
+    for table, kv in tables.items():
+        out.append(f"[{table}]")
+        for k, v in kv.items():
+            if isinstance(v, bool):
+                out.append(f"{k} = {'true' if v else 'false'}")
+            elif isinstance(v, (int, float)):
+                out.append(f"{k} = {v!r}")
+            elif isinstance(v, str):
+                out.append(f"{k} = {json.dumps(v)}")  # TOML basic strings escape as JSON
+            else:
+                raise ValueError(f"[{table}] {k} = {v!r}: only numbers, strings and booleans")
+        out.append("")
+    return "\n".join(out)
 
 
 def shipped_scenarios() -> list[Path]:

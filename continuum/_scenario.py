@@ -15,7 +15,7 @@ from pathlib import Path
 from ._biaxial import BiaxialResult, BiaxialSettings, biaxial
 from ._params import ModelParams
 
-__all__ = ["load_model_scenario", "biaxial_from_scenario"]
+__all__ = ["load_model_scenario", "model_scenario_from_dict", "biaxial_from_scenario"]
 
 
 def load_model_scenario(path) -> tuple[ModelParams, dict]:
@@ -32,23 +32,29 @@ def load_model_scenario(path) -> tuple[ModelParams, dict]:
         cfg = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as err:
         raise ValueError(f"{path}: not valid TOML: {err}") from None
+    return model_scenario_from_dict(cfg, where=str(path))
+
+
+def model_scenario_from_dict(cfg: dict, where: str = "scenario") -> tuple[ModelParams, dict]:
+    """:func:`load_model_scenario` of the parsed tables ``cfg``; errors start
+    with ``where`` (the file name)."""
     if "model" not in cfg or not isinstance(cfg["model"], dict):
-        raise ValueError(f"{path}: no [model] table")
+        raise ValueError(f"{where}: no [model] table")
     model, opts = cfg["model"], cfg.get("biaxial", {})
     for table, given, allowed in (("model", model, {f.name for f in fields(ModelParams)}),
                                   ("biaxial", opts, {f.name for f in fields(BiaxialSettings)})):
         unknown = sorted(set(given) - allowed)
         if unknown:
-            raise ValueError(f"{path}: unknown key(s) {unknown} in [{table}]; "
+            raise ValueError(f"{where}: unknown key(s) {unknown} in [{table}]; "
                              f"allowed: {sorted(allowed)}")
     missing = sorted({f.name for f in fields(ModelParams)} - set(model))
     if missing:
-        raise ValueError(f"{path}: [model] lacks {missing}")
+        raise ValueError(f"{where}: [model] lacks {missing}")
     try:
         params = ModelParams(**model)
         BiaxialSettings(**opts)
     except (ValueError, TypeError) as err:
-        raise ValueError(f"{path}: {err}") from None
+        raise ValueError(f"{where}: {err}") from None
     return params, dict(opts)
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -98,3 +99,50 @@ def test_run_refuses_to_overwrite_a_dem_run(tiny_run, capsys):
     assert main(["run", str(tiny_run / "scenario.toml"), "--out", str(tiny_run), "--only",
                  "dem", "--quiet"]) == 2
     assert "run directory exists" in capsys.readouterr().err
+
+
+def _tiny_text():
+    text = PAPER.replace("max_band_shear = 0.8", "max_band_shear = 0.02")
+    text = text.replace("n_particles = 4000", "n_particles = 200\nhold_steps = 200")
+    text = text.replace("axial_strain_max = 0.15", "axial_strain_max = 0.003")
+    return text.replace("output_every = 0.0025", "output_every = 0.001")
+
+
+def test_sweep_rejects_bad_variants_before_running(tmp_path, capsys):
+    sc = _write(tmp_path, _tiny_text(), "tiny.toml")
+    out = tmp_path / "sw"
+    assert main(["sweep", str(sc), "--set", "dem.n_particles=300,5", "--out", str(out)]) == 2
+    assert "[dem]: n_particles = 5" in capsys.readouterr().err
+    assert not out.exists()  # nothing was run
+    assert main(["sweep", str(sc), "--set", "demm.friction=0.3", "--out", str(out)]) == 2
+    assert "expected TABLE.KEY" in capsys.readouterr().err
+    assert main(["sweep", str(sc), "--set", "dem.friction", "--out", str(out)]) == 2
+
+
+def test_sweep_runs_the_grid_and_shares_packings(tmp_path, capsys):
+    """Two DEM frictions (friction is not in the packing key, so one packing
+    serves both) in two processes: two complete run directories whose
+    scenarios carry the swept value, one packing, and sweep.csv with every
+    score of both variants."""
+    sc = _write(tmp_path, _tiny_text(), "tiny.toml")
+    out = tmp_path / "sw"
+    assert main(["sweep", str(sc), "--set", "dem.friction=0.3,0.5", "--jobs", "2",
+                 "--out", str(out), "--quiet"]) == 0
+    assert "2 variants, 0 failed" in capsys.readouterr().out
+    assert len(list((out / "packings").glob("*.npz"))) == 1
+    table = pd.read_csv(out / "sweep.csv")
+    assert list(table.columns[:3]) == ["variant", "status", "dem.friction"]
+    assert set(table["status"]) == {"ok"}
+    for k, mu in ((0, 0.3), (1, 0.5)):
+        d = out / f"{k:03d}"
+        assert load_scenario(d / "scenario.toml").dem.friction == mu
+        scores = compare.Comparison.load(d / "compare").scores
+        rows = table[table["variant"] == k]
+        assert len(rows) == len(scores) and set(rows["dem.friction"]) == {mu}
+        np_scores = rows.set_index(["stage", "measure"])["dem"]
+        pd.testing.assert_series_equal(np_scores, scores.set_index(["stage", "measure"])["dem"],
+                                       check_names=False)
+    # the variants differ (different friction, same packing)
+    a = table[table["variant"] == 0].set_index("measure")["dem"]
+    b = table[table["variant"] == 1].set_index("measure")["dem"]
+    assert not np.allclose(a["stress_ratio"], b["stress_ratio"]) or not np.allclose(a["Z"], b["Z"])
