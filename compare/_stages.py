@@ -92,8 +92,8 @@ def dem_stage(snapshot, stage: int, *, stress_ratio: float = float("nan"),
     fa = force_anisotropy(snapshot, particles=particles, exclude=exclude)
     dd = direction_density(snapshot, by_mode=True, particles=particles, exclude=exclude)
     total = dd.density.sum()
-    frac = {k: float(sum(dd.by_mode.get(m, 0.0 * total) for m in ms).sum() / total)
-            for k, ms in (("MS", ("MS",)), ("GS", ("GS+", "GS-")))}
+    frac = {k: float(sum(dd.by_mode[m].sum() for m in ms if m in dd.by_mode) / total)
+            for k, ms in (("MS", ("MS",)), ("GS", ("GS+", "GS-")))}  # absent modes count 0
     vf = void_fraction(snapshot, particles=particles, exclude=exclude)
     se = {"a_c": fab.se_a_c, "theta_c": fab.se_theta_c, "a_n": fa.se_a_n,
           "theta_n": fa.se_theta_n, "a_t": fa.se_a_t, "theta_t": fa.se_theta_t}

@@ -105,3 +105,13 @@ def test_dem_stage_row_matches_history(run):
         assert row["frac_GS"] == pytest.approx(h["sliding_fraction"][k], rel=1e-12, abs=1e-15)
         assert row["Z"] == pytest.approx(h["Z"][k], rel=1e-12)
         assert row["stress_ratio"] == h["stress_ratio"][k]
+
+
+def test_dem_stage_without_sliding_contacts(run):
+    """A snapshot whose contacts all stick: GS fraction 0, MS 1 (modes that
+    do not occur count 0)."""
+    s = run.snapshot(run.n_snapshots - 1)
+    c = s.contacts.copy()
+    c["mode"] = "MS"
+    row = compare.dem_stage(dem.Snapshot(s.particles, c, s.boundary, s.meta), stage=2)
+    assert (row["frac_MS"], row["frac_GS"]) == (1.0, 0.0)
