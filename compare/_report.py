@@ -44,6 +44,7 @@ from ._band import ShearBand
 from ._fabric import direction_density, model_direction_density
 from ._pairing import band_particles
 from ._region import DEFAULT_EXCLUDE, contact_sides, region_mask
+from ._stages import stress_ratio
 from ._strain import snapshot_strain
 
 __all__ = ["write_report", "format_scores", "REPORT_FIGURES"]
@@ -269,11 +270,6 @@ def _stage_marks(ax, xs, ys, labels, colour, marker="o") -> None:
         prev = (x, y)
 
 
-def _model_qp(sig11, sig22):
-    s11, s22 = np.asarray(sig11, dtype=float), np.asarray(sig22, dtype=float)
-    return (s11 - s22) / (-s11 - s22)
-
-
 def _fig_stress_ratio(data: _Data):
     fig = _figure(11, 4.2)
     ax_d, ax_m = fig.subplots(1, 2, sharey=True)
@@ -298,7 +294,7 @@ def _fig_stress_ratio(data: _Data):
     ax_d.grid(alpha=0.3)
 
     mh = data.model.history
-    ax_m.plot(100 * -mh["eps22"], _model_qp(mh["sigma11"], mh["sigma22"]), "-",
+    ax_m.plot(100 * -mh["eps22"], stress_ratio(mh["sigma11"], mh["sigma22"]), "-",
               color=_MODEL_COLOUR, lw=1.2, label="model, homogeneous stage")
     xs, ys, labs = [], [], []
     for s in (1, 2, 3):
@@ -308,7 +304,7 @@ def _fig_stress_ratio(data: _Data):
         s2 = data.model_state(2)
         x = -float(st["eps22"]) if s < 3 else (-float(s2["eps22"]) if s2 is not None else np.nan)
         xs.append(100 * x)
-        ys.append(float(_model_qp(st["sigma11"], st["sigma22"])))
+        ys.append(float(stress_ratio(st["sigma11"], st["sigma22"])))
         labs.append(f"stage {s}" + (" (band centre)" if s == 3 else ""))
     _stage_marks(ax_m, xs, ys, labs, _MODEL_COLOUR)
     b = data.model.bifurcation or {}

@@ -31,10 +31,11 @@ STAGE_COLUMNS = ("stage", "source", "Z", "a_c", "theta_c", "a_n", "theta_n", "a_
 _SE = ("a_c", "theta_c", "a_n", "theta_n", "a_t", "theta_t")
 
 
-def _stress_ratio(s11: float, s22: float) -> float:
+def stress_ratio(s11, s22):
     """q/p = (σ11 − σ22)/(−σ11 − σ22), > 0 when the axial stress is the larger
-    compression (the DEM history's ``stress_ratio``)."""
-    return float((s11 - s22) / (-s11 - s22))
+    compression (the DEM history's ``stress_ratio``); scalars or arrays."""
+    s11, s22 = np.asarray(s11, dtype=float), np.asarray(s22, dtype=float)
+    return (s11 - s22) / (-s11 - s22)
 
 
 def model_stages(result) -> pd.DataFrame:
@@ -72,7 +73,7 @@ def model_stages(result) -> pd.DataFrame:
         rows.append({"stage": int(stage), "source": "model", "Z": fab.Z, "a_c": fab.a_c,
                      "theta_c": fab.theta_c, **forces_, "frac_MS": frac["MS"],
                      "frac_GS": frac[("GS+", "GS-")], "nu": float(s["nu"]),
-                     "stress_ratio": _stress_ratio(s["sigma11"], s["sigma22"]),
+                     "stress_ratio": float(stress_ratio(s["sigma11"], s["sigma22"])),
                      **{f"se_{k}": 0.0 for k in _SE}})
     return pd.DataFrame(rows)
 
