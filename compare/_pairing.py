@@ -7,9 +7,11 @@
   DEM snapshot at which the band particles' mean shear strain, accumulated
   since the onset, reaches the model's band-centre shear accumulated since
   the bifurcation.  Both as the tensor shear γ = √(((ε11 − ε22)/2)² + ε12²)
-  (:func:`compare.shear_strain`, the DEM's from the Falk & Langer fit): the
-  model's band shear du_t/dy (an engineering shear, docs/band-method.md
-  OPEN 4) is Γ, so its γ is Γ/2.  Measuring from the start instead would
+  (:func:`compare.shear_strain`, the DEM's from the Falk & Langer fit; the
+  model's of the symmetric part of its band-centre strain increment since
+  the bifurcation, which holds the band's shear du_t/dy = Γ (an engineering
+  shear, docs/band-method.md OPEN 4) and its dilation du_n/dy = δ:
+  γ = ½√(Γ² + δ²), Γ/2 only without dilation).  Measuring from the start instead would
   pair by the homogeneous strain: the model bifurcates at |ε| ≈ 0.27, the
   DEM localises at a few percent.
 """
@@ -18,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._strain import snapshot_strain
+from ._strain import shear_strain, snapshot_strain
 
 __all__ = ["band_particles", "model_band_shear", "stage_snapshots"]
 
@@ -40,10 +42,22 @@ def band_particles(snapshot, band, reference) -> np.ndarray:
 
 
 def model_band_shear(band) -> float:
-    """γ = Γ/2 of the model's band-centre shear Γ = du_t/dy at the end of its
-    band stage (the last ``shear`` of continuum's band table, since the
-    bifurcation); 0 when the table is empty."""
-    return 0.5 * float(band["shear"].iloc[-1]) if len(band) else 0.0
+    """The model's band-centre γ since the bifurcation at the end of its band
+    stage: :func:`compare.shear_strain` of the symmetric part of the change
+    of the centre strain (``eps11``, ``eps22``, ``eps12``, ``eps21`` of
+    continuum's band table) from its first row (the bifurcation) to its
+    last — the same tensor measure as the DEM's.  With a band shear
+    Γ = du_t/dy and dilation δ = du_n/dy this is ½√(Γ² + δ²); a table
+    without strain columns gives Γ/2 of the last ``shear`` (simple shear).
+    0 when the table is empty."""
+    if not len(band):
+        return 0.0
+    cols = ("eps11", "eps22", "eps12", "eps21")
+    if not all(c in band for c in cols):
+        return 0.5 * float(band["shear"].iloc[-1])
+    e11, e22, e12, e21 = (float(band[c].iloc[-1]) - float(band[c].iloc[0]) for c in cols)
+    e = 0.5 * (e12 + e21)
+    return float(shear_strain(np.array([[e11, e], [e, e22]])))
 
 
 def stage_snapshots(run, band_analysis, target_shear: float) -> dict:

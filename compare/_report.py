@@ -606,7 +606,9 @@ def _fig_band_thickness(data: _Data):
            "axial strain (FWHM of a Gaussian fitted to the incremental shear strain across "
            "the band; filled where the band stands out from the shuffled field), with the "
            "values of the band accumulated after the peak (blue lines); model right, against "
-           "its band-centre shear (an engineering shear; the DEM pairs stage 3 at γ = Γ/2).")
+           "its band-centre shear (an engineering shear Γ; the DEM pairs stage 3 at the tensor "
+           "shear γ of the model's centre strain since the bifurcation, ½√(Γ² + δ²) with the "
+           "band's dilation δ).")
     return fig, cap
 
 
@@ -883,7 +885,7 @@ def _header(data: _Data) -> str:
             mtxt = f"−ε22 = {_pct(-float(ms['eps22']))}"
         else:
             mtxt = (f"band centre, Γ = {_num(b.get('band_shear_final'), '.3f')} "
-                    f"(γ = Γ/2 = {_num(tgt, '.3f')})")
+                    f"(tensor shear γ = {_num(tgt, '.3f')})")
         if k is None:
             dtxt, etxt = "not reached", "—"
         else:

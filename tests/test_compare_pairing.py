@@ -48,6 +48,32 @@ def test_model_band_shear_is_half_the_engineering_shear():
     assert compare.model_band_shear(band.iloc[:0]) == 0.0
 
 
+def test_model_band_shear_counts_the_band_dilation():
+    """A band at β = 65° (normal n = (−sin β, cos β), direction t = (cos β,
+    sin β)) with shear Γ = du_t/dy = 0.10 and dilation δ = du_n/dy = 0.06
+    since the bifurcation: the centre strain increment is
+    sym((Γ t + δ n) ⊗ n), whose tensor shear is ½√(Γ² + δ²) = 0.05831 (the
+    DEM's γ of the same deformation), not Γ/2 = 0.05 (16.6 % low; the
+    paper's model has δ/Γ ≈ 0.61 at the end of its band stage)."""
+    beta = math.radians(65.0)
+    n = np.array([-math.sin(beta), math.cos(beta)])
+    t = np.array([math.cos(beta), math.sin(beta)])
+    e0 = np.array([[0.29, 0.0], [0.0, -0.27]])             # the bifurcation state
+    rows = []
+    for G in (0.0, 0.05, 0.10):
+        H = e0 + np.outer(G * t + 0.6 * G * n, n)
+        H[0, 1], H[1, 0] = H[0, 1] + 0.01 * G, H[1, 0] - 0.01 * G   # a rotation part
+        rows.append({"shear": G, "eps11": H[0, 0], "eps22": H[1, 1], "eps12": H[0, 1],
+                     "eps21": H[1, 0]})
+    band = pd.DataFrame(rows)
+    expected = 0.5 * math.hypot(0.10, 0.06)
+    assert compare.model_band_shear(band) == pytest.approx(expected, rel=1e-12)
+    # the same as the Falk & Langer γ of that deformation of a lattice
+    xy = _grid(10)
+    F = np.eye(2) + np.outer(0.10 * t + 0.06 * n, n)
+    assert compare.local_strain(xy, xy @ F.T, 1.0).gamma[55] == pytest.approx(expected, rel=1e-12)
+
+
 def test_stage_snapshots_find_the_first_snapshot_at_the_model_shear():
     """Homogeneous simple shear u_x = Γ_k y with Γ_k = 0.02 k: the Falk &
     Langer γ between snapshots 3 and k is (Γ_k − Γ_3)/2 = 0.01 (k − 3), so
