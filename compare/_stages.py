@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ._angles import periodic_integral
 from ._fabric import direction_density, fabric, model_fabric
 from ._forces import force_anisotropy, model_force_anisotropy
 from ._region import DEFAULT_EXCLUDE
@@ -64,7 +65,7 @@ def model_stages(result) -> pd.DataFrame:
         fab = model_fabric(th, phi)
         fa = (model_force_anisotropy(th, phi, f["fn"].to_numpy(), f["ft"].to_numpy())
               if fab.a_c < 1.0 else None)
-        frac = {m: np.trapezoid(np.where(np.isin(mode, m), phi, 0.0), th) / fab.Z
+        frac = {m: periodic_integral(th, np.where(np.isin(mode, m), phi, 0.0)) / fab.Z
                 for m in ("MS", ("GS+", "GS-"))}
         s = states.loc[stage]
         forces_ = ({k: getattr(fa, k) for k in ("a_n", "theta_n", "a_t", "theta_t", "f0")}
@@ -87,19 +88,25 @@ def dem_stage(snapshot, stage: int, *, stress_ratio: float = float("nan"),
     fractions (MS; GS+ and GS− together) over the region's disk–disk
     contacts; ν from the power tessellation of the region's interior cells.
     ``stress_ratio`` is passed in (the DEM's is a time average over the
-    output interval, in the run's history, not a snapshot quantity).
+    output interval, in the run's history, not a snapshot quantity).  With
+    a_c ≥ 1 (a region of very few contacts) the force measures are NaN, as
+    on the model side.
     """
     fab = fabric(snapshot, particles=particles, exclude=exclude)
-    fa = force_anisotropy(snapshot, particles=particles, exclude=exclude)
+    # a_c >= 1 (few contacts): the estimator's weights change sign, as on the model side
+    fa = force_anisotropy(snapshot, particles=particles, exclude=exclude) if fab.a_c < 1 else None
     dd = direction_density(snapshot, by_mode=True, particles=particles, exclude=exclude)
     total = dd.density.sum()
     frac = {k: float(sum(dd.by_mode[m].sum() for m in ms if m in dd.by_mode) / total)
             for k, ms in (("MS", ("MS",)), ("GS", ("GS+", "GS-")))}  # absent modes count 0
     vf = void_fraction(snapshot, particles=particles, exclude=exclude)
-    se = {"a_c": fab.se_a_c, "theta_c": fab.se_theta_c, "a_n": fa.se_a_n,
-          "theta_n": fa.se_theta_n, "a_t": fa.se_a_t, "theta_t": fa.se_theta_t}
+    nan = float("nan")
+    f = {k: (getattr(fa, k) if fa is not None else nan)
+         for k in ("a_n", "theta_n", "a_t", "theta_t", "f0", "se_a_n", "se_theta_n", "se_a_t",
+                   "se_theta_t")}
+    se = {"a_c": fab.se_a_c, "theta_c": fab.se_theta_c,
+          **{k[3:]: f.pop(k) for k in ("se_a_n", "se_theta_n", "se_a_t", "se_theta_t")}}
     return {"stage": int(stage), "source": "dem", "Z": fab.Z, "a_c": fab.a_c,
-            "theta_c": fab.theta_c, "a_n": fa.a_n, "theta_n": fa.theta_n, "a_t": fa.a_t,
-            "theta_t": fa.theta_t, "f0": fa.f0, "frac_MS": frac["MS"], "frac_GS": frac["GS"],
+            "theta_c": fab.theta_c, **f, "frac_MS": frac["MS"], "frac_GS": frac["GS"],
             "nu": vf.nu, "stress_ratio": float(stress_ratio),
             **{f"se_{k}": float(v) for k, v in se.items()}}

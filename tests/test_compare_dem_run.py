@@ -115,3 +115,23 @@ def test_dem_stage_without_sliding_contacts(run):
     c["mode"] = "MS"
     row = compare.dem_stage(dem.Snapshot(s.particles, c, s.boundary, s.meta), stage=2)
     assert (row["frac_MS"], row["frac_GS"]) == (1.0, 0.0)
+
+
+def test_dem_stage_of_a_tiny_region_gives_nan_forces(run):
+    """One particle near the centre and only one of its contacts: a_c =
+    2|e^{2iθ}| = 2, where the force estimator's weights change sign; the row
+    has NaN forces (as the model side), not an error; the particle's own
+    interior cell still gives ν."""
+    s = run.snapshot(0)
+    p = s.particles
+    centre = p[["x", "y"]].mean().to_numpy()
+    k = int(np.argmin(np.hypot(p["x"] - centre[0], p["y"] - centre[1])))
+    pid = int(p["id"].iloc[k])
+    cc = s.contacts
+    c = cc[(cc["kind"] == "particle") & ((cc["i"] == pid) | (cc["j"] == pid))].iloc[:1]
+    assert len(c) == 1
+    s1 = dem.Snapshot(p, c, s.boundary, s.meta)
+    row = compare.dem_stage(s1, stage=1, particles=[pid], exclude=0)
+    assert row["a_c"] == pytest.approx(2.0, rel=1e-12)
+    assert all(np.isnan(row[k]) for k in ("a_n", "theta_n", "a_t", "theta_t", "f0", "se_a_n"))
+    assert 0.0 < row["nu"] < 0.5
