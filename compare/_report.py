@@ -270,16 +270,36 @@ def _stage_marks(ax, xs, ys, labels, colour, marker="o") -> None:
         prev = (x, y)
 
 
+def _dem_history(ax, data: _Data, column: str, label: str, prefix: str) -> None:
+    """A DEM history column against −ε22 (%), the paired snapshots marked."""
+    h = data.run.history
+    ax.plot(100 * -h["eps22"], h[column], "-", color=_DEM_COLOUR, lw=1.2, label=label)
+    ks = [(s, data.snaps[s]) for s in (1, 2, 3) if data.snaps[s] is not None]
+    _stage_marks(ax, [100 * data.eps(k) for _, k in ks], [float(h[column].iloc[k]) for _, k in ks],
+                 [f"{prefix}{s}" for s, _ in ks], _DEM_COLOUR)
+
+
+def _model_stage_marks(ax, data: _Data, value, prefix: str) -> None:
+    """The model's stages at their −ε22 (%), ``value(row)`` of the stage row;
+    stage 3 (the band centre) at the onset strain of stage 2."""
+    xs, ys, labs = [], [], []
+    s2 = data.model_state(2)
+    for s in (1, 2, 3):
+        row = data.model_state(s)
+        if row is None:
+            continue
+        x = -float(row["eps22"]) if s < 3 else (-float(s2["eps22"]) if s2 is not None else np.nan)
+        xs.append(100 * x)
+        ys.append(float(value(row)))
+        labs.append(f"{prefix}{s}" + (" (band centre)" if s == 3 else ""))
+    _stage_marks(ax, xs, ys, labs, _MODEL_COLOUR)
+
+
 def _fig_stress_ratio(data: _Data):
     fig = _figure(11, 4.2)
     ax_d, ax_m = fig.subplots(1, 2, sharey=True)
-    h = data.run.history
-    ax_d.plot(100 * -h["eps22"], h["stress_ratio"], "-", color=_DEM_COLOUR, lw=1.2,
-              label="DEM (time average over each output interval)")
-    ks = [(s, data.snaps[s]) for s in (1, 2, 3) if data.snaps[s] is not None]
-    _stage_marks(ax_d, [100 * data.eps(k) for _, k in ks],
-                 [float(h["stress_ratio"].iloc[k]) for _, k in ks],
-                 [f"stage {s}" for s, _ in ks], _DEM_COLOUR)
+    _dem_history(ax_d, data, "stress_ratio", "DEM (time average over each output interval)",
+                 "stage ")
     pk = (data.comparison.band or {}).get("peak_axial_strain")
     pq = (data.comparison.band or {}).get("peak_stress_ratio")
     if _finite(pk) and _finite(pq):
@@ -296,17 +316,7 @@ def _fig_stress_ratio(data: _Data):
     mh = data.model.history
     ax_m.plot(100 * -mh["eps22"], stress_ratio(mh["sigma11"], mh["sigma22"]), "-",
               color=_MODEL_COLOUR, lw=1.2, label="model, homogeneous stage")
-    xs, ys, labs = [], [], []
-    for s in (1, 2, 3):
-        st = data.model_state(s)
-        if st is None:
-            continue
-        s2 = data.model_state(2)
-        x = -float(st["eps22"]) if s < 3 else (-float(s2["eps22"]) if s2 is not None else np.nan)
-        xs.append(100 * x)
-        ys.append(float(stress_ratio(st["sigma11"], st["sigma22"])))
-        labs.append(f"stage {s}" + (" (band centre)" if s == 3 else ""))
-    _stage_marks(ax_m, xs, ys, labs, _MODEL_COLOUR)
+    _model_stage_marks(ax_m, data, lambda r: stress_ratio(r["sigma11"], r["sigma22"]), "stage ")
     b = data.model.bifurcation or {}
     if _finite(b.get("eps22")) and abs(float(b["eps22"]) - float(b.get("onset_eps22", np.nan))) > 1e-9:
         ax_m.axvline(-100 * float(b["eps22"]), color="0.5", ls=":", lw=1,
@@ -466,13 +476,8 @@ def _fig_normal_force(data: _Data, bins: int):
 def _fig_void_ratio(data: _Data):
     fig = _figure(11, 4.2)
     ax_d, ax_m = fig.subplots(1, 2, sharey=True)
-    h = data.run.history
-    ax_d.plot(100 * -h["eps22"], h["void_fraction"], "-", color=_DEM_COLOUR, lw=1.2,
-              label="DEM specimen (history: 1 − Σ disk area / specimen area)")
-    ks = [(s, data.snaps[s]) for s in (1, 2, 3) if data.snaps[s] is not None]
-    _stage_marks(ax_d, [100 * data.eps(k) for _, k in ks],
-                 [float(h["void_fraction"].iloc[k]) for _, k in ks],
-                 [f"{s}" for s, _ in ks], _DEM_COLOUR)
+    _dem_history(ax_d, data, "void_fraction",
+                 "DEM specimen (history: 1 − Σ disk area / specimen area)", "")
     st = data.comparison.stages
     dem_rows = st[st["source"] == "dem"] if "source" in st else st.iloc[0:0]
     xs, ys = [], []
@@ -496,17 +501,7 @@ def _fig_void_ratio(data: _Data):
     mh = data.model.history
     ax_m.plot(100 * -mh["eps22"], mh["nu"], "-", color=_MODEL_COLOUR, lw=1.2,
               label="model, homogeneous stage")
-    xs, ys, labs = [], [], []
-    s2 = data.model_state(2)
-    for s in (1, 2, 3):
-        row = data.model_state(s)
-        if row is None:
-            continue
-        x = -float(row["eps22"]) if s < 3 else (-float(s2["eps22"]) if s2 is not None else np.nan)
-        xs.append(100 * x)
-        ys.append(float(row["nu"]))
-        labs.append(f"{s}" + (" (band centre)" if s == 3 else ""))
-    _stage_marks(ax_m, xs, ys, labs, _MODEL_COLOUR)
+    _model_stage_marks(ax_m, data, lambda r: r["nu"], "")
     ax_m.set_title("model", fontsize=10)
     ax_m.set_xlabel("axial strain −ε22 (%)")
     ax_m.legend(fontsize=8, loc="upper right")

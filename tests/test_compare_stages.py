@@ -57,11 +57,15 @@ def test_model_stress_ratio_obeys_stress_force_fabric():
     assert r["stress_ratio"] == pytest.approx((0.2 + 0.15) / (2 + 0.2 * 0.15), rel=1e-12)
 
 
-def test_model_mode_fractions_with_transitions_between_grid_points():
+@pytest.mark.parametrize("closed", [True, False])
+def test_model_mode_fractions_with_transitions_between_grid_points(closed):
     """Planted: uniform Φ = 4/(2π), MS on (45.25°, 134.75°) and its opposite,
     GS elsewhere, transitions halfway between the 0.5° grid points (where the
-    trapezoid rule of a step function is exact): frac_MS = 2 · 89.5° / 360°."""
+    trapezoid rule of a step function is exact): frac_MS = 2 · 89.5° / 360°,
+    on the grid closed at 2π and on the open one (periodic closure)."""
     th = np.linspace(0.0, 2 * np.pi, 721)
+    if not closed:
+        th = th[:-1]
     deg = np.degrees(th) % 180.0
     mode = np.where((deg > 45.25) & (deg < 134.75), "MS", "GS+")
     forces = pd.DataFrame({"stage": 2, "theta": th, "phi": np.full(th.size, 4 / (2 * np.pi)),
@@ -155,16 +159,3 @@ def test_model_force_anisotropy_undefined_beyond_unit_fabric():
     assert r["a_c"] == pytest.approx(2 * math.sin(2 * half) / (2 * half), rel=1e-4)
     assert r["a_c"] > 1.0
     assert all(math.isnan(r[k]) for k in ("f0", "a_n", "theta_n", "a_t", "theta_t"))
-
-
-def test_model_mode_fractions_on_an_open_grid():
-    """The same planted modes on a grid without its 2π endpoint: the
-    periodic closure gives the same fractions as the closed grid."""
-    th = np.linspace(0.0, 2 * np.pi, 721)[:-1]
-    deg = np.degrees(th) % 180.0
-    mode = np.where((deg > 45.25) & (deg < 134.75), "MS", "GS+")
-    forces = pd.DataFrame({"stage": 2, "theta": th, "phi": np.full(th.size, 4 / (2 * np.pi)),
-                           "fn": -1.0 + 0 * th, "ft": 0 * th, "mode": mode})
-    states = pd.DataFrame([{"stage": 2, "nu": 0.2, "sigma11": -1.0, "sigma22": -3.0}])
-    r = compare.model_stages(SimpleNamespace(stages={"forces": forces, "states": states})).iloc[0]
-    assert r["frac_MS"] == pytest.approx(2 * 89.5 / 360.0, rel=1e-12)
