@@ -39,6 +39,21 @@ def stress_ratio(s11, s22):
     return (s11 - s22) / (-s11 - s22)
 
 
+_FORCES = ("a_n", "theta_n", "a_t", "theta_t", "f0")
+
+
+def _fabric_and_forces(fab, fa) -> tuple[dict, dict]:
+    """(Z, fabric and force anisotropy of a row, their SEs as ``se_`` keys);
+    the force measures NaN where there is no estimate (``fa`` None: a_c >= 1)."""
+    def force(name):
+        return float(getattr(fa, name)) if fa is not None else float("nan")
+    measures = {"Z": float(fab.Z), "a_c": float(fab.a_c), "theta_c": float(fab.theta_c),
+                **{k: force(k) for k in _FORCES}}
+    se = {"se_a_c": float(fab.se_a_c), "se_theta_c": float(fab.se_theta_c),
+          **{f"se_{k}": force(f"se_{k}") for k in _SE[2:]}}
+    return measures, se
+
+
 def model_stages(result) -> pd.DataFrame:
     """Stage measures of a :class:`continuum.BiaxialResult` (or anything with
     the same ``stages`` tables: "states" and "forces" with columns stage,
@@ -68,14 +83,11 @@ def model_stages(result) -> pd.DataFrame:
         frac = {m: periodic_integral(th, np.where(np.isin(mode, m), phi, 0.0)) / fab.Z
                 for m in ("MS", ("GS+", "GS-"))}
         s = states.loc[stage]
-        forces_ = ({k: getattr(fa, k) for k in ("a_n", "theta_n", "a_t", "theta_t", "f0")}
-                   if fa is not None else dict.fromkeys(("a_n", "theta_n", "a_t", "theta_t", "f0"),
-                                                        float("nan")))
-        rows.append({"stage": int(stage), "source": "model", "Z": fab.Z, "a_c": fab.a_c,
-                     "theta_c": fab.theta_c, **forces_, "frac_MS": frac["MS"],
-                     "frac_GS": frac[("GS+", "GS-")], "nu": float(s["nu"]),
+        rows.append({"stage": int(stage), "source": "model", **_fabric_and_forces(fab, fa)[0],
+                     "frac_MS": frac["MS"], "frac_GS": frac[("GS+", "GS-")],
+                     "nu": float(s["nu"]),
                      "stress_ratio": float(stress_ratio(s["sigma11"], s["sigma22"])),
-                     **{f"se_{k}": 0.0 for k in _SE}})
+                     **{f"se_{k}": 0.0 for k in _SE}})  # no sampling error
     return pd.DataFrame(rows)
 
 
@@ -100,13 +112,6 @@ def dem_stage(snapshot, stage: int, *, stress_ratio: float = float("nan"),
     frac = {k: float(sum(dd.by_mode[m].sum() for m in ms if m in dd.by_mode) / total)
             for k, ms in (("MS", ("MS",)), ("GS", ("GS+", "GS-")))}  # absent modes count 0
     vf = void_fraction(snapshot, particles=particles, exclude=exclude)
-    nan = float("nan")
-    f = {k: (getattr(fa, k) if fa is not None else nan)
-         for k in ("a_n", "theta_n", "a_t", "theta_t", "f0", "se_a_n", "se_theta_n", "se_a_t",
-                   "se_theta_t")}
-    se = {"a_c": fab.se_a_c, "theta_c": fab.se_theta_c,
-          **{k[3:]: f.pop(k) for k in ("se_a_n", "se_theta_n", "se_a_t", "se_theta_t")}}
-    return {"stage": int(stage), "source": "dem", "Z": fab.Z, "a_c": fab.a_c,
-            "theta_c": fab.theta_c, **f, "frac_MS": frac["MS"], "frac_GS": frac["GS"],
-            "nu": vf.nu, "stress_ratio": float(stress_ratio),
-            **{f"se_{k}": float(v) for k, v in se.items()}}
+    measures, se = _fabric_and_forces(fab, fa)
+    return {"stage": int(stage), "source": "dem", **measures, "frac_MS": frac["MS"],
+            "frac_GS": frac["GS"], "nu": vf.nu, "stress_ratio": float(stress_ratio), **se}
