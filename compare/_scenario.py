@@ -16,7 +16,6 @@ the table and the key.
 from __future__ import annotations
 
 import json
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -58,10 +57,10 @@ def load_scenario(path) -> Scenario:
     ('paper', 0.1, 4000)
     """
     path = Path(path)
-    continuum.load_model_scenario(path)  # file, TOML syntax, [model], [biaxial]
-    text = path.read_text()
-    first = text.splitlines()[0] if text else ""
-    return scenario_from_dict(tomllib.loads(text), name=path.stem, path=path,
+    tables = continuum.read_scenario_tables(path)  # named errors: missing file, bad TOML
+    lines = path.read_text().splitlines()
+    first = lines[0] if lines else ""
+    return scenario_from_dict(tables, name=path.stem, path=path,
                               description=first.lstrip("# ").strip() if first.startswith("#") else "")
 
 

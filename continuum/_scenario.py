@@ -15,7 +15,8 @@ from pathlib import Path
 from ._biaxial import BiaxialResult, BiaxialSettings, biaxial
 from ._params import ModelParams
 
-__all__ = ["load_model_scenario", "model_scenario_from_dict", "biaxial_from_scenario"]
+__all__ = ["load_model_scenario", "model_scenario_from_dict", "read_scenario_tables",
+           "biaxial_from_scenario"]
 
 
 def load_model_scenario(path) -> tuple[ModelParams, dict]:
@@ -25,14 +26,19 @@ def load_model_scenario(path) -> tuple[ModelParams, dict]:
     file and the offending table or key otherwise (TOML syntax, a missing
     ``[model]`` table, unknown keys, out-of-range values).
     """
+    return model_scenario_from_dict(read_scenario_tables(path), where=str(path))
+
+
+def read_scenario_tables(path) -> dict:
+    """The parsed TOML tables of a scenario file; FileNotFoundError if it is
+    missing, ValueError naming the file for bad TOML."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"scenario file {path} does not exist")
     try:
-        cfg = tomllib.loads(path.read_text())
+        return tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as err:
         raise ValueError(f"{path}: not valid TOML: {err}") from None
-    return model_scenario_from_dict(cfg, where=str(path))
 
 
 def model_scenario_from_dict(cfg: dict, where: str = "scenario") -> tuple[ModelParams, dict]:
