@@ -14,11 +14,14 @@ from . import _citation
 __citation__ = _citation.CITATION
 
 from ._contact import (GS_MINUS, GS_PLUS, MODE_NAMES, MS, NC, contact_density, contact_forces,
-                       directions)
+                       contact_law, directions, initial_normal_force)
 from ._params import (NU_RANGE, ModelParams, a_factor, coordination_number, da_factor_dnu,
                       paper_params)
 from ._regions import Regions, regions, transition_angles
 from ._stress import StressState, stress
+from ._appendix import coefficients
+from ._regions import mode_regions
+from ._tensors import EPS
 from ._tangent import Tangent, tangent
 from ._band import (BandCoefficients, Characteristic, a_coefficients, a_coefficients_printed,
                     band_direction, band_normal, band_thickness, characteristic, eigenmode,
@@ -33,7 +36,7 @@ from ._figures import (MODE_COLOURS, fig5_thickness, fig6_contact_modes, fig7_no
                        fig9_rotation, paper_figures)
 
 __all__ = ["ModelParams", "paper_params", "coordination_number", "a_factor", "da_factor_dnu",
-           "NU_RANGE", "contact_density", "contact_forces", "directions", "regions", "Regions", "transition_angles",
+           "NU_RANGE", "contact_density", "contact_forces", "contact_law", "initial_normal_force", "directions", "regions", "Regions", "transition_angles",
            "stress", "StressState", "tangent", "Tangent", "NC", "MS", "GS_PLUS", "GS_MINUS", "MODE_NAMES",
            # section 3: band mathematics and the biaxial test
            "biaxial", "BiaxialResult", "BiaxialSettings", "CoreMaterial", "void_ratio",
@@ -45,4 +48,5 @@ __all__ = ["ModelParams", "paper_params", "coordination_number", "a_factor", "da
            "model_scenario_from_dict", "read_scenario_tables", "MODE_COLOURS",
            "SCENARIO_DIR", "SCENARIO_TABLES", "scenario_path", "shipped_scenarios",
            "check_table_types", "check_output_dir", "MATERIAL_KEYS", "material_table",
-           "merge_material", "located_error"]
+           "merge_material", "located_error",
+           "coefficients", "mode_regions", "EPS"]

@@ -132,6 +132,13 @@ def coefficients(p: ModelParams, bounds, modes) -> Coefficients:
     The paper's sums over i = 1..x of a_i…e_i are sums over intervals:
     contact (a_i–d_i) carries the normal terms, GS+ (a_i–b_i) and GS− (b_i–c_i)
     the ±μ terms, MS (c_i–d_i) the k^t terms.
+
+    Non-affine closure (ModelParams alpha_n, alpha_t): σ and μ are linear in
+    the spring elongations kn α_n Δu^n and kt α_t Δu^t (the ±μ|f^n| of gross
+    slip included), so every kn of Q and Gc becomes α_n kn and every kt of
+    R, S, T, U and Gc becomes α_t kt (:attr:`ModelParams.kn_eff`, ``kt_eff``);
+    P and Pc (the initial force) and the k_GS, k_MS of T (the rolling moments
+    (2.11)–(2.12)) are unchanged. α = 1: the paper's coefficients bit for bit.
     """
     w = w_functions(p, bounds)                             # (22, ..., K)
     contact = (modes != NC).astype(float)
@@ -151,22 +158,22 @@ def coefficients(p: ModelParams, bounds, modes) -> Coefficients:
                                + np.einsum("k...,kab->...ab", f_t, eW))
     q_n = total(contact, range(3, 8))
     q_t = -p.mu * total(sg, range(3, 8))
-    Q = 2 * p.R * p.kn / np.pi * (np.einsum("k...,kabmn->...abmn", q_n, B4)
+    Q = 2 * p.R * p.kn_eff / np.pi * (np.einsum("k...,kabmn->...abmn", q_n, B4)
                                   + np.einsum("k...,kabmn->...abmn", q_t, eB4))
     r = total(micro, range(8, 11))
-    R = 2 * p.R * p.kt / np.pi * np.einsum("k...,kjb->...bj", r, W)   # R_βj (E2)
-    S = -2 * p.R * p.kt / np.pi * np.einsum("k...,kabsj->...absj", total(micro, range(11, 16)), S4)
+    R = 2 * p.R * p.kt_eff / np.pi * np.einsum("k...,kjb->...bj", r, W)   # R_βj (E2)
+    S = -2 * p.R * p.kt_eff / np.pi * np.einsum("k...,kabsj->...absj", total(micro, range(11, 16)), S4)
     t_gs, t_ms = total(gross, range(8, 11)), total(micro, range(8, 11))
     T = 2 * p.R / np.pi * np.einsum("k...,kap->...ap",
-                                    p.k_gs * t_gs + (p.k_ms + p.R**2 * p.kt) * t_ms, W)
+                                    p.k_gs * t_gs + (p.k_ms + p.R**2 * p.kt_eff) * t_ms, W)
 
     # E3: odd moments. n_a n_b n_c = Σ_k c^(3-k) s^k B3[k]; n = c m + s m⊥
     C_ms = np.einsum("k...,kabc->...abc", total(micro, range(18, 22)), B3)
     C_sg = np.einsum("k...,kabc->...abc", total(sg, range(18, 22)), B3)
     lin_sg = total(sg, range(16, 18))
-    U = -2 * p.R**2 * p.kt / np.pi * np.einsum("sa,...fsb->...abf", EPS, C_ms)
-    Gc = (-2 * p.R**2 * p.kt / np.pi * np.einsum("sq,...rsa->...aqr", EPS, C_ms)
-          + 2 * p.R**2 * p.kn * p.mu / np.pi * C_sg)
+    U = -2 * p.R**2 * p.kt_eff / np.pi * np.einsum("sa,...fsb->...abf", EPS, C_ms)
+    Gc = (-2 * p.R**2 * p.kt_eff / np.pi * np.einsum("sq,...rsa->...aqr", EPS, C_ms)
+          + 2 * p.R**2 * p.kn_eff * p.mu / np.pi * C_sg)
     Pc = p.R * p.mu * p.f_initial / np.pi * (lin_sg[0][..., None] * m + lin_sg[1][..., None] * mp)
     return Coefficients(P, Q, R, S, U, T, Pc, Gc)
 

@@ -17,8 +17,8 @@ from ._state import as_strain
 from ._tensors import rotation
 
 __all__ = ["NC", "MS", "GS_PLUS", "GS_MINUS", "MODE_NAMES", "contact_density", "directions",
-           "contact_forces", "normal_force_harmonics", "tangential_displacement_harmonics",
-           "eval_harmonics"]
+           "contact_forces", "contact_law", "initial_normal_force", "normal_force_harmonics",
+           "tangential_displacement_harmonics", "eval_harmonics"]
 
 #: Mode codes: no contact, microslip (sticking), gross slip with Δu^t > 0 / < 0.
 NC, MS, GS_PLUS, GS_MINUS = 0, 1, 2, 3
@@ -40,6 +40,12 @@ def directions(p: ModelParams, theta_m):
     return n, np.stack([-n[..., 1], n[..., 0]], -1)
 
 
+def initial_normal_force(p: ModelParams, theta_m):
+    """f_initial (1 + χ* cos(2θ + φ)), the initial normal force of (2.3), N,
+    at angles θ (rad) from m."""
+    return p.f_initial * (1 + p.chi_star * np.cos(2 * theta_m + p.phi))
+
+
 def contact_forces(p: ModelParams, theta_m, eps, kappa):
     """Normal force, tangential force, rolling moment and mode per direction.
 
@@ -47,7 +53,11 @@ def contact_forces(p: ModelParams, theta_m, eps, kappa):
     cut off to 0 where that is ≥ 0 (no contact).
     (2.5)–(2.7): Δu^t = 2R(ε_qr n_r t_q − R n_φ κ_φ); gross slip
     f^t = sign(Δu^t) μ|f^n| if k^t|Δu^t| ≥ μ|f^n|, microslip f^t = k^t Δu^t.
-    (2.11)–(2.12): M = 2 k R κ_ψ n_ψ with k = k_GS or k_MS, 0 without contact.
+    Non-affine closure (ModelParams alpha_n, alpha_t; 1 by default): both
+    displacements are scaled, Δu^n = α_n 2R ε n n, Δu^t = α_t 2R(ε t n − R n κ).
+    (2.11)–(2.12): M = 2 k R κ_ψ n_ψ with k = k_GS or k_MS, 0 without contact
+    (not scaled by the closure).
+    The law itself (per contact, given Δu^n, Δu^t): :func:`contact_law`.
 
     Returns fn (N), ft (N), M (N·m), mode (int codes NC, MS, GS_PLUS, GS_MINUS),
     each of shape theta_m.shape.
@@ -59,23 +69,48 @@ def contact_forces(p: ModelParams, theta_m, eps, kappa):
     return contact_laws(p, theta_m, eps, kappa)
 
 
+def contact_law(fn_initial, du_n, du_t, kn, kt, mu):
+    """The model's contact law for given relative displacements, elementwise.
+
+    (2.2)–(2.3): f^n = f_initial + kn Δu^n where that is < 0, else no
+    contact (f^n = f^t = 0, mode NC).  (2.5), (2.7): gross slip where
+    kt|Δu^t| ≥ μ|f^n|, f^t = sign(Δu^t) μ|f^n| (GS_PLUS for Δu^t ≥ 0,
+    GS_MINUS for Δu^t < 0); microslip (MS) otherwise, f^t = kt Δu^t.
+    ``mu = inf`` removes the cap (never gross slip).  A non-zero initial
+    tangential force f^t_0 enters as Δu^t + f^t_0/kt (the spring's
+    elongation).
+
+    fn_initial (N, ≤ 0), du_n, du_t (m; Δu^n > 0 opening), kn, kt (N/m), mu:
+    arrays or scalars, broadcast.  Returns fn (N), ft (N), mode (int codes).
+
+    >>> fn, ft, mode = contact_law(-10.0, [0.0, 1e-7, 1e-6], [1e-8, 1e-6, 0.0], 4e7, 4e7, 0.5)
+    >>> fn.tolist(), ft.tolist(), [MODE_NAMES[m] for m in mode]
+    ([-10.0, -6.0, 0.0], [0.4, 3.0, 0.0], ['MS', 'GS+', 'NC'])
+    """
+    trial = fn_initial + kn * np.asarray(du_n, dtype=float)
+    dut = np.asarray(du_t, dtype=float)
+    contact = trial < 0
+    fn = np.where(contact, trial, 0.0)
+    with np.errstate(invalid="ignore"):  # mu = inf: inf·0 where there is no contact
+        gross = contact & (kt * np.abs(dut) >= mu * np.abs(fn))
+        micro = contact & ~gross
+        sign = np.where(dut > 0, 1.0, np.where(dut < 0, -1.0, 0.0))
+        ft = np.where(gross, sign * mu * np.abs(fn), np.where(micro, kt * dut, 0.0))
+    mode = np.where(micro, MS, np.where(gross, np.where(dut < 0, GS_MINUS, GS_PLUS), NC))
+    return fn, ft, mode
+
+
 def contact_laws(p: ModelParams, theta_m, eps, kappa):
     """contact_forces without the input checks, for callers that validated already."""
     eps, kappa = eps[..., None, :, :], kappa[..., None, :]
     n, t = directions(p, theta_m)
-    dun = 2 * p.R * np.einsum("...a,...ab,...b->...", n, eps, n)
-    trial = p.f_initial * (1 + p.chi_star * np.cos(2 * theta_m + p.phi)) + p.kn * dun
-    contact = trial < 0
-    fn = np.where(contact, trial, 0.0)
-    dut = 2 * p.R * (np.einsum("...q,...qr,...r->...", t, eps, n)
-                     - p.R * np.einsum("...f,...f->...", n, kappa))
-    gross = contact & (p.kt * np.abs(dut) >= p.mu * np.abs(fn))
-    micro = contact & ~gross
-    sign = np.where(dut > 0, 1.0, np.where(dut < 0, -1.0, 0.0))
-    ft = np.where(gross, sign * p.mu * np.abs(fn), np.where(micro, p.kt * dut, 0.0))
+    dun = p.alpha_n * 2 * p.R * np.einsum("...a,...ab,...b->...", n, eps, n)
+    dut = p.alpha_t * 2 * p.R * (np.einsum("...q,...qr,...r->...", t, eps, n)
+                                 - p.R * np.einsum("...f,...f->...", n, kappa))
+    fn, ft, mode = contact_law(initial_normal_force(p, theta_m), dun, dut, p.kn, p.kt, p.mu)
     roll = 2 * p.R * np.einsum("...f,...f->...", kappa, n)
-    M = np.where(gross, p.k_gs * roll, np.where(micro, p.k_ms * roll, 0.0))
-    mode = np.where(micro, MS, np.where(gross, np.where(dut < 0, GS_MINUS, GS_PLUS), NC))
+    M = np.where((mode == GS_PLUS) | (mode == GS_MINUS), p.k_gs * roll,
+                 np.where(mode == MS, p.k_ms * roll, 0.0))
     return fn, ft, M, mode
 
 
@@ -95,10 +130,11 @@ def _in_m_frame(p: ModelParams, eps, kappa):
 def normal_force_harmonics(p: ModelParams, eps):
     """Coefficients of the trial normal force of (2.3) (before the cut-off), N.
 
-    f_init(1 + χ* cos(2θ+φ)) + 2R kn (ε'11 cos²θ + (ε'12 + ε'21) sinθ cosθ + ε'22 sin²θ).
+    f_init(1 + χ* cos(2θ+φ)) + 2R α_n kn (ε'11 cos²θ + (ε'12 + ε'21) sinθ cosθ + ε'22 sin²θ)
+    (α_n of the non-affine closure, 1 by default).
     """
     e, _ = _in_m_frame(p, eps, np.zeros(np.shape(eps)[:-1]))
-    rk = p.R * p.kn
+    rk = p.R * p.kn_eff
     c0 = p.f_initial + rk * (e[..., 0, 0] + e[..., 1, 1])
     a2 = p.f_initial * p.chi_star * np.cos(p.phi) + rk * (e[..., 0, 0] - e[..., 1, 1])
     b2 = -p.f_initial * p.chi_star * np.sin(p.phi) + rk * (e[..., 0, 1] + e[..., 1, 0])
@@ -110,11 +146,12 @@ def tangential_displacement_harmonics(p: ModelParams, eps, kappa):
     """Coefficients of Δu^t of (2.6), m.
 
     2R t'_q ε'_qr n'_r = R[(ε'21 − ε'12) + (ε'21 + ε'12) cos 2θ + (ε'22 − ε'11) sin 2θ],
-    −2R² n'·κ' = −2R²(κ'1 cos θ + κ'2 sin θ).
+    −2R² n'·κ' = −2R²(κ'1 cos θ + κ'2 sin θ); all times α_t of the
+    non-affine closure (1 by default).
     """
     e, k = _in_m_frame(p, eps, kappa)
     R = p.R
-    return np.stack([R * (e[..., 1, 0] - e[..., 0, 1]), -2 * R**2 * k[..., 0],
+    return p.alpha_t * np.stack([R * (e[..., 1, 0] - e[..., 0, 1]), -2 * R**2 * k[..., 0],
                      -2 * R**2 * k[..., 1], R * (e[..., 1, 0] + e[..., 0, 1]),
                      R * (e[..., 1, 1] - e[..., 0, 0])], -1)
 

@@ -72,6 +72,10 @@ class ModelParams:
       mu         interparticle friction coefficient μ (≥ 0)
       k_gs, k_ms rolling stiffness in gross slip / microslip (2.11)–(2.12), N·m (≥ 0)
       m_angle    angle of m (direction of maximum contact probability) from x1, rad
+      alpha_n, alpha_t  affinity factors of the non-affine closure (> 0, default 1:
+                 the paper's model exactly): the contacts move by
+                 Δu^n = α_n 2R ε_αβ n_α n_β and Δu^t = α_t 2R(ε_qr n_r t_q − R n_φ κ_φ)
+                 instead of (2.4), (2.6); see :attr:`kn_eff`
 
     θ in the contact laws is measured counter-clockwise from m.
     A bad value raises ValueError naming the field, its value and the range.
@@ -89,6 +93,8 @@ class ModelParams:
     k_gs: float
     k_ms: float
     m_angle: float
+    alpha_n: float = 1.0
+    alpha_t: float = 1.0
 
     def __post_init__(self):
         for f in fields(self):
@@ -106,6 +112,8 @@ class ModelParams:
         _check("mu", self.mu, self.mu >= 0, "mu ≥ 0")
         _check("k_gs", self.k_gs, self.k_gs >= 0, "k_gs ≥ 0 (N·m)")
         _check("k_ms", self.k_ms, self.k_ms >= 0, "k_ms ≥ 0 (N·m)")
+        _check("alpha_n", self.alpha_n, self.alpha_n > 0, "alpha_n > 0 (1: affine, eq. 2.4)")
+        _check("alpha_t", self.alpha_t, self.alpha_t > 0, "alpha_t > 0 (1: affine, eq. 2.6)")
         _check("f_initial", self.f_initial, self.f_initial <= 0,
                "f_initial ≤ 0 (N, compression negative)")
         lo, hi = NU_RANGE   # 0 ≤ N(ν0) ≤ 6 of (2.16); N decreases with ν
@@ -116,6 +124,31 @@ class ModelParams:
     def m(self) -> np.ndarray:
         """Unit vector m = (cos m_angle, sin m_angle)."""
         return np.array([math.cos(self.m_angle), math.sin(self.m_angle)])
+
+    @property
+    def kn_eff(self) -> float:
+        """α_n kn, N/m: the stiffness that multiplies the affine Δu^n of (2.4).
+
+        The non-affine closure moves each contact by α_n (resp. α_t) times
+        the affine relative displacement, so f^n = f_initial(1 + χ* cos(2θ+φ))
+        + kn α_n Δu^n (2.3) and, in microslip, f^t = kt α_t Δu^t (2.5); in
+        gross slip f^t = ±μ|f^n| carries α_n. Every term of the closed form
+        (2.13)–(2.14) and of the tangent moduli that comes from a spring
+        elongation therefore has kn → α_n kn, kt → α_t kt; the initial force
+        (P, Pc) and the rolling moments (2.11)–(2.12) (k_GS, k_MS) are not
+        scaled. Source of α_n, α_t: the DEM's measured mean contact
+        affinities (compare.contact_kinematics); the contacts of a real
+        assembly do not follow the mean strain (Kruyt & Rothenburg 2002, Int.
+        J. Solids Struct. 39, 311–324; Agnolin & Kruyt 2008, Comput. Math.
+        Appl. 55, 245–256).  α_n = 1 gives kn itself, bit for bit.
+        """
+        return self.alpha_n * self.kn
+
+    @property
+    def kt_eff(self) -> float:
+        """α_t kt, N/m: the stiffness that multiplies the affine Δu^t of (2.6)
+        (see :attr:`kn_eff`)."""
+        return self.alpha_t * self.kt
 
     def replace(self, **changes) -> "ModelParams":
         """A copy with some fields changed (validated again)."""
@@ -131,7 +164,8 @@ def paper_params(**overrides) -> ModelParams:
     """The paper's section-4 parameters, with overrides.
 
     χ = χ* = 0, m = (0, 1) (m_angle = π/2), ν0 = 0.2, φ = 0,
-    f_initial = −R kn/20, kn = kt = 4e7 N/m, R = 0.005 m.
+    f_initial = −R kn/20, kn = kt = 4e7 N/m, R = 0.005 m, and the affine
+    kinematics of (2.4), (2.6): alpha_n = alpha_t = 1.
 
     The paper does not state μ, k_GS or k_MS. Defaults here: μ = 0.5,
     k_gs = k_ms = R² kt / 4 (= 250 N·m), chosen as a moderate rolling stiffness
@@ -148,7 +182,7 @@ def paper_params(**overrides) -> ModelParams:
     kt = overrides.get("kt", 4e7)
     base = dict(R=R, nu0=0.2, chi=0.0, chi_star=0.0, phi=0.0, f_initial=-R * kn / 20.0,
                 kn=kn, kt=kt, mu=0.5, k_gs=R**2 * kt / 4.0, k_ms=R**2 * kt / 4.0,
-                m_angle=math.pi / 2)
+                m_angle=math.pi / 2, alpha_n=1.0, alpha_t=1.0)
     unknown = set(overrides) - set(base)
     if unknown:
         raise ValueError(f"unknown parameter(s) {sorted(unknown)}; allowed: {sorted(base)}")

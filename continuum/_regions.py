@@ -10,7 +10,9 @@ form when only one non-zero harmonic is present, otherwise as the unit-circle
 roots of the quartic z²·g(z) in z = e^{iθ} (companion-matrix eigenvalues),
 polished by Newton steps on g(θ). No grid search: a region of any width is
 found. Between consecutive roots the mode is constant; it is read off the
-contact laws at the interval midpoint.
+contact laws at the interval midpoint. With the non-affine closure
+(ModelParams alpha_n, alpha_t) f^n and Δu^t are those of the scaled
+displacements α_n Δu^n, α_t Δu^t, so the angles move with α.
 """
 
 from __future__ import annotations

@@ -1,6 +1,7 @@
 """Model scenario files: the ``[material]``, ``[model]`` and ``[biaxial]`` tables of a TOML file.
 
-``[model]`` holds the ModelParams fields (SI; angles in rad). ``[material]``
+``[model]`` holds the ModelParams fields (SI; angles in rad; ``alpha_n``,
+``alpha_t``, the non-affine closure, are optional and 1 when absent). ``[material]``
 (optional) holds what the model shares with the DEM of a paired scenario,
 written once: the keys of :data:`MATERIAL_KEYS` (``radius`` is the model's
 R; ``mu``, ``kn``, ``kt``, ``k_ms``, ``k_gs`` its fields of the same name;
@@ -21,7 +22,7 @@ from __future__ import annotations
 import tempfile
 import tomllib
 import typing
-from dataclasses import fields
+from dataclasses import MISSING, fields
 from pathlib import Path
 
 from tqdm.auto import tqdm
@@ -218,7 +219,7 @@ def model_scenario_from_dict(cfg: dict, where: str = "scenario") -> tuple[ModelP
             raise ValueError(f"{where}: unknown key(s) {unknown} in [{table}] ({given_text}); "
                              f"allowed: {sorted(allowed)}")
         check_table_types(where, table, given, cls)
-    missing = sorted({f.name for f in fields(ModelParams)} - set(model))
+    missing = sorted({f.name for f in fields(ModelParams) if f.default is MISSING} - set(model))
     if missing:
         shared = [f"{n} ([material] {k})" for k, n in MATERIAL_KEYS.items() if n in missing]
         raise ValueError(f"{where}: [model] lacks {missing}"

@@ -28,20 +28,29 @@ def as_strain(p: ModelParams, eps, kappa):
     return eps, kappa
 
 
-def as_state(p: ModelParams, eps, kappa, nu):
+def as_state(p: ModelParams, eps, kappa, nu, n_given: bool = False):
     """Validate and broadcast (eps (..., 2, 2), kappa (..., 2), nu (...)).
 
-    nu=None means p.nu0. Raises ValueError naming the argument.
+    nu=None means p.nu0.  ν must lie where 0 ≤ N(ν) ≤ 6 of (2.16)
+    (:data:`NU_RANGE`), or, with ``n_given`` (the coordination number is
+    given, not read from ν through (2.16)), in [0, 1).  Raises ValueError
+    naming the argument.
     """
     eps, kappa = as_strain(p, eps, kappa)
     nu = np.asarray(p.nu0 if nu is None else nu, dtype=float)
     if not np.all(np.isfinite(nu)):
         raise ValueError("nu contains non-finite values")
-    lo, hi = NU_RANGE
-    if np.any((nu < lo) | (nu > hi)):
-        bad = float(nu.min() if np.any(nu < lo) else nu.max())
-        raise ValueError(f"nu = {bad!r} is out of range; "
-                         f"allowed {lo:.6f} ≤ nu ≤ {hi:.6f} (0 ≤ N(nu) ≤ 6, eq. 2.16)")
+    if n_given:
+        if np.any((nu < 0.0) | (nu >= 1.0)):
+            bad = float(nu.min() if np.any(nu < 0.0) else nu.max())
+            raise ValueError(f"nu = {bad!r} is out of range; allowed 0 ≤ nu < 1 "
+                             "(a void fraction; the coordination number is given)")
+    else:
+        lo, hi = NU_RANGE
+        if np.any((nu < lo) | (nu > hi)):
+            bad = float(nu.min() if np.any(nu < lo) else nu.max())
+            raise ValueError(f"nu = {bad!r} is out of range; "
+                             f"allowed {lo:.6f} ≤ nu ≤ {hi:.6f} (0 ≤ N(nu) ≤ 6, eq. 2.16)")
     shape = np.broadcast_shapes(eps.shape[:-2], kappa.shape[:-1], nu.shape)
     return (np.broadcast_to(eps, shape + (2, 2)), np.broadcast_to(kappa, shape + (2,)),
             np.broadcast_to(nu, shape))

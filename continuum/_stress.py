@@ -4,6 +4,9 @@
 (contact.py), Gauss–Legendre on each mode interval: the reference.
 ``method="closed"`` evaluates the closed form (2.13)–(2.14) with the
 Appendix coefficients (appendix.py), corrected as in docs/ERRATA.md.
+Both follow the non-affine closure of ModelParams (alpha_n, alpha_t): the
+quadrature through the scaled displacements of the contact laws, the closed
+form through α_n kn, α_t kt in its coefficients.
 """
 
 from __future__ import annotations
@@ -40,8 +43,14 @@ class StressState:
     regions: Regions
 
 
-def stress(params: ModelParams, eps, kappa, nu=None, method: str = "closed") -> StressState:
+def stress(params: ModelParams, eps, kappa, nu=None, method: str = "closed",
+           coordination=None) -> StressState:
     """σ and μ of the model for strain ε_qr (eps[..., q, r]) and curvature κ (1/m).
+
+    ``coordination`` None: N(ν) of (2.16) in Φ (1.3) and a(ν) (2.15); a
+    number (or array broadcast with ν): that N instead, in Φ and in
+    a = (1 − ν) N/(2πR) (a scalar factor: σ, μ and n_active scale with it,
+    no ratio changes); ν then needs only 0 ≤ ν < 1, not the range of (2.16).
 
     >>> import numpy as np, continuum
     >>> s = continuum.stress(continuum.paper_params(), np.zeros((2, 2)), np.zeros(2))
@@ -49,23 +58,29 @@ def stress(params: ModelParams, eps, kappa, nu=None, method: str = "closed") -> 
     ([[-8.6496, 0.0], [0.0, -8.6496]], [0.0, 0.0])
     """
     p = params
-    eps, kappa, nu = as_state(p, eps, kappa, nu)
+    eps, kappa, nu = as_state(p, eps, kappa, nu, n_given=coordination is not None)
     reg = mode_regions(p, eps, kappa)
-    a = a_factor(nu, p.R)
+    if coordination is None:
+        a = a_factor(nu, p.R)
+    else:
+        coordination = np.asarray(coordination, dtype=float)
+        a = (1.0 - nu) * coordination / (2.0 * np.pi * p.R)
     if method == "closed":
         sigma, couple = closed_form(coefficients(p, reg.bounds, reg.modes), eps, kappa, a)
     elif method == "quadrature":
         sigma, couple = _quadrature(p, eps, kappa, reg, a)
     else:
         raise ValueError(f"method = {method!r}; allowed: 'closed', 'quadrature'")
-    return StressState(sigma, couple, active_contacts(p, reg, nu), nu, reg)
+    return StressState(sigma, couple, active_contacts(p, reg, nu, coordination), nu, reg)
 
 
-def active_contacts(p: ModelParams, reg: Regions, nu):
-    """∫Φ dθ over the contact regions, N/(2π) Σ [(y − x) + χ/2 (sin 2y − sin 2x)]."""
+def active_contacts(p: ModelParams, reg: Regions, nu, coordination=None):
+    """∫Φ dθ over the contact regions, N/(2π) Σ [(y − x) + χ/2 (sin 2y − sin 2x)],
+    N = N(ν) of (2.16) or ``coordination``."""
     lo, hi = reg.lower, reg.upper
     part = (hi - lo) + 0.5 * p.chi * (np.sin(2 * hi) - np.sin(2 * lo))
-    return coordination_number(nu) / (2 * np.pi) * np.where(reg.modes != NC, part, 0.0).sum(-1)
+    n = coordination_number(nu) if coordination is None else coordination
+    return n / (2 * np.pi) * np.where(reg.modes != NC, part, 0.0).sum(-1)
 
 
 def closed_form(c, eps, kappa, a):

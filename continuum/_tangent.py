@@ -9,6 +9,8 @@ term, but the rolling moment M of (2.11)–(2.12) jumps where contact is lost
 (k → 0) and between gross slip and microslip when k_GS ≠ k_MS. Its boundary
 term is  Σ_b [F(θb−) − F(θb+)] ∂θb/∂p  with  ∂θb/∂p = −(∂g/∂p)/(∂g/∂θ),
 g the transition condition that defines θb (f^n = 0 or k^tΔu^t ± μ f^n = 0).
+With the non-affine closure (ModelParams alpha_n, alpha_t) both the interior
+part (the coefficients) and ∂g/∂p carry α_n kn and α_t kt.
 """
 
 from __future__ import annotations
@@ -100,9 +102,10 @@ def _boundary_terms(p: ModelParams, eps, kappa, reg: Regions):
     sgn = np.where(cond == 1, 1.0, np.where(cond == 2, -1.0, 0.0))
     nn = np.einsum("...q,...r->...qr", n, n)
     tn = np.einsum("...q,...r->...qr", t, n)
-    dg_eps = np.where((cond == 0)[..., None, None], 2 * p.R * p.kn * nn,
-                      2 * p.R * p.kt * tn + sgn[..., None, None] * p.mu * 2 * p.R * p.kn * nn)
-    dg_kap = np.where((cond == 0)[..., None], 0.0, -2 * p.R**2 * p.kt * n)
+    kn, kt = p.kn_eff, p.kt_eff                              # α_n kn, α_t kt (the closure)
+    dg_eps = np.where((cond == 0)[..., None, None], 2 * p.R * kn * nn,
+                      2 * p.R * kt * tn + sgn[..., None, None] * p.mu * 2 * p.R * kn * nn)
+    dg_kap = np.where((cond == 0)[..., None], 0.0, -2 * p.R**2 * kt * n)
     # F = (1/π) k 2R (κ·n) n_λ (1 + χ cos 2θ): the M n_λ part of (1.2) per unit a(ν)
     roll = 2 * p.R * np.einsum("...f,...kf->...k", kappa, n)
     jump = (jump_k * roll * (1 + p.chi * np.cos(2 * lo)) / np.pi)[..., None] * n

@@ -77,3 +77,40 @@ def test_harmonic_forms_equal_direct_laws():
         np.testing.assert_allclose(
             eval_harmonics(tangential_displacement_harmonics(p, eps, kappa), theta), dut,
             rtol=1e-12, atol=1e-17)
+
+
+def test_contact_law_per_contact_values():
+    """contact_law by hand: f^n = f0 + kn Δu^n cut at 0; f^t = kt Δu^t below
+    μ|f^n|, sign(Δu^t) μ|f^n| at or above it; mu = inf never caps."""
+    kn, kt, mu = 4e7, 2e7, 0.5
+    f0 = np.array([-100.0, -100.0, -100.0, -100.0, -100.0])
+    dun = np.array([0.0, 1e-6, 3e-6, 0.0, 1e-6])          # the third one opens: −100 + 120 > 0
+    dut = np.array([1e-6, 4e-6, 1e-6, -2.5e-6, 0.0])
+    fn, ft, mode = continuum.contact_law(f0, dun, dut, kn, kt, mu)
+    np.testing.assert_allclose(fn, [-100.0, -60.0, 0.0, -100.0, -60.0], rtol=1e-14)
+    # 20 N < 50 N: stick; 80 N ≥ 30 N: GS+ at 30 N; −50 N at |50| ≥ 50: GS− (the ≥ of (2.7))
+    np.testing.assert_allclose(ft, [20.0, 30.0, 0.0, -50.0, 0.0], rtol=1e-14)
+    assert [continuum.MODE_NAMES[m] for m in mode] == ["MS", "GS+", "NC", "GS-", "MS"]
+    fn_free, ft_free, mode_free = continuum.contact_law(f0, dun, dut, kn, kt, math.inf)
+    np.testing.assert_array_equal(fn_free, fn)
+    np.testing.assert_allclose(ft_free, [20.0, 80.0, 0.0, -50.0, 0.0], rtol=1e-14)
+    assert [continuum.MODE_NAMES[m] for m in mode_free] == ["MS", "MS", "NC", "MS", "MS"]
+
+
+def test_contact_forces_is_contact_law_of_the_affine_displacements():
+    """contact_forces at (ε, κ) = contact_law of f_init(1 + χ* cos(2θ + φ)),
+    Δu^n = 2R n·ε n, Δu^t = 2R(t·ε n − R n·κ), bit for bit."""
+    p = continuum.paper_params(mu=0.2, chi_star=0.3, phi=0.5)
+    theta = np.linspace(-np.pi, np.pi, 181)
+    eps = np.array([[0.004, 0.003], [-0.001, -0.02]])
+    kappa = np.array([3.0, -1.0])
+    fn, ft, _, mode = continuum.contact_forces(p, theta, eps, kappa)
+    n, t = continuum.directions(p, theta)
+    dun = 2 * p.R * np.einsum("ka,ab,kb->k", n, eps, n)
+    dut = 2 * p.R * (np.einsum("kq,qr,kr->k", t, eps, n) - p.R * n @ kappa)
+    f0 = continuum.initial_normal_force(p, theta)
+    np.testing.assert_allclose(f0, p.f_initial * (1 + 0.3 * np.cos(2 * theta + 0.5)), rtol=1e-15)
+    fn2, ft2, mode2 = continuum.contact_law(f0, dun, dut, p.kn, p.kt, p.mu)
+    np.testing.assert_allclose(fn2, fn, rtol=1e-13, atol=1e-9)
+    np.testing.assert_allclose(ft2, ft, rtol=1e-13, atol=1e-9)
+    assert np.array_equal(mode2, mode) and {continuum.GS_PLUS, continuum.GS_MINUS} <= set(mode)

@@ -176,3 +176,41 @@ def test_couple_stress_is_continuous_where_contact_is_lost_with_curvature(method
     assert jumps[0] > 0
     for d, jump in zip((1e-6, 1e-8), jumps[1:]):
         assert jump <= 2 * jumps[0] * np.sqrt(d / 1e-4)
+
+
+def test_coordination_override_is_a_scalar_factor():
+    """coordination=N replaces N(ν) in Φ and a = (1 − ν)N/(2πR): σ, μ and
+    n_active scale by (1 − ν)N / ((1 − ν)N(ν)) = N/N(ν); None is N(ν)."""
+    p = continuum.paper_params(chi=0.2, mu=0.3)
+    eps = np.array([[0.003, 0.001], [0.001, -0.012]])
+    kappa = np.array([2.0, -4.0])
+    for method in ("closed", "quadrature"):
+        ref = continuum.stress(p, eps, kappa, 0.2, method=method)
+        same = continuum.stress(p, eps, kappa, 0.2, method=method, coordination=None)
+        np.testing.assert_array_equal(same.sigma, ref.sigma)
+        s = continuum.stress(p, eps, kappa, 0.2, method=method, coordination=4.5)
+        ratio = 4.5 / float(continuum.coordination_number(0.2))
+        np.testing.assert_allclose(s.sigma, ratio * ref.sigma, rtol=1e-13)
+        np.testing.assert_allclose(s.couple, ratio * ref.couple, rtol=1e-13)
+        np.testing.assert_allclose(s.n_active, ratio * ref.n_active, rtol=1e-13)
+    # the factor itself: a = (1 − ν)N/(2πR) at N = 4.5, ν = 0.15, in the isotropic state
+    s = continuum.stress(p, np.zeros((2, 2)), np.zeros(2), 0.15, coordination=4.5)
+    a = (1 - 0.15) * 4.5 / (2 * np.pi * p.R)
+    # isotropic: σ = (1 − ν)/(πR) ∫ f_init n⊗n Φ dθ = (a/π) ∫ f_init n⊗n (1 + χ cos 2θ) dθ,
+    # trace (a/π) f_init 2π
+    assert float(np.trace(s.sigma)) == pytest.approx(2 * a * p.f_initial, rel=1e-13)
+
+
+def test_coordination_given_frees_nu_from_the_range_of_2_16():
+    """With N given, ν only enters a = (1 − ν)N/(2πR): a ν below the range of
+    (2.16) (where N(ν) > 6) is allowed, a ν outside [0, 1) is not, and
+    without N the range of (2.16) still holds."""
+    p = continuum.paper_params()
+    nu = continuum.NU_RANGE[0] - 0.02
+    s = continuum.stress(p, np.zeros((2, 2)), np.zeros(2), nu, coordination=4.5)
+    a = (1 - nu) * 4.5 / (2 * np.pi * p.R)
+    assert float(np.trace(s.sigma)) == pytest.approx(2 * a * p.f_initial, rel=1e-13)
+    with pytest.raises(ValueError, match="0 ≤ N"):
+        continuum.stress(p, np.zeros((2, 2)), np.zeros(2), nu)
+    with pytest.raises(ValueError, match="0 ≤ nu < 1"):
+        continuum.stress(p, np.zeros((2, 2)), np.zeros(2), 1.0, coordination=4.5)

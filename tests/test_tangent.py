@@ -34,33 +34,34 @@ def _fd(p, eps, kappa, h, nu=None):
     return L, K, G, H
 
 
-@pytest.mark.parametrize("k", range(len(PARAM_SETS)))
-def test_tangent_equals_finite_differences(k):
-    p = PARAM_SETS[k]
-    e1, c1 = random_states(p, 60, seed=500 + k)
-    e2, c2 = random_states(p, 60, seed=600 + k, curvature=False)
-    eps, kappa = np.concatenate([e1, e2]), np.concatenate([c1, c2])
-    # Near a tangent root a region of width w appears or vanishes; σ is then C¹ but its
-    # second derivative grows like 1/w, so a finite difference of step h is not accurate
-    # unless h ≪ w². Such states are left to test_boundary_term_is_needed-style checks.
+def assert_tangent_matches_differences(p, eps, kappa, smooth_share: float) -> None:
+    """continuum.tangent against Richardson-extrapolated central differences of
+    the stress at the states (eps, kappa) whose regions are all wider than
+    0.02 rad (at least ``smooth_share`` of them).
+
+    Near a tangent root a region of width w appears or vanishes; σ is then C¹
+    but its second derivative grows like 1/w, so a finite difference of step h
+    is not accurate unless h ≪ w². Such states are left to
+    test_boundary_term_is_needed-style checks.  Differences: truncation O(h⁴),
+    rounding ~1e-9.  The natural size of each block (its value for full
+    microslip contact, with the closure's α kn, α kt) is a floor where a block
+    is small: 1e-3 of it for L and H; 5e-2 for K and G, which vanish by
+    symmetry at κ = 0, where the differences are rounding noise of ~2e-9 of
+    that size (an absolute error bound of 5e-9 of the natural size there)."""
     reg = continuum.regions(p, eps, kappa)
     width = reg.upper - reg.lower
     smooth = np.where(width > 0, width, np.inf).min(-1) > 0.02
-    assert smooth.mean() > 0.8
+    assert smooth.mean() > smooth_share
     eps, kappa = eps[smooth], kappa[smooth]
     t = continuum.tangent(p, eps, kappa)
-    # Richardson-extrapolated central differences: truncation O(h⁴), rounding ~1e-9
     coarse, fine = _fd(p, eps, kappa, 1e-7), _fd(p, eps, kappa, 5e-8)
-    # natural size of each block (its value for full microslip contact), used as a floor
-    # where a block is small: 1e-3 of it for L and H; 5e-2 for K and G, which vanish by
-    # symmetry at κ = 0, where the differences are rounding noise of ~2e-9 of that size
-    # (an absolute error bound of 5e-9 of the natural size there)
     a = continuum.a_factor(p.nu0, p.R)
-    natural = {"L": a * 2 * p.R * max(p.kn, p.kt), "K": a * 2 * p.R**2 * p.kt,
-               "G": a * 2 * p.R**2 * (p.kt + p.mu * p.kn),
-               "H": a * 2 * p.R * (max(p.k_ms, p.k_gs) + p.R**2 * p.kt)}
-    for name, mine, a, b in zip("LKGH", (t.L, t.K, t.G, t.H), coarse, fine):
-        ref = (4 * b - a) / 3
+    kn, kt = p.kn_eff, p.kt_eff
+    natural = {"L": a * 2 * p.R * max(kn, kt), "K": a * 2 * p.R**2 * kt,
+               "G": a * 2 * p.R**2 * (kt + p.mu * kn),
+               "H": a * 2 * p.R * (max(p.k_ms, p.k_gs) + p.R**2 * kt)}
+    for name, mine, c, f in zip("LKGH", (t.L, t.K, t.G, t.H), coarse, fine):
+        ref = (4 * f - c) / 3
         axes = tuple(range(1, mine.ndim))
         floor = (5e-2 if name in "KG" else 1e-3) * natural[name]
         level = np.maximum(np.abs(ref).max(axis=axes), floor)
@@ -68,6 +69,15 @@ def test_tangent_equals_finite_differences(k):
         assert err.max() < 1e-7, (name, err.max(), int(err.argmax()))
     # the boundary terms matter: loss of contact with κ ≠ 0 and k_GS ≠ k_MS
     assert (t.regions.modes == continuum.NC).any()
+
+
+@pytest.mark.parametrize("k", range(len(PARAM_SETS)))
+def test_tangent_equals_finite_differences(k):
+    p = PARAM_SETS[k]
+    e1, c1 = random_states(p, 60, seed=500 + k)
+    e2, c2 = random_states(p, 60, seed=600 + k, curvature=False)
+    assert_tangent_matches_differences(p, np.concatenate([e1, e2]), np.concatenate([c1, c2]),
+                                       0.8)
 
 
 def test_boundary_term_is_needed():
