@@ -124,10 +124,12 @@ def bench(n: int, rolling: str, steps: int, rounds: int, cache: Path) -> dict[st
 def bench_spring(n: int, steps: int, rounds: int, cache: Path) -> dict[str, float]:
     """Median rate of the spring law (rolling on) over ``rounds`` blocks,
     and the median fractions of a step in the neighbour search, the rest of
-    the force computation and pymunk's step."""
+    the force computation, pymunk's step and the membrane detection; each
+    block is followed by one with the full membrane detection (keys
+    ``full_*``: the same measures; alternation cancels the drift)."""
     sim = _specimen(n, "elastic_plastic", cache, **SPRING)
-    law, eng = sim.law, sim.engine
-    spent = {"nl": 0.0, "law": 0.0, "step": 0.0}
+    law, eng, mem = sim.law, sim.engine, sim.membrane
+    spent = {"nl": 0.0, "law": 0.0, "step": 0.0, "mem": 0.0}
 
     def timed(obj, name, slot):
         f = getattr(obj, name)
@@ -141,23 +143,36 @@ def bench_spring(n: int, steps: int, rounds: int, cache: Path) -> dict[str, floa
         return f
 
     orig = [(law.neighbours, "update", timed(law.neighbours, "update", "nl")),
-            (law, "compute", timed(law, "compute", "law")), (eng, "step", timed(eng, "step", "step"))]
-    rows = []
+            (law, "compute", timed(law, "compute", "law")), (eng, "step", timed(eng, "step", "step")),
+            (mem, "detect", timed(mem, "detect", "mem"))]
+    rows = {"local": [], "full": []}
+    fallbacks = 0
     for _ in range(rounds):
-        spent.update(nl=0.0, law=0.0, step=0.0)
-        builds = law.neighbours.builds
-        t0 = time.perf_counter()
-        for _ in range(steps):
-            sim.step()
-        total = time.perf_counter() - t0
-        rows.append((total, spent["nl"] / total, (spent["law"] - spent["nl"]) / total,
-                     spent["step"] / total, law.neighbours.builds - builds))
+        for mode in ("local", "full"):
+            mem.detection = mode
+            full0 = mem.full_detections
+            spent.update(nl=0.0, law=0.0, step=0.0, mem=0.0)
+            builds = law.neighbours.builds
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                sim.step()
+            total = time.perf_counter() - t0
+            rows[mode].append((total, spent["nl"] / total, (spent["law"] - spent["nl"]) / total,
+                               spent["step"] / total, spent["mem"] / total,
+                               law.neighbours.builds - builds))
+            if mode == "local":
+                fallbacks += mem.full_detections - full0
+    mem.detection = "local"
     for obj, name, f in orig:
         setattr(obj, name, f)
-    total, nl, force, step, builds = (float(np.median(x)) for x in zip(*rows))
-    return {"ours": n * steps / total, "nl": nl, "force": force, "pymunk": step,
-            "rest": 1.0 - nl - force - step, "builds_per_1000": 1000.0 * builds / steps,
-            "dt": sim.dt}
+    out = {"dt": sim.dt, "fallbacks": fallbacks,
+           "detections": rounds * len(range(0, steps, sim.config.membrane_update_steps))}
+    for mode, pre in (("local", ""), ("full", "full_")):
+        total, nl, force, step, m, builds = (float(np.median(x)) for x in zip(*rows[mode]))
+        out.update({pre + "ours": n * steps / total, pre + "nl": nl, pre + "force": force,
+                    pre + "pymunk": step, pre + "membrane": m, pre + "rest": 1.0 - nl - force - step - m,
+                    pre + "builds_per_1000": 1000.0 * builds / steps, pre + "ms": 1e3 * total / steps})
+    return out
 
 
 def main() -> None:
@@ -189,22 +204,29 @@ def main() -> None:
           f"coupling); pid {os.getpid()}")
     rigid_rate = {}
     spring_sizes = {2000: 150, 8000: 40} if not a.quick else {2000: 100}
-    print(f"\n{'N':>6} {'law':>7} {'p-steps/s':>11} {'/ rigid':>8} {'per strain':>10} "
-          f"{'neighbours':>10} {'forces':>7} {'pymunk':>7} {'rest':>6} {'rebuilds/1000':>13}")
+    print(f"\n{'N':>6} {'law':>7} {'membrane':>8} {'p-steps/s':>11} {'/ rigid':>8} {'per strain':>10} "
+          f"{'neighbours':>10} {'forces':>7} {'pymunk':>7} {'detect':>7} {'rest':>6} "
+          f"{'rebuilds/1000':>13} {'ms/step':>8}")
     for n, steps in spring_sizes.items():
         # the rigid law again, right before, at the same N: the ratio is of one run
         rigid_rate[n] = bench(n, "elastic_plastic", steps, rounds, cache)["ours"]
         r = bench_spring(n, steps, rounds, cache)
         dt_ratio = r["dt"] / dem.BiaxialConfig().dt_scaled
-        print(f"{n:>6} {'rigid':>7} {rigid_rate[n]:>11,.0f}")
-        print(f"{n:>6} {'spring':>7} {r['ours']:>11,.0f} {r['ours'] / rigid_rate[n]:>8.2f} "
-              f"{dt_ratio * r['ours'] / rigid_rate[n]:>10.2f} {100 * r['nl']:>9.0f}% "
-              f"{100 * r['force']:>6.0f}% {100 * r['pymunk']:>6.0f}% {100 * r['rest']:>5.0f}% "
-              f"{r['builds_per_1000']:>13.1f}", flush=True)
-    print("spring rows: rolling on, kappa = kn / p = 46; '/ rigid' = particle-steps/s over the "
+        print(f"{n:>6} {'rigid':>7} {'':>8} {rigid_rate[n]:>11,.0f}")
+        for mode, pre in (("local", ""), ("full", "full_")):
+            print(f"{n:>6} {'spring':>7} {mode:>8} {r[pre + 'ours']:>11,.0f} "
+                  f"{r[pre + 'ours'] / rigid_rate[n]:>8.2f} "
+                  f"{dt_ratio * r[pre + 'ours'] / rigid_rate[n]:>10.2f} {100 * r[pre + 'nl']:>9.0f}% "
+                  f"{100 * r[pre + 'force']:>6.0f}% {100 * r[pre + 'pymunk']:>6.0f}% "
+                  f"{100 * r[pre + 'membrane']:>6.1f}% {100 * r[pre + 'rest']:>5.0f}% "
+                  f"{r[pre + 'builds_per_1000']:>13.1f} {r[pre + 'ms']:>8.2f}", flush=True)
+        print(f"{n:>6} spring step full / local membrane detection: {r['full_ms'] / r['ms']:.2f}x; "
+              f"{r['fallbacks']} of about {r['detections']} local detections fell back to the full one")
+    print("spring rows: rolling on, kappa = kn / p = 46; membrane = how the membrane is detected "
+          "(blocks alternate); '/ rigid' = particle-steps/s over the "
           "rigid law's (rolling on) measured just before; 'per strain' also counts the shorter "
-          "time step (strain per wall-clock second over the rigid law's); rest = membrane, "
-          "rolling pass, bulk reads/writes, stress sums")
+          "time step (strain per wall-clock second over the rigid law's); detect = membrane "
+          "detection; rest = membrane forces, rolling pass, bulk reads/writes, stress sums")
 
 
 if __name__ == "__main__":

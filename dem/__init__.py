@@ -17,7 +17,7 @@ See docs/architecture.md ("Run-directory layout") for the data layout.
 """
 
 from ._config import BiaxialConfig
-from ._io import DemFileError
+from ._io import DemFileError, atomic_write_text, jsonable, strict_json
 from ._packing import Packing, load_packing, make_packing, tune_void_fraction
 from ._run import HISTORY_COLUMNS, Run, load_run, run_biaxial
 from ._biaxial import SimulationError
@@ -29,7 +29,7 @@ from ._units import Units
 __all__ = [
     "BiaxialConfig", "run_biaxial", "load_run", "Run", "Snapshot",
     "make_packing", "load_packing", "tune_void_fraction", "Packing", "Units",
-    "SimulationError", "DemFileError",
+    "SimulationError", "DemFileError", "atomic_write_text", "jsonable", "strict_json",
     "HISTORY_COLUMNS", "PARTICLE_COLUMNS", "CONTACT_COLUMNS", "SPRING_COLUMNS", "BOUNDARY_IDS",
     "MODES", "OPTIONAL_CONTACT_COLUMNS",
     "strain_probe", "ProbeSettings", "ProbeResult", "hexagonal_packing", "bulk_shear_moduli",

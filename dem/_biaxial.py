@@ -26,6 +26,9 @@ from ._units import Units
 __all__ = ["Biaxial", "SimulationError", "SLIDING_TOL"]
 
 MEMBRANE_GAP = 1.0  # membrane enters between two disks with a surface gap > 1 d
+# "local": triangulate the band near the last membrane, proven equal to "full"
+# (every disk) or else redone in full (dem._boundary.Membrane.detect)
+MEMBRANE_DETECTION = "local"
 KE_RATIO_MAX = 1e-3  # kinetic energy / (p A) above this: blow-up
 # spring law: the contacts store elastic energy of order p / kappa per unit
 # area (0.06 p A at kappa = 46); a collapse of the peak releases a few % of it
@@ -107,7 +110,8 @@ class Biaxial:
                                           friction=pf)
         self.flexible = config.lateral_boundary == "flexible"
         if self.flexible:
-            self.membrane: Membrane | None = Membrane(radii, pressure=1.0, gap=MEMBRANE_GAP)
+            self.membrane: Membrane | None = Membrane(radii, pressure=1.0, gap=MEMBRANE_GAP,
+                                                         detection=MEMBRANE_DETECTION)
             self.i_left = self.i_right = -1
         else:
             self.membrane = None
@@ -452,7 +456,9 @@ class Biaxial:
         return float(np.mean(ct["delta"][pp]) / 0.5)  # internal mean radius 0.5
 
     def take_interval(self) -> dict[str, float]:
-        """Averages over the steps since the last call (internal units), reset."""
+        """Averages over the steps since the last call (internal units), reset:
+        the stresses of a history row average the output interval that ends
+        at its snapshot (not the snapshot's instant)."""
         a = self.acc
         k = max(a.steps, 1)
         out = {"lw": a.lw / k, "plat": a.plat / k, "lat": a.lat / k, "bnd": a.bnd / k,

@@ -13,16 +13,26 @@ each end disk; an edge from a disk to a platen point carries its force
 wholly to the disk, with the platen end at the platen surface, so the
 horizontal membrane force on each side is exactly ``p H`` (H the platen
 gap) whatever the shape of the side.
+
+A local detection triangulates only the disks within :data:`BAND_WIDTH`
+of the last full detection's membrane and detached disks (and all platen
+points), and keeps the result only when it is provably the full one
+(:meth:`Membrane._certified`); otherwise it triangulates every disk and
+takes a new band.  Both give the same arrays, in the same order, and the
+same area to the last bit.
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
-from scipy.spatial import Delaunay
+from scipy.spatial import ConvexHull, Delaunay, QhullError, cKDTree
 
 __all__ = ["Membrane", "PLATEN_POINT_SPACING"]
 
 PLATEN_POINT_SPACING = 0.25  # internal length units (mean diameters)
+BAND_WIDTH = 2.0  # disks within this of the membrane are triangulated (mean diameters)
 
 
 class Membrane:
@@ -35,6 +45,11 @@ class Membrane:
         Membrane pressure (internal units, > 0 pushes inward).
     gap : float
         Surface gap above which the membrane enters between two disks.
+    detection : {"local", "full"}
+        How :meth:`detect` triangulates: ``"full"`` every disk each time;
+        ``"local"`` only the disks within :data:`BAND_WIDTH` of the
+        membrane of the last full detection, with a proof that the result
+        is the full one (else a full detection and a new band).
 
     Examples
     --------
@@ -53,7 +68,18 @@ class Membrane:
     8.0
     """
 
-    def __init__(self, radii: np.ndarray, pressure: float, gap: float) -> None:
+    def __init__(self, radii: np.ndarray, pressure: float, gap: float,
+                 detection: str = "local") -> None:
+        if detection not in ("local", "full"):
+            raise ValueError(f"detection = {detection!r}; expected 'local' or 'full'")
+        self.detection = detection
+        self.full_detections = 0  # detections that triangulated every disk
+        self._band: np.ndarray | None = None  # disk ids triangulated by a local detection
+        self._off = np.zeros(0, bool)  # (N,) True off the band
+        self._tree: cKDTree | None = None  # of the disks off the band at positions _tree_x
+        self._tree_x: np.ndarray | None = None
+        self._hull_x = np.zeros((0, 2))  # hull vertices of the off-band disks at _tree_x
+        self._row_ends = np.zeros(0, np.int64)  # point ids of the platen rows' ends
         self.radii = np.asarray(radii, float)
         self.n = self.radii.shape[0]
         self.pressure = float(pressure)
@@ -70,7 +96,12 @@ class Membrane:
     def detect(self, pos: np.ndarray, y_bot: float, y_top: float) -> None:
         """Find the boundary polygon for disk centres ``pos`` (2, N) between
         platen surfaces ``y_bot`` < ``y_top``; sets the membrane edges,
-        :attr:`area` (specimen area, outer surface) and :attr:`detached`."""
+        :attr:`area` (specimen area, outer surface) and :attr:`detached`.
+
+        ``detection="local"`` first peels the triangulation of the band of
+        the last full detection and keeps it only if :meth:`_certified`
+        proves it equal to the full one; else (and at the first call) it
+        triangulates every disk and takes a new band."""
         n = self.n
         pos = np.ascontiguousarray(np.asarray(pos, float)[:, :n].T)  # (N, 2) rows here
         # a row of points on each platen surface, spanning the disks that
@@ -89,32 +120,17 @@ class Membrane:
         rad = np.concatenate([self.radii, np.zeros(nqb + nqt)])
         ptype = np.concatenate([np.zeros(n, np.int8), np.full(nqb, 1, np.int8),
                                 np.full(nqt, 2, np.int8)])  # 0 disk, 1 bottom, 2 top
-        tri = Delaunay(pts)
-        s = tri.simplices.copy()
-        nb = tri.neighbors.copy()
-        p0, p1, p2 = pts[s[:, 0]], pts[s[:, 1]], pts[s[:, 2]]
-        cr = (p1[:, 0] - p0[:, 0]) * (p2[:, 1] - p0[:, 1]) - (p1[:, 1] - p0[:, 1]) * (p2[:, 0] - p0[:, 0])
-        flip = cr < 0
-        s[flip, 1], s[flip, 2] = s[flip, 2].copy(), s[flip, 1].copy()
-        nb[flip, 1], nb[flip, 2] = nb[flip, 2].copy(), nb[flip, 1].copy()
-        tri_area = 0.5 * np.abs(cr)
-        ea = s[:, [1, 2, 0]]
-        eb = s[:, [2, 0, 1]]  # edge k opposite vertex k, CCW, neighbour nb[:, k]
-        d = pts[eb] - pts[ea]
-        length = np.hypot(d[..., 0], d[..., 1])
-        both_q = (ea >= n) & (eb >= n) & (ptype[ea] == ptype[eb])  # along one platen
-        open_ = (length - rad[ea] - rad[eb] > self.gap) & ~both_q
-        removed = np.zeros(s.shape[0], bool)
-        hull = nb < 0
-        nbc = np.where(hull, 0, nb)
-        while True:
-            outside = hull | removed[nbc]
-            new = ~removed & np.any(outside & open_, axis=1)
-            if not new.any():
-                break
-            removed |= new
-        keep = ~removed
-        outside = hull | removed[nbc]
+        self._row_ends = n + np.array([0, nqb - 1, nqb, nqb + nqt - 1])
+        peel = None
+        if self.detection == "local" and self._band is not None:
+            peel = _peel(pts, rad, ptype, self.gap, n, self._band)
+            if not self._certified(pts, peel):
+                peel = None
+        full = peel is None
+        if full:
+            peel = _peel(pts, rad, ptype, self.gap, n, None)
+            self.full_detections += 1
+        ea, eb, length, keep, outside = peel.ea, peel.eb, peel.length, peel.keep, peel.outside
         bnd = keep[:, None] & outside
         a, b = ea[bnd], eb[bnd]
         pp = (a < n) & (b < n)
@@ -136,16 +152,22 @@ class Membrane:
         self.boundary = np.unique(self._idx)
         # side of each load entry (for the lateral stress), fixed until the next detect
         self._left = pos[self._idx, 0] < 0.5 * (pos[:, 0].min() + pos[:, 0].max())
-        # specimen area: kept triangles plus the outer strip along the
-        # membrane (edge length x mean radius of its disk ends)
+        # specimen area: the polygon of the kept triangles' outer edges
+        # (shoelace, edges in (a, b) order about the first platen point: the
+        # same sum whichever triangulation found them) plus the outer strip
+        # along the membrane (edge length x mean radius of its disk ends)
+        o = np.lexsort((b, a))
+        ra, rb = pts[a[o]] - pts[n], pts[b[o]] - pts[n]
+        poly = 0.5 * np.sum(ra[:, 0] * rb[:, 1] - ra[:, 1] * rb[:, 0])
         lpp = np.hypot(*(pos[self.pp_b] - pos[self.pp_a]).T)
         strip = np.sum(lpp * 0.5 * (self.radii[self.pp_a] + self.radii[self.pp_b]))
         qy = np.where(self.c_qtop, y_top, y_bot)
         lc = np.hypot(pos[self.c_p, 0] - self.c_qx, pos[self.c_p, 1] - qy)
         strip += np.sum(lc * self.radii[self.c_p])
-        self.area = float(np.sum(tri_area[keep]) + strip)
-        in_kept = np.zeros(pts.shape[0], bool)
-        in_kept[s[keep].ravel()] = True
+        self.area = float(poly + strip)
+        in_kept = np.ones(pts.shape[0], bool)  # disks off the band are inside
+        in_kept[ea.ravel()] = False
+        in_kept[ea[keep].ravel()] = True
         det = np.nonzero(~in_kept[:n])[0]
         self.detached = det
         if det.size:
@@ -159,6 +181,73 @@ class Membrane:
             self.detached_gap = gaps[det]
         else:
             self.detached_gap = np.zeros(0)
+        if full and self.detection == "local":
+            # the next band: every disk within BAND_WIDTH of a membrane or detached disk
+            outer = np.concatenate([self.boundary, det])
+            dist, _ = cKDTree(pos[outer]).query(pos, distance_upper_bound=BAND_WIDTH)
+            self._band = np.nonzero(np.isfinite(dist))[0]
+            self._off = np.ones(n, bool)
+            self._off[self._band] = False
+            self._tree_x = None
+
+    def _certified(self, pts: np.ndarray, peeled: _Peeled) -> bool:
+        """True if the peeled triangulation of the band (:func:`_peel`) has the
+        membrane, area and detached disks of the full one.
+
+        Sufficient conditions (points in general position): (a) every disk off
+        the band lies strictly inside the band's convex hull, so both have the
+        same hull triangles; (b) no disk off the band lies in the circumcircle
+        of a removed triangle or of a kept one with an outer edge.  Those
+        triangles are then Delaunay triangles of all the points, with the same
+        neighbours across their edges, and the peeling, which only looks at
+        them, removes the same triangles from both."""
+        n = self.n
+        ea, eb, keep, outside, hull = peeled.ea, peeled.eb, peeled.keep, peeled.outside, peeled.hull
+        x = pts[:n][self._off]
+        if x.shape[0] == 0:
+            return True
+        # (a) inside the convex polygon of the hull vertices that are disks or
+        # platen row ends (a part of the hull: a platen row's zig-zag is
+        # replaced by its chord)
+        hv = np.unique(ea[hull])
+        hv = hv[(hv < n) | np.isin(hv, self._row_ends)]
+        q = pts[hv]
+        q = q[np.argsort(np.arctan2(*(q - q.mean(axis=0)).T[::-1]))]  # counter-clockwise
+        # (b) empty circumcircles of the removed triangles and the kept ones with an outer edge
+        t = ~keep | outside.any(axis=1)
+        a = pts[ea[t, 2]]  # = vertex 0 (edge 2 runs vertex 0 -> 1)
+        u, v = pts[ea[t, 0]] - a, pts[eb[t, 0]] - a  # vertices 1, 2 relative to 0
+        den = 2.0 * (u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
+        uu, vv = np.sum(u * u, axis=1), np.sum(v * v, axis=1)
+        c = np.column_stack([v[:, 1] * uu - u[:, 1] * vv, u[:, 0] * vv - v[:, 0] * uu]) / den[:, None]
+        rho = np.hypot(c[:, 0], c[:, 1])
+        if self._tree_x is not None:
+            # the off-band disks' tree and hull of earlier positions: each disk
+            # has moved by at most shift since
+            shift = float(np.sqrt(np.max(np.sum((x - self._tree_x) ** 2, axis=1))))
+            if self._inside(q, c + a, rho, shift):
+                return True
+        self._tree_x = x
+        self._tree = cKDTree(x, balanced_tree=False, compact_nodes=False)
+        try:
+            self._hull_x = x[ConvexHull(x).vertices]
+        except QhullError:  # fewer than 3 or collinear disks off the band
+            self._hull_x = x
+        return self._inside(q, c + a, rho, 0.0)
+
+    def _inside(self, q: np.ndarray, centre: np.ndarray, rho: np.ndarray, shift: float) -> bool:
+        """Conditions (a) and (b) of :meth:`_certified` for the off-band disks
+        at the positions of :attr:`_tree_x` moved by up to ``shift``: every
+        disk left of each edge of the counter-clockwise polygon ``q`` (by a
+        margin of 1e-9 |e|; a linear function's minimum over the disks is at
+        a vertex of their hull), and farther than ``rho`` (1 + 1e-9) from
+        each circumcentre ``centre``."""
+        e = np.roll(q, -1, axis=0) - q
+        le = np.hypot(e[:, 0], e[:, 1])
+        side = self._hull_x @ np.stack([-e[:, 1], e[:, 0]]) - (q[:, 1] * e[:, 0] - q[:, 0] * e[:, 1])
+        if not np.all(side > le * (1e-9 * le + shift)):
+            return False
+        return bool(np.all(self._tree.query(centre, k=1)[0] - shift > rho * (1.0 + 1e-9)))
 
     def forces(self, pos: np.ndarray, y_bot: float, y_top: float) -> tuple[np.ndarray, np.ndarray]:
         """Membrane forces for current positions ``pos`` (2, N) (topology of
@@ -205,3 +294,54 @@ class Membrane:
             xcp -= np.asarray(origin, float)[:, None]
         fx = f[0]
         return lw, f @ xcp.T, float(np.sum(fx[self._left])), float(np.sum(fx[~self._left]))
+
+
+class _Peeled(NamedTuple):
+    """A peeled triangulation (:func:`_peel`): edges ``ea`` -> ``eb`` (T, 3)
+    as indices of the points (edge k opposite vertex k, counter-clockwise),
+    their ``length``, ``keep`` (T,), ``outside`` (T, 3: the edge faces the
+    hull or a removed triangle), ``hull`` (T, 3: a hull edge)."""
+
+    ea: np.ndarray
+    eb: np.ndarray
+    length: np.ndarray
+    keep: np.ndarray
+    outside: np.ndarray
+    hull: np.ndarray
+
+
+def _peel(pts: np.ndarray, rad: np.ndarray, ptype: np.ndarray, gap: float, n: int,
+          band: np.ndarray | None) -> _Peeled:
+    """Delaunay triangulation of the disks ``band`` (None: all ``n``) and the
+    platen points (rows ``n:`` of ``pts``), peeled from the outside."""
+    idx = np.arange(pts.shape[0]) if band is None else np.concatenate(
+        [band, np.arange(n, pts.shape[0])])
+    tri = Delaunay(pts[idx])
+    s = idx[tri.simplices]
+    nb = tri.neighbors.copy()
+    p0, p1, p2 = pts[s[:, 0]], pts[s[:, 1]], pts[s[:, 2]]
+    cr = (p1[:, 0] - p0[:, 0]) * (p2[:, 1] - p0[:, 1]) - (p1[:, 1] - p0[:, 1]) * (p2[:, 0] - p0[:, 0])
+    flip = cr < 0
+    s[flip, 1], s[flip, 2] = s[flip, 2].copy(), s[flip, 1].copy()
+    nb[flip, 1], nb[flip, 2] = nb[flip, 2].copy(), nb[flip, 1].copy()
+    ea = s[:, [1, 2, 0]]
+    eb = s[:, [2, 0, 1]]  # edge k opposite vertex k, CCW, neighbour nb[:, k]
+    d = pts[eb] - pts[ea]
+    length = np.hypot(d[..., 0], d[..., 1])
+    both_q = (ea >= n) & (eb >= n) & (ptype[ea] == ptype[eb])  # along one platen
+    open_ = (length - rad[ea] - rad[eb] > gap) & ~both_q
+    removed = np.zeros(s.shape[0], bool)
+    hull = nb < 0
+    nbc = np.where(hull, 0, nb)
+    # remove a wave at a time; only the neighbours of the last wave can join
+    # the next (the same least fixed point as sweeping all triangles)
+    new = np.nonzero(np.any(hull & open_, axis=1))[0]
+    while new.size:
+        removed[new] = True
+        t = np.unique(nb[new].ravel())
+        t = t[t >= 0]
+        t = t[~removed[t]]
+        new = t[np.any(open_[t] & (hull[t] | removed[nbc[t]]), axis=1)]
+    outside = hull | removed[nbc]
+    return _Peeled(ea, eb, length, ~removed, outside, hull)
+

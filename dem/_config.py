@@ -8,6 +8,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from ._io import strict_json
+
 __all__ = ["BiaxialConfig"]
 
 ROLLING_LAWS = ("none", "elastic_plastic", "ms_gs", "ms_gs_capped")
@@ -288,8 +290,8 @@ class BiaxialConfig:
         return cls(**d)
 
     def to_json(self) -> str:
-        """JSON text of :meth:`to_dict`."""
-        return json.dumps(self.to_dict(), indent=2, sort_keys=True)
+        """Strict JSON text of :meth:`to_dict`."""
+        return strict_json(self.to_dict(), indent=2, sort_keys=True)
 
     @classmethod
     def from_json(cls, text: str) -> "BiaxialConfig":

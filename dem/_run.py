@@ -4,13 +4,15 @@ Layout of a run directory::
 
     config.json        BiaxialConfig fields (SI)
     packing.npz        the packing the run started from (dem.load_packing)
-    history.csv        one row per output step (columns: HISTORY_COLUMNS)
+    history.csv        one row per output step (columns: HISTORY_COLUMNS; stresses
+                       averaged over the interval ending at the row)
     snapshots/snapshot_00000.npz ...   one per history row (dem.Snapshot.load)
     checkpoint.npz     dynamic state at the last checkpoint (internal units)
     status.json        {"state": "running" | "completed" | "failed", "message", ...}
     stiffness.json     spring law only: kappa = kn / p and <delta>/R at the start of loading
 
-Every file is written atomically (temporary file, then ``os.replace``).
+Every file is written atomically (temporary file, then ``os.replace``) with the
+mode of ``open(path, "w")`` (0o666 & ~umask); JSON is strict (NaN written null).
 """
 
 from __future__ import annotations
@@ -30,12 +32,22 @@ import pandas as pd
 
 from ._biaxial import INERTIAL_MAX, Biaxial, SimulationError
 from ._config import BiaxialConfig
-from ._io import DemFileError, atomic_save_npz, atomic_write_text, load_npz
+from ._io import DemFileError, atomic_save_npz, atomic_write_text, load_npz, strict_json
 from ._packing import Packing, load_packing, make_packing
 from ._snapshot import Snapshot
 
 __all__ = ["run_biaxial", "load_run", "Run", "HISTORY_COLUMNS"]
 
+#: columns of history.csv, one row per output step (docs/dem.md, "Measurements").
+#: The stress columns (sigma11, sigma22, sigma12, sigma*_lw, sigma*_b, q_over_p)
+#: are time averages over the output interval that ends at the row (sampled
+#: every ``stress_sample_every`` steps; ``averaged_samples`` of them; row 0:
+#: the second half of the hold), so half an interval behind the row's strain;
+#: inertial_number uses that averaged stress.  Everything else (step, time,
+#: strains, void_fraction, Z, Z_mech, n_contacts, sliding_fraction,
+#: kinetic_energy*, width, height, area, delta_mean_over_R) is the state at
+#: the output step, the instant of the row's snapshot, whose own contacts
+#: give the stress at that instant.
 HISTORY_COLUMNS = (
     "step", "time", "eps11", "eps22", "sigma11", "sigma22", "sigma12",
     "sigma11_lw", "sigma22_lw", "sigma12_lw", "sigma21_lw",
@@ -62,7 +74,10 @@ class Run:
     path : Path
     config : BiaxialConfig
     history : pandas.DataFrame
-        One row per output step; SI units (time s, stress N/m, energy J).
+        One row per output step (:data:`HISTORY_COLUMNS`); SI units (time s,
+        stress N/m, energy J); the stresses are averages over the output
+        interval that ends at the row, the rest the state at the row's
+        snapshot.
     status : dict
     """
 
@@ -101,9 +116,11 @@ class Run:
     def stiffness(self) -> dict[str, float]:
         """Spring law: kappa = kn / p, <delta>/R and R/<delta> at the start
         of the biaxial stage, beside the model's R kn / |f_initial| = 20
-        (stiffness.json); empty for the rigid law or before the hold ended."""
+        (stiffness.json, where a NaN is written null: read back as NaN);
+        empty for the rigid law or before the hold ended."""
         f = self.path / "stiffness.json"
-        return json.loads(f.read_text()) if f.is_file() else {}
+        info = json.loads(f.read_text()) if f.is_file() else {}
+        return {k: math.nan if v is None else v for k, v in info.items()}
 
     @property
     def n_snapshots(self) -> int:
@@ -137,7 +154,7 @@ def load_run(out_dir: str | os.PathLike) -> Run:
 
 
 def _write_status(path: Path, state: str, **extra: Any) -> None:
-    atomic_write_text(path / "status.json", json.dumps({"state": state, **extra}, indent=2))
+    atomic_write_text(path / "status.json", strict_json({"state": state, **extra}, indent=2))
 
 
 def _write_history(path: Path, rows: list[dict[str, float]]) -> None:
@@ -155,7 +172,7 @@ def _write_stiffness(path: Path, cfg: BiaxialConfig, row: dict[str, float]) -> N
             "confining_pressure_N_per_m": cfg.confining_pressure,
             "delta_mean_over_R": d, "R_over_delta_mean": 1.0 / d if d > 0 else float("nan"),
             "model_R_kn_over_abs_f_initial": MODEL_R_KN_OVER_F_INITIAL}
-    atomic_write_text(path / "stiffness.json", json.dumps(info, indent=2))
+    atomic_write_text(path / "stiffness.json", strict_json(info, indent=2))
 
 
 def run_biaxial(config: BiaxialConfig, out_dir: str | os.PathLike, progress: bool = True,

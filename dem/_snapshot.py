@@ -198,7 +198,9 @@ class Snapshot:
         n = arrays["p_id"].shape[0]
         if any(arrays["p_" + k].shape != (n,) for k in PARTICLE_COLUMNS):
             raise DemFileError(f"{path}: corrupted snapshot (particle columns differ in length)")
-        boundary: dict[str, Any] = dict(meta.get("boundary", {}))
+        # the scalars are floats; a NaN is written null (strict JSON)
+        boundary: dict[str, Any] = {k: np.nan if v is None else v
+                                    for k, v in meta.get("boundary", {}).items()}
         for k, v in arrays.items():
             if k.startswith("b_"):
                 boundary[k[2:]] = v

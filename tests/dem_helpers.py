@@ -45,6 +45,18 @@ def snapshot_arrays(run: dem.Run, k: int) -> dict[str, np.ndarray]:
     return out
 
 
+def assert_runs_bit_identical(a: dem.Run, b: dem.Run) -> None:
+    """Two runs of one configuration on one machine (the same code path):
+    history.csv byte for byte and every snapshot array equal.  Only for runs
+    made here: another CPU may round differently."""
+    assert (a.path / "history.csv").read_bytes() == (b.path / "history.csv").read_bytes()
+    assert a.n_snapshots == b.n_snapshots > 1
+    for k in range(a.n_snapshots):
+        sa, sb = snapshot_arrays(a, k), snapshot_arrays(b, k)
+        for key in sa:
+            np.testing.assert_array_equal(sa[key], sb[key], err_msg=f"snapshot {k} {key}")
+
+
 def assert_love_weber_matches_boundary(h) -> None:
     """Time-averaged Love-Weber stress vs the boundary average of a history:
     2 % in the isotropic row 0, 5 % in every row; and vs the engineering

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import dem
-from dem_helpers import run_in_subprocess, small_config, snapshot_arrays
+from dem_helpers import assert_runs_bit_identical, run_in_subprocess, small_config
 
 
 def _cfg(**kw):
@@ -33,12 +33,7 @@ def three_runs(tmp_path_factory):
 
 def test_same_seed_bit_identical(three_runs):
     a, b = three_runs["a"], three_runs["b"]
-    assert (a.path / "history.csv").read_bytes() == (b.path / "history.csv").read_bytes()
-    assert a.n_snapshots == b.n_snapshots > 1
-    for k in range(a.n_snapshots):
-        sa, sb = snapshot_arrays(a, k), snapshot_arrays(b, k)
-        for key in sa:
-            np.testing.assert_array_equal(sa[key], sb[key], err_msg=f"snapshot {k} {key}")
+    assert_runs_bit_identical(a, b)
 
 
 def test_different_seed_differs(three_runs):

@@ -13,7 +13,7 @@ import dem
 from dem._biaxial import Biaxial
 from dem._engine import Engine
 from dem._spring import SpringLaw, Surface
-from dem_helpers import run_in_subprocess, small_config, snapshot_arrays
+from dem_helpers import assert_runs_bit_identical, run_in_subprocess, small_config
 
 R = np.array([0.5, 0.5])
 MASS = np.pi * R ** 2
@@ -313,12 +313,8 @@ def test_same_seed_bit_identical_in_two_processes(tmp_path):
         _, err = p.communicate(timeout=300)
         assert p.returncode == 0, err.decode()
     a, b = dem.load_run(tmp_path / "a"), dem.load_run(tmp_path / "b")
-    assert (a.path / "history.csv").read_bytes() == (b.path / "history.csv").read_bytes()
-    assert a.n_snapshots == b.n_snapshots == 3
-    for k in range(a.n_snapshots):
-        sa, sb = snapshot_arrays(a, k), snapshot_arrays(b, k)
-        for key in sa:
-            np.testing.assert_array_equal(sa[key], sb[key], err_msg=f"snapshot {k} {key}")
+    assert a.n_snapshots == 3
+    assert_runs_bit_identical(a, b)
 
 
 def test_resume_after_interrupt(tmp_path, monkeypatch, spring_run):
