@@ -1,8 +1,17 @@
-"""Shared helpers for the compare tests (synthetic contact sets)."""
+"""Shared helpers for the compare tests (synthetic contact sets, strict JSON)."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
+
+
+def strict_loads(text: str):
+    """``json.loads`` that refuses NaN, Infinity and -Infinity (not JSON)."""
+    def refuse(c):
+        raise ValueError(f"non-strict JSON constant {c}")
+    return json.loads(text, parse_constant=refuse)
 
 
 def sample_directions(rng, n, a, theta0):

@@ -368,10 +368,10 @@ def synthetic_run(n_snapshots=17, seed=0):
                           "angle": rng.normal(0, 1e-3, n)})
         snaps.append(SimpleNamespace(particles=p, boundary={"y_bottom": x[:, 1].min() - 0.5,
                                                             "y_top": x[:, 1].max() + 0.5}))
-    q = 0.4 - 5.0 * (eps - eps[6]) ** 2
-    history = pd.DataFrame({"eps22": -eps, "q_over_p": q})
+    q = 0.4 - 5.0 * (eps - eps[6]) ** 2   # q/p at the snapshots (no contacts to take it from)
+    history = pd.DataFrame({"eps22": -eps})
     return SimpleNamespace(history=history, config=SimpleNamespace(radius_mean=0.5 * D, output_every=0.0025),
-                           n_snapshots=n_snapshots, snapshot=lambda k: snaps[k])
+                           n_snapshots=n_snapshots, snapshot=lambda k: snaps[k], q_over_p=q)
 
 
 def test_analyse_band_on_a_synthetic_run():
@@ -382,7 +382,7 @@ def test_analyse_band_on_a_synthetic_run():
     40° here, so its direction is asserted to 2° and the erf thickness,
     measured across that direction, to 10 %."""
     run = synthetic_run()
-    res = analyse_band(run)
+    res = analyse_band(run, q_over_p=run.q_over_p)
     assert isinstance(res, BandAnalysis)
     assert [(w.k0, w.k1) for w in res.windows] == [(0, 4), (4, 8), (8, 12), (12, 16)]
     c = run.snapshot(4).particles[["x", "y"]].to_numpy().mean(axis=0)
@@ -403,14 +403,15 @@ def test_analyse_band_on_a_synthetic_run():
     assert b.thickness_windows_median_d == pytest.approx(np.median([w.thickness_d for w in res.windows[2:]]))
     # the same seed gives the same numbers; another seed changes the shuffled contrasts only
     d0 = res.to_dict()
-    assert analyse_band(run).to_dict() == d0
-    d1 = analyse_band(run, seed=1).to_dict()
+    assert analyse_band(run, q_over_p=run.q_over_p).to_dict() == d0
+    d1 = analyse_band(run, seed=1, q_over_p=run.q_over_p).to_dict()
     assert d1["band"]["contrast"] == d0["band"]["contrast"]
     assert d1["band"]["contrast_shuffled"] != d0["band"]["contrast_shuffled"]
 
 
 def test_band_analysis_to_dict_has_the_fields_of_the_script_json():
-    res = analyse_band(synthetic_run(n_snapshots=13, seed=2))
+    run = synthetic_run(n_snapshots=13, seed=2)
+    res = analyse_band(run, q_over_p=run.q_over_p)
     d = json.loads(json.dumps(res.to_dict()))
     assert list(d) == ["windows", "onset", "band", "peak_q_over_p", "peak_axial_strain", "window",
                        "localisation_onset", "strip_width_d", "band_strip_width_d", "neighbour_radius_d"]

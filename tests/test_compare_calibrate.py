@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+from scipy.optimize import brentq
 
 import compare
 import continuum
@@ -19,13 +20,21 @@ R = 0.005          # m
 ALL = list(compare.CALIBRATION_KEYS)
 
 
+def true_void_fraction(s):
+    """True void fraction of a square lattice of disks of radius R at spacing
+    s (the s × s cell cuts four half-lenses off its disk when s < 2R)."""
+    h = min(s / 2, R)
+    return 1.0 - (math.pi * R**2 - 4 * (R**2 * math.acos(h / R) - h * math.sqrt(R**2 - h**2))) / s**2
+
+
 def lattice_snapshot(theta, fn, nu, side=30):
     """Equal disks of radius R on a square lattice whose spacing s gives the
-    void fraction nu = 1 − πR²/s² (every power cell is the s × s square),
+    true void fraction nu (every power cell is the s × s square; s from the
+    closed form of :func:`true_void_fraction`, solved to 1e-15),
     with one contact per direction in ``theta`` between random interior
     pairs (positions do not enter the fabric or the forces; no boundary, so
     the region is every disk)."""
-    s = R * math.sqrt(math.pi / (1.0 - nu))
+    s = brentq(lambda s: true_void_fraction(s) - nu, 1.5 * R, 4 * R, xtol=1e-18, rtol=1e-15)
     g = np.arange(side) * s
     x, y = (a.ravel() for a in np.meshgrid(g, g))
     n = x.size
@@ -56,7 +65,7 @@ def test_planted_values_recovered_within_4_se():
     t = cal.table.set_index("parameter")
     assert list(cal.table.columns) == list(compare.CALIBRATION_COLUMNS)
     assert list(t.index) == ALL
-    # the lattice's cells are identical: ν exact, its SE 0
+    # the lattice's cells are identical: ν exact (the true void fraction), its SE 0
     assert t.loc["nu0", "value"] == pytest.approx(nu, abs=1e-12)
     assert t.loc["nu0", "se"] == pytest.approx(0.0, abs=1e-12)
     phi = 2 * (th_c - th_n)                       # planted: 0.4 rad

@@ -13,13 +13,18 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.linalg import lsqr
 from scipy.spatial import cKDTree
 
+import compare
 import continuum
 import dem
 from compare import region_mask
-from compare.measures._cosserat import (CURVATURE_HALF_WINDOW, PROFILE_COLUMNS, band_profiles,
-                               contact_sums, cosserat_comparison, cosserat_modulus,
-                               model_band_profiles, model_cosserat_modulus,
-                               plot_band_profiles, replay_rolling_moments, summary_line)
+from compare_helpers import strict_loads
+from compare.measures._cosserat import (CURVATURE_HALF_WINDOW, PROFILE_COLUMNS,
+                               band_profiles, cosserat_comparison, cosserat_modulus,
+                               dem_rolling_law, model_band_profiles, model_cosserat_modulus,
+                               model_rolling_law, model_rolling_modulus, plot_band_profiles,
+                               replay_rolling_moments, same_rolling_law, summary_line)
+from compare.measures._contact_sums import contact_sums
+from compare.pairing._comparison import _cosserat
 
 R = 0.005
 D = 2 * R
@@ -46,7 +51,8 @@ def lattice_contacts(xy):
     return i, j, 0.5 * (xy[i] + xy[j]), nrm
 
 
-def snapshot(xy, angle, contacts=None, boundary=None):
+def snapshot(xy, angle, contacts=None, boundary=None, mr=None):
+    """A snapshot of disks of radius R; ``mr`` the recorded rolling moments (N·m on i)."""
     n = len(xy)
     p = pd.DataFrame({"id": np.arange(n), "x": xy[:, 0], "y": xy[:, 1], "r": R, "angle": angle,
                       "vx": 0.0, "vy": 0.0, "omega": 0.0})
@@ -56,6 +62,8 @@ def snapshot(xy, angle, contacts=None, boundary=None):
         i, j, pt, nrm, fn, ft = contacts
         c = pd.DataFrame({"i": i, "j": j, "cx": pt[:, 0], "cy": pt[:, 1], "nx": nrm[:, 0],
                           "ny": nrm[:, 1], "fn": fn, "ft": ft})
+        if mr is not None:
+            c["mr"] = mr
     if boundary is None:  # walls one radius outside the outer disks: region_mask drops 2 d
         boundary = {"x_left": xy[:, 0].min() - R, "x_right": xy[:, 0].max() + R,
                     "y_bottom": xy[:, 1].min() - R, "y_top": xy[:, 1].max() + R}
@@ -64,7 +72,9 @@ def snapshot(xy, angle, contacts=None, boundary=None):
 
 def fake_run(snaps, **config):
     cfg = SimpleNamespace(radius_mean=R, **{"rolling": "none", **config})
-    return SimpleNamespace(config=cfg, snapshot=lambda k: snaps[k], n_snapshots=len(snaps))
+    history = pd.DataFrame({"eps22": -1e-3 * np.arange(len(snaps))})
+    return SimpleNamespace(config=cfg, snapshot=lambda k: snaps[k], n_snapshots=len(snaps),
+                           history=history)
 
 
 BAND = {"beta_deg": BETA, "xi0": 0.0, "k0": 0}
@@ -261,6 +271,7 @@ def test_model_profiles_rebuild_the_band_centre_state(model_result):
     c = int(np.argmin(np.abs(df["xi_d"].to_numpy())))
     for name in ("sigma11", "sigma22", "sigma12", "sigma21"):
         assert df[name].iloc[c] == pytest.approx(row[name], rel=1e-9, abs=1e-6)
+    np.testing.assert_array_equal(df["nu_true"], df["nu"])   # the model's disks do not overlap
     # rolling part against a direct quadrature of (1.2)'s M n_α Φ with continuum's laws
     p = continuum.ModelParams(**res.params)
     prof = res.profiles[res.profiles["increment"] == inc].reset_index(drop=True)
@@ -309,7 +320,17 @@ def test_comparison_frame_and_figure(model_result, tmp_path):
     assert summary["dem"]["modulus_roll"] == pytest.approx(math.sqrt(3) * 100.0, rel=1e-9)
     assert summary["model"]["modulus_2_14"] > 0
     line = summary_line(summary)
-    assert f"{summary['dem']['modulus_roll_over_p_d2']:.3g}" in line
+    c = summary["couple_stress"]
+    assert f"{c['dem']['modulus_roll_over_p_d2']:.3g}" in line
+    # DEM springs of 100 N·m (cap η = 1e9) against the model's 1700 N·m: labelled
+    assert not c["like_for_like"]
+    assert ("NOT like for like (DEM rolling elastic_plastic (k = 100 N·m, capped at η R_eff|f_n|, "
+            "η = 1e+09), model ms_gs (k = 1700 N·m, uncapped)): two materials, not a verdict on "
+            "(2.14)") in line
+    # the model's band-centre rolling modulus over the same (the DEM's) p d²
+    assert c["model"]["modulus_roll_band"] == pytest.approx(summary["model"]["modulus_2_14_roll"])
+    assert c["model"]["modulus_roll_band_over_p_d2"] == pytest.approx(
+        c["model"]["modulus_roll_band"] / c["p_d2"], rel=1e-12)
     fig = plot_band_profiles(df, summary)
     fig.savefig(tmp_path / "p.png")
     assert (tmp_path / "p.png").stat().st_size > 10_000
@@ -329,3 +350,105 @@ def test_tangential_displacement_of_a_planted_band_without_the_stretch():
     ref = np.array([np.mean(0.5 * jump * np.tanh(xi[np.abs(xi - c) < 0.5 * D] / w)) for c in z])
     np.testing.assert_allclose(df["u_t"], ref - ref[len(ref) // 2], atol=2e-3 * jump)
     assert np.all(df["u_t_se"] < 1e-2 * jump)   # the stretch (1e-2 × 0.1 m over a segment) is gone
+
+
+def test_model_rolling_modulus_is_the_closed_form_at_an_isotropic_microslip_state():
+    """(1.2)'s rolling part with (2.12) in microslip, M = 2 k_MS R κ·n, and the
+    isotropic Φ = N/(2π) of (1.3) (χ = 0):
+
+        μ_α = (1 − ν)/(πR) ∫₀^{2π} M n_α Φ dθ
+            = (1 − ν)/(πR) · N/(2π) · 2 k_MS R κ_β ∫ n_α n_β dθ
+            = (1 − ν)/(πR) · N/(2π) · 2 k_MS R · π κ_α = (1 − ν) N k_MS/π · κ_α,
+
+    so B_roll = s·∂μ/∂κ·s = (1 − ν) N k_MS/π along any unit s, k_GS absent
+    (no contact slides).  a(ν) with N = Z is a(ν) Z/N(ν): B scales by Z/N."""
+    p = continuum.paper_params(k_ms=300.0, k_gs=900.0)
+    eps = -1e-3 * np.eye(2)                     # isotropic compression: f^t = 0, all in microslip
+    assert np.all(continuum.regions(p, eps, np.zeros(2)).modes == continuum.MS)
+    for nu, angle in ((0.2, 0.3), (0.15, 2.0)):
+        s = np.array([math.cos(angle), math.sin(angle)])
+        n_nu = float(continuum.coordination_number(nu))
+        closed = (1 - nu) * n_nu * p.k_ms / math.pi
+        assert model_rolling_modulus(p, eps, nu, s) == pytest.approx(closed, rel=1e-12)
+        z = 4.3
+        assert model_rolling_modulus(p, eps, nu, s, coordination=z) == pytest.approx(
+            closed * z / n_nu, rel=1e-12)
+
+
+def test_interior_pressure_of_a_planted_uniform_stress():
+    sig = np.array([[-2.0e5, 3.0e4], [3.0e4, -5.0e5]])
+    xy, c = _stress_lattice(sig)
+    s1 = snapshot(xy, 0.0, c)
+    # f = (A_p/3R) σ·n on every contact: every interior disk carries σ exactly
+    assert compare.love_weber(s1, compare.region_mask(s1)).p == pytest.approx(3.5e5, rel=1e-9)
+
+
+def test_rolling_laws_like_for_like_only_when_one_uncapped_law():
+    model = model_rolling_law(continuum.paper_params())         # k_MS = k_GS = 250 N·m
+    same = dem.BiaxialConfig(contact_law="spring", rolling="ms_gs", rolling_k_ms=250.0, rolling_k_gs=250.0)
+    assert dem_rolling_law(same) == {"law": "ms_gs", "k_ms": 250.0, "k_gs": 250.0, "eta": None}
+    assert same_rolling_law(dem_rolling_law(same), model)
+    near = dataclasses.replace(same, rolling_k_ms=250.0 * (1 + 1e-12))
+    assert same_rolling_law(dem_rolling_law(near), model)
+    for bad in (dataclasses.replace(same, rolling="ms_gs_capped"),        # a cap
+                dataclasses.replace(same, rolling_k_ms=250.0 * (1 + 1e-6)),  # stiffness
+                dataclasses.replace(same, rolling_k_gs=100.0),
+                dem.BiaxialConfig(rolling="elastic_plastic", rolling_stiffness=250.0),  # always capped
+                dem.BiaxialConfig(rolling="none")):
+        assert not same_rolling_law(dem_rolling_law(bad), model), bad.rolling
+    capped = dem_rolling_law(dem.BiaxialConfig(rolling="elastic_plastic", rolling_stiffness=100.0))
+    assert capped == {"law": "elastic_plastic", "k_ms": 100.0, "k_gs": 100.0, "eta": 0.1}
+
+
+def test_comparison_against_a_model_without_band_stage_writes_both_moduli(tmp_path):
+    """A planted DEM band (uniform curvature κ along n, the model's rolling
+    law ms_gs with k = 250 N·m recorded in ``mr``) against a model that
+    stopped before bifurcating: the DEM rows and cosserat.json with both
+    rolling moduli.  On the hexagonal lattice Z = 6 = N(ν) (ν = 1 − π/(2√3),
+    the lower end of (2.16)), so the model's closed form (1 − ν) Z k/π of
+    (2.14) at the DEM's (zero) strain equals the lattice's √3 k exactly."""
+    k, kappa_n = 250.0, 2.0
+    xy = hex_lattice(40, 46)
+    i, j, pt, nrm = lattice_contacts(xy)
+    theta = kappa_n * (xy @ N_BAND)
+    c = (i, j, pt, nrm, np.full(len(i), -1.0), np.zeros(len(i)))
+    run = fake_run([snapshot(xy, 0.0, c, mr=np.zeros(len(i))),
+                    snapshot(xy, theta, c, mr=k * (theta[j] - theta[i]))],
+                   rolling="ms_gs", rolling_k_ms=k, rolling_k_gs=k, rolling_eta=0.1)
+    params = continuum.paper_params(k_ms=k, k_gs=k)
+    model = continuum.BiaxialResult(history=pd.DataFrame(), bifurcation={}, band=pd.DataFrame(),
+                                    profiles=pd.DataFrame(), stages={},
+                                    params=dataclasses.asdict(params))
+    ba = SimpleNamespace(band=SimpleNamespace(beta_deg=BETA, xi0=0.0, k0=0, k1=1))
+    profiles, cos = _cosserat(run, model, ba, {1: 0, 2: None, 3: None})
+    empty = pd.DataFrame()
+    out = compare.Comparison(stages=empty, scores=empty, path=empty, path_scores=empty, pairing={},
+                             band={}, band_profiles=profiles, cosserat=cos).save(tmp_path)
+    rows = pd.read_csv(out / "band_profiles.csv")
+    assert set(rows["source"]) == {"dem"} and len(rows) == len(profiles) > 0
+    back = strict_loads((out / "cosserat.json").read_text())
+    assert back["found"] and (back["k0"], back["k1"]) == (0, 1) and "model" not in back["summary"]
+    cs = back["summary"]["couple_stress"]
+    assert cs["Z"] == pytest.approx(6.0, rel=1e-12) and cs["N_nu"] == pytest.approx(6.0, rel=1e-9)
+    assert cs["p"] == pytest.approx(math.sqrt(3) / (2 * R), rel=1e-9)   # σ = (√3/2) f_n/R I
+    assert cs["p_d2"] == pytest.approx(cs["p"] * D * D, rel=1e-12)
+    dem_b, model_m = cs["dem"], cs["model"]
+    assert dem_b["modulus_roll"] == pytest.approx(math.sqrt(3) * k, rel=1e-9)
+    for key in ("modulus_roll_at_z", "modulus_roll_at_n", "modulus_roll_at_active_z"):
+        assert model_m[key] == pytest.approx(math.sqrt(3) * k, rel=1e-9)
+    # the affine rotation field on the lattice's own network: k Σ (ℓ·s)² / A
+    # = k (2R)² (3/2) / (2√3 R²) = √3 k, so the planted (affine) band has
+    # rotational affinity 1
+    assert dem_b["modulus_roll_affine"] == pytest.approx(math.sqrt(3) * k, rel=1e-9)
+    assert dem_b["rotational_affinity"] == pytest.approx(1.0, rel=1e-9)
+    for key in ("modulus_roll_at_z", "modulus_roll_at_n", "modulus_roll_at_active_z"):
+        assert model_m[key + "_over_p_d2"] == pytest.approx(model_m[key] / cs["p_d2"], rel=1e-12)
+    assert dem_b["modulus_roll_over_p_d2"] == pytest.approx(dem_b["modulus_roll"] / cs["p_d2"])
+    assert model_m["contact_fraction"] == pytest.approx(1.0, rel=1e-12)
+    assert cs["like_for_like"] is True
+    assert "like for like (both rolling ms_gs (k = 250 N·m, uncapped))" in back["line"]
+    assert "NOT like for like" not in back["line"] and "model: no band stage" in back["line"]
+    # NaN became null (a linear θ_p has no half-maximum width)
+    assert back["summary"]["dem"]["theta_p_fwhm_d"] is None
+    fig = plot_band_profiles(profiles, cos["summary"])
+    assert "no band stage" in fig.axes[1].get_title()

@@ -96,16 +96,18 @@ def test_tessellation_void_fraction_on_real_data(run):
 def test_dem_stage_row_matches_history(run):
     """compare.stage_row of a DEM sample over the whole specimen: the mode fractions split
     the disk–disk contacts (MS + GS = 1), and GS is dem's sliding fraction
-    of the same contacts (history.csv) to rounding."""
+    of the same contacts (history.csv) to rounding; q/p is the snapshot's
+    own (compare.love_weber), not the history's interval average."""
     h = run.history
     for k in (0, run.n_snapshots - 1):
-        row = compare.stage_row(compare.dem_sample(run.snapshot(k), exclude=0,
-                                                   q_over_p=h["q_over_p"][k]), 1)
+        s = run.snapshot(k)
+        row = compare.stage_row(compare.dem_sample(s, exclude=0), 1)
         assert set(compare.STAGE_COLUMNS) <= set(row)
         assert row["frac_MS"] + row["frac_GS"] == pytest.approx(1.0, rel=1e-12)
         assert row["frac_GS"] == pytest.approx(h["sliding_fraction"][k], rel=1e-12, abs=1e-15)
         assert row["Z"] == pytest.approx(h["Z"][k], rel=1e-12)
-        assert row["q_over_p"] == h["q_over_p"][k]
+        # q/p at the snapshot's instant: its contacts' Love–Weber stress
+        assert row["q_over_p"] == compare.love_weber(s, compare.region_mask(s, exclude=0)).q_over_p
 
 
 def test_dem_stage_without_sliding_contacts(run):
@@ -178,7 +180,8 @@ def test_recorded_rolling_moments_balance_and_the_replay_approximates_them(run):
     in a step is capped at 0), so the replayed moments approximate the
     recorded ones: correlation > 0.9 and a slope within 10 % of 1 (measured
     0.95–0.98 and 0.93–0.97), imbalance < 30 % (measured 15–27 %)."""
-    from compare.measures._cosserat import contact_sums, replay_rolling_moments
+    from compare.measures._contact_sums import contact_sums
+    from compare.measures._cosserat import replay_rolling_moments
     from compare.sources._region import region_mask
 
     def imbalance(s, m):

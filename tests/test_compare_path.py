@@ -24,7 +24,9 @@ STRAINS = [(0.0, 0.0), (0.002, -0.005), (0.005, -0.01), (0.009, -0.015)]
 
 class FakeRun:
     """A dem.Run stand-in: a square patch of a hexagonal lattice deformed
-    homogeneously by diag(ε11, ε22) at each snapshot, contacts kept."""
+    homogeneously by diag(ε11, ε22) at each snapshot, contacts kept (at the
+    midpoints, fn = −1 N); its history's q/p is not the snapshots' (the
+    path must not take it: tests/test_compare_stress.py plants both)."""
 
     def __init__(self):
         i, j = np.meshgrid(np.arange(24), np.arange(24))
@@ -43,7 +45,9 @@ class FakeRun:
                           "angle": 0.0, "vx": 0.0, "vy": 0.0, "omega": 0.0})
         d = x[self.pairs[:, 1]] - x[self.pairs[:, 0]]
         n = d / np.linalg.norm(d, axis=1)[:, None]
-        c = pd.DataFrame({"i": self.pairs[:, 0], "j": self.pairs[:, 1], "cx": 0.0, "cy": 0.0,
+        mid = 0.5 * (x[self.pairs[:, 0]] + x[self.pairs[:, 1]])
+        c = pd.DataFrame({"i": self.pairs[:, 0], "j": self.pairs[:, 1],
+                          "cx": mid[:, 0], "cy": mid[:, 1],
                           "nx": n[:, 0], "ny": n[:, 1], "fn": -1.0, "ft": 0.0, "mode": "MS",
                           "kind": "particle"})
         return dem.Snapshot(p, c)
@@ -70,7 +74,13 @@ def test_path_strain_is_the_planted_homogeneous_strain(path):
     np.testing.assert_allclose(path["eps12"], 0.0, atol=1e-12)
     np.testing.assert_allclose(path["eps_vol"], e11 + e22, atol=1e-12)
     np.testing.assert_allclose(path["eps22_boundary"], e22)
-    np.testing.assert_allclose(path["q_over_p_dem"], [0.0, 0.2, 0.3, 0.25])
+    # the DEM's q/p: the Love–Weber stress of each snapshot's contacts, not the history's
+    run = FakeRun()
+    lw = [compare.love_weber(s, compare.region_mask(s, exclude=0))
+          for s in map(run.snapshot, range(run.n_snapshots))]
+    np.testing.assert_array_equal(path["q_over_p_dem"], [s.q_over_p for s in lw])
+    np.testing.assert_array_equal(path["q_over_p_dem_se"], [s.q_over_p_se for s in lw])
+    assert np.all(np.abs(path["q_over_p_dem"] - run.history["q_over_p"])[1:] > 0.1)
     for m in compare.PATH_MEASURES:
         for curve in compare.PATH_CURVES:
             assert f"{m}_{curve}" in path

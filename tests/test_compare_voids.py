@@ -156,3 +156,174 @@ def test_power_tessellation_checks_input():
         compare.power_tessellation(np.zeros((4, 3)), np.ones(4))
     with pytest.raises(ValueError, match="radii.shape"):
         compare.power_tessellation(np.zeros((4, 2)), np.ones(3))
+
+
+# ----------------------------------------------------------------------------
+# the true void fraction: the union of overlapping disks (PowerCells.covered)
+# ----------------------------------------------------------------------------
+
+def segment_area(r, h):
+    """Area of the part of a disk of radius r beyond a chord at signed
+    distance h from its centre (−r ≤ h ≤ r)."""
+    return r * r * np.arccos(h / r) - h * np.sqrt(r * r - h * h)
+
+
+def hex_lattice_spacing(a, rows=12, cols=14):
+    j, i = (q.ravel() for q in np.mgrid[0:rows, 0:cols])
+    return np.column_stack([(i + 0.5 * (j % 2)) * a, j * 0.5 * np.sqrt(3) * a])
+
+
+@pytest.mark.parametrize("spacing", [1.9, 1.99])
+def test_overlapping_hexagonal_lattice_true_void_fraction(spacing):
+    """Equal disks of radius R at spacing a < 2R: the interior cells are
+    regular hexagons of area (√3/2)a² with apothem h = a/2 < R, the disk
+    reaching past all six edges but no vertex (a/√3 > R for a > √3 R):
+    A_cov = πR² − 6[R² acos(h/R) − h√(R² − h²)].  Both fractions to 1e-12
+    (sums of ~90 cells in double precision, lengths scaled near 1)."""
+    a = spacing * R
+    xy = hex_lattice_spacing(a)
+    v = compare.void_fraction(compare.dem_sample(disk_snapshot(xy, R, box_of(xy, R))))
+    cell = 0.5 * np.sqrt(3) * a * a
+    covered = np.pi * R**2 - 6 * segment_area(R, 0.5 * a)
+    assert v.n_cells > 60
+    assert v.cell_area == pytest.approx(v.n_cells * cell, rel=1e-12)
+    assert v.covered_area == pytest.approx(v.n_cells * covered, rel=1e-12)
+    assert v.nu_true == pytest.approx(1 - covered / cell, abs=1e-12)
+    assert v.nu == pytest.approx(1 - np.pi * R**2 / cell, abs=1e-12)     # the nominal one
+    assert v.nu_true - v.nu > 1e-3        # 6 lenses counted twice: 0.0102 and 0.0010
+    assert v.nu_true_se == pytest.approx(0.0, abs=1e-12)    # identical cells
+
+
+@pytest.mark.parametrize("spacing", [2.0, 2.1])
+def test_disjoint_disks_true_equals_nominal(spacing):
+    """Touching (a = 2R) or separated disks: no overlap, ν_true = ν and the
+    covered area is Σπr² (1e-12: the chords are tangent or miss the disk)."""
+    xy = hex_lattice_spacing(spacing * R)
+    v = compare.void_fraction(compare.dem_sample(disk_snapshot(xy, R, box_of(xy, R))))
+    assert v.nu_true == pytest.approx(v.nu, abs=1e-12)
+    assert v.covered_area == pytest.approx(v.disk_area, rel=1e-12)
+    assert v.nu_true_se == pytest.approx(v.se_nu, abs=1e-12)
+
+
+def lens_area(r1, r2, d):
+    """Area of the intersection of two disks at distance d (|r1 − r2| < d < r1 + r2)."""
+    return (r1**2 * np.arccos((d * d + r1**2 - r2**2) / (2 * d * r1))
+            + r2**2 * np.arccos((d * d + r2**2 - r1**2) / (2 * d * r2))
+            - 0.5 * np.sqrt((-d + r1 + r2) * (d + r1 - r2) * (d - r1 + r2) * (d + r1 + r2)))
+
+
+@pytest.mark.parametrize("r2, dist", [(0.8, 1.5), (0.5, 0.7)])
+def test_two_overlapping_disks_cover_their_union(r2, dist):
+    """Disks 1 (radius R) and 2 (r2 R) at distance dist R, inside a ring of 12
+    disks of radius 0.3 R on a circle of radius 5 R, whose radical axes with
+    1 and 2 lie more than 1.2 R beyond them (t = (D² + r² − 0.09R²)/(2D) for
+    D ≥ 4.2 R): the two cells are bounded, hold both disks, and meet on the
+    radical axis at t1 = (d² + r1² − r2²)/(2d) from centre 1.  So A_cov,1 =
+    πr1² − seg_1(t1), A_cov,2 = seg_2(t1 − d) beyond the axis, and their sum is
+    the union π r1² + π r2² − lens.  In the second case r1² − r2² > d²: centre
+    2 lies beyond the axis, outside its own cell (a signed fan)."""
+    r1, r2, d = R, r2 * R, dist * R
+    th = np.arange(12) * np.pi / 6
+    ring = 5 * R * np.column_stack([np.cos(th), np.sin(th)])
+    xy = np.vstack([[-0.5 * d, 0.0], [0.5 * d, 0.0], ring])
+    cells = compare.power_tessellation(xy, np.concatenate([[r1, r2], np.full(12, 0.3 * R)]))
+    assert cells.bounded[:2].all() and not cells.bounded[2:].any()
+    t1 = (d * d + r1**2 - r2**2) / (2 * d)
+    assert (t1 > d) == (dist == 0.7)
+    # sums of a few fan pieces, lengths scaled near 1: 1e-12 relative
+    np.testing.assert_allclose(cells.covered[:2], [np.pi * r1**2 - segment_area(r1, t1),
+                                                   segment_area(r2, t1 - d)], rtol=1e-12)
+    union = np.pi * (r1**2 + r2**2) - lens_area(r1, r2, d)
+    assert cells.covered[0] + cells.covered[1] == pytest.approx(union, rel=1e-12)
+
+
+def test_true_void_fraction_against_monte_carlo():
+    """Polydisperse disks (radii 0.45–0.65 s, centres ≥ 0.7 s apart: 89
+    overlapping pairs, depths up to 0.77 of the smaller radius, a few points
+    in three disks): the uncovered fraction of uniform points in the 36
+    bounded interior cells (owner = argmin of the power distance; uncovered
+    when that minimum is > 0, i.e. no disk holds the point) against ν_true,
+    pooled and per cell.  Given the points' count in the cells the uncovered
+    count is binomial: |MC − ν_true| ≤ 4 SE pooled (measured −0.4 SE, with
+    7e5 points; the nominal ν is 300 SE off); per cell (≥ 1.4e4 points
+    each) ≤ 4.5 SE, which 36 exact cells all pass with probability 0.9998
+    (measured max 2.2)."""
+    rng = np.random.default_rng(7)
+    xy, r, _ = periodic_polydisperse(rng, n_side=8, length=0.08, jitter=0.15, radii=(0.45, 0.65))
+    cells = compare.power_tessellation(xy, r)
+    lo, hi = xy.min(axis=0), xy.max(axis=0)
+    # bounded cells inside the box of the centres (a hull disk's cell can be long)
+    out = np.max(np.column_stack([lo - cells.vertices, cells.vertices - hi]), axis=1)
+    use = cells.bounded & (cells.cell_max(out) <= 0)
+    nu_true = 1 - np.sum(cells.covered[use]) / np.sum(cells.area[use])
+    nu_nominal = 1 - np.sum(np.pi * r[use] ** 2) / np.sum(cells.area[use])
+    owner, pw = [], []
+    for _ in range(20):
+        x = rng.uniform(lo, hi, (50_000, 2))
+        pd2 = np.sum((x[:, None, :] - xy[None, :, :]) ** 2, axis=2) - r**2
+        owner.append(np.argmin(pd2, axis=1))
+        pw.append(np.min(pd2, axis=1))
+    owner, pw = np.concatenate(owner), np.concatenate(pw)
+    inside = use[owner]
+    n_in = int(inside.sum())
+    p = np.count_nonzero(inside & (pw > 0)) / n_in
+    se = np.sqrt(nu_true * (1 - nu_true) / n_in)
+    assert abs(p - nu_true) <= 4 * se
+    assert abs(p - nu_nominal) > 20 * se        # the nominal one is far off here
+    k = np.flatnonzero(use)
+    n_k = np.bincount(owner[inside], minlength=len(xy))[k]
+    cov_k = np.bincount(owner[inside & (pw <= 0)], minlength=len(xy))[k]
+    f = cells.covered[k] / cells.area[k]
+    z = (cov_k - n_k * f) / np.sqrt(n_k * f * (1 - f))
+    assert np.max(np.abs(z)) <= 4.5
+
+
+def test_model_true_void_fraction_is_its_nu():
+    """The model's disks do not overlap: ν_true = ν, along the path too."""
+    import continuum
+    s = compare.model_sample(continuum.paper_params(), np.diag([0.002, -0.004]), nu=0.21, grid=72)
+    v = compare.void_fraction(s)
+    assert v.nu_true == v.nu == 0.21
+    m = compare.path_measures(s)
+    assert m["nu_true"] == m["nu"] == (0.21, 0.0)
+
+
+def test_path_measures_give_the_dem_true_void_fraction():
+    """The overlapping lattice (a = 1.9 R) along the path: (ν_true, its SE)."""
+    from scipy.spatial import cKDTree
+    a = 1.9 * R
+    xy = hex_lattice_spacing(a)
+    i, j = cKDTree(xy).query_pairs(1.01 * a, output_type="ndarray").T
+    nrm = (xy[j] - xy[i]) / a
+    c = pd.DataFrame({"i": i, "j": j, "cx": 0.5 * (xy[i, 0] + xy[j, 0]),
+                      "cy": 0.5 * (xy[i, 1] + xy[j, 1]), "nx": nrm[:, 0], "ny": nrm[:, 1],
+                      "fn": -1.0, "ft": 0.0})
+    s = compare.dem_sample(disk_snapshot(xy, R, box_of(xy, R), c))
+    v = compare.void_fraction(s)
+    m = compare.path_measures(s)
+    assert m["nu_true"] == (v.nu_true, v.nu_true_se)
+    assert m["nu"] == (v.nu, v.se_nu)
+    assert "nu_true" in compare.PATH_MEASURES
+    assert compare.DEFAULT_TOLERANCES["nu_true"] == compare.DEFAULT_TOLERANCES["nu"]
+
+
+def test_band_profiles_true_void_fraction_per_strip():
+    """Strips across a band in the overlapping lattice (a = 1.9 R, identical
+    cells): every strip's nu_true is the lattice's closed form, nu the
+    nominal one (1e-12), and the SE over segments 0."""
+    from types import SimpleNamespace
+    from compare.measures._cosserat import band_profiles
+    a = 1.9 * R
+    xy = hex_lattice_spacing(a, rows=40, cols=40)
+    s = disk_snapshot(xy, R, box_of(xy, R))
+    run = SimpleNamespace(config=SimpleNamespace(radius_mean=R, rolling="none"),
+                          snapshot=lambda k: s, n_snapshots=2)
+    band = {"beta_deg": 30.0, "xi0": float(np.mean(xy @ [-0.5, np.sqrt(3) / 2])), "k0": 0}
+    df = band_profiles(run, band, 0, 1, half_width=4.0)
+    cell = 0.5 * np.sqrt(3) * a * a
+    covered = np.pi * R**2 - 6 * segment_area(R, 0.5 * a)
+    ok = df["n_particles"] > 0
+    assert ok.sum() >= 5
+    np.testing.assert_allclose(df.loc[ok, "nu_true"], 1 - covered / cell, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(df.loc[ok, "nu"], 1 - np.pi * R**2 / cell, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(df.loc[ok, "nu_true_se"].dropna(), 0.0, atol=1e-12)

@@ -1,5 +1,5 @@
-"""Measures: fabric, forces, voids, local strain, shear band, contact
-kinematics (import sources only).  Every contact measure takes a
+"""Measures: fabric, forces, voids, the stress at a snapshot's instant,
+local strain, shear band, contact kinematics (import sources only).  Every contact measure takes a
 :class:`compare.Sample`."""
 
 from ._band import (BAND_STRIP_WIDTH, FWHM_PER_SIGMA, LOCALISATION_ONSET, PERSIST_ANGLE,
@@ -15,6 +15,7 @@ from ._forces import ForceAnisotropy, force_anisotropy, q_over_p_from_anisotropy
 from ._kinematics import KINEMATICS_COLUMNS, ContactKinematics, contact_kinematics
 from ._strain import (NEIGHBOUR_RADIUS, LocalStrain, homogeneous_strain, local_strain,
                       region_strain, relative_rotation, shear_strain, snapshot_strain)
+from ._stress import SnapshotStress, love_weber
 from ._voids import PowerCells, VoidFraction, power_tessellation, void_fraction
 
 __all__ = ["BAND_STRIP_WIDTH", "FWHM_PER_SIGMA", "LOCALISATION_ONSET", "PERSIST_ANGLE",
@@ -27,6 +28,6 @@ __all__ = ["BAND_STRIP_WIDTH", "FWHM_PER_SIGMA", "LOCALISATION_ONSET", "PERSIST_
            "NEIGHBOUR_RADIUS", "LocalStrain", "local_strain", "relative_rotation",
            "shear_strain", "snapshot_strain", "homogeneous_strain", "region_strain",
            "KINEMATICS_COLUMNS", "ContactKinematics", "contact_kinematics", "PowerCells", "VoidFraction",
-           "power_tessellation", "void_fraction",
+           "power_tessellation", "void_fraction", "SnapshotStress", "love_weber",
            "band_profiles", "cosserat_comparison", "cosserat_modulus", "model_band_profiles",
            "plot_band_profiles", "cosserat_summary_line"]

@@ -51,6 +51,7 @@ from scipy.optimize import curve_fit
 from scipy.special import erf
 
 from ._strain import NEIGHBOUR_RADIUS, _aligned, local_strain
+from ._stress import run_q_over_p
 
 __all__ = ["LOCALISATION_ONSET", "PERSIST_ANGLE", "PERSIST_SHIFT", "STRIP_WIDTH",
            "BAND_STRIP_WIDTH", "PLATEN_EXCLUSION", "FWHM_PER_SIGMA", "SHUFFLES",
@@ -97,6 +98,13 @@ def _normal(beta: float) -> np.ndarray:
 
 def _as_dict(obj) -> dict:
     return {f.name: getattr(obj, f.name) for f in fields(obj)}
+
+
+def _from_dict(cls, d: dict):
+    """Inverse of :func:`_as_dict`: a float field read as None (a NaN in
+    strict JSON is written null) is NaN again."""
+    return cls(**{f.name: math.nan if f.type == "float" and d[f.name] is None else d[f.name]
+                  for f in fields(cls) if f.name in d})
 
 
 @dataclass(frozen=True)
@@ -175,6 +183,10 @@ class StrainWindow:
     def to_dict(self) -> dict:
         return _as_dict(self)
 
+    @classmethod
+    def from_dict(cls, d: dict):
+        return _from_dict(cls, d)
+
 
 @dataclass(frozen=True)
 class ShearBand:
@@ -210,6 +222,10 @@ class ShearBand:
     def to_dict(self) -> dict:
         return _as_dict(self)
 
+    @classmethod
+    def from_dict(cls, d: dict):
+        return _from_dict(cls, d)
+
 
 @dataclass(frozen=True)
 class BandAnalysis:
@@ -222,7 +238,9 @@ class BandAnalysis:
     band : :class:`ShearBand`
         The band after the peak.
     peak_q_over_p, peak_axial_strain : float
-        max q/p of the run's history and −ε₂₂ there.
+        max over the snapshots of q/p at each snapshot's instant (by
+        default the interior Love–Weber q/p, :func:`compare.love_weber`)
+        and the boundary −ε₂₂ of that snapshot (``band.k0``).
     window : float
         Requested window of axial strain.
     localisation_onset, strip_width_d, band_strip_width_d, neighbour_radius_d
@@ -248,6 +266,14 @@ class BandAnalysis:
         out["onset"] = None if self.onset is None else self.onset.to_dict()
         out["band"] = self.band.to_dict()
         return out
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "BandAnalysis":
+        """Inverse of :meth:`to_dict` (of its strict-JSON text: a null float is NaN)."""
+        windows = tuple(StrainWindow.from_dict(w) for w in d["windows"])
+        onset = None if d["onset"] is None else StrainWindow.from_dict(d["onset"])
+        return _from_dict(cls, {**d, "windows": windows, "onset": onset,
+                                "band": ShearBand.from_dict(d["band"])})
 
 
 def strip_profile(xi, value, d: float, width: int) -> tuple[np.ndarray, np.ndarray]:
@@ -482,24 +508,29 @@ def localisation_onset(windows, d: float, threshold: float = LOCALISATION_ONSET,
     return None
 
 
-def analyse_band(run, window: float = 0.01, seed: int = 0) -> BandAnalysis:
+def analyse_band(run, window: float = 0.01, seed: int = 0, q_over_p=None) -> BandAnalysis:
     """Band scans of a whole biaxial run.
 
     ``run``: a :class:`dem.Run` or anything with ``history`` (a DataFrame
-    with ``eps22`` and ``q_over_p`` per snapshot), ``config``
+    with ``eps22`` per snapshot), ``config``
     (``radius_mean``, m; ``output_every``, axial strain between snapshots),
     ``n_snapshots`` and ``snapshot(k)`` (particles id, x, y, angle; boundary
     ``y_bottom``, ``y_top``).  ``window``: axial strain per window (rounded
     to a whole number of snapshots, at least one); ``seed``: of the
     generator that shuffles the fields (:data:`SHUFFLES` permutations per
-    window, then as many for the band).  The mean diameter is d = 2 · radius_mean.
+    window, then as many for the band); ``q_over_p``: q/p at each
+    snapshot's instant (n_snapshots,), by default
+    :func:`~compare.measures._stress.run_q_over_p` (Love–Weber over the
+    interior region, which needs the snapshots' contacts; the history's q/p
+    averages the interval before each snapshot and is not used).  The mean
+    diameter is d = 2 · radius_mean.
 
     1. For consecutive windows k0 → k0 + step, the incremental
        :func:`~compare._strain.local_strain` γ of the disks away from the
        platens, :func:`band_scan` with :data:`STRIP_WIDTH` d strips and the
        means of :data:`SHUFFLES` :func:`shuffled_scan` → :class:`StrainWindow`.
     2. :func:`localisation_onset` of the windows.
-    3. From the snapshot of peak q/p to the last one: the accumulated γ,
+    3. From the snapshot of peak ``q_over_p`` to the last one: the accumulated γ,
        :func:`band_scan` with :data:`BAND_STRIP_WIDTH` d strips, its shuffled
        references and :func:`displacement_width` → :class:`ShearBand`.
     """
@@ -527,7 +558,9 @@ def analyse_band(run, window: float = 0.01, seed: int = 0) -> BandAnalysis:
         _, _, _, res, ref = scan(k0, k1, STRIP_WIDTH)
         windows.append(StrainWindow(**res.to_dict(), k0=k0, k1=k1, eps_from=float(eps[k0]),
                                     eps_to=float(eps[k1]), **ref))
-    q = h["q_over_p"].to_numpy()
+    q = run_q_over_p(run) if q_over_p is None else np.asarray(q_over_p, dtype=float)
+    if q.shape != (run.n_snapshots,):
+        raise ValueError(f"q_over_p.shape = {q.shape}; expected ({run.n_snapshots},), one per snapshot")
     kpk = int(np.nanargmax(q))
     onset = localisation_onset(windows, d)
     k0, k1 = kpk, run.n_snapshots - 1

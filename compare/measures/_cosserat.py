@@ -25,7 +25,8 @@ Fields of a strip (DEM, interval k0 → k1; static fields at k1):
   (h²/10) θ_p'''(ξ) to leading order (h the half-window): −5 % at the
   centre of θ_p = A tanh(ξ/w) with w = 2h.
 * nu: 1 − Σπr²/ΣA_cell over the power cells of the strip's disks
-  (:func:`compare.power_tessellation`).
+  (:func:`compare.power_tessellation`); nu_true: 1 − ΣA_cov/ΣA_cell, the
+  union of the disks in those cells (:attr:`compare.PowerCells.covered`).
 * sigma_αβ = Σ_p Σ_c f_α l_β / Σ_p A_p (N/m), the cell-weighted mean of the
   particle stress of (1.1) (the cluster of a disk is its cell): f the force
   on disk p at contact c (boundary contacts included), l = x_c − x_p;
@@ -59,6 +60,13 @@ moment on i, −mr on j, N·m) and :func:`band_profiles` uses them; for runs
 written before the column existed (``mr`` NaN) it falls back to
 :func:`replay_rolling_moments`, an estimate from the snapshot sequence.
 
+Like for like.  :func:`cosserat_comparison`'s ``couple_stress`` puts the
+DEM band's rolling modulus beside the model's (2.14) rolling modulus at the
+DEM's own state (:func:`model_rolling_modulus`: its strain, ν, and N = Z),
+both over one p d² (the DEM interior's p), with both rolling laws
+(:func:`dem_rolling_law`, :func:`model_rolling_law`) and whether they are
+one (:func:`same_rolling_law`); only then is the comparison a test of (2.14).
+
 References: Lätzel, Luding & Herrmann (2000), Granular Matter 2, 123–135
 (coarse-grained curvature and couple stress of a 2D shear cell); Kruyt
 (2003), Int. J. Solids Struct. 40, 511–534 (discrete Cosserat statics);
@@ -69,24 +77,30 @@ Ehlers, Ramm, Diebels & d'Addetta (2003), Int. J. Solids Struct. 40,
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 import pandas as pd
 
 import continuum
-from continuum._appendix import coefficients
-from continuum._regions import mode_regions
-from continuum._tensors import EPS
+import dem
+from continuum import EPS, coefficients, mode_regions
 
 from ..sources._region import DEFAULT_EXCLUDE, ids_to_index, region_mask
-from ._strain import _aligned, local_strain, shear_strain
-from ._voids import power_tessellation
+from ..sources._samples import dem_sample
+from ._contact_sums import contact_sums, recorded_rolling_moments
+from ._fabric import fabric
+from ._strain import _aligned, local_strain, region_strain, shear_strain
+from ._stress import love_weber
+from ._voids import interior_cells, power_tessellation, void_fraction
 
 __all__ = ["CURVATURE_HALF_WINDOW", "SEGMENT_LENGTH", "PROFILE_HALF_WIDTH", "PROFILE_COLUMNS",
-           "ContactSums", "contact_sums", "curvature_fit", "band_profiles",
+           "curvature_fit", "band_profiles",
            "model_band_profiles", "cosserat_modulus", "model_cosserat_modulus",
-           "replay_rolling_moments", "cosserat_comparison", "summary_line", "plot_band_profiles"]
+           "model_rolling_modulus", "dem_rolling_law", "model_rolling_law", "same_rolling_law",
+           "replay_rolling_moments", "cosserat_comparison", "summary_line", "couple_stress_line",
+           "like_for_like_label",
+           "plot_band_profiles"]
 
 #: mean diameters: half-width h of the window of the curvature fit
 CURVATURE_HALF_WINDOW = 1.5
@@ -96,72 +110,9 @@ SEGMENT_LENGTH = 10.0
 PROFILE_HALF_WIDTH = 12.0
 #: value columns of :func:`band_profiles` (each but xi_d, n_particles has a ``_se``)
 PROFILE_COLUMNS = ("xi_d", "u_t", "gamma", "theta_p", "omega", "theta_rel", "kappa", "nu",
-                   "sigma11", "sigma22", "sigma12", "sigma21", "sigma_anti",
+                   "nu_true", "sigma11", "sigma22", "sigma12", "sigma21", "sigma_anti",
                    "m1", "m2", "m1_roll", "m2_roll", "n_particles")
 _MIN_PER_SEGMENT = 3  # disks of a strip in a segment for the segment to count
-
-
-@dataclass(frozen=True, eq=False)
-class ContactSums:
-    """Per-disk sums over its contacts (rows of ``snapshot.particles``).
-
-    stress_area (N, 2, 2): Σ_c f_α l_β, N·m; torque (N,): Σ_c l×f, N·m;
-    couple_force, couple_roll (N, 2): Σ_c l_α (l×f) and Σ_c l_α M^c, N·m²;
-    rolling (N,): Σ_c M^c, N·m.
-    """
-
-    stress_area: np.ndarray
-    torque: np.ndarray
-    couple_force: np.ndarray
-    couple_roll: np.ndarray
-    rolling: np.ndarray
-
-
-def contact_sums(snapshot, rolling_moment=None) -> ContactSums:
-    """Sums over the contacts of each disk of a snapshot: the numerators of
-    the strip stress (1.1) and couple stress (1.2) (see the module text).
-
-    Contacts (dem.Snapshot: force fn n + ft t that j exerts on i,
-    t = (−ny, nx), at the point (cx, cy)) count for i with f and for j with
-    −f; boundary contacts (j < 0) for i only.  ``rolling_moment`` (C,), N·m:
-    the moment on i (−it on j) per contact row; None: the contacts column
-    ``mr`` if it is recorded (present and finite), else zero.
-    """
-    P, C = snapshot.particles, snapshot.contacts
-    ids = P["id"].to_numpy()
-    n = len(P)
-    xp = P[["x", "y"]].to_numpy(dtype=float)
-    if rolling_moment is None:
-        rolling_moment = _recorded(C)
-        if rolling_moment is None:
-            rolling_moment = np.zeros(len(C))
-    mr = np.asarray(rolling_moment, dtype=float)
-    if mr.shape != (len(C),):
-        raise ValueError(f"rolling_moment.shape = {mr.shape}; expected ({len(C)},), one per contact row")
-    cij = C[["i", "j"]].to_numpy()
-    nrm = C[["nx", "ny"]].to_numpy(dtype=float)
-    tng = np.column_stack([-nrm[:, 1], nrm[:, 0]])
-    f = C["fn"].to_numpy(dtype=float)[:, None] * nrm + C["ft"].to_numpy(dtype=float)[:, None] * tng
-    pt = C[["cx", "cy"]].to_numpy(dtype=float)
-    ii = ids_to_index(ids, cij[:, 0], "contacts.i")
-    pair = cij[:, 1] >= 0
-    jj = ids_to_index(ids, cij[pair, 1], "contacts.j")
-    # one row per contact side: (disk, lever, force on it, rolling moment on it)
-    disk = np.concatenate([ii, jj])
-    lev = np.concatenate([pt - xp[ii], pt[pair] - xp[jj]])
-    force = np.concatenate([f, -f[pair]])
-    roll = np.concatenate([mr, -mr[pair]])
-    torque = lev[:, 0] * force[:, 1] - lev[:, 1] * force[:, 0]
-
-    def per_disk(w):
-        return np.bincount(disk, weights=w, minlength=n)
-
-    sa = np.stack([np.stack([per_disk(force[:, a] * lev[:, b]) for b in range(2)], -1)
-                   for a in range(2)], -2)
-    return ContactSums(stress_area=sa, torque=per_disk(torque),
-                       couple_force=np.column_stack([per_disk(lev[:, a] * torque) for a in range(2)]),
-                       couple_roll=np.column_stack([per_disk(lev[:, a] * roll) for a in range(2)]),
-                       rolling=per_disk(roll))
 
 
 def curvature_fit(xi, theta, centres, half_window, group=None, n_groups: int = 1):
@@ -256,15 +207,6 @@ def _band_geometry(band):
     return math.radians(float(get("beta_deg"))), float(get("xi0")), int(get("k0"))
 
 
-def _recorded(contacts):
-    """The contacts column ``mr`` (N·m) if it is recorded, else None: absent,
-    or NaN (dem fills it with NaN in runs written before it existed)."""
-    if "mr" not in contacts.columns:
-        return None
-    mr = contacts["mr"].to_numpy(dtype=float)
-    return mr if np.isfinite(mr).all() else None
-
-
 def _rolling_moments(run, k1: int, rolling):
     """(moments on i of snapshot k1's contacts (C,), label) for ``rolling``:
     "replay" (the recorded ``mr`` column, else :func:`replay_rolling_moments`
@@ -277,7 +219,7 @@ def _rolling_moments(run, k1: int, rolling):
     s1 = run.snapshot(k1)
     if rolling == "none":
         return np.zeros(s1.n_contacts), "none"
-    mr = _recorded(s1.contacts)
+    mr = recorded_rolling_moments(s1.contacts)
     if mr is not None:
         return mr, "recorded (contacts column mr)"
     if getattr(run.config, "rolling", "none") == "elastic_plastic":
@@ -348,7 +290,8 @@ def band_profiles(run, band, k0: int, k1: int, *, strip: float = 1.0, rolling="r
     st_num = np.concatenate([sums.stress_area.reshape(-1, 4)[rows1],
                              sums.couple_roll[rows1] + sums.couple_force[rows1],
                              sums.couple_roll[rows1], (area - math.pi * r * r)[:, None]], axis=1)
-    st_num = np.column_stack([st_num, 0.5 * (st_num[:, 1] - st_num[:, 2])])  # ½(σ12 − σ21)
+    st_num = np.column_stack([st_num, 0.5 * (st_num[:, 1] - st_num[:, 2]),  # ½(σ12 − σ21)
+                              area - cells.covered[rows1]])
     sv, sse, _ = _strip_ratio(si[u], seg[u], st_num[u], area[u], K, n_segs)
     kap, kap_seg, _ = curvature_fit(xi[u], theta[u], centres * d, CURVATURE_HALF_WINDOW * d,
                                     seg[u], n_segs)
@@ -360,6 +303,7 @@ def band_profiles(run, band, k0: int, k1: int, *, strip: float = 1.0, rolling="r
         out[name + "_se"] = kse[:, c]
     out["kappa"], out["kappa_se"] = kap, _segment_se(kap_seg)
     out["nu"], out["nu_se"] = sv[:, 8], sse[:, 8]
+    out["nu_true"], out["nu_true_se"] = sv[:, 10], sse[:, 10]
     for c, name in enumerate(("sigma11", "sigma12", "sigma21", "sigma22")):
         out[name], out[name + "_se"] = sv[:, c], sse[:, c]
     out["sigma_anti"], out["sigma_anti_se"] = sv[:, 9], sse[:, 9]
@@ -436,6 +380,7 @@ def model_band_profiles(result, increment: int | None = None) -> pd.DataFrame:
     out = {"xi_d": p["y_d"].to_numpy(dtype=float), "u_t": p["u_t"].to_numpy(dtype=float),
            "gamma": shear_strain(sym), "theta_p": theta, "omega": omega,
            "theta_rel": theta - omega, "kappa": p["curvature"].to_numpy(dtype=float), "nu": nu,
+           "nu_true": nu,
            "sigma11": st.sigma[:, 0, 0], "sigma22": st.sigma[:, 1, 1],
            "sigma12": st.sigma[:, 0, 1], "sigma21": st.sigma[:, 1, 0],
            "sigma_anti": 0.5 * (st.sigma[:, 0, 1] - st.sigma[:, 1, 0]),
@@ -462,6 +407,142 @@ def model_cosserat_modulus(result, increment: int | None = None) -> dict:
     roll = _t_roll(params, reg)
     return {"modulus": a * float(sn @ full @ sn), "modulus_roll": a * float(sn @ roll @ sn),
             "nu": float(nu[c]), "increment": int(p["increment"].iloc[0])}
+
+
+def model_rolling_modulus(params, eps, nu: float, normal, coordination: float | None = None) -> float:
+    """The model's rolling modulus B_roll = a(ν) s·T_roll·s of (2.14) (N·m)
+    at strain ``eps`` (2, 2), κ = 0, void ratio ``nu`` along the unit
+    ``normal`` s (a band normal): T_roll the Appendix's T without its R²k^t
+    term (:func:`_t_roll`, k_MS on the microslip and k_GS on the gross-slip
+    directions of (2.11)–(2.12)), a(ν) = (1 − ν) N/(2πR) of (2.15) with
+    N = N(ν) of (2.16), or N = ``coordination`` (e.g. a DEM's Z) when given.
+    Isotropic and all in microslip: (1 − ν) N k_MS/π."""
+    reg = continuum.regions(params, eps, np.zeros(2))
+    a = float(continuum.a_factor(nu, params.R))
+    if coordination is not None:
+        a *= float(coordination) / float(continuum.coordination_number(nu))
+    s = np.asarray(normal, dtype=float)
+    return a * float(s @ _t_roll(params, reg) @ s)
+
+
+def affine_rolling_modulus(snapshot, mask, normal, law: dict) -> float:
+    """The rolling modulus of the DEM's own contact network under an affine
+    rotation field (N·m): every disk turned by θ = κ x·s (s the unit
+    ``normal``), so that the rolling spring of a compressive disk–disk
+    contact carries M = k κ (x_j − x_i)·s on i (k = the ``law``'s k_GS on a
+    sliding contact, k_MS otherwise; :func:`dem_rolling_law`; no cap), and
+    B = s·m/κ with m the couple stress Σ_p Σ_c l M / Σ_p A_p of the strips
+    (:func:`compare.measures._contact_sums.contact_sums`) over the interior
+    cells of ``mask``.  A uniform-rotation (Voigt) estimate on the real
+    packing: the measured B over it is the band's rotational affinity.
+    Hexagonal lattice of equal disks: √3 k."""
+    P, C = snapshot.particles, snapshot.contacts
+    ids = P["id"].to_numpy()
+    xy = P[["x", "y"]].to_numpy(dtype=float)
+    s = np.asarray(normal, dtype=float)
+    pair = (C["kind"].to_numpy() == "particle") & (C["fn"].to_numpy(dtype=float) < 0)
+    moment = np.zeros(len(C))
+    ii = ids_to_index(ids, C["i"].to_numpy()[pair], "contacts.i")
+    jj = ids_to_index(ids, C["j"].to_numpy()[pair], "contacts.j")
+    sliding = np.isin(C["mode"].to_numpy()[pair].astype(str), ("GS+", "GS-"))
+    k = np.where(sliding, law["k_gs"], law["k_ms"])
+    moment[pair] = k * ((xy[jj] - xy[ii]) @ s)
+    sums = contact_sums(snapshot, moment)
+    cells, use = interior_cells(snapshot, mask)
+    return float(s @ sums.couple_roll[use].sum(axis=0)) / float(cells.area[use].sum())
+
+
+def dem_rolling_law(config) -> dict:
+    """The DEM's rolling law (a :class:`dem.BiaxialConfig`, docs/dem.md) as
+    ``{"law", "k_ms", "k_gs", "eta"}``: k in N·m/rad on a sticking
+    (``k_ms``) and a sliding (``k_gs``) contact, ``eta`` the cap
+    η R_eff |f_n| (None: uncapped).  ``none``: 0, 0; ``elastic_plastic``:
+    one spring k_r whatever the contact does, always capped; ``ms_gs``:
+    the model's (2.11)–(2.12), uncapped; ``ms_gs_capped``: capped.  The
+    viscous rolling damping is left out (no moment at quasi-static rates)."""
+    law = getattr(config, "rolling", "none")
+    if law == "none":
+        return {"law": law, "k_ms": 0.0, "k_gs": 0.0, "eta": None}
+    if law == "elastic_plastic":
+        k = float(config.rolling_stiffness_resolved)
+        return {"law": law, "k_ms": k, "k_gs": k, "eta": float(config.rolling_eta)}
+    if law in ("ms_gs", "ms_gs_capped"):
+        return {"law": law, "k_ms": float(config.rolling_k_ms), "k_gs": float(config.rolling_k_gs),
+                "eta": float(config.rolling_eta) if law == "ms_gs_capped" else None}
+    raise ValueError(f"rolling = {law!r}; expected none, elastic_plastic, ms_gs or ms_gs_capped")
+
+
+def model_rolling_law(params) -> dict:
+    """The model's rolling law (2.11)–(2.12) in the form of :func:`dem_rolling_law`:
+    ``ms_gs`` with its k_MS, k_GS (N·m), uncapped."""
+    return {"law": "ms_gs", "k_ms": float(params.k_ms), "k_gs": float(params.k_gs), "eta": None}
+
+
+def same_rolling_law(a: dict, b: dict, rtol: float = 1e-9) -> bool:
+    """Whether two rolling laws (:func:`dem_rolling_law`) are one: the same
+    law, no cap on either, k_ms and k_gs equal within ``rtol`` relative."""
+    return (a["law"] == b["law"] and a["eta"] is None and b["eta"] is None
+            and all(math.isclose(a[k], b[k], rel_tol=rtol, abs_tol=0.0) for k in ("k_ms", "k_gs")))
+
+
+def _couple_stress(dem_run, params, dem_df, k1: int, band_roll=None) -> dict:
+    """The couple stress like for like: the DEM band's rolling modulus and the
+    model's (2.14) expectation at the DEM's own state at snapshot ``k1``,
+    over one p d² (the DEM interior's p at k1, d the DEM's mean diameter).
+
+    The DEM's state: the interior region's best-fit strain from snapshot 0
+    (:func:`compare.region_strain`, symmetric part, as the path comparison),
+    κ = 0, its ν (:func:`compare.void_fraction`) and Z (active contacts,
+    :func:`compare.fabric`) at k1.  The model's expectation three ways:
+    with N = Z (``at_z``: the DEM's active contacts, on which the model's
+    own contact loss at that strain then acts a second time), with N such
+    that the model's active contacts equal the DEM's Z (``at_active_z``:
+    N = Z / the model's contact fraction) and with N(ν) (``at_n``).  Beside
+    the DEM band's measured B_roll, :func:`affine_rolling_modulus` of the
+    DEM's own network at k1 (interior region) and their ratio, the band's
+    rotational affinity.  ``band_roll``: the model's (2.14) rolling modulus
+    at its own band centre (N·m), when it has a band stage."""
+    s0, s1 = dem_run.snapshot(0), dem_run.snapshot(k1)
+    H = region_strain(s0, s1, region_mask(s0))
+    eps = 0.5 * (H + H.T)
+    sample = dem_sample(s1)
+    nu, z = float(void_fraction(sample).nu), float(fabric(sample).Z)
+    p = love_weber(s1, region_mask(s1)).p
+    d = float(dem_df.attrs["d"])
+    pd2 = p * d * d
+
+    def over(x):
+        return x / pd2 if pd2 > 0 else float("nan")
+
+    beta_deg = float(dem_df.attrs["beta_deg"])
+    normal = np.array([-math.sin(math.radians(beta_deg)), math.cos(math.radians(beta_deg))])
+    b, b_se = cosserat_modulus(dem_df, beta_deg, part="roll")
+    at_z = model_rolling_modulus(params, eps, nu, normal, coordination=z)
+    at_n = model_rolling_modulus(params, eps, nu, normal)
+    # the directions the model keeps in contact at that strain (Φ-weighted)
+    active = float(continuum.stress(params, eps, np.zeros(2)).n_active
+                   / continuum.coordination_number(params.nu0))
+    at_active = model_rolling_modulus(params, eps, nu, normal, coordination=z / active)
+    dem_law, model_law = dem_rolling_law(dem_run.config), model_rolling_law(params)
+    affine = affine_rolling_modulus(s1, region_mask(s1), normal, dem_law)
+    lo, hi = continuum.NU_RANGE
+    model = {"modulus_roll_at_z": at_z, "modulus_roll_at_n": at_n,
+             "modulus_roll_at_z_over_p_d2": over(at_z), "modulus_roll_at_n_over_p_d2": over(at_n),
+             "modulus_roll_at_active_z": at_active,
+             "modulus_roll_at_active_z_over_p_d2": over(at_active),
+             "contact_fraction": active, "rolling_law": model_law}
+    if band_roll is not None:
+        model.update({"modulus_roll_band": band_roll, "modulus_roll_band_over_p_d2": over(band_roll)})
+    return {"k1": int(k1), "p": p, "d": d, "p_d2": pd2,
+            "eps": [[float(v) for v in row] for row in eps], "nu": nu, "Z": z,
+            "N_nu": float(continuum.coordination_number(nu)), "nu_in_range": bool(lo <= nu <= hi),
+            "band_normal": normal.tolist(),
+            "dem": {"modulus_roll": b, "modulus_roll_se": b_se, "modulus_roll_over_p_d2": over(b),
+                    "modulus_roll_over_p_d2_se": over(b_se), "rolling_law": dem_law,
+                    "modulus_roll_affine": affine, "modulus_roll_affine_over_p_d2": over(affine),
+                    "rotational_affinity": b / affine if affine else float("nan"),
+                    "rotational_affinity_se": b_se / affine if affine else float("nan")},
+            "model": model, "like_for_like": same_rolling_law(dem_law, model_law)}
 
 
 def cosserat_modulus(profiles: pd.DataFrame, beta_deg: float, *, part: str = "total",
@@ -590,14 +671,24 @@ def _side_summary(df, beta_deg):
 
 def cosserat_comparison(dem_run, model, band, k0: int, k1: int, *, strip: float = 1.0,
                         rolling: str = "replay") -> tuple[pd.DataFrame, dict]:
-    """DEM band profiles (:func:`band_profiles`, interval k0 → k1) and the
-    model's (:func:`model_band_profiles`, its last profile) in one DataFrame
-    (column ``source``: "dem" / "model"; the band_profiles.csv of a run), and
-    a summary dict: per side the centre values, shear sense (sign of the
-    jump of u_t across the band; ω = −Γ/2 in simple shear), FWHM of the
-    rotation and strain profiles (d), the measured modulus B = m_n/κ
-    (:func:`cosserat_modulus`, total and rolling part, N·m, and over p d²),
-    and the model's (2.14) modulus (:func:`model_cosserat_modulus`).
+    """DEM band profiles (:func:`band_profiles`, interval k0 → k1) and, when
+    the model has a band stage, the model's (:func:`model_band_profiles`,
+    its last profile) in one DataFrame (column ``source``: "dem" / "model";
+    the band_profiles.csv of a run), and a summary dict (strict JSON: NaN
+    and infinities are None):
+
+    * ``dem`` (and ``model`` with a band stage): per side the centre values,
+      shear sense (sign of the jump of u_t across the band; ω = −Γ/2 in
+      simple shear), FWHM of the rotation and strain profiles (d), the
+      measured modulus B = m_n/κ (:func:`cosserat_modulus`, total and
+      rolling part, N·m, and over each side's own centre-strip p d²); the
+      model's (2.14) modulus at its band centre (:func:`model_cosserat_modulus`);
+      ``dem`` also the axial strains −ε22 at k0 and k1 (run history).
+    * ``couple_stress`` (:func:`_couple_stress`): the DEM band's rolling
+      modulus and the model's (2.14) rolling modulus at the DEM's own state
+      (N = Z and N = N(ν)), both in N·m and over ONE p d², both rolling laws
+      (:func:`dem_rolling_law`, :func:`model_rolling_law`) and
+      ``like_for_like`` (:func:`same_rolling_law`).
 
     ``rolling`` as in :func:`band_profiles`.  The summary's ``dem.rolling``
     says which moments were used and ``dem.balance_rms`` the RMS per-disk imbalance Σ_c M^c + Σ_c l×f over
@@ -611,19 +702,29 @@ def cosserat_comparison(dem_run, model, band, k0: int, k1: int, *, strip: float 
     inner = region_mask(s1)
     tq = sums.torque[inner]
     balance = float(np.sqrt(np.mean((sums.rolling[inner] + tq) ** 2)) / np.sqrt(np.mean(tq ** 2)))
-    mod_df = model_band_profiles(model)
+    e22 = dem_run.history["eps22"]
     summary = {"dem": {**_side_summary(dem_df, dem_df.attrs["beta_deg"]), "rolling": how,
-                       "balance_rms": balance, "k0": int(k0), "k1": int(k1)},
-               "model": {**_side_summary(mod_df, mod_df.attrs["beta_deg"]),
-                         "increment": mod_df.attrs["increment"], "band_shear": mod_df.attrs["shear"]}}
-    m = model_cosserat_modulus(model)
-    p = summary["model"]["pressure_centre"]
-    d = float(mod_df.attrs["d"])
-    summary["model"].update({"modulus_2_14": m["modulus"], "modulus_2_14_roll": m["modulus_roll"],
-                             "modulus_2_14_over_p_d2": m["modulus"] / (p * d * d),
-                             "modulus_2_14_roll_over_p_d2": m["modulus_roll"] / (p * d * d)})
-    df = pd.concat([dem_df.assign(source="dem"), mod_df.assign(source="model")], ignore_index=True)
-    return df[["source"] + [c for c in df.columns if c != "source"]], summary
+                       "balance_rms": balance, "k0": int(k0), "k1": int(k1),
+                       "axial_strain_k0": -float(e22.iloc[k0]), "axial_strain_k1": -float(e22.iloc[k1])}}
+    frames = [dem_df.assign(source="dem")]
+    band_roll = None
+    if len(model.profiles):
+        mod_df = model_band_profiles(model)
+        summary["model"] = {**_side_summary(mod_df, mod_df.attrs["beta_deg"]),
+                            "increment": mod_df.attrs["increment"], "band_shear": mod_df.attrs["shear"]}
+        m = model_cosserat_modulus(model)
+        p = summary["model"]["pressure_centre"]
+        d = float(mod_df.attrs["d"])
+        summary["model"].update({"modulus_2_14": m["modulus"], "modulus_2_14_roll": m["modulus_roll"],
+                                 "modulus_2_14_over_p_d2": m["modulus"] / (p * d * d),
+                                 "modulus_2_14_roll_over_p_d2": m["modulus_roll"] / (p * d * d)})
+        frames.append(mod_df.assign(source="model"))
+        band_roll = m["modulus_roll"]
+    summary["couple_stress"] = _couple_stress(dem_run, continuum.ModelParams(**model.params), dem_df,
+                                              k1, band_roll)
+    df = pd.concat(frames, ignore_index=True)
+    strict = dem.jsonable(summary)  # NaN → None, as in the saved cosserat.json
+    return df[["source"] + [c for c in df.columns if c != "source"]], strict
 
 
 _PANELS = (("u_t", ("u_t",), "m"), ("gamma", ("gamma",), "—"),
@@ -633,20 +734,72 @@ _PANELS = (("u_t", ("u_t",), "m"), ("gamma", ("gamma",), "—"),
            ("couple stress", ("m1", "m2", "m1_roll", "m2_roll"), "N"))
 
 
+def _num(x, fmt: str = ".3g") -> str:
+    """A number of a summary for a sentence: None (a NaN in strict JSON) → n/a."""
+    return "n/a" if x is None or not math.isfinite(x) else format(x, fmt)
+
+
+def _law_text(law: dict) -> str:
+    """A rolling law of :func:`dem_rolling_law` in words."""
+    if law["law"] == "none":
+        return "none"
+    k = (f"k = {law['k_ms']:.4g} N·m" if law["k_ms"] == law["k_gs"] else
+         f"k_MS = {law['k_ms']:.4g}, k_GS = {law['k_gs']:.4g} N·m")
+    cap = "uncapped" if law["eta"] is None else f"capped at η R_eff|f_n|, η = {law['eta']:.3g}"
+    return f"{law['law']} ({k}, {cap})"
+
+
+def couple_stress_line(c: dict) -> str:
+    """The couple-stress clause of :func:`summary_line` from a summary's
+    ``couple_stress``: both rolling moduli over one p d², and the label
+    when the two rolling laws differ (then not a verdict on (2.14))."""
+    dm, mm = c["dem"], c["model"]
+    text = (f"couple stress over one p d² (p = {_num(c['p'])} N/m, the DEM interior's at snapshot "
+            f"{c['k1']}; d = {_num(c['d'])} m): the DEM band's B_roll = {_num(dm['modulus_roll'])} ± "
+            f"{_num(dm['modulus_roll_se'], '.2g')} N·m = {_num(dm['modulus_roll_over_p_d2'])} ± "
+            f"{_num(dm['modulus_roll_over_p_d2_se'], '.2g')} p d², the model's (2.14) rolling modulus "
+            f"at the DEM's state (its strain, ν = {_num(c['nu'])}) {_num(mm['modulus_roll_at_z'])} N·m "
+            f"= {_num(mm['modulus_roll_at_z_over_p_d2'])} p d² with N = Z = {_num(c['Z'])}, "
+            f"{_num(mm['modulus_roll_at_active_z_over_p_d2'])} p d² with its active contacts equal "
+            f"to Z ({_num(mm['modulus_roll_at_n_over_p_d2'])} p d² with N(ν) = {_num(c['N_nu'])}); "
+            f"the DEM's own network under an affine rotation field "
+            f"{_num(dm['modulus_roll_affine_over_p_d2'])} p d², so the band's rotational affinity "
+            f"is {_num(dm['rotational_affinity'])} ± {_num(dm['rotational_affinity_se'], '.2g')}")
+    if "modulus_roll_band" in mm:
+        text += f", at its own band centre {_num(mm['modulus_roll_band_over_p_d2'])} p d²"
+    return text + "; " + like_for_like_label(c)
+
+
+def like_for_like_label(c: dict) -> str:
+    """What a summary's ``couple_stress`` compares: "like for like" with the
+    one rolling law, or "NOT like for like" with both laws and "not a
+    verdict on (2.14)"."""
+    dem_law, model_law = c["dem"]["rolling_law"], c["model"]["rolling_law"]
+    if c["like_for_like"]:
+        return f"like for like (both rolling {_law_text(dem_law)})"
+    return (f"NOT like for like (DEM rolling {_law_text(dem_law)}, model {_law_text(model_law)}): "
+            "two materials, not a verdict on (2.14)")
+
+
 def summary_line(summary: dict) -> str:
-    """One sentence for a report: rotation at the band centre relative to the
-    shear sense, widths and the two moduli (from :func:`cosserat_comparison`)."""
+    """One sentence for a report (from :func:`cosserat_comparison`): per side
+    (the model only with a band stage) the rotation at the band centre
+    relative to the shear sense and the width of the rotation profile, then
+    :func:`couple_stress_line`."""
     parts = []
     for side in ("dem", "model"):
+        if side not in summary:
+            parts.append("model: no band stage")
+            continue
         s = summary[side]
-        parts.append(f"{'DEM' if side == 'dem' else 'model'}: θ_p(0)·sense = "
-                     f"{s['theta_p_centre'] * s['shear_sense']:+.3g} rad, ω(0)·sense = "
-                     f"{s['omega_centre'] * s['shear_sense']:+.3g} rad, FWHM of θ_p "
-                     f"{s['theta_p_fwhm_d']:.1f} d, B/(p d²) = {s['modulus_over_p_d2']:.3g} "
-                     f"(rolling part {s['modulus_roll_over_p_d2']:.3g})")
-    m = summary["model"]
-    return ("; ".join(parts) + f"; the model's (2.14): B/(p d²) = {m['modulus_2_14_over_p_d2']:.3g} "
-            f"(rolling part {m['modulus_2_14_roll_over_p_d2']:.3g}).")
+        sense = s["shear_sense"]
+        th, om = ((None, None) if sense is None or s["theta_p_centre"] is None
+                  or s["omega_centre"] is None else
+                  (s["theta_p_centre"] * sense, s["omega_centre"] * sense))
+        parts.append(f"{'DEM' if side == 'dem' else 'model'}: θ_p(0)·sense = {_num(th, '+.3g')} rad, "
+                     f"ω(0)·sense = {_num(om, '+.3g')} rad, FWHM of θ_p "
+                     f"{_num(s['theta_p_fwhm_d'], '.1f')} d")
+    return "; ".join(parts) + "; " + couple_stress_line(summary["couple_stress"]) + "."
 
 
 #: legend labels of the couple-stress panel: which couple stress each side shows
@@ -661,7 +814,8 @@ def plot_band_profiles(df: pd.DataFrame, summary: dict | None = None):
     """A matplotlib Figure (Agg canvas, pyplot untouched) of
     :func:`cosserat_comparison`'s DataFrame: one row per quantity, the DEM
     (with ±SE bars) on the left and the model on the right, against ξ in
-    mean diameters; ``summary`` adds the moduli to the column titles.  The
+    mean diameters (the model's column empty without a band stage);
+    ``summary`` adds the moduli to the column titles.  The
     couple-stress panels say which couple stress is shown: the DEM's m is
     the whole moment about the disk centre (its force part has the opposite
     sign of the paper's (1.2)), the model's is (2.14)'s μ; the rolling parts
@@ -675,6 +829,9 @@ def plot_band_profiles(df: pd.DataFrame, summary: dict | None = None):
         part = df[df["source"] == source]
         for row, (title, names, unit) in enumerate(_PANELS):
             ax = axes[row, col]
+            if not len(part):
+                ax.set_axis_off()  # no band stage: the title says so
+                continue
             for name in names:
                 style = "--" if name.endswith("_roll") or name in ("omega", "sigma_anti") else "-"
                 label = _COUPLE_LABELS[source].get(name, name)
@@ -690,12 +847,18 @@ def plot_band_profiles(df: pd.DataFrame, summary: dict | None = None):
                 ax.legend(fontsize=6, loc="best")
         axes[-1, col].set_xlabel("ξ (mean diameters from the band centre)", fontsize=8)
         head = "DEM" if source == "dem" else "model"
-        if summary is not None:
-            s = summary[source]
-            head += (f" (β = {s['beta_deg']:.0f}°, shear sense {s['shear_sense']:+.0f})"
-                     f"  B = m_n/κ = {s['modulus']:.3g} N·m (roll {s['modulus_roll']:.3g})")
+        s = (summary or {}).get(source)
+        if s is not None:
+            head += (f" (β = {_num(s['beta_deg'], '.0f')}°, shear sense {_num(s['shear_sense'], '+.0f')})"
+                     f"  B = m_n/κ = {_num(s['modulus'])} N·m (roll {_num(s['modulus_roll'])})")
             if source == "model":
-                head += f"\n(2.14): {s['modulus_2_14']:.3g} N·m (roll {s['modulus_2_14_roll']:.3g})"
+                head += f"\n(2.14): {_num(s['modulus_2_14'])} N·m (roll {_num(s['modulus_2_14_roll'])})"
+        elif source == "model":
+            head += ": no band stage, no profiles"
+            if summary is not None:
+                c = summary["couple_stress"]["model"]
+                head += (f"\n(2.14) rolling modulus at the DEM's state: "
+                         f"{_num(c['modulus_roll_at_z'])} N·m (N = Z)")
         axes[0, col].set_title(head, fontsize=8)
     fig.tight_layout()
     return fig

@@ -2,6 +2,8 @@
 measures of both, their scores along the path and at the stages, and the
 whole comparison (imports sources and measures)."""
 
+from ._attribution import (ALONE_STEPS, ATTRIBUTION_COLUMNS, ATTRIBUTION_MEASURES,
+                           ATTRIBUTION_STEPS, SHARE_FLOOR, Attribution, attribute)
 from ._calibrate import CALIBRATION_COLUMNS, CALIBRATION_KEYS, Calibration, calibrate_model
 from ._comparison import COMPARISON_FORMAT, STRAIN_FACTOR, Comparison, compare_runs
 from ._moduli import ModuliComparison, compare_moduli, model_moduli
@@ -11,7 +13,8 @@ from ._path import (EMPTY_BINS, PATH_CURVES, PATH_MEASURES, PATH_SCORE_COLUMNS, 
 from ._scores import DEFAULT_TOLERANCES, SCORE_COLUMNS, score_stages
 from ._stages import STAGE_COLUMNS, stage_row
 
-__all__ = ["CALIBRATION_COLUMNS", "CALIBRATION_KEYS", "Calibration", "calibrate_model",
+__all__ = ["ATTRIBUTION_STEPS", "ALONE_STEPS", "ATTRIBUTION_MEASURES", "ATTRIBUTION_COLUMNS",
+           "SHARE_FLOOR", "Attribution", "attribute", "CALIBRATION_COLUMNS", "CALIBRATION_KEYS", "Calibration", "calibrate_model",
            "COMPARISON_FORMAT", "STRAIN_FACTOR", "Comparison", "compare_runs", "band_particles",
            "model_band_shear", "stage_snapshots", "EMPTY_BINS", "PATH_CURVES", "PATH_MEASURES",
            "PATH_SCORE_COLUMNS", "path_measures", "path_table", "score_path",

@@ -4,8 +4,15 @@
 Definitions (θ counter-clockwise from x1, rad; forces N per unit thickness,
 compression negative):
 
-* ν0 — the void fraction of the power tessellation of the interior
-  (:func:`compare.void_fraction`), the paper's ν of (2.16).
+* ν0 — the TRUE void fraction of the interior (area outside the union of
+  the disks over the power cells, ``nu_true`` of :func:`compare.void_fraction`).
+  The model's one ν stands for two things that overlapping disks tell
+  apart: N(ν) of (2.16), a law for rigid disks (Hinrichsen et al.), reads
+  the true void fraction; the (1 − ν)/(πR) of (1.1) is the disks per unit
+  area, πR²/A_cell, which is the nominal 1 − Σπr²/ΣA_cell (overlaps counted
+  twice).  ν0 is calibrated for (2.16), the larger of the two effects: at
+  the like-for-like overlaps (δ/R ≈ 1/29) the two differ by about 0.006,
+  which moves N(ν0) by about 0.14 (2.6 %) and 1 − ν0 by 0.7 %.
 * χ, m — the model's density (1.3), Φ(θ) = N/(2π)[1 + χ cos 2(θ − m)], is
   the Rothenburg–Bathurst form E(θ) = (1/2π)[1 + a_c cos 2(θ − θ_c)]:
   χ = a_c and m = θ_c (axial, reported in [0, π)) from :func:`compare.fabric`;
@@ -90,7 +97,9 @@ def calibrate_model(params: continuum.ModelParams, snapshot, keys, *,
     rows: dict[str, tuple[float, float, str]] = {}
     if "nu0" in wanted:
         v = void_fraction(sample)
-        rows["nu0"] = (v.nu, v.se_nu, f"power-cell void fraction of the interior ({v.n_cells} cells)")
+        rows["nu0"] = (v.nu_true, v.nu_true_se,
+                       f"true void fraction (outside the union of the disks) of the interior "
+                       f"({v.n_cells} power cells; nominal 1 − Σπr²/ΣA_cell = {v.nu:.4f})")
     fab = force = None
     if {"chi", "m", "chi_star", "phi", "f_initial"} & set(wanted):
         fab = fabric(sample)

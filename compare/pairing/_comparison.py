@@ -9,7 +9,8 @@ side), ``scores.csv`` (:data:`compare.SCORE_COLUMNS`), ``path.csv``
 ``pairing.json`` (snapshots of the stages, the band shear path, the DEM band
 and onset), ``band.json`` (:meth:`compare.BandAnalysis.to_dict`),
 ``cosserat.json`` (the Cosserat fields across the band: interval, summary,
-or why there are none) and, when the DEM band analysis found a band,
+or why there are none), ``attribution.csv`` and ``attribution_alone.csv``
+(:func:`compare.attribute`) and, when the DEM band analysis found a band,
 ``band_profiles.csv`` (:func:`compare.cosserat_comparison`).
 """
 
@@ -22,9 +23,12 @@ from pathlib import Path
 
 import pandas as pd
 
-from ..measures._band import analyse_band
+import dem
+
+from ..measures._band import BandAnalysis, analyse_band
 from ..measures._cosserat import cosserat_comparison, summary_line
 from ..sources._samples import dem_sample, model_stage_sample
+from ._attribution import Attribution, attribute
 from ._pairing import band_particles, model_band_shear, stage_snapshots
 from ._path import path_table, score_path
 from ._scores import score_stages
@@ -33,12 +37,14 @@ from ._stages import stage_row
 __all__ = ["Comparison", "compare_runs", "COMPARISON_FORMAT", "STRAIN_FACTOR"]
 
 #: format of a saved comparison; :meth:`Comparison.load` refuses any other
-COMPARISON_FORMAT = "compare.comparison/3"
+COMPARISON_FORMAT = "compare.comparison/5"  # /4: the DEM's q/p at the snapshot instants;
+# /5: the attribution ladder (attribution.csv, attribution_alone.csv)
 #: a stage whose DEM and model axial strains differ by more than this factor
 #: is reported as not comparable (not scored)
 STRAIN_FACTOR = 10.0
 _FILES = ("comparison.json", "stages.csv", "scores.csv", "path.csv", "path_scores.csv",
-          "pairing.json", "band.json", "cosserat.json")
+          "pairing.json", "band.json", "cosserat.json", "attribution.csv",
+          "attribution_alone.csv")
 
 
 @dataclass(frozen=True)
@@ -50,8 +56,10 @@ class Comparison:
         then model rows (``source`` = "model", with ``axial_strain``).
     scores : DataFrame
         :func:`compare.score_stages` of the two, with a ``status`` column:
-        ``scored``, or why a stage is not (not reached by the DEM; DEM and
-        model strains more than :data:`STRAIN_FACTOR` apart).
+        ``scored``, ``not scored`` (a row of a scored stage without a z: an
+        amplitude below the noise floor, an undefined estimator), or why a
+        stage is not scored (not reached by the DEM; DEM and model strains
+        more than :data:`STRAIN_FACTOR` apart).
     path : DataFrame
         :func:`compare.path_table`, one row per DEM snapshot.
     path_scores : DataFrame
@@ -59,17 +67,22 @@ class Comparison:
     pairing : dict
         ``snapshots`` {stage: DEM snapshot or None}, ``model_band_shear``,
         ``band_shear`` [(snapshot, γ̄ since the onset)], ``unreached`` stages,
-        ``peak_snapshot`` (the DEM's peak of q/p).
+        ``peak_snapshot`` (the DEM's peak of q/p at the snapshot instants,
+        the interior Love–Weber q/p of :func:`compare.love_weber`; the
+        band analysis's ``band.k0``).
     band : dict
         The DEM band analysis (:meth:`compare.BandAnalysis.to_dict`).
     band_profiles : DataFrame
         :func:`compare.cosserat_comparison`'s profiles, DEM and model rows
-        (column ``source``); empty when ``cosserat["found"]`` is false.
+        (column ``source``; model rows only when the model has a band stage);
+        empty when ``cosserat["found"]`` is false.
     cosserat : dict
         ``found`` (bool), ``why`` (when not), ``k0``, ``k1`` and ``interval``
         (the DEM snapshots profiled and which rule chose them), ``summary``
         (:func:`compare.cosserat_comparison`'s) and ``line``
         (:func:`compare.cosserat_summary_line`).
+    attribution : Attribution
+        :func:`compare.attribute` along the path (empty without the path).
     """
 
     stages: pd.DataFrame
@@ -80,6 +93,7 @@ class Comparison:
     band: dict
     band_profiles: pd.DataFrame = field(default_factory=pd.DataFrame)
     cosserat: dict = field(default_factory=lambda: {"found": False, "why": "not computed"})
+    attribution: Attribution = field(default_factory=Attribution.empty)
 
     def save(self, out_dir) -> Path:
         """Write the files of the module docstring to ``out_dir`` (created); return it."""
@@ -87,15 +101,15 @@ class Comparison:
         out.mkdir(parents=True, exist_ok=True)
         for name in ("stages", "scores", "path", "path_scores"):
             getattr(self, name).to_csv(out / f"{name}.csv", index=False)
-        (out / "pairing.json").write_text(json.dumps(self.pairing, indent=2))
-        (out / "band.json").write_text(json.dumps(self.band, indent=2))
-        (out / "cosserat.json").write_text(json.dumps(self.cosserat, indent=2))
+        for name in ("pairing", "band", "cosserat"):  # strict JSON: a NaN is written null
+            (out / f"{name}.json").write_text(dem.strict_json(getattr(self, name), indent=2))
+        self.attribution.save(out)
         profiles = out / "band_profiles.csv"
         if len(self.band_profiles):
             self.band_profiles.to_csv(profiles, index=False)
         else:
             profiles.unlink(missing_ok=True)  # not a stale one of an earlier comparison
-        (out / "comparison.json").write_text(json.dumps({"format": COMPARISON_FORMAT}))
+        (out / "comparison.json").write_text(dem.strict_json({"format": COMPARISON_FORMAT}))
         return out
 
     @classmethod
@@ -122,15 +136,38 @@ class Comparison:
                                  f"{again}")
             return cls(**{n: pd.read_csv(out / f"{n}.csv")
                           for n in ("stages", "scores", "path", "path_scores")},
-                       pairing=json.loads((out / "pairing.json").read_text()),
-                       band=json.loads((out / "band.json").read_text()),
+                       pairing=_pairing(json.loads((out / "pairing.json").read_text())),
+                       band=_band(json.loads((out / "band.json").read_text())),
                        band_profiles=(pd.read_csv(out / "band_profiles.csv")
                                       if (out / "band_profiles.csv").is_file() else pd.DataFrame()),
-                       cosserat=json.loads((out / "cosserat.json").read_text()))
-        except (ValueError, pd.errors.ParserError) as err:
+                       cosserat=json.loads((out / "cosserat.json").read_text()),
+                       attribution=Attribution.load(out))
+        except (ValueError, KeyError, TypeError, pd.errors.ParserError) as err:
             if str(err).startswith(str(fmt)):
                 raise
             raise ValueError(f"{out}: unreadable comparison file: {err}; {again}") from None
+
+
+def _nan(x):
+    """None (how strict JSON writes a NaN) → NaN."""
+    return math.nan if x is None else x
+
+
+def _pairing(d: dict) -> dict:
+    """pairing.json read back: ``model_band_shear`` and the γ̄ of
+    ``band_shear`` are floats (NaN where null)."""
+    out = dict(d)
+    if "model_band_shear" in d:
+        out["model_band_shear"] = _nan(d["model_band_shear"])
+    if "band_shear" in d:
+        out["band_shear"] = [[k, _nan(g)] for k, g in d["band_shear"]]
+    return out
+
+
+def _band(d: dict) -> dict:
+    """band.json read back through :meth:`compare.BandAnalysis.from_dict`
+    (its float fields NaN where null); an empty one stays empty."""
+    return BandAnalysis.from_dict(d).to_dict() if d else d
 
 
 def _stage_status(stages: pd.DataFrame, unreached: list) -> dict:
@@ -158,7 +195,9 @@ def _mark(scores: pd.DataFrame, status: dict) -> pd.DataFrame:
     extra = [{"stage": k, "measure": "all", "unit": "-"}
              for k in sorted(status) if not (scores["stage"] == k).any()]
     out = pd.concat([scores, pd.DataFrame(extra, columns=scores.columns)], ignore_index=True)
-    out["status"] = [status.get(int(k), "scored") for k in out["stage"]]  # a few rows
+    own = out["status"].where(out["status"].notna(), "not scored")
+    out["status"] = [o if status.get(int(k), "scored") == "scored" else status[int(k)]
+                     for k, o in zip(out["stage"], own)]  # a few rows
     off = (out["status"] != "scored").to_numpy()
     out.loc[off, ["z", "score"]] = math.nan
     out["passed"] = pd.Series([None if o else p for o, p in zip(off, out["passed"])],
@@ -180,14 +219,13 @@ def _cosserat(dem_run, model, ba, pairs) -> tuple[pd.DataFrame, dict]:
     """The Cosserat profiles across the DEM band and their summary
     (:func:`compare.cosserat_comparison`) over DEM snapshots stage 2 → stage 3
     of the pairing, or, without those, the band's own k0 (peak) → k1 (end);
-    none when the band analysis found no band (no strain after the peak) or
-    the model has no band stage."""
+    none when the band analysis found no band (no strain after the peak).
+    A model without band stage gives the DEM rows alone, with the model's
+    (2.14) rolling modulus at the DEM's state in the summary."""
     b = ba.band
     if not (b.k1 > b.k0 and math.isfinite(b.beta_deg) and math.isfinite(b.xi0)):
         return pd.DataFrame(), {"found": False, "why": "the DEM band analysis found no band "
                                 "(no strain after the peak of q/p)"}
-    if not len(model.profiles):
-        return pd.DataFrame(), {"found": False, "why": "the model has no band stage"}
     if pairs[2] is not None and pairs[3] is not None and pairs[3] > pairs[2]:
         k0, k1, rule = int(pairs[2]), int(pairs[3]), "stages 2 → 3 of the pairing"
     else:
@@ -210,11 +248,16 @@ def compare_runs(dem_run, model, tolerances: dict | None = None, seed: int = 0,
     not reach are listed in ``pairing["unreached"]`` and have no DEM row; they
     and stages whose DEM and model axial strains differ by more than
     :data:`STRAIN_FACTOR` are marked in the scores' ``status``, not scored.
-    ``path`` False leaves the path comparison empty (for quick tests).
+    ``path`` False leaves the path comparison and the attribution ladder
+    (:func:`compare.attribute`) empty (for quick tests).
     The Cosserat fields across the DEM band (``band_profiles``,
     ``cosserat``): see :class:`Comparison`.
     """
-    ba = analyse_band(dem_run, seed=seed)
+    # the path's DEM q/p is q/p at each snapshot's instant: the band analysis
+    # takes its peak from it (computed there when the path is not wanted)
+    pt = path_table(dem_run, model) if path else pd.DataFrame()
+    ba = analyse_band(dem_run, seed=seed,
+                      q_over_p=pt["q_over_p_dem"].to_numpy(dtype=float) if path else None)
     target = model_band_shear(model.band)
     pairs = stage_snapshots(dem_run, ba, target)
     h = dem_run.history
@@ -225,7 +268,7 @@ def compare_runs(dem_run, model, tolerances: dict | None = None, seed: int = 0,
             continue
         s = dem_run.snapshot(k)
         region = band_particles(s, ba.band, dem_run.snapshot(ba.band.k0)) if stage == 3 else None
-        row = stage_row(dem_sample(s, region, q_over_p=float(h["q_over_p"][k])), stage)
+        row = stage_row(dem_sample(s, region), stage)
         rows.append({**row, "snapshot": k, "axial_strain": float(-h["eps22"][k])})
     d = pd.DataFrame(rows)
     states = model.stages["states"].set_index("stage")
@@ -237,12 +280,13 @@ def compare_runs(dem_run, model, tolerances: dict | None = None, seed: int = 0,
     stages = pd.concat([d, m], ignore_index=True)
     unreached = [k for k in (1, 2, 3) if pairs[k] is None]
     scores = stage_scores(stages, tolerances, unreached)
-    peak = int(h["q_over_p"].to_numpy().argmax())
-    pt = path_table(dem_run, model) if path else pd.DataFrame()
+    peak = int(ba.band.k0)  # the snapshot of the peak of q/p at the snapshot instants
     ps = score_path(pt, peak, tolerances) if path else pd.DataFrame()
+    attribution = attribute(dem_run, model) if path else Attribution.empty()
     pairing = {"snapshots": {str(k): pairs[k] for k in (1, 2, 3)}, "model_band_shear": target,
                "band_shear": pairs["band_shear"], "unreached": unreached,
                "peak_snapshot": peak}
     profiles, cosserat = _cosserat(dem_run, model, ba, pairs)
     return Comparison(stages=stages, scores=scores, path=pt, path_scores=ps, pairing=pairing,
-                      band=ba.to_dict(), band_profiles=profiles, cosserat=cosserat)
+                      band=ba.to_dict(), band_profiles=profiles, cosserat=cosserat,
+                      attribution=attribution)

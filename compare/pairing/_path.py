@@ -3,7 +3,9 @@
 For every DEM snapshot k (:func:`path_table`):
 
 * the DEM's measures over the interior region (:func:`compare.dem_sample`,
-  default boundary layer), with their standard errors;
+  default boundary layer), with their standard errors, all at the
+  snapshot's instant (q/p: :func:`compare.love_weber` of the region's
+  contacts, not the run history's average over the interval before it);
 * the region's homogeneous strain: the best fit H of the displacement of
   the disks of the interior region of snapshot 0 (the start of the biaxial
   stage) to snapshot k (:func:`compare.region_strain`), and the boundary
@@ -21,7 +23,9 @@ For every DEM snapshot k (:func:`path_table`):
 Measures (:data:`PATH_MEASURES`): q/p, Z of the active contacts, a_c, θ_c,
 the fraction of contacts sliding (GS+ and GS−), the fraction of the 36
 direction bins without contact, a_n, θ_n (NaN where a_c ≥ 1), the mean
-|f^n| (N) and ν; the DEM adds Z_mech.  Scores (:func:`score_path`): per
+|f^n| (N), ν and ν_true (nominal and true void fractions,
+:func:`compare.void_fraction`; the model's curves of both are its ν); the
+DEM adds Z_mech.  Scores (:func:`score_path`): per
 measure and model curve, the RMS of z over the pre-peak and the post-peak
 snapshots of the DEM run.
 """
@@ -39,6 +43,7 @@ from .._angles import wrap_axial
 from ..measures._fabric import direction_density, fabric, mode_fractions
 from ..measures._forces import force_anisotropy
 from ..measures._strain import region_strain
+from ..measures._stress import sample_q_over_p
 from ..measures._voids import void_fraction
 from ..sources._region import DEFAULT_EXCLUDE, region_mask
 from ..sources._samples import dem_sample, model_params, model_sample
@@ -49,7 +54,7 @@ __all__ = ["PATH_MEASURES", "PATH_CURVES", "PATH_SCORE_COLUMNS", "EMPTY_BINS", "
 
 #: measures along the path (columns ``<measure>_<curve>``)
 PATH_MEASURES = ("q_over_p", "Z", "a_c", "theta_c", "sliding_fraction", "empty_fraction",
-                 "a_n", "theta_n", "fn_mean", "nu")
+                 "a_n", "theta_n", "fn_mean", "nu", "nu_true")
 #: the curves of each measure: the DEM, its standard error, the two model curves
 PATH_CURVES = ("dem", "dem_se", "model_kinematic", "model_test")
 #: columns of :func:`score_path`
@@ -63,11 +68,14 @@ _AMPLITUDE = {"theta_c": "a_c", "theta_n": "a_n"}
 
 def path_measures(sample) -> dict:
     """{measure: (value, standard error)} of :data:`PATH_MEASURES` for a
-    :class:`compare.Sample` (standard errors 0 for the model, and for q/p,
-    the empty fraction and ν of the DEM, which have no sampling estimate
-    here), plus ``Z_mech``.  SE of Z: std of the region disks' contact
-    counts / √N; of the sliding fraction √(p(1 − p)/N_ind); of the mean
-    |f^n|: std(|f^n|)/√N_ind."""
+    :class:`compare.Sample` (standard errors 0 for the model, and for the
+    empty fraction of the DEM, which has no sampling estimate here), plus
+    ``Z_mech``.  q/p: :func:`compare.measures._stress.sample_q_over_p` (the
+    DEM's Love–Weber q/p at the snapshot's instant, with its ratio
+    estimator's SE).  SE of Z: std of the region disks' contact counts /
+    √N; of the sliding fraction √(p(1 − p)/N_ind); of the mean |f^n|:
+    std(|f^n|)/√N_ind; of ν and ν_true: the ratio estimator's over the
+    cells (:class:`compare.VoidFraction`)."""
     fab = fabric(sample)
     dem = sample.source == "dem"
     n_ind = sample.n_independent
@@ -77,9 +85,10 @@ def path_measures(sample) -> dict:
     dd = direction_density(sample, EMPTY_BINS)
     fn = np.abs(sample.fn)
     fn_mean = float(sample.mean(fn))
+    voids = void_fraction(sample)
     nan = float("nan")
     return {
-        "q_over_p": (float(sample.q_over_p), 0.0),
+        "q_over_p": sample_q_over_p(sample),
         "Z": (float(fab.Z), float(np.std(sample.degree) / math.sqrt(sample.n_particles))
               if dem else 0.0),
         "a_c": (float(fab.a_c), float(fab.se_a_c)),
@@ -89,7 +98,8 @@ def path_measures(sample) -> dict:
         "a_n": (fa.a_n, fa.se_a_n) if fa is not None else (nan, nan),
         "theta_n": (fa.theta_n, fa.se_theta_n) if fa is not None else (nan, nan),
         "fn_mean": (fn_mean, float(np.std(fn) / math.sqrt(n_ind)) if dem else 0.0),
-        "nu": (float(void_fraction(sample).nu), 0.0),
+        "nu": (float(voids.nu), float(voids.se_nu) if dem else 0.0),
+        "nu_true": (float(voids.nu_true), float(voids.nu_true_se) if dem else 0.0),
         "Z_mech": (float(fab.Z_mech), 0.0),
     }
 
@@ -133,7 +143,7 @@ def path_table(dem_run, model, *, exclude: float = DEFAULT_EXCLUDE, snapshots=No
                "eps12": float(E[0, 1]), "eps_vol": float(E[0, 0] + E[1, 1]),
                "eps11_boundary": float(h["eps11"].iloc[k]),
                "eps22_boundary": float(h["eps22"].iloc[k])}
-        dem_m = path_measures(dem_sample(s, None, exclude, float(h["q_over_p"].iloc[k])))
+        dem_m = path_measures(dem_sample(s, None, exclude))
         nu = float(continuum.void_ratio(p.nu0, E))
         kin = (path_measures(model_sample(p, E, nu=nu, grid=grid))
                if lo <= nu <= hi else None)

@@ -22,18 +22,19 @@ import pandas as pd
 __all__ = ["DEFAULT_TOLERANCES", "SCORE_COLUMNS", "score_stages"]
 
 #: τ per measure (same units as the measure; angles in rad; fn_mean, scored
-#: along the path only, as a relative error; empty_fraction along the path only)
+#: along the path only, as a relative error; empty_fraction along the path
+#: only; nu_true's τ that of nu)
 DEFAULT_TOLERANCES = {
     "fabric": 0.05, "normal_force": 0.05, "tangential_force": 0.05,
     "theta_c": math.radians(5.0), "theta_n": math.radians(5.0), "theta_t": math.radians(5.0),
     "Z": 0.25, "frac_MS": 0.10, "frac_GS": 0.10, "nu": 0.01, "q_over_p": 0.05,
-    "empty_fraction": 0.10, "fn_mean": 0.10,
+    "empty_fraction": 0.10, "fn_mean": 0.10, "nu_true": 0.01,
 }
 SCORE_COLUMNS = ("stage", "measure", "unit", "dem", "model", "error", "tolerance", "sigma", "z",
                  "score", "passed", "status")
 _PHASORS = (("fabric", "a_c", "theta_c"), ("normal_force", "a_n", "theta_n"),
             ("tangential_force", "a_t", "theta_t"))
-_SCALARS = ("Z", "frac_MS", "frac_GS", "nu", "q_over_p")
+_SCALARS = ("Z", "frac_MS", "frac_GS", "nu", "nu_true", "q_over_p")
 FLOOR_PER_SE = math.sqrt(math.pi / 2)  # noise floor / SE(a) for an isotropic sample: √(π/N) / √(2/N)
 
 
@@ -43,7 +44,8 @@ def _row(stage, measure, unit, d, m, err, tol, sigma):
     return {"stage": stage, "measure": measure, "unit": unit, "dem": d, "model": m,
             "error": err, "tolerance": tol, "sigma": sigma, "z": z,
             "score": math.exp(-0.5 * z * z) if np.isfinite(z) else float("nan"),
-            "passed": bool(z <= 1.0) if np.isfinite(z) else None, "status": "scored"}
+            "passed": bool(z <= 1.0) if np.isfinite(z) else None,
+            "status": "scored" if np.isfinite(z) else "not scored"}
 
 
 def score_stages(dem: pd.DataFrame, model: pd.DataFrame,

@@ -17,13 +17,14 @@ from __future__ import annotations
 
 from ..measures._fabric import fabric, mode_fractions
 from ..measures._forces import force_anisotropy
+from ..measures._stress import sample_q_over_p
 from ..measures._voids import void_fraction
 
 __all__ = ["STAGE_COLUMNS", "stage_row"]
 
 #: measures of a stage (and ``se_`` columns for a_c .. theta_t)
 STAGE_COLUMNS = ("stage", "source", "Z", "a_c", "theta_c", "a_n", "theta_n", "a_t", "theta_t",
-                 "f0", "frac_MS", "frac_GS", "nu", "q_over_p")
+                 "f0", "frac_MS", "frac_GS", "nu", "nu_true", "q_over_p")
 _SE = ("a_c", "theta_c", "a_n", "theta_n", "a_t", "theta_t")
 _FORCES = ("a_n", "theta_n", "a_t", "theta_t", "f0")
 
@@ -34,8 +35,10 @@ def stage_row(sample, stage: int) -> dict:
 
     Z, fabric (:func:`compare.fabric`), force anisotropy
     (:func:`compare.force_anisotropy`), the mode fractions (MS; GS+ and GS−
-    together), ν (:func:`compare.void_fraction`: the DEM region's power
-    tessellation or the model's ν) and the sample's q/p.  Where so few
+    together), ν and ν_true (:func:`compare.void_fraction`: the DEM region's
+    power tessellation, nominal and true; the model's ν for both) and q/p (the model's stress; the DEM
+    region's Love–Weber stress at the snapshot's instant,
+    :func:`compare.love_weber`).  Where so few
     contacts are left that a_c ≥ 1 (the model after its bifurcation:
     contacts only within ±45° of the compression axis; a DEM region of very
     few contacts) the inverse-density weights w = 1 + a_c cos 2(θ − θ_c) of
@@ -49,9 +52,11 @@ def stage_row(sample, stage: int) -> dict:
         return float(getattr(fa, name)) if fa is not None else float("nan")
 
     frac = mode_fractions(sample)
+    voids = void_fraction(sample)
     return {"stage": int(stage), "source": sample.source, "Z": float(fab.Z),
             "a_c": float(fab.a_c), "theta_c": float(fab.theta_c),
             **{k: force(k) for k in _FORCES}, "frac_MS": frac["MS"],
-            "frac_GS": frac["GS+"] + frac["GS-"], "nu": float(void_fraction(sample).nu),
-            "q_over_p": float(sample.q_over_p), "se_a_c": float(fab.se_a_c),
+            "frac_GS": frac["GS+"] + frac["GS-"], "nu": float(voids.nu),
+            "nu_true": float(voids.nu_true),
+            "q_over_p": sample_q_over_p(sample)[0], "se_a_c": float(fab.se_a_c),
             "se_theta_c": float(fab.se_theta_c), **{f"se_{k}": force(f"se_{k}") for k in _SE[2:]}}

@@ -12,7 +12,7 @@ import numpy as np
 import continuum
 
 from .._angles import TWO_PI
-from ..measures._cosserat import plot_band_profiles
+from ..measures._cosserat import like_for_like_label, plot_band_profiles
 from ..measures._fabric import direction_density
 from ..measures._strain import snapshot_strain
 from ..sources._region import DEFAULT_EXCLUDE, region_mask
@@ -94,11 +94,32 @@ def _model_stage_marks(ax, data: Data, value, prefix: str) -> None:
     _stage_marks(ax, xs, ys, labs, MODEL_COLOUR)
 
 
+def _dem_q_over_p(ax, data: Data) -> None:
+    """The DEM's q/p against −ε22 (%): the history's boundary q/p, an average
+    over each output interval, drawn at the interval's mid-strain (row 0,
+    the hold, at its own); the interior Love–Weber q/p ± SE at each
+    snapshot's instant (the path's); the stages at their rows' q/p."""
+    h = data.run.history
+    e = -h["eps22"].to_numpy(dtype=float) + 0.0
+    mid = np.concatenate([e[:1], 0.5 * (e[:-1] + e[1:])])
+    ax.plot(100 * mid, h["q_over_p"], "-", color="0.55", lw=1.0,
+            label="boundary, average over each output interval (at its mid-strain)")
+    path = data.comparison.path
+    if len(path):
+        ax.errorbar(100 * -path["eps22_boundary"].to_numpy(dtype=float), path["q_over_p_dem"],
+                    yerr=path["q_over_p_dem_se"], fmt=".-", color=DEM_COLOUR, ms=4, lw=1.2,
+                    capsize=0, label="interior, Love–Weber at each snapshot (± SE)")
+    st = data.comparison.stages
+    dem_rows = st[st["source"] == "dem"] if len(st) else st
+    _stage_marks(ax, [100 * data.eps(int(k)) for k in dem_rows.get("snapshot", [])],
+                 [float(v) for v in dem_rows.get("q_over_p", [])],
+                 [f"stage {int(k)}" for k in dem_rows.get("stage", [])], DEM_COLOUR)
+
+
 def fig_q_over_p(data: Data):
     fig = _figure(11, 4.2)
     ax_d, ax_m = fig.subplots(1, 2, sharey=True)
-    _dem_history(ax_d, data, "q_over_p", "DEM (time average over each output interval)",
-                 "stage ")
+    _dem_q_over_p(ax_d, data)
     pk = (data.comparison.band or {}).get("peak_axial_strain")
     pq = (data.comparison.band or {}).get("peak_q_over_p")
     if finite(pk) and finite(pq):
@@ -125,8 +146,12 @@ def fig_q_over_p(data: Data):
     ax_m.grid(alpha=0.3)
     ax_m.tick_params(labelleft=True)
     fig.tight_layout()
-    cap = ("Stress ratio q/p against the axial strain: DEM left (engineering stresses from the "
-           "boundaries, time-averaged), model right (σ11, σ22 of the homogeneous stage). "
+    cap = ("Stress ratio q/p against the axial strain: DEM left (black: the interior's "
+           "Love–Weber stress of each snapshot's own contacts, at its instant, ± SE, as the "
+           "path and the stages use it; grey: the engineering stresses from the boundaries "
+           "of the run history, each an average over the output interval before a snapshot, "
+           "drawn at the interval's mid-strain), model right (σ11, σ22 of the homogeneous "
+           "stage). "
            "Open circles: the stages. After its bifurcation the model's "
            "outside is rigid, so its stage 3 (the band-centre state) is drawn at the "
            "onset strain.")
@@ -605,7 +630,8 @@ PATH_PANELS = (("q_over_p", "q/p  (–)", 1.0), ("Z", "Z, active contacts per pa
                ("a_n", "normal-force anisotropy a_n  (–)", 1.0),
                ("theta_n", "normal-force direction θ_n  (deg from x1, in [0, 180))",
                 180.0 / math.pi),
-               ("fn_mean", "mean |f_n|  (kN)", 1e-3), ("nu", "ν = void area / total area", 1.0))
+               ("fn_mean", "mean |f_n|  (kN)", 1e-3),
+               ("nu_true", "ν true = void area / total area", 1.0))
 
 
 _AMPLITUDE_OF = {"theta_c": "a_c", "theta_n": "a_n"}
@@ -652,6 +678,8 @@ def fig_path(data: Data):
             ax.plot(x, v, style, color=colour, lw=lw)
         if m == "Z":
             ax.plot(x, path["Z_mech_dem"], "-", color="0.55", lw=0.9)
+        if m == "nu_true":  # the nominal one counts every overlap twice
+            ax.plot(x, path["nu_dem"], "-", color="0.55", lw=0.9)
         _marks(ax, lines)
         ax.set_ylabel(label, fontsize=8)
         ax.tick_params(labelsize=7)
@@ -675,7 +703,8 @@ def fig_path(data: Data):
     handles = [Line2D([], [], color=DEM_COLOUR, lw=1.3), Line2D([], [], color="0.55", lw=0.9),
                Line2D([], [], color=MODEL_COLOUR, ls="--", lw=1.3),
                Line2D([], [], color="#2471a3", ls=":", lw=1.6)]
-    labels = ["DEM, interior region (band: ± standard error)", "DEM Z_mech (no rattlers)",
+    labels = ["DEM, interior region (band: ± standard error)",
+              "DEM Z_mech (no rattlers); DEM nominal ν (overlaps counted twice)",
               "model, DEM's kinematics (region's best-fit strain)",
               "model, same test (its own path at the same −ε22)"]
     for name, (_, style) in lines.items():
@@ -766,12 +795,18 @@ def fig_band_profiles(data: Data):
               + str(cos.get("why", "not computed")))
         return fig, "No DEM band to profile (see the note)."
     summ = cos["summary"]
-    dem_s, mod_s = summ["dem"], summ["model"]
+    dem_s, mod_s = summ["dem"], summ.get("model")
+    couple = summ["couple_stress"]["model"]
+    right = (f"the model's last band profile (right, band shear Γ = "
+             f"{num(mod_s.get('band_shear'), '.3g')})" if mod_s else
+             "no model profile (right: the model has no band stage)")
+    model_b = (f"model profile {num(mod_s['modulus_roll'], '.3g')} N·m (rolling), the model's (2.14) "
+               f"value {num(mod_s['modulus_2_14_roll'], '.3g')} N·m (rolling part; total "
+               f"{num(mod_s['modulus_2_14'], '.3g')}), " if mod_s else "")
     cap = (f"Profiles across the band against ξ (mean diameters from the band centre), in strips "
            f"1 d wide: DEM (left, ±1 SE over 10 d segments along the band) over snapshots "
            f"{cos['k0']} → {cos['k1']} ({cos['interval']}; rolling moments "
-           f"{dem_s['rolling']}), the model's last band profile (right, band shear Γ = "
-           f"{num(mod_s.get('band_shear'), '.3g')}). u_t, γ, θ_p, ω and θ_p − ω over the interval; "
+           f"{dem_s['rolling']}), {right}. u_t, γ, θ_p, ω and θ_p − ω over the interval; "
            "κ = ∂θ_p/∂ξ by a least-squares line over ±1.5 d; ν, σ and the couple stress at its end. "
            "Couple stress: the DEM's m = Σ l (M + l×f)/A is the whole moment of the contacts about "
            "the disk centre, whose force part has the opposite sign of the paper's (1.2) "
@@ -779,7 +814,8 @@ def fig_band_profiles(data: Data):
            "(m_roll, dashed) are like for like. Cosserat modulus B = m_n/κ (least squares over the "
            f"strips): DEM {num(dem_s['modulus_roll'], '.3g')} ± {num(dem_s['modulus_roll_se'], '.2g')} "
            f"N·m (rolling part; total {num(dem_s['modulus'], '.3g')} ± "
-           f"{num(dem_s['modulus_se'], '.2g')}), model profile {num(mod_s['modulus_roll'], '.3g')} "
-           f"N·m (rolling), the model's (2.14) value {num(mod_s['modulus_2_14_roll'], '.3g')} N·m "
-           f"(rolling part; total {num(mod_s['modulus_2_14'], '.3g')}).")
+           f"{num(dem_s['modulus_se'], '.2g')}), {model_b}the model's (2.14) rolling modulus at the "
+           f"DEM's state {num(couple['modulus_roll_at_z'], '.3g')} N·m (N = Z; "
+           f"{num(couple['modulus_roll_at_n'], '.3g')} with N(ν)); "
+           f"{like_for_like_label(summ['couple_stress'])}.")
     return plot_band_profiles(df, summ), cap

@@ -4,7 +4,7 @@ the coordination check of (2.16) and the small-strain moduli.
 * The inputs table (``compare/model_inputs.csv`` of a run,
   :func:`compare.workbench._scenario.model_inputs`): each ModelParams field
   with the value the model ran with, its source (paper, scenario,
-  calibrated: with the measured value's standard error and what was
+  default, calibrated: with the measured value's standard error and what was
   measured), where the scenario writes it and the DEM's value of the same
   material quantity; a sentence names what the two sides share and where
   they differ.
@@ -34,7 +34,7 @@ __all__ = ["inputs_html", "material_differences", "SYMBOLS"]
 #: the page's symbol of each model input
 SYMBOLS = {"R": "R", "nu0": "ν0", "chi": "χ", "chi_star": "χ*", "phi": "φ",
            "f_initial": "f_initial", "kn": "kn", "kt": "kt", "mu": "μ", "k_gs": "k_GS",
-           "k_ms": "k_MS", "m_angle": "m"}
+           "k_ms": "k_MS", "m_angle": "m", "alpha_n": "α_n", "alpha_t": "α_t"}
 _ANGLES = ("phi", "m_angle")
 
 
@@ -92,22 +92,28 @@ def _first_snapshot(data: Data) -> tuple[dict, str]:
     path = data.comparison.path
     if len(path) and (path["snapshot"] == 0).any():
         r = path[path["snapshot"] == 0].iloc[0]
-        return ({"nu": r.get("nu_dem"), "Z": r.get("Z_dem"), "Z_mech": r.get("Z_mech_dem")},
+        return ({"nu": r.get("nu_dem"), "nu_true": r.get("nu_true_dem", np.nan),
+                 "Z": r.get("Z_dem"), "Z_mech": r.get("Z_mech_dem")},
                 "the interior region of the path comparison")
     h = data.run.history
     if not len(h):
-        return {"nu": np.nan, "Z": np.nan, "Z_mech": np.nan}, "no DEM snapshot"
-    return ({"nu": h["void_fraction"].iloc[0], "Z": h["Z"].iloc[0], "Z_mech": h["Z_mech"].iloc[0]},
-            "the whole specimen (history)")
+        return {"nu": np.nan, "nu_true": np.nan, "Z": np.nan, "Z_mech": np.nan}, "no DEM snapshot"
+    return ({"nu": h["void_fraction"].iloc[0], "nu_true": np.nan, "Z": h["Z"].iloc[0],
+             "Z_mech": h["Z_mech"].iloc[0]}, "the whole specimen (history)")
 
 
 def _coordination(data: Data) -> str:
     nu0 = float((data.model.params or {}).get("nu0", np.nan))
     n_model = float(continuum.coordination_number(nu0)) if finite(nu0) else np.nan
     d, where = _first_snapshot(data)
-    n_dem_nu = float(continuum.coordination_number(d["nu"])) if finite(d["nu"]) else np.nan
-    rows = [("ν (void area / total area)", num(nu0, ".4f"), num(d["nu"], ".4f")),
-            ("N(ν) of (2.16)", num(n_model, ".3f"), num(n_dem_nu, ".3f")),
+    def n_of(nu):
+        return float(continuum.coordination_number(nu)) if finite(nu) else np.nan
+
+    rows = [("ν true (void area outside the union of the disks / total area)", num(nu0, ".4f"),
+             num(d["nu_true"], ".4f")),
+            ("ν nominal (1 − Σπr²/ΣA_cell, overlaps counted twice)", DASH, num(d["nu"], ".4f")),
+            ("N(ν) of (2.16), true ν", num(n_model, ".3f"), num(n_of(d["nu_true"]), ".3f")),
+            ("N(ν) of (2.16), nominal ν", DASH, num(n_of(d["nu"]), ".3f")),
             ("Z (contacts per particle)", DASH, num(d["Z"], ".3f")),
             ("Z_mech (rattlers removed)", DASH, num(d["Z_mech"], ".3f"))]
     body = "".join(f'<tr><th>{esc(a)}</th><td class="num">{esc(b)}</td>'
@@ -118,7 +124,9 @@ def _coordination(data: Data) -> str:
              else "no ratio (a value is missing)")
     text = (f"The model's contacts per particle N(ν0) of (2.16) (Hinrichsen et al.) at its ν0 "
             f"beside the DEM's coordination numbers at its first biaxial snapshot, over {where}: "
-            f"{ratio}. A ratio of 1 is what (2.16) claims for this assembly.")
+            f"{ratio}. A ratio of 1 is what (2.16) claims for this assembly. (2.16) is a law "
+            "for rigid disks and reads the true void fraction, which the calibration gives the "
+            "model as ν0; the nominal one counts every overlap twice.")
     return (f'<h3 id="coordination">N(ν0) of (2.16) against the DEM\'s coordination</h3>'
             f'<table id="coordination-table"><tr><th></th><th>model</th><th>DEM</th></tr>'
             f'{body}</table><p class="small">{esc(text)}</p>')
@@ -179,7 +187,9 @@ def inputs_html(data: Data, inputs: pd.DataFrame | None, moduli: dict | None) ->
                          "every material quantity.</p>")
         parts.append(_inputs_table(inputs))
         parts.append('<p class="small">source: paper = the value the paper states (section 4); '
-                     "scenario = chosen by the scenario file; calibrated = measured on the "
+                     "scenario = chosen by the scenario file; default = not written in it "
+                     "(α_n = α_t = 1: the paper's affine contact kinematics); "
+                     "calibrated = measured on the "
                      "DEM's first biaxial snapshot (interior, [compare] calibrate) before the "
                      "model ran, with its standard error; the scenario value is then the one "
                      "it replaced.</p>")

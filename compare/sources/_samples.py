@@ -25,6 +25,7 @@ x1; the paper's sign (tension positive, compression f_n < 0).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -36,7 +37,7 @@ from ._region import DEFAULT_EXCLUDE, ids_to_index, region_mask
 
 __all__ = ["Sample", "dem_sample", "model_sample", "density_sample", "model_params",
            "q_over_p", "HISTORY_COLUMNS", "dem_history", "model_history", "MODEL_GRID",
-           "model_stage_sample", "CONTACT_MODES"]
+           "model_stage_sample", "CONTACT_MODES", "ContactSides", "contact_sides"]
 
 #: the modes of a contact in a sample (continuum's names without NC, dem's MODES)
 CONTACT_MODES = tuple(continuum.MODE_NAMES[1:])
@@ -85,8 +86,9 @@ class Sample:
         The model's ν at the state; NaN for the DEM (its ν is a measure of
         the geometry: :func:`compare.void_fraction`).
     q_over_p : float
-        q/p of the state (the model's stress; the DEM's from the run
-        history when given); NaN when unknown.
+        q/p of the model's state (its stress); NaN for the DEM (its q/p at
+        the snapshot's instant is a measure of the contacts:
+        :func:`compare.love_weber`).
     snapshot, mask :
         DEM: the snapshot and the region mask over its particles (the
         geometry the void measure needs); None for the model.
@@ -125,8 +127,7 @@ class Sample:
         return complex(r) if np.iscomplexobj(r) else float(r)
 
 
-def dem_sample(snapshot, particles=None, exclude: float = DEFAULT_EXCLUDE,
-               q_over_p: float = float("nan")) -> Sample:
+def dem_sample(snapshot, particles=None, exclude: float = DEFAULT_EXCLUDE) -> Sample:
     """The contacts of a region of a DEM snapshot (:class:`dem.Snapshot`).
 
     Region as in :func:`compare.region_mask` (``particles``, boundary layer
@@ -134,33 +135,70 @@ def dem_sample(snapshot, particles=None, exclude: float = DEFAULT_EXCLUDE,
     "particle"``) with f_n < 0, each counted from both particles when they
     are in the region: direction θ = atan2(n_y, n_x) from i, θ + π from j,
     with the same (f_n, f_t, mode) (dem.Snapshot: the numbers describe the
-    force on j in j's basis as well).  ``q_over_p`` the DEM's q/p at the
-    snapshot (a time average over the output interval, from the history).
+    force on j in j's basis as well).  The sample's ``q_over_p`` is NaN:
+    the DEM's q/p at the snapshot is a measure of its contacts
+    (:func:`compare.love_weber`), not the run history's interval average.
     """
     mask = region_mask(snapshot, particles, exclude)
     n_region = int(np.count_nonzero(mask))
     if n_region == 0:
         raise ValueError("the region has no particles (check particles= and exclude=)")
+    cs = contact_sides(snapshot, mask)
+    C = cs.contacts
+    th = np.arctan2(C["ny"].to_numpy(), C["nx"].to_numpy())
+    fn, ft = C["fn"].to_numpy(dtype=float), C["ft"].to_numpy(dtype=float)
+    mode = C["mode"].to_numpy().astype(str)
+    theta = np.mod(np.concatenate([th[cs.in_i], th[cs.in_j] + np.pi]), TWO_PI)
+    sides = cs.sides
+    return Sample(theta=theta, weight=np.ones(sides.size), fn=fn[sides], ft=ft[sides],
+                  mode=mode[sides], n_particles=n_region, n_independent=cs.n_independent,
+                  degree=cs.degree[mask], source="dem", snapshot=snapshot, mask=mask)
+
+
+class ContactSides(NamedTuple):
+    """The compressive disk–disk contacts of a snapshot and their sides in a
+    region (:func:`contact_sides`).
+
+    contacts : DataFrame, the rows of ``snapshot.contacts`` kept (``kind ==
+    "particle"``, f_n < 0); i, j (C,) int, the row in ``snapshot.particles``
+    of each one's disks; in_i, in_j (C,) bool, the disk in the region (the
+    contact has that side); degree (N,) int, kept contacts of every disk.
+    """
+
+    contacts: pd.DataFrame
+    i: np.ndarray
+    j: np.ndarray
+    in_i: np.ndarray
+    in_j: np.ndarray
+    degree: np.ndarray
+
+    @property
+    def sides(self) -> np.ndarray:
+        """The contact (row of ``contacts``) of each side: the i sides, then the j sides."""
+        rows = np.arange(self.i.size)
+        return np.concatenate([rows[self.in_i], rows[self.in_j]])
+
+    @property
+    def n_independent(self) -> float:
+        """S² / Σ_c m_c² with m_c ∈ {0, 1, 2} the sides of contact c (0 without sides)."""
+        m = self.in_i.astype(np.int64) + self.in_j
+        s = int(m.sum())
+        return s * s / float(np.sum(m * m)) if s else 0.0
+
+
+def contact_sides(snapshot, mask) -> ContactSides:
+    """The contacts :func:`dem_sample` counts and their sides in the region
+    ``mask`` (N,) over ``snapshot.particles``: disk–disk (``kind ==
+    "particle"``) with f_n < 0, a side for each of the two disks in the
+    region (:class:`ContactSides`)."""
     P, C = snapshot.particles, snapshot.contacts
     ids = P["id"].to_numpy()
-    fn_all = C["fn"].to_numpy(dtype=float)
-    keep = (C["kind"].to_numpy() == "particle") & (fn_all < 0)
-    ii = ids_to_index(ids, C["i"].to_numpy()[keep], "contacts.i")
-    jj = ids_to_index(ids, C["j"].to_numpy()[keep], "contacts.j")
-    th = np.arctan2(C["ny"].to_numpy()[keep], C["nx"].to_numpy()[keep])
-    fn, ft = fn_all[keep], C["ft"].to_numpy(dtype=float)[keep]
-    mode = C["mode"].to_numpy()[keep].astype(str)
-    in_i, in_j = mask[ii], mask[jj]
-    rows = np.arange(th.size)
-    theta = np.mod(np.concatenate([th[in_i], th[in_j] + np.pi]), TWO_PI)
-    sides = np.concatenate([rows[in_i], rows[in_j]])
-    m = in_i.astype(np.int64) + in_j
-    s = int(sides.size)
-    n_ind = s * s / float(np.sum(m * m)) if s else 0.0
+    keep = (C["kind"].to_numpy() == "particle") & (C["fn"].to_numpy(dtype=float) < 0)
+    C = C[keep].reset_index(drop=True)
+    ii = ids_to_index(ids, C["i"].to_numpy(), "contacts.i")
+    jj = ids_to_index(ids, C["j"].to_numpy(), "contacts.j")
     degree = np.bincount(ii, minlength=len(P)) + np.bincount(jj, minlength=len(P))
-    return Sample(theta=theta, weight=np.ones(s), fn=fn[sides], ft=ft[sides], mode=mode[sides],
-                  n_particles=n_region, n_independent=n_ind, degree=degree[mask], source="dem",
-                  q_over_p=float(q_over_p), snapshot=snapshot, mask=mask)
+    return ContactSides(contacts=C, i=ii, j=jj, in_i=mask[ii], in_j=mask[jj], degree=degree)
 
 
 def density_sample(phi, fn=None, ft=None, mode=None, *, nu: float = float("nan"),
@@ -214,7 +252,7 @@ def model_params(params) -> "continuum.ModelParams":
 
 
 def model_sample(params, eps, kappa=(0.0, 0.0), nu: float | None = None,
-                 grid: int = MODEL_GRID) -> Sample:
+                 grid: int = MODEL_GRID, coordination: float | None = None) -> Sample:
     """The model's contacts at the state (ε, κ, ν): continuum's contact laws
     (eqs (2.3)–(2.7), :func:`continuum.contact_forces`) and density (1.3)
     (:func:`continuum.contact_density` with N(ν), (2.16)) on the grid of
@@ -222,7 +260,9 @@ def model_sample(params, eps, kappa=(0.0, 0.0), nu: float | None = None,
     :func:`continuum.stress` (closed form (2.13)).
 
     ``params`` a :class:`continuum.ModelParams` or a result's parameter
-    dict; ``eps`` (2, 2) ε_qr, ``kappa`` (2,) 1/m, ``nu`` (None: ν0).
+    dict; ``eps`` (2, 2) ε_qr, ``kappa`` (2,) 1/m, ``nu`` (None: ν0);
+    ``coordination`` None: N(ν), or the N of Φ and of a = (1 − ν)N/(2πR)
+    (:func:`continuum.stress`).
 
     >>> s = model_sample(continuum.paper_params(), np.zeros((2, 2)))
     >>> round(s.total, 6) == round(float(continuum.coordination_number(0.2)), 6), s.q_over_p
@@ -234,8 +274,9 @@ def model_sample(params, eps, kappa=(0.0, 0.0), nu: float | None = None,
     kappa = np.asarray(kappa, dtype=float)
     th = (np.arange(grid) + 0.5) * TWO_PI / grid
     fn, ft, _, mode = continuum.contact_forces(p, th - p.m_angle, eps, kappa)
-    phi = continuum.contact_density(p, th - p.m_angle, continuum.coordination_number(nu))
-    sig = continuum.stress(p, eps, kappa, nu).sigma
+    n = continuum.coordination_number(nu) if coordination is None else float(coordination)
+    phi = continuum.contact_density(p, th - p.m_angle, n)
+    sig = continuum.stress(p, eps, kappa, nu, coordination=coordination).sigma
     names = np.asarray(continuum.MODE_NAMES)[np.asarray(mode, dtype=int)]
     return density_sample(phi, fn, ft, names, nu=nu,
                           q_over_p=float(q_over_p(sig[0, 0], sig[1, 1])) + 0.0)
@@ -244,7 +285,9 @@ def model_sample(params, eps, kappa=(0.0, 0.0), nu: float | None = None,
 def dem_history(run) -> pd.DataFrame:
     """The loading path of a DEM run (:class:`dem.Run`), columns
     :data:`HISTORY_COLUMNS`: the specimen's (boundary) strains, q/p of the
-    boundary stresses (time averages over each output interval), ν of the
+    boundary stresses (time averages over the output interval that ends at
+    each row, so half an interval behind the row's strain; the q/p at a
+    snapshot's instant is :func:`compare.love_weber`'s), ν of the
     whole specimen (1 − Σ disk area / specimen area) and Z of the
     compressive disk–disk contacts."""
     h = run.history
