@@ -12,7 +12,8 @@ Layers (a module imports only from the layers above it in this list):
 * :mod:`compare.measures` — every contact measure takes a sample: fabric
   (:func:`fabric`, :func:`direction_density`, :func:`mode_fractions`),
   forces (:func:`force_anisotropy`, :func:`q_over_p_from_anisotropy`), voids
-  (:func:`void_fraction`, :func:`power_tessellation`); local strain
+  (:func:`void_fraction`, :func:`power_tessellation`), the Love–Weber
+  stress of a region at a snapshot's instant (:func:`love_weber`); local strain
   (:func:`local_strain`, :func:`snapshot_strain`, :func:`homogeneous_strain`),
   the shear band (:func:`analyse_band`) and the contact kinematics
   (:func:`contact_kinematics`) take DEM snapshots.
@@ -24,6 +25,8 @@ Layers (a module imports only from the layers above it in this list):
   (:func:`model_moduli`, :func:`compare_moduli` → :class:`ModuliComparison`).
   The model's inputs calibrated from a DEM snapshot
   (:func:`calibrate_model` → :class:`Calibration`).
+  The attribution ladder: which of the model's assumptions costs what share
+  of the model–DEM gap along the path (:func:`attribute` → :class:`Attribution`).
 * :mod:`compare.report` — the HTML page (:func:`write_report`).
 * :mod:`compare.workbench` — scenarios (:func:`load_scenario`), runs
   (:func:`run_scenario`, :func:`compare_dir`, :func:`sweep`, in processes or
@@ -43,7 +46,8 @@ from ._angles import wrap_axial
 from .measures import (BAND_STRIP_WIDTH, FWHM_PER_SIGMA, LOCALISATION_ONSET, PERSIST_ANGLE,
                        PERSIST_SHIFT, PLATEN_EXCLUSION, STRIP_WIDTH, BandAnalysis, BandScan,
                        DirectionDensity, Fabric, ForceAnisotropy, LocalStrain, NEIGHBOUR_RADIUS,
-                       PowerCells, ShearBand, StrainWindow, VoidFraction, analyse_band,
+                       PowerCells, ShearBand, SnapshotStress, StrainWindow, VoidFraction,
+                       analyse_band, love_weber,
                        away_from_platens, band_scan, direction_density, displacement_width,
                        fabric, force_anisotropy, local_strain, localisation_onset,
                        mode_fractions, power_tessellation, q_over_p_from_anisotropy,
@@ -52,7 +56,8 @@ from .measures import (BAND_STRIP_WIDTH, FWHM_PER_SIGMA, LOCALISATION_ONSET, PER
                        KINEMATICS_COLUMNS, ContactKinematics, contact_kinematics, SHUFFLES,
                        shuffled_scan, band_profiles, cosserat_comparison, cosserat_modulus,
                        model_band_profiles, plot_band_profiles, cosserat_summary_line)
-from .pairing import (CALIBRATION_COLUMNS, CALIBRATION_KEYS, Calibration, calibrate_model,
+from .pairing import (ALONE_STEPS, ATTRIBUTION_COLUMNS, ATTRIBUTION_MEASURES, ATTRIBUTION_STEPS,
+                      SHARE_FLOOR, Attribution, attribute, CALIBRATION_COLUMNS, CALIBRATION_KEYS, Calibration, calibrate_model,
                       COMPARISON_FORMAT, DEFAULT_TOLERANCES, PATH_CURVES, PATH_MEASURES,
                       PATH_SCORE_COLUMNS, SCORE_COLUMNS, STAGE_COLUMNS, STRAIN_FACTOR,
                       Comparison, band_particles, compare_runs, model_band_shear, path_measures,
@@ -74,6 +79,7 @@ __all__ = [
     "Fabric", "fabric", "DirectionDensity", "direction_density", "mode_fractions",
     "ForceAnisotropy", "force_anisotropy", "q_over_p_from_anisotropy",
     "PowerCells", "power_tessellation", "VoidFraction", "void_fraction",
+    "SnapshotStress", "love_weber",
     "STAGE_COLUMNS", "stage_row",
     "DEFAULT_TOLERANCES", "SCORE_COLUMNS", "score_stages", "wrap_axial",
     "NEIGHBOUR_RADIUS", "LocalStrain", "local_strain", "shear_strain", "relative_rotation",
@@ -95,4 +101,6 @@ __all__ = [
     "plot_band_profiles", "cosserat_summary_line",
     "ModuliComparison", "compare_moduli", "model_moduli",
     "CALIBRATION_KEYS", "CALIBRATION_COLUMNS", "Calibration", "calibrate_model",
+    "ATTRIBUTION_STEPS", "ALONE_STEPS", "ATTRIBUTION_MEASURES", "ATTRIBUTION_COLUMNS",
+    "SHARE_FLOOR", "Attribution", "attribute",
 ]

@@ -211,3 +211,34 @@ def test_show_of_a_run_with_a_broken_status_file(tmp_path, capsys):
     assert mpdem(["show", str(tmp_path)]) == 2
     assert _one_line(capsys.readouterr().err).startswith(
         f"mpdem show: {tmp_path / 'status.json'}: unreadable status file (")
+
+
+@pytest.mark.parametrize("only, what", [(None, "no DEM to compare with"),
+                                        ("dem", "--only dem has nothing to run")])
+def test_a_scenario_without_dem_needs_only_model(tmp_path, capsys, no_compute, only, what):
+    """No [dem] table: `mpdem run` (model, DEM and comparison) and `--only
+    dem` are refused with one line, before anything is written; `--only
+    model` starts the model."""
+    f = tmp_path / "model-only.toml"
+    f.write_text(PAPER.split("\n[dem]\n")[0])
+    out = tmp_path / "out"
+    argv = ["run", str(f), "--out", str(out), "--quiet"] + (["--only", only] if only else [])
+    assert mpdem(argv) == 2
+    assert _one_line(capsys.readouterr().err) == (
+        f"mpdem run: {f}: no [dem] table: {what}; run the model alone with --only model, "
+        "or add a [dem] table")
+    assert not out.exists()
+    with pytest.raises(AssertionError, match="computation started"):  # no_compute's model
+        mpdem(["run", str(f), "--out", str(out), "--quiet", "--only", "model"])
+
+
+@pytest.mark.parametrize("text", ["", "# a description and nothing else\n\n"])
+def test_an_empty_scenario_says_it_is_empty(tmp_path, capsys, no_compute, text):
+    f = tmp_path / "empty.toml"
+    f.write_text(text)
+    out = tmp_path / "out"
+    assert mpdem(["run", str(f), "--out", str(out)]) == 2
+    assert _one_line(capsys.readouterr().err) == (
+        f"mpdem run: {f}: the scenario is empty (no tables); a scenario needs [model] (the "
+        "model alone), or [material], [model] and [dem] (model and DEM)")
+    assert not out.exists()

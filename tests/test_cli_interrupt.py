@@ -1,8 +1,9 @@
 """Interrupts of ``mpdem run`` with real signals to a subprocess on a tiny DEM
 run: SIGINT and SIGTERM give one line (what was kept, the resume command)
 and exit 130/143 with status.json "interrupted"; after SIGKILL the status
-stays "running", ``report``/``show`` refuse unless ``--partial``; a resume
-loses at most one snapshot interval and completes."""
+stays "running", ``report``/``show`` refuse unless ``--partial`` (then
+the run is "incomplete (interrupted)"); a resume loses at most one
+snapshot interval and completes."""
 
 from __future__ import annotations
 
@@ -85,6 +86,7 @@ def test_signal_gives_one_line_exit_code_and_a_resumable_run(tmp_path, sig, code
     assert lines[0] == (f"mpdem run: interrupted by {sig.name}; kept in {out}: dem/ ({n} "
                         f"snapshots to axial strain {100 * strain:.2f} %); resume with: {resume}")
     assert _status(out) == ("interrupted", "interrupted")
+    assert (out / "run.log").read_text().splitlines()[-1][21:] == lines[0]  # logged too
     # a checkpoint at every snapshot: the resume restarts from the last snapshot, or
     # from the one before if the signal came between a snapshot and its checkpoint
     _, meta = load_npz(out / "dem" / "checkpoint.npz", required=())
@@ -117,14 +119,12 @@ def test_after_sigkill_report_and_show_refuse_unless_partial(tmp_path, capsys):
     assert mpdem(["report", str(out), "--partial"]) == 0
     strain = -pd.read_csv(out / "dem" / "history.csv")["eps22"].iloc[-1]
     page = (out / "compare" / "report.html").read_text()
-    banner = (f'<body><p class="warn" id="partial"><b>PARTIAL</b>: the run is running '
-              f"(DEM: running); the DEM reached an axial strain of {100 * strain:.2f} %</p>")
-    assert banner in page
+    what = (f"the run is incomplete (interrupted); the DEM reached an axial strain of "
+            f"{100 * strain:.2f} % ({n} snapshots)")
+    assert f'<body><p class="warn" id="partial"><b>PARTIAL</b>: {what}</p>' in page
     capsys.readouterr()
     assert mpdem(["show", str(out), "--partial"]) == 0
-    assert capsys.readouterr().out.startswith(
-        f"PARTIAL: the run is running (DEM: running); the DEM reached an axial strain of "
-        f"{100 * strain:.2f} %\n")
+    assert capsys.readouterr().out.startswith(f"PARTIAL: {what}\n")
 
 
 def test_ctrl_c_of_python_m_continuum(tmp_path):

@@ -2,14 +2,31 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
+import os
+import re
+import shlex
+import shutil
+import stat
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
 import pandas as pd
 import pytest
 
 import compare
+import continuum
+from compare.report import format_scores
 from compare.workbench._cli import main
+from compare.workbench._provenance import PINNED, PROVENANCE_KEYS
 from compare.workbench._scenario import SCENARIO_DIR, load_scenario
+from compare_helpers import strict_loads
 
 PAPER = (SCENARIO_DIR / "paper.toml").read_text()
+REPO = Path(__file__).resolve().parents[1]
 
 
 def _write(tmp_path, text, name="s.toml"):
@@ -55,19 +72,63 @@ def test_list_names_the_shipped_scenarios(capsys):
     assert "paper" in out and "quick" in out and "N = 4000" in out
 
 
+def _run_with_umask(sc, out, umask: int) -> dict:
+    """`mpdem run sc --out out` in a child process with umask ``umask`` (the
+    test process's is left alone); the mode of every file of ``out`` after it."""
+    code = ("import os, sys; os.umask(int(sys.argv[1])); "
+            "from compare.workbench._cli import main; sys.exit(main(sys.argv[2:]))")
+    r = subprocess.run([sys.executable, "-c", code, str(umask), "run", str(sc), "--out", str(out),
+                        "--quiet"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    return {str(f.relative_to(out)): stat.S_IMODE(f.stat().st_mode)
+            for f in out.rglob("*") if f.is_file()}
+
+
 @pytest.fixture(scope="module")
-def tiny_run(tmp_path_factory):
+def tiny_scenario(tmp_path_factory):
     """The paper model (band stage cut at shear 0.02) and 200 disks to 0.3 %."""
-    tmp = tmp_path_factory.mktemp("mpdem")
-    text = PAPER.replace("max_band_shear = 0.8", "max_band_shear = 0.02")
-    text = text.replace("n_particles = 4000", "n_particles = 200\nhold_steps = 200")
-    text = text.replace("axial_strain_max = 0.15", "axial_strain_max = 0.003")
-    text = text.replace("output_every = 0.0025", "output_every = 0.001")
-    text += "\n[compare]\nnu = 0.02\n"
-    sc = _write(tmp, text, "tiny.toml")
-    out = tmp / "run"
-    assert main(["run", str(sc), "--out", str(out), "--quiet"]) == 0
-    return out
+    text = _tiny_text() + "\n[compare]\nnu = 0.02\n"
+    return _write(tmp_path_factory.mktemp("scenario"), text, "tiny.toml")
+
+
+@pytest.fixture(scope="module")
+def tiny_run_modes(tiny_scenario, tmp_path_factory):
+    """The run of :func:`tiny_scenario` under umask 022 and the modes of its
+    files right after it (other tests write into it later)."""
+    out = tmp_path_factory.mktemp("mpdem") / "run"
+    return out, _run_with_umask(tiny_scenario, out, 0o022)
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tiny_run_modes):
+    return tiny_run_modes[0]
+
+
+def test_every_file_of_a_run_has_the_mode_of_the_umask(tiny_run_modes, tiny_scenario, tmp_path):
+    """A new file gets 0o666 & ~umask, as open(path, "w") gives it: 0644
+    under umask 022, 0600 under 077, the atomic writes (temporary file,
+    then rename) of dem/, status.json and report.html included."""
+    out, modes = tiny_run_modes
+    for name in ("status.json", "dem/status.json", "dem/config.json", "dem/history.csv",
+                 "dem/packing.npz", "dem/snapshots/snapshot_00000.npz", "compare/report.html",
+                 "model/result.json", "scenario.toml"):
+        assert name in modes
+    assert {k: oct(v) for k, v in modes.items() if v != 0o644} == {}
+    private = _run_with_umask(tiny_scenario, tmp_path / "run", 0o077)
+    assert private.keys() == modes.keys()
+    assert {k: oct(v) for k, v in private.items() if v != 0o600} == {}
+
+
+def test_every_json_of_a_run_is_strict(tiny_run):
+    """No NaN or Infinity in any *.json of a run, nor in the JSON metadata of
+    its NPZ files (a NaN is written null)."""
+    files = sorted(tiny_run.rglob("*.json"))
+    assert len(files) == 8  # status; model/result; dem/config, status; compare/ four
+    for f in files:
+        strict_loads(f.read_text())
+    for name in ("packing.npz", "snapshots/snapshot_00000.npz"):
+        with np.load(tiny_run / "dem" / name) as z:
+            strict_loads(str(z["_meta"]))
 
 
 def test_run_writes_the_three_parts(tiny_run):
@@ -86,16 +147,140 @@ def test_run_writes_the_three_parts(tiny_run):
     assert set(c.path_scores["part"]) == {"pre-peak", "post-peak"}
     # the scenario's [compare] tolerance was used
     assert c.scores.set_index("measure").loc["nu", "tolerance"] == 0.02
+    # a row of a scored stage without a z (an unresolved angle of the isotropic
+    # stage 1) is "not scored", in the file and on the page
+    one = c.scores[c.scores["stage"] == 1]
+    assert (one["status"] == one["z"].map(lambda z: "scored" if np.isfinite(z) else "not scored")).all()
+    assert (one["status"] == "not scored").any() and (one["status"] == "scored").any()
+    assert (format_scores(one)["status"] == one["status"].to_numpy()).all()
+    # the summary says why stages 2 and 3 are not scored (the DEM ran to 0.30 %)
+    page = (out / "compare" / "report.html").read_text()
+    assert ("Stages not scored: stage 2, not reached by the DEM: no localisation onset detected "
+            "(the run ends at −ε22 = 0.30 %); stage 3, not reached by the DEM: no localisation "
+            "onset (stage 2).") in page
+
+
+def _git(*args) -> str:
+    return subprocess.run(["git", "-C", str(REPO), *args], capture_output=True, text=True,
+                          check=True).stdout.strip()
+
+
+def test_status_and_report_hold_the_provenance(tiny_run, tiny_scenario):
+    """status.json: the package and pinned versions, the commit of this
+    checkout (`git rev-parse HEAD`), the command, UTC times, the host, and
+    the scenario's SHA-256 (hashlib's of the file run); the report's header
+    shows them."""
+    st = json.loads((tiny_run / "status.json").read_text())
+    assert set(PROVENANCE_KEYS) | {"state", "only", "model_sha256", "ended_utc"} == set(st)
+    assert st["state"] == "completed" and st["only"] is None
+    for key in ("version", "command", "host", "python", "scenario_sha256", "model_sha256"):
+        assert isinstance(st[key], str) and st[key], key
+    stamp = r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ"
+    assert re.fullmatch(stamp, st["started_utc"]) and re.fullmatch(stamp, st["ended_utc"])
+    assert st["started_utc"] <= st["ended_utc"]
+    assert st["python"] == ".".join(map(str, sys.version_info[:3]))
+    assert list(st["packages"]) == list(PINNED)
+    assert st["packages"]["numpy"] == np.__version__ and st["packages"]["pandas"] == pd.__version__
+    assert st["git_commit"] == _git("rev-parse", "HEAD") and isinstance(st["git_dirty"], bool)
+    digest = hashlib.sha256(tiny_scenario.read_bytes()).hexdigest()
+    assert st["scenario_sha256"] == digest
+    assert shlex.split(st["command"])[-5:] == ["run", str(tiny_scenario), "--out", str(tiny_run),
+                                               "--quiet"]
+    page = (tiny_run / "compare" / "report.html").read_text()
+    assert 'id="provenance"' in page and st["git_commit"] in page and digest in page
+    assert f"numpy {np.__version__}" in page
+
+
+def test_provenance_without_git(monkeypatch):
+    """No git on PATH: no commit, no failure."""
+    from compare.workbench._provenance import provenance
+    monkeypatch.setenv("PATH", "")
+    p = provenance(argv=[str(REPO / "compare" / "__main__.py"), "run", "my file.toml"])
+    assert (p["git_commit"], p["git_dirty"], p["scenario_sha256"]) == (None, None, None)
+    assert p["command"] == "python -m compare run 'my file.toml'"  # as it was typed
+
+
+def test_run_log_holds_the_terminal_lines_with_utc_times(tiny_run):
+    """run.log: the command, the log lines of each phase, the score tables
+    and the verdict, each line time-stamped."""
+    lines = (tiny_run / "run.log").read_text().splitlines()
+    assert all(re.match(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ ", line) for line in lines)
+    text = [line[21:] for line in lines]
+    assert text[0].startswith("started: ") and text[0].endswith(f"--out {tiny_run} --quiet")
+    for want in (f"model: wrote {tiny_run / 'model'}", f"DEM: wrote {tiny_run / 'dem'} (4 snapshots)",
+                 f"comparison: wrote {tiny_run / 'compare'}",
+                 f"report: {tiny_run / 'compare' / 'report.html'}"):
+        assert want in text, want
+    assert any(t.split()[:3] == ["stage", "measure", "unit"] for t in text)
+    report = text.index(f"report: {tiny_run / 'compare' / 'report.html'}")
+    assert text[report + 1].startswith("verdict: path scores ")  # the run's last line
+
+
+def _verdict(c) -> str:
+    """The verdict line counted from the z values (passed: z ≤ 1)."""
+    parts = []
+    for what, z in (("path", c.path_scores["rms_z"]), ("stage", c.scores["z"])):
+        z = z.astype(float)
+        ok, bad = int((z <= 1).sum()), int((z > 1).sum())
+        parts.append(f"{what} scores {ok} passed, {bad} failed, {len(z) - ok - bad} not scored")
+    return "verdict: " + "; ".join(parts)
+
+
+def test_show_into_a_closed_pipe_is_quiet(tiny_run):
+    """`mpdem show DIR | head -1`, and a reader gone before the first line:
+    no message, status 141 (128 + SIGPIPE)."""
+    r, w = os.pipe()
+    os.close(r)
+    p = subprocess.run([sys.executable, "-m", "compare", "show", str(tiny_run)], stdout=w,
+                       stderr=subprocess.PIPE, text=True, timeout=120)
+    os.close(w)
+    assert (p.returncode, p.stderr) == (141, "")
+    cmd = f"{shlex.quote(sys.executable)} -m compare show {shlex.quote(str(tiny_run))} | head -1"
+    p = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=120, cwd=REPO)
+    assert p.stderr == "" and p.stdout.split()[:3] == ["stage", "measure", "unit"]
+
+
+def test_resume_reuses_a_complete_model(tiny_run, tmp_path, capsys, monkeypatch):
+    """--resume with model/result.json and the model tables unchanged: no
+    model run, a log line saying so; a changed [biaxial] value starts it."""
+    out = tmp_path / "run"
+    shutil.copytree(tiny_run, out)
+    before = (out / "model" / "result.json").stat().st_mtime_ns
+
+    def boom(*_a, **_k):
+        raise AssertionError("the model was recomputed")
+    monkeypatch.setattr(continuum, "biaxial_from_scenario", boom)
+    argv = ["run", str(out / "scenario.toml"), "--out", str(out), "--only", "model", "--resume",
+            "--quiet"]
+    assert main(argv) == 0
+    line = f"model: reused {out / 'model'} (complete, and the scenario's model tables are unchanged)"
+    assert capsys.readouterr().out.splitlines() == [line]
+    assert (out / "run.log").read_text().splitlines()[-1].endswith(" " + line)
+    assert (out / "model" / "result.json").stat().st_mtime_ns == before
+    assert json.loads((out / "status.json").read_text())["state"] == "completed"
+    sc = out / "scenario.toml"
+    sc.write_text(sc.read_text().replace("max_band_shear = 0.02", "max_band_shear = 0.03"))
+    with pytest.raises(AssertionError, match="recomputed"):
+        main(argv)
 
 
 def test_report_recomputes_the_same_scores_and_show_prints_them(tiny_run, capsys):
     before = pd.read_csv(tiny_run / "compare" / "scores.csv")
     assert main(["report", str(tiny_run)]) == 0
     pd.testing.assert_frame_equal(pd.read_csv(tiny_run / "compare" / "scores.csv"), before)
-    assert f"report: {tiny_run / 'compare' / 'report.html'}" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert f"report: {tiny_run / 'compare' / 'report.html'}" in printed
+    c = compare.Comparison.load(tiny_run / "compare")
+    assert printed.splitlines()[-1] == _verdict(c)  # report's last line
     assert main(["show", str(tiny_run)]) == 0
     out = capsys.readouterr().out
     assert "fabric" in out and "q_over_p" in out
+    assert out.splitlines()[-1] == _verdict(c)
+    # the attribution ladder, worded from compare/attribution.csv (the same sentences as the report's)
+    from compare.report import attribution_text
+    why = [ln for ln in out.splitlines() if ln.startswith("why (attribution ladder")]
+    assert why == ["why (attribution ladder, compare/attribution.csv): " + " ".join(
+        attribution_text(c.attribution.table, strains=(0.01,), alone=c.attribution.alone))]
     # the terminal tables: angles in degrees, no raw NaN/None
     assert "deg" in out and "rad" not in out.split()
     assert not {"nan", "NaN", "None"} & set(out.split())
@@ -116,7 +301,11 @@ def test_an_older_comparison_says_how_to_recompute_it(tiny_run, tmp_path, capsys
 def test_run_refuses_to_overwrite_a_dem_run(tiny_run, capsys):
     assert main(["run", str(tiny_run / "scenario.toml"), "--out", str(tiny_run), "--only",
                  "dem", "--quiet"]) == 2
-    assert "run directory exists" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "run directory exists" in err
+    # the refusal is also the last line of the run's log; nothing else changed
+    assert (tiny_run / "run.log").read_text().splitlines()[-1][21:] == err.strip()
+    assert json.loads((tiny_run / "status.json").read_text())["state"] == "completed"
 
 
 def _tiny_text():
@@ -187,6 +376,22 @@ def test_the_report_lists_the_inputs_sources_and_the_coordination_check(tiny_run
             "model 1700 N·m, DEM not used (rolling = &#x27;elastic_plastic&#x27;).</p>") in page
     c = compare.Comparison.load(tiny_run / "compare")
     z0 = c.path.loc[c.path["snapshot"] == 0, "Z_dem"].iloc[0]
-    assert '<tr><th>N(ν) of (2.16)</th><td class="num">3.397</td>' in page
+    assert "<tr><th>N(ν) of (2.16), true ν</th><td class=\"num\">3.397</td>" in page
     assert f'<tr><th>Z (contacts per particle)</th><td class="num">—</td><td class="num">{z0:.3f}</td>' in page
     assert f"N(ν0)/Z = {3.396698 / z0:.3f}" in page
+
+
+def test_run_log_goes_on_when_stdout_is_closed(tmp_path, monkeypatch):
+    """The reader of stdout gone mid-run: the lines still reach run.log, one
+    per line of the text, and no error stops the run."""
+    from compare.workbench._provenance import run_log
+
+    def closed(_text):
+        raise BrokenPipeError(32, "Broken pipe")
+    with open(tmp_path / "stdout", "w") as f:
+        monkeypatch.setattr(sys, "stdout", f)  # what stdout_to_devnull redirects
+        log = run_log(tmp_path, closed)
+        log("model: wrote x\nsecond line")
+        log("DEM: wrote y")
+    text = [line[21:] for line in (tmp_path / "run.log").read_text().splitlines()]
+    assert text == ["model: wrote x", "second line", "DEM: wrote y"]

@@ -146,8 +146,7 @@ def _synthetic(run, model):
         s = run.snapshot(k)
         region = (compare.band_particles(s, ba.band, run.snapshot(ba.band.k0))
                   if stage == 3 else None)
-        row = compare.stage_row(compare.dem_sample(s, region, q_over_p=float(h["q_over_p"][k])),
-                                stage)
+        row = compare.stage_row(compare.dem_sample(s, region), stage)
         rows.append({**row, "snapshot": k, "axial_strain": float(-h["eps22"][k])})
     d = pd.DataFrame(rows)
     m = pd.DataFrame([compare.stage_row(compare.model_stage_sample(model, k), k)
@@ -190,7 +189,10 @@ def _check_page(page: str) -> _StrictParser:
     assert "@import" not in page
     assert all(v.startswith("data:image/png;base64,") for _, _, v in p.refs), p.refs
     imgs = [v for tag, name, v in p.refs if tag == "img" and name == "src"]
-    assert len(imgs) == len(REPORT_FIGURES) == 10
+    # one PNG per figure; a comparison saved without the attribution ladder
+    # says so in place of its figure
+    missing = "saved without the attribution ladder" in page
+    assert len(REPORT_FIGURES) == 11 and len(imgs) == len(REPORT_FIGURES) - missing
     for uri in imgs:
         raw = base64.b64decode(uri.split(",", 1)[1], validate=True)
         assert raw[:8] == PNG_SIGNATURE
@@ -290,10 +292,17 @@ def test_comparison_round_trip_with_band_profiles(synthetic, real, tmp_path):
     assert back.cosserat == json.loads(json.dumps(c.cosserat))
     real["comparison"].save(out)
     assert not (out / "band_profiles.csv").exists()
-    assert not compare.Comparison.load(out).cosserat["found"]
-    (out / "comparison.json").write_text(json.dumps({"format": "compare.comparison/2"}))
-    with pytest.raises(ValueError, match=r"format 'compare.comparison/2', expected "
-                       r"'compare.comparison/3'; recompute it with `mpdem report"):
+    back = compare.Comparison.load(out)
+    assert not back.cosserat["found"]
+    # the attribution ladder of the real run: one row per snapshot and step
+    att = real["comparison"].attribution
+    assert len(att.table) == len(compare.ATTRIBUTION_STEPS) * len(real["comparison"].path)
+    pd.testing.assert_frame_equal(back.attribution.table, att.table, check_dtype=False)
+    pd.testing.assert_frame_equal(back.attribution.alone, att.alone, check_dtype=False)
+    # /4 had no attribution ladder
+    (out / "comparison.json").write_text(json.dumps({"format": "compare.comparison/4"}))
+    with pytest.raises(ValueError, match=r"format 'compare.comparison/4', expected "
+                       r"'compare.comparison/5'; recompute it with `mpdem report"):
         compare.Comparison.load(out)
 
 
@@ -303,8 +312,14 @@ def _cosserat_summary(theta, theta_se, omega, b_roll, b_se):
             "modulus_roll": b_roll * 10.0, "modulus_roll_se": b_se * 10.0, "p_d2": 10.0,
             "modulus_roll_over_p_d2": b_roll}
     model = {**side, "theta_p_centre_se": math.nan, "modulus_2_14_roll_over_p_d2": 1.21}
+    law = {"law": "ms_gs", "k_ms": 250.0, "k_gs": 250.0, "eta": None}
+    couple = {"k1": 11, "p": 2.0e5, "Z": 3.1, "N_nu": 3.4,
+              "dem": {"modulus_roll_over_p_d2": b_roll, "modulus_roll_over_p_d2_se": b_se,
+                      "rolling_law": {**law, "law": "elastic_plastic", "eta": 0.1}},
+              "model": {"modulus_roll_at_z_over_p_d2": 1.21, "modulus_roll_at_n_over_p_d2": 1.33,
+                        "rolling_law": law}, "like_for_like": False}
     return {"found": True, "k0": 4, "k1": 11, "interval": "stages 2 → 3 of the pairing",
-            "summary": {"dem": side, "model": model}}
+            "summary": {"dem": side, "model": model, "couple_stress": couple}}
 
 
 def test_cosserat_sentence_says_what_is_resolved():
@@ -312,7 +327,20 @@ def test_cosserat_sentence_says_what_is_resolved():
     assert "by an amount not resolved from the noise (θ_p(0) = 0.01 ± 0.02 rad) in the DEM" in text
     assert "B_roll/(p d²) = 0.05 ± 0.1 is not distinguishable from zero" in text
     assert "the FWHM of the rotation profile is not resolved (DEM) and 3 d (model)" in text
-    assert "against the model's (2.14) 1.21" in text
+    assert ("against the model's (2.14) rolling modulus (without R²k^t) at the DEM's strain and ν "
+            "of 1.21 with N = Z = 3.1 (1.33 with N(ν) = 3.4)") in text
+    assert ("NOT like for like (DEM rolling elastic_plastic (k = 250 N·m, capped at η R_eff|f_n|, "
+            "η = 0.1), model ms_gs (k = 250 N·m, uncapped)): two materials, not a verdict on "
+            "(2.14).") in text
+    # a model without band stage: the DEM side alone, the expectation at the DEM's state kept
+    cos = _cosserat_summary(-0.02, 0.005, -0.04, 0.8, 0.1)
+    del cos["summary"]["model"]
+    couple = cos["summary"]["couple_stress"]
+    couple["like_for_like"], couple["dem"]["rolling_law"] = True, couple["model"]["rolling_law"]
+    text = compare.report._page.cosserat_text(cos)
+    assert "in the DEM (the model has no band stage); the FWHM of the rotation profile is 3 d, " in text
+    assert "of 1.21 with N = Z" in text
+    assert text.endswith("; like for like (both rolling ms_gs (k = 250 N·m, uncapped)).")
     text = compare.report._page.cosserat_text(_cosserat_summary(-0.02, 0.005, -0.04, 0.8, 0.1))
     assert "rotate in the sense of the continuum rotation, θ_p/ω = 0.5 in the DEM" in text
     assert "the DEM's rolling modulus is B_roll/(p d²) = 0.8 ± 0.1" in text
@@ -335,7 +363,7 @@ def test_format_scores():
     assert f.iloc[0].tolist() == ["1", "fabric", "-", "0.1235", "0", "0.1235", "0.05", "0.01",
                                   "2.40", "1.2e-05", "fail", "scored"]
     assert f.iloc[1].tolist() == ["2", "theta_n", "deg", "-45.0", "—", "—", "5.0", "1.5", "—",
-                                  "—", "—", "scored"]
+                                  "—", "—", "not scored"]  # no verdict: not "scored"
     assert f.iloc[2].tolist() == ["3", "Z", "-", "2.5", "2.4", "0.1", "0.25", "0", "0.40",
                                   "0.923", "pass", "scored"]
 

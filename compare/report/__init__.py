@@ -1,5 +1,8 @@
 """The HTML report (imports every layer below it, never the workbench)."""
 
+from ._attribution import attribution_text, fig_attribution
+from ._diff_figure import diff_png, fig_diff
 from ._page import REPORT_FIGURES, format_path_scores, format_scores, summary, write_report
 
-__all__ = ["REPORT_FIGURES", "format_path_scores", "format_scores", "summary", "write_report"]
+__all__ = ["REPORT_FIGURES", "format_path_scores", "format_scores", "summary", "write_report",
+           "attribution_text", "fig_attribution", "diff_png", "fig_diff"]

@@ -9,7 +9,8 @@ Sections:
 1. summary: a paragraph generated from the path scores, and the material
    and stiffness differences of the two sides;
 2. what was compared: the DEM configuration, the model parameters, the
-   paired snapshots and strains of stages 1–3 and the stages not scored;
+   paired snapshots and strains of stages 1–3, the stages not scored and
+   the provenance (version, git commit, command, host, packages, scenario hash);
    the model's inputs with their sources, N(ν0) of (2.16) against the
    DEM's coordination, and the small-strain moduli
    (:mod:`compare.report._inputs`);
@@ -29,13 +30,14 @@ from __future__ import annotations
 
 import base64
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+import dem
+
+from ..measures._cosserat import like_for_like_label
 from ..measures._kinematics import contact_kinematics
 from ..pairing._pairing import band_particles
 from ..pairing._path import PATH_MEASURES
@@ -43,13 +45,14 @@ from ..sources._samples import model_params, model_sample
 from . import _figures as figs
 from ._data import (DASH, STAGE_RULES, Data, esc, finite, gather, num, pct, reason,
                     stage_list)
+from ._attribution import attribution_text, fig_attribution
 from ._inputs import inputs_html
 
 __all__ = ["write_report", "format_scores", "format_path_scores", "summary", "cosserat_text",
            "REPORT_FIGURES"]
 
 #: the figures of the page, in order (one embedded PNG each)
-REPORT_FIGURES = ("path", "kinematics", "q_over_p", "contact_density", "normal_force",
+REPORT_FIGURES = ("path", "attribution", "kinematics", "q_over_p", "contact_density", "normal_force",
                   "void_ratio", "band_thickness", "rotation", "force_chains", "band_profiles")
 _ANGLES = ("theta_c", "theta_n")
 
@@ -62,14 +65,15 @@ def format_scores(scores: pd.DataFrame) -> pd.DataFrame:
     to degrees (unit "deg", one decimal); other values with 4 significant
     digits (|x| < 1e-12 as 0), z with 2 decimals, the score with 3 decimals
     (or 2 significant digits below 0.001); NaN and None as "—"; ``passed``
-    as "pass", "fail" or "—" (not scored); ``status`` as it is ("scored" or
-    why not).  The same table is printed by ``mpdem run``/``report``/``show``.
+    as "pass", "fail" or "—" (not scored); ``status`` as it is ("scored",
+    "not scored" or why not; "not scored" for a row without a verdict that
+    says "scored" or nothing, as older files do).  The same table is printed by ``mpdem run``/``report``/``show``.
 
     >>> t = pd.DataFrame([{"stage": 2, "measure": "theta_c", "unit": "rad", "dem": np.pi / 2,
     ...                    "model": np.nan, "error": np.nan, "tolerance": np.radians(5),
     ...                    "sigma": 0.0, "z": np.nan, "score": np.nan, "passed": None}])
     >>> format_scores(t).iloc[0].tolist()
-    ['2', 'theta_c', 'deg', '90.0', '—', '—', '5.0', '0.0', '—', '—', '—', 'scored']
+    ['2', 'theta_c', 'deg', '90.0', '—', '—', '5.0', '0.0', '—', '—', '—', 'not scored']
     """
     rows = []
     for _, r in scores.iterrows():
@@ -92,7 +96,8 @@ def format_scores(scores: pd.DataFrame) -> pd.DataFrame:
         else:
             out["passed"] = _verdict(p)
         st = r.get("status")
-        out["status"] = str(st) if isinstance(st, str) else "scored"
+        st = st if isinstance(st, str) else "scored"
+        out["status"] = "not scored" if st == "scored" and out["passed"] == DASH else st
         rows.append(out)
     cols = ["stage", "measure", "unit", "dem", "model", "error", "tolerance", "sigma", "z",
             "score", "passed", "status"]
@@ -165,7 +170,26 @@ def _kv_table(rows) -> str:
     return f"<table>{body}</table>"
 
 
-def _header(data: Data) -> str:
+def _provenance_html(prov: dict | None) -> str:
+    """The provenance table (the keys of
+    :func:`compare.workbench._provenance.provenance`), or why there is none."""
+    if not prov:
+        return ('<h3>Provenance</h3><p id="provenance">None recorded (the report was written '
+                "outside mpdem run and mpdem report).</p>")
+    commit = prov.get("git_commit")
+    if commit is None:
+        commit = "— (not run from a git checkout)"
+    elif prov.get("git_dirty"):
+        commit += " (with uncommitted changes)"
+    packages = ", ".join(f"{k} {v or '—'}" for k, v in (prov.get("packages") or {}).items())
+    rows = [("micropolar-dem", prov.get("version")), ("git commit", commit),
+            ("command", prov.get("command")), ("started (UTC)", prov.get("started_utc")),
+            ("host", prov.get("host")), ("Python", prov.get("python")), ("packages", packages),
+            ("scenario SHA-256", prov.get("scenario_sha256") or "—")]
+    return f'<h3>Provenance</h3><div id="provenance">{_kv_table(rows)}</div>'
+
+
+def _header(data: Data, prov: dict | None = None) -> str:
     run, cfg, model = data.run, data.run.config, data.model
     h = run.history
     rolling = (f"{cfg.rolling} (η = {cfg.rolling_eta:g})" if cfg.rolling != "none" else "none")
@@ -255,7 +279,7 @@ def _header(data: Data) -> str:
                           "its values are shown, not scored.</p>")
     return (f'<h2 id="compared">2. What was compared</h2><div class="cols"><div><h3>DEM</h3>'
             f"{_kv_table(dem_rows)}</div><div><h3>model</h3>{_kv_table(model_rows)}</div></div>"
-            f"<h3>Stages</h3>{pair_tab}{unreached}")
+            f"<h3>Stages</h3>{pair_tab}{unreached}{_provenance_html(prov)}")
 
 
 def _score_html(scores: pd.DataFrame) -> str:
@@ -353,17 +377,20 @@ def cosserat_text(cos: dict) -> str:
     """The summary's sentence on the Cosserat fields across the band (from a
     :class:`compare.Comparison`'s ``cosserat``): the sense of the disk
     rotation at the band centre against the continuum rotation's, the widths
-    of the rotation profiles, and the DEM's measured rolling modulus
-    B_roll = m_n/κ against the model's (2.14) value (both over p d²): "not
+    of the rotation profiles (the model's only with a band stage), and the
+    DEM's measured rolling modulus B_roll = m_n/κ against the model's (2.14)
+    rolling modulus at the DEM's state (both over one p d², the DEM
+    interior's; the summary's ``couple_stress``), labelled like for like or
+    not (:func:`compare.measures._cosserat.like_for_like_label`): "not
     distinguishable from zero" when |B| < 2 SE, a rotation "not resolved"
     when |θ_p(0)| < 2 SE."""
     if not cos.get("found"):
         return f"Cosserat fields across the band: none ({cos.get('why', 'not computed')})."
-    d, m = cos["summary"]["dem"], cos["summary"]["model"]
+    d, m = cos["summary"]["dem"], cos["summary"].get("model")
 
     def resolved(s):
-        se = s.get("theta_p_centre_se")
-        return not (finite(se) and abs(s["theta_p_centre"]) < 2.0 * float(se))
+        se, th = s.get("theta_p_centre_se"), s["theta_p_centre"]
+        return not (finite(se) and finite(th) and abs(th) < 2.0 * float(se))
 
     def width(s):
         return num(s["theta_p_fwhm_d"], ".2g") + " d" if resolved(s) else "not resolved"
@@ -379,8 +406,8 @@ def cosserat_text(cos: dict) -> str:
         return ("in the sense of the continuum rotation" if same else
                 "against the continuum rotation") + (
             f", θ_p/ω = {s['theta_p_centre'] / s['omega_centre']:.2g}" if s["omega_centre"] else "")
-    b, b_model = d["modulus_roll_over_p_d2"], m["modulus_2_14_roll_over_p_d2"]
-    se_n = d["modulus_roll_se"] / d["p_d2"] if d["p_d2"] > 0 else math.nan
+    c = cos["summary"]["couple_stress"]
+    b, se_n = c["dem"]["modulus_roll_over_p_d2"], c["dem"]["modulus_roll_over_p_d2_se"]
     if not finite(b):
         mod = "the DEM's rolling modulus is not available"
     elif finite(se_n) and abs(b) < 2.0 * abs(se_n):
@@ -388,12 +415,21 @@ def cosserat_text(cos: dict) -> str:
                f"modulus B_roll/(p d²) = {b:.2g} ± {abs(se_n):.1g} is not distinguishable from zero")
     else:
         mod = f"the DEM's rolling modulus is B_roll/(p d²) = {b:.3g} ± {abs(se_n):.1g}"
+    mm = c["model"]
+    own = (f", {num(mm['modulus_roll_band_over_p_d2'], '.3g')} at its own band centre"
+           if "modulus_roll_band" in mm else "")
+    model_side = (f" and {sense(m)} in the model" if m else " (the model has no band stage)")
+    widths = (f"{width(d)} (DEM) and {width(m)} (model), of the shear strain "
+              f"{num(d['gamma_fwhm_d'], '.2g')} d and {num(m['gamma_fwhm_d'], '.2g')} d" if m else
+              f"{width(d)}, of the shear strain {num(d['gamma_fwhm_d'], '.2g')} d")
     return (f"Cosserat fields across the band (DEM snapshots {cos['k0']} → {cos['k1']}, "
             f"{cos['interval']}; rolling moments {d['rolling']}): at the band centre the disks "
-            f"rotate {sense(d)} in the DEM and {sense(m)} in the model; the FWHM of the rotation "
-            f"profile is {width(d)} (DEM) and {width(m)} (model), of the shear strain "
-            f"{num(d['gamma_fwhm_d'], '.2g')} d and {num(m['gamma_fwhm_d'], '.2g')} d; {mod}, "
-            f"against the model's (2.14) {num(b_model, '.3g')} (rolling part, without R²k^t).")
+            f"rotate {sense(d)} in the DEM{model_side}; the FWHM of the rotation "
+            f"profile is {widths}; {mod} (p the DEM interior's at snapshot {c['k1']}, "
+            f"{num(c['p'], '.3g')} N/m), against the model's (2.14) rolling modulus (without R²k^t) "
+            f"at the DEM's strain and ν of {num(mm['modulus_roll_at_z_over_p_d2'], '.3g')} with "
+            f"N = Z = {num(c['Z'], '.3g')} ({num(mm['modulus_roll_at_n_over_p_d2'], '.3g')} with "
+            f"N(ν) = {num(c['N_nu'], '.3g')}){own}; {like_for_like_label(c)}.")
 
 
 def summary(comparison, dem_run, model) -> list[str]:
@@ -404,9 +440,10 @@ def summary(comparison, dem_run, model) -> list[str]:
     out = []
     if len(ps):
         top = float(-h["eps22"].min())
-        peak = (comparison.pairing or {}).get("peak_snapshot")
-        pk = (f", peak q/p = {float(h['q_over_p'].iloc[peak]):.3f} at −ε22 = "
-              f"{pct(-float(h['eps22'].iloc[peak]))}" if peak is not None else "")
+        band = comparison.band or {}
+        qpk, epk = band.get("peak_q_over_p"), band.get("peak_axial_strain")
+        pk = (f", peak q/p = {float(qpk):.3f} (interior, at the snapshot) at −ε22 = {pct(epk)}"
+              if finite(qpk) and finite(epk) else "")
         for curve, what in (("kinematic", "The model driven by the DEM's kinematics (the "
                              "region's best-fit strain, κ = 0)"),
                             ("test", "The model's own test (its stress-controlled path at the "
@@ -418,6 +455,10 @@ def summary(comparison, dem_run, model) -> list[str]:
                     "measure") + "; disagrees (RMS error) for " + (", ".join(bad) if bad else
                                                                   "no measure") + ".")
             out.append(text)
+        att = comparison.attribution.table
+        if len(att):
+            out.append("Why, measured by the attribution ladder (section 3b): "
+                       + " ".join(attribution_text(att, strains=(0.01,))))
     else:
         out.append("No path comparison (the comparison was computed without it).")
     diffs = []
@@ -444,11 +485,20 @@ def summary(comparison, dem_run, model) -> list[str]:
     out.append(cosserat_text(comparison.cosserat or {}))
     st = comparison.scores
     if "status" in st:
-        off = st[st["status"] != "scored"].drop_duplicates("stage")
+        off = st[~st["status"].isin(["scored", "not scored"])].drop_duplicates("stage")
         if len(off):
-            out.append("Stage scores not comparable: " + "; ".join(
-                f"stage {int(r['stage'])}: {r['status']}" for _, r in off.iterrows()) + ".")
+            data = gather(comparison, dem_run, model)
+            out.append("Stages not scored: " + "; ".join(
+                f"stage {int(r['stage'])}, {_why_not(data, int(r['stage']), r['status'])}"
+                for _, r in off.iterrows()) + ".")
     return out
+
+
+def _why_not(data: Data, stage: int, status: str) -> str:
+    """A stage's status with, for one the DEM did not reach, the reason."""
+    if status == "not reached by the DEM":
+        return f"{status}: " + reason(data, stage).replace("\n", " ")
+    return status
 
 
 def _path_score_html(scores: pd.DataFrame) -> str:
@@ -469,7 +519,8 @@ def _path_score_html(scores: pd.DataFrame) -> str:
 
 
 def write_report(path, comparison, dem_run, model, *, bins: int = 36, dpi: int = 90,
-                 inputs: pd.DataFrame | None = None, moduli: dict | None = None) -> Path:
+                 inputs: pd.DataFrame | None = None, moduli: dict | None = None,
+                 provenance: dict | None = None) -> Path:
     """Write the comparison report, one self-contained HTML file; return its path.
 
     ``comparison``: a :class:`compare.Comparison` of ``dem_run`` (a
@@ -478,7 +529,9 @@ def write_report(path, comparison, dem_run, model, *, bins: int = 36, dpi: int =
     :func:`compare.direction_density`); ``dpi`` of the embedded PNGs;
     ``inputs`` the model's inputs with their sources (a run's
     ``compare/model_inputs.csv``) and ``moduli`` the content of its
-    ``compare/moduli.json``, both optional (:mod:`compare.report._inputs`).
+    ``compare/moduli.json``, both optional (:mod:`compare.report._inputs`);
+    ``provenance`` the run's (:func:`compare.workbench._provenance.provenance`),
+    shown in the header.
 
     The page holds the summary (:func:`summary`), the header (what was
     compared, the stage pairing, the stages not scored), the figures
@@ -491,6 +544,8 @@ def write_report(path, comparison, dem_run, model, *, bins: int = 36, dpi: int =
     data = gather(comparison, dem_run, model)
     has_path = len(comparison.path) > 0
     makers = {"path": ("3. The path comparison", lambda: figs.fig_path(data)),
+              "attribution": ("3b. Why the model differs: the attribution ladder",
+                              lambda: fig_attribution(comparison.attribution.table)),
               "kinematics": ("4. The kinematic test",
                              lambda: figs.fig_kinematics(data, _kinematic_tests(data))),
               "q_over_p": ("5. Stress ratio", lambda: figs.fig_q_over_p(data)),
@@ -508,7 +563,11 @@ def write_report(path, comparison, dem_run, model, *, bins: int = 36, dpi: int =
     parts = []
     for name in REPORT_FIGURES:
         title, make = makers[name]
-        if name in ("path", "kinematics") and not has_path:
+        if name == "attribution" and has_path and not len(comparison.attribution.table):
+            parts.append(f'<h2 id="{name}">{esc(title)}</h2><p>Not computed (the comparison '
+                         "was saved without the attribution ladder).</p>")
+            continue
+        if name in ("path", "attribution", "kinematics") and not has_path:
             parts.append(f'<h2 id="{name}">{esc(title)}</h2><p>Not computed (no path '
                          "comparison).</p>")
             continue
@@ -519,6 +578,11 @@ def write_report(path, comparison, dem_run, model, *, bins: int = 36, dpi: int =
                      "</figure>")
         if name == "path":
             parts.append(_path_score_html(comparison.path_scores))
+        if name == "attribution":
+            parts.append('<div id="attribution-text">' + "".join(
+                f"<p>{esc(t)}</p>" for t in attribution_text(comparison.attribution.table,
+                                                             alone=comparison.attribution.alone))
+                + "</div>")
     cfg = dem_run.config
     title = (f"Micropolar model vs DEM: biaxial test (DEM N = {cfg.n_particles}, "
              f"model band at {num((model.bifurcation or {}).get('band_angle_deg'), '.1f')}°)")
@@ -533,18 +597,9 @@ def write_report(path, comparison, dem_run, model, *, bins: int = 36, dpi: int =
             f"<title>{esc(title)}</title><style>{_CSS}</style></head><body>"
             f"<h1>{esc(title)}</h1><p class=\"small\">{esc(conventions)}</p>"
             f'<h2 id="summary">1. Summary</h2><div id="summary-text">{summ}</div>'
-            f"{_header(data)}{inputs_html(data, inputs, moduli)}{''.join(parts)}"
+            f"{_header(data, provenance)}{inputs_html(data, inputs, moduli)}{''.join(parts)}"
             f'<h2 id="score-table">12. Stage scores</h2>{_score_html(comparison.scores)}'
             "</body></html>\n")
     out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(page)
-        os.chmod(tmp, 0o644)  # mkstemp makes it private; a report is for reading
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    dem.atomic_write_text(out, page)
     return out

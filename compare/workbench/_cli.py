@@ -6,23 +6,33 @@
     mpdem show DIR [--partial]            the score table of DIR/compare
     mpdem sweep SCENARIO --set TABLE.KEY=V1,V2 [--set ...] [--jobs N] [--dask ADDRESS]
                 [--out DIR] [--only ...]
+    mpdem diff RUN_A RUN_B [--out DIR]    two runs' path measures side by side, B − A
+    mpdem export RUN --format vtk|lammps|csv [--snapshots LIST] [--out DIR]
+                                          the DEM snapshots for ParaView, OVITO or as CSV
 
 ``run`` writes a run directory (default ``runs/<scenario>``): ``model/`` (the
 model's result and Figs 5–9, as ``python -m continuum``), ``dem/`` (the DEM
 run directory of :func:`dem.run_biaxial`), ``compare/`` (stages, scores,
 path, path scores, pairing and band of :func:`compare.compare_runs`, and
 ``report.html`` of :func:`compare.write_report`, whose path it prints),
-``status.json`` and a copy of the scenario.  SCENARIO is a path or the name
+``status.json`` (state and provenance), ``run.log`` (the terminal's lines,
+time-stamped) and a copy of the scenario.  SCENARIO is a path or the name
 of a shipped scenario.  ``sweep`` runs the grid of the ``--set`` values
 (each a TOML value; bare words are strings) into ``DIR/<index>/`` and
 writes ``DIR/sweep.csv`` (default DIR: ``runs/<scenario>-sweep``).
+``diff`` prints and writes (``diff.csv``, ``diff_scores.csv``,
+``diff_attribution.csv``, ``diff.png``; default DIR:
+``RUN_B/compare/diff_vs_<name of A>``) :func:`compare.workbench._diff.diff_runs`.
 
 Every input is checked before any work: a bad scenario, ``--set`` or
 ``--out``, or a missing run directory, gives one line on stderr and exit
 status 2.  Ctrl-C (SIGINT) or SIGTERM during a command gives one line
 saying what was kept and how to resume, and exit status 130 or 143; the
 run's ``status.json`` says "interrupted".  ``report`` and ``show`` refuse a
-run that is not completed (exit 2) unless ``--partial``.
+run that is not completed (exit 2) unless ``--partial``.  ``run``, ``report``
+and ``show`` end with one verdict line: how many path and stage scores
+passed, failed and were not scored.  Output into a closed pipe (``| head``)
+ends the command quietly.
 """
 
 from __future__ import annotations
@@ -32,7 +42,6 @@ import signal
 import sys
 import threading
 import tomllib
-from importlib import metadata
 from pathlib import Path
 
 import pandas as pd
@@ -40,8 +49,11 @@ import pandas as pd
 import continuum
 
 from ..pairing import Comparison
-from ..report import format_path_scores, format_scores
+from ..report import attribution_text, diff_png, format_path_scores, format_scores
+from ._export import FORMATS, export_run
+from ._provenance import package_version, run_log, stdout_to_devnull
 from ._scenario import load_scenario, shipped_scenarios
+from ._diff import STRAIN_TOL, diff_runs
 from ._runs import (compare_dir, not_completed, partial_text, resume_command, run_scenario,
                          run_state, sweep)
 
@@ -58,6 +70,10 @@ examples (times on a 2-core machine):
                                   two variants, two at a time, about 3 min
   mpdem sweep quick --set dem.seed=0,1,2,3 --dask tcp://scheduler:8786
                                   on a Dask cluster (pip install 'micropolar-dem[dask]')
+  mpdem diff runs/quick runs/quick-mu03
+                                  two runs side by side, B − A (instant)
+  mpdem export runs/quick --format vtk
+                                  ParaView files (pip install 'micropolar-dem[export]'), about 2 s
 """
 
 _HELP = {
@@ -87,6 +103,15 @@ _HELP = {
               "  mpdem sweep quick --set dem.seed=0,1,2,3 --dask local --jobs 2\n"
               "  mpdem sweep quick --set dem.seed=0,1,2,3 --dask tcp://scheduler:8786\n"
               "                                  workers must see --out at the same path\n"),
+    "diff": ("two runs' path measures, scores and shares side by side, B − A",
+             "  mpdem diff runs/quick runs/quick-mu03   instant\n"),
+    "export": ("write a run's DEM snapshots for ParaView, OVITO or as CSV",
+               "  mpdem export runs/quick --format vtk\n"
+               "                                  ParaView: runs/quick/export/vtk/particles.pvd;\n"
+               "                                  about 2 s for 1000 disks x 11 snapshots\n"
+               "  mpdem export runs/quick --format lammps --snapshots 0:40:5\n"
+               "                                  OVITO: runs/quick/export/lammps/particles.dump\n"
+               "  mpdem export runs/quick/dem --format csv --snapshots 0,-1 --out flat\n"),
 }
 
 
@@ -104,13 +129,6 @@ def _signal_name(exc: KeyboardInterrupt) -> signal.Signals:
     return signal.SIGTERM if term else signal.SIGINT
 
 
-def _version() -> str:
-    try:
-        return metadata.version("micropolar-dem")
-    except metadata.PackageNotFoundError:
-        return "unknown (not installed)"
-
-
 def _list(_args) -> int:
     for path in shipped_scenarios():
         s = load_scenario(path)
@@ -120,15 +138,31 @@ def _list(_args) -> int:
     return 0
 
 
-def _print_scores(c: Comparison) -> None:
+def _print_scores(c: Comparison, out=print) -> None:
     """The stage and path score tables as on the report page (angles in
-    degrees, "—" for what is not available or not scored)."""
+    degrees, "—" for what is not available or not scored), to ``out``."""
     cols = ["stage", "measure", "unit", "dem", "model", "error", "tolerance", "z", "passed",
             "status"]
     with pd.option_context("display.width", 200, "display.max_rows", 200):
-        print(format_scores(c.scores)[cols].to_string(index=False))
+        out(format_scores(c.scores)[cols].to_string(index=False))
         if len(c.path_scores):
-            print(format_path_scores(c.path_scores).to_string(index=False))
+            out(format_path_scores(c.path_scores).to_string(index=False))
+    if len(c.attribution.table):
+        out("why (attribution ladder, compare/attribution.csv): "
+            + " ".join(attribution_text(c.attribution.table, strains=(0.01,),
+                                        alone=c.attribution.alone)))
+
+
+def verdict_line(c: Comparison) -> str:
+    """One line: how many path and stage scores passed, failed and were not
+    scored (the ``passed`` column of the tables as printed)."""
+    parts = []
+    for what, table in (("path", format_path_scores(c.path_scores)),
+                        ("stage", format_scores(c.scores))):
+        n = table["passed"].value_counts()
+        parts.append(f"{what} scores {n.get('pass', 0)} passed, {n.get('fail', 0)} failed, "
+                     f"{len(table) - n.get('pass', 0) - n.get('fail', 0)} not scored")
+    return "verdict: " + "; ".join(parts)
 
 
 def _run_out(args, sc) -> Path:
@@ -139,18 +173,23 @@ def _run(args) -> int:
     sc = load_scenario(args.scenario)
     out = continuum.check_output_dir(_run_out(args, sc))
     res = run_scenario(sc, out, only=args.only, resume=args.resume, overwrite=args.overwrite,
-                       progress=not args.quiet)
-    if res["comparison"] is not None:
-        _print_scores(res["comparison"])
-        print(f"report: {Path(args.out or Path('runs') / sc.name) / 'compare' / 'report.html'}")
+                       progress=not args.quiet, argv=args.argv)
+    c = res["comparison"]
+    if c is not None:
+        log = run_log(out, print)
+        _print_scores(c, log)
+        log(f"report: {Path(args.out or Path('runs') / sc.name) / 'compare' / 'report.html'}")
+        log(verdict_line(c))
     return 0
 
 
 def _report(args) -> int:
-    c = compare_dir(args.dir, partial=args.partial, progress=True)
+    c = compare_dir(args.dir, partial=args.partial, progress=True,
+                    argv=args.argv)
     _print_scores(c)
     print(f"comparison: wrote {args.dir / 'compare'}; report: "
           f"{args.dir / 'compare' / 'report.html'}")
+    print(verdict_line(c))
     return 0
 
 
@@ -160,7 +199,9 @@ def _show(args) -> int:
         if not args.partial:
             raise ValueError(not_completed(args.dir, state))
         print(f"PARTIAL: {partial_text(state)}")
-    _print_scores(Comparison.load(args.dir / "compare"))
+    c = Comparison.load(args.dir / "compare")
+    _print_scores(c)
+    print(verdict_line(c))
     return 0
 
 
@@ -199,6 +240,34 @@ def _sweep(args) -> int:
     return 0 if failed.empty else 1
 
 
+def _diff(args) -> int:
+    d = diff_runs(args.run_a, args.run_b, strain_tol=args.strain_tol)
+    out = d.save(args.out or args.run_b / "compare" / f"diff_vs_{d.name_a}")
+    diff_png(d.path, d.name_a, d.name_b, out / "diff.png")
+    with pd.option_context("display.width", 250, "display.max_rows", None,
+                           "display.float_format", "{:.4g}".format):
+        print(f"A = {args.run_a}, B = {args.run_b}: path measures at the common strains "
+              f"(−ε22 within {d.strain_tol:g}), B − A")
+        print(d.path.to_string(index=False))
+        print("path scores (RMS z ≤ 1 passes)")
+        print(d.scores.to_string(index=False))
+        if len(d.attribution):
+            print("attribution ladder: shares of the q/p gap at −ε22 ≈ 1 %")
+            print(d.attribution.to_string(index=False))
+    print(f"diff: wrote {out / 'diff.csv'} and {out / 'diff.png'}")
+    return 0
+
+
+def _export(args) -> int:
+    try:
+        files = export_run(args.run, args.format, snapshots=args.snapshots, out=args.out)
+    except ModuleNotFoundError as err:  # pyevtk for --format vtk: the extra to install
+        print(f"mpdem export: {err}", file=sys.stderr)
+        return 2
+    print(f"export: wrote {len(files)} files ({args.format}) to {files[0].parent}")
+    return 0
+
+
 def _kept(out: Path) -> str:
     """What an interrupted ``mpdem run`` left in ``out``."""
     parts = []
@@ -215,14 +284,28 @@ def _kept(out: Path) -> str:
     return ", ".join(parts) or "nothing computed yet"
 
 
+def _say(args, line: str) -> None:
+    """``line`` on stderr and, for ``mpdem run``, at the end of the run's
+    run.log if it has one (a bad input creates none)."""
+    print(line, file=sys.stderr)
+    if args.command != "run":
+        return
+    try:
+        out = _run_out(args, load_scenario(args.scenario))
+    except (OSError, ValueError):
+        return
+    if (out / "run.log").is_file():
+        run_log(out, lambda _text: None)(line)
+
+
 def _interrupted(args, exc: KeyboardInterrupt) -> int:
     sig = _signal_name(exc)
     where = f"mpdem {args.command}: interrupted by {sig.name}"
     if args.command == "run":
         sc = load_scenario(args.scenario)
         out = _run_out(args, sc)
-        print(f"{where}; kept in {out}: {_kept(out)}; resume with: "
-              f"{resume_command(out, args.only)}", file=sys.stderr)
+        _say(args, f"{where}; kept in {out}: {_kept(out)}; resume with: "
+                   f"{resume_command(out, args.only)}")
     elif args.command == "sweep":
         out = _sweep_out(args, load_scenario(args.scenario))
         print(f"{where}; the finished variants are kept in {out}/<index>/, sweep.csv is not "
@@ -236,7 +319,7 @@ def _parser() -> argparse.ArgumentParser:
     fmt = argparse.RawDescriptionHelpFormatter
     ap = argparse.ArgumentParser(prog="mpdem", description=__doc__.splitlines()[0],
                                  epilog=_EXAMPLES, formatter_class=fmt)
-    ap.add_argument("--version", action="version", version=f"mpdem {_version()}")
+    ap.add_argument("--version", action="version", version=f"mpdem {package_version()}")
     sub = ap.add_subparsers(dest="command", required=True)
 
     def command(name):
@@ -271,6 +354,25 @@ def _parser() -> argparse.ArgumentParser:
         p.add_argument("--partial", action="store_true",
                        help="accept a run that is not completed (the report says PARTIAL)")
         p.set_defaults(func=func)
+    d = command("diff")
+    d.add_argument("run_a", type=Path, help="run directory A (written by mpdem run)")
+    d.add_argument("run_b", type=Path, help="run directory B; differences are B − A")
+    d.add_argument("--out", type=Path, default=None,
+                   help="output directory (RUN_B/compare/diff_vs_<name of A>)")
+    d.add_argument("--strain-tol", type=float, default=STRAIN_TOL,
+                   help=f"largest |Δ(−ε22)| of a matched pair of snapshots ({STRAIN_TOL:g})")
+    d.set_defaults(func=_diff)
+    x = command("export")
+    x.add_argument("run", type=Path, help="a run directory of mpdem run, or its dem/")
+    x.add_argument("--format", required=True, choices=FORMATS,
+                   help="vtk (ParaView .vtp/.pvd; pip install 'micropolar-dem[export]'), "
+                        "lammps (a LAMMPS dump, OVITO) or csv")
+    x.add_argument("--snapshots", default=None, metavar="LIST",
+                   help="indices and ranges START:STOP[:STEP], e.g. 0,5,10 or 0:40:5 "
+                        "(Python's slices: STOP excluded; default all; a leading minus as "
+                        "--snapshots=-5:)")
+    x.add_argument("--out", type=Path, default=None, help="output directory (RUN/export/<format>)")
+    x.set_defaults(func=_export)
     return ap
 
 
@@ -278,17 +380,24 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``mpdem`` console script; returns the exit status
     (2 with a one-line message for a bad scenario, ``--set`` or ``--out``, a
     missing or unfinished run directory, an unreadable file; 1 when variants
-    of a sweep failed; 130/143 after SIGINT/SIGTERM)."""
+    of a sweep failed; 130/143 after SIGINT/SIGTERM; 141, silently, when
+    stdout is a pipe closed by its reader)."""
     args = _parser().parse_args(argv)
+    args.argv = None if argv is None else ["mpdem", *argv]  # the command recorded in a run
     old = None
     if threading.current_thread() is threading.main_thread():
         old = signal.signal(signal.SIGTERM, _on_term)
     try:
-        return args.func(args)
+        status = args.func(args)
+        sys.stdout.flush()  # a closed pipe raises here, not at the interpreter's exit
+        return status
     except KeyboardInterrupt as exc:
         return _interrupted(args, exc)
+    except BrokenPipeError:  # the reader of stdout has gone (| head): no more output
+        stdout_to_devnull()  # nor at the exit's flush
+        return 128 + int(signal.SIGPIPE)
     except (OSError, ValueError) as err:  # FileNotFoundError, FileExistsError among them
-        print(f"mpdem {args.command}: {err}", file=sys.stderr)
+        _say(args, f"mpdem {args.command}: {err}")
         return 2
     finally:
         if old is not None:

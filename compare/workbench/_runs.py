@@ -2,7 +2,9 @@
 directory (:func:`compare_dir`), or a grid of variants (:func:`sweep`).
 
 A run directory holds ``scenario.toml``, ``status.json`` (the state of the
-run: :data:`RUN_STATES`, and the phase), ``model/`` (continuum's result and
+run: :data:`RUN_STATES`, the phase, the hash of the model's tables and the
+run's provenance, :func:`compare.workbench._provenance.provenance`),
+``run.log`` (the terminal's lines, time-stamped), ``model/`` (continuum's result and
 Figs 5–9), ``dem/`` (a dem run directory) and ``compare/`` (the
 :class:`compare.Comparison` files and ``report.html``; ``calibration.csv``
 of a scenario with ``[compare] calibrate``; ``moduli.json`` of one with
@@ -16,7 +18,6 @@ import copy
 import html
 import itertools
 import json
-import os
 import shlex
 import shutil
 from concurrent.futures import ProcessPoolExecutor
@@ -32,15 +33,19 @@ import dem
 from ..report import write_report
 from ..pairing import Comparison, calibrate_model, compare_moduli, compare_runs
 from ..sources import model_params
+from ._provenance import provenance, run_log, tables_sha256, utc_now
 from ._scenario import Scenario, dump_scenario, load_scenario, model_inputs, scenario_from_dict
 
 __all__ = ["run_scenario", "compare_dir", "sweep", "run_state", "resume_command",
-           "SWEEP_COLUMNS", "RUN_STATES"]
+           "model_sha256", "check_sides", "SWEEP_COLUMNS", "RUN_STATES", "MODEL_TABLES"]
 
 #: columns of sweep.csv before the score columns
 SWEEP_COLUMNS = ("variant", "status")
 #: the states of a run directory's status.json
 RUN_STATES = ("running", "completed", "interrupted", "failed")
+#: the scenario tables the model's result depends on (with [compare]
+#: calibrate, the DEM's tables and [compare] too)
+MODEL_TABLES = ("material", "model", "biaxial")
 
 
 def _quiet(*_args, **_kw) -> None:
@@ -49,9 +54,7 @@ def _quiet(*_args, **_kw) -> None:
 
 def _write_status(out: Path, state: str, **extra) -> None:
     """``out/status.json`` {"state", ...}, written atomically."""
-    tmp = out / ".status.json.tmp"
-    tmp.write_text(json.dumps({"state": state, **extra}, indent=2))
-    os.replace(tmp, out / "status.json")
+    dem.atomic_write_text(out / "status.json", dem.strict_json({"state": state, **extra}, indent=2))
 
 
 def _read_status(path: Path) -> dict:
@@ -85,6 +88,21 @@ def run_state(out) -> dict:
     return st
 
 
+def model_sha256(sc: Scenario) -> str:
+    """The hash of the tables of ``sc`` its model result depends on
+    (:data:`MODEL_TABLES`; all of them when the model is calibrated on the DEM)."""
+    names = MODEL_TABLES + (("dem", "compare") if sc.calibrate else ())
+    return tables_sha256(sc.tables, names)
+
+
+def check_sides(sc: Scenario, only: str | None) -> None:
+    """Refuse a run that needs the DEM of a scenario without a ``[dem]`` table."""
+    if sc.dem is None and only != "model":
+        what = "--only dem has nothing to run" if only == "dem" else "no DEM to compare with"
+        raise ValueError(f"{sc.path or sc.name}: no [dem] table: {what}; run the model alone "
+                         "with --only model, or add a [dem] table")
+
+
 def resume_command(out, only: str | None = None) -> str:
     """The command that continues the run in ``out`` (its copy of the scenario)."""
     out = Path(out)
@@ -110,10 +128,11 @@ def _phase_bar(progress: bool, phases: list[str], desc: str):
 
 def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = False,
                  overwrite: bool = False, progress: bool = True, packing=None,
-                 log=print) -> dict:
+                 log=print, argv: list[str] | None = None) -> dict:
     """Run the model and/or the DEM of ``sc`` into ``out`` and compare them.
 
-    ``only`` "model" or "dem" runs one side; a DEM run directory that exists
+    ``only`` "model" or "dem" runs one side (a scenario without ``[dem]``
+    needs ``only="model"``, :func:`check_sides`); a DEM run directory that exists
     is refused (before anything is written) unless ``resume`` (continue it)
     or ``overwrite``; ``packing`` a :class:`dem.Packing` to reuse.  The model
     runs first, unless ``sc.calibrate``: then the DEM runs first, the
@@ -123,7 +142,12 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
     ``out/dem``).  With ``sc.moduli`` the DEM's small-strain moduli
     (:func:`dem.strain_probe` on the run's packing, against the model's
     tangent by :func:`compare.compare_moduli`) go to ``compare/moduli.json``
-    after the DEM.  ``out/status.json`` records the state
+    after the DEM.  With ``resume``, a complete model (``model/result.json``)
+    computed from the same model tables (:func:`model_sha256`, kept in
+    status.json) is reused, not recomputed.  ``log`` lines also go to
+    ``out/run.log`` with their UTC time.  ``out/status.json`` records the
+    provenance (:func:`compare.workbench._provenance.provenance` of
+    ``argv``, ``ended_utc`` at the end), the state
     (:data:`RUN_STATES`) and the phase (model, dem, calibrate, moduli,
     compare): "interrupted" on KeyboardInterrupt (and SIGTERM raised as
     one), "failed" with the message on an error, "completed" at the end.
@@ -132,6 +156,7 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
     """
     if only not in (None, "model", "dem"):
         raise ValueError(f"only = {only!r}; expected None, 'model' or 'dem'")
+    check_sides(sc, only)
     out = Path(out)
     d = out / "dem"
     if (only in (None, "dem") and sc.dem is not None and d.is_dir() and any(d.iterdir())
@@ -141,6 +166,7 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
     if only == "model" and sc.calibrate and not (d / "history.csv").is_file():
         raise ValueError(f"{sc.path or sc.name}: [compare] calibrate needs the DEM's first "
                          f"snapshot, and {d} holds no DEM run: run the DEM first (--only dem)")
+    previous = _read_status(out / "status.json")  # an unreadable one: refused here
     out.mkdir(parents=True, exist_ok=True)
     target = out / "scenario.toml"
     if sc.path is None:
@@ -149,23 +175,33 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
         shutil.copyfile(sc.path, target)
     res = {"model": None, "dem": None, "comparison": None}
     phase = "model"
+    base = {"only": only, "model_sha256": previous.get("model_sha256"),
+            **provenance(target, argv)}
+    run_log(out, _quiet)(f"started: {base['command']}")
+    log = run_log(out, log)
 
     def start(name):
         nonlocal phase
         phase = name
-        _write_status(out, "running", phase=phase, only=only)
+        _write_status(out, "running", phase=phase, **base)
 
     def run_model(params):
+        if (resume and (out / "model" / "result.json").is_file()
+                and base["model_sha256"] == model_sha256(sc)):
+            start("model")
+            res["model"] = continuum.BiaxialResult.load(out / "model")
+            log(f"model: reused {out / 'model'} (complete, and the scenario's model tables "
+                "are unchanged)")
+            return
+        base["model_sha256"] = None  # until the new result is saved
         start("model")
         res["model"] = continuum.biaxial_from_scenario(params, sc.biaxial, progress=progress)
         res["model"].save(out / "model")
         continuum.paper_figures(res["model"], out / "model" / "figures")
+        base["model_sha256"] = model_sha256(sc)
         log(f"model: wrote {out / 'model'}")
 
     def run_dem():
-        if sc.dem is None:
-            log(f"scenario {sc.name} has no [dem] table: DEM skipped")
-            return
         start("dem")
         res["dem"] = dem.run_biaxial(sc.dem, d, progress=progress, resume=resume,
                                      overwrite=overwrite, packing=packing)
@@ -193,16 +229,17 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
                 run_model(params)
         if res["model"] is not None and res["dem"] is not None:
             start("compare")
-            res["comparison"] = _compare(out, res["model"], res["dem"], sc, progress)
+            res["comparison"] = _compare(out, res["model"], res["dem"], sc, progress, prov=base)
             log(f"comparison: wrote {out / 'compare'}")
     except KeyboardInterrupt as exc:
-        _write_status(out, "interrupted", phase=phase, only=only, message=repr(exc))
+        _write_status(out, "interrupted", phase=phase, message=repr(exc), **base,
+                      ended_utc=utc_now())
         raise
     except BaseException as exc:
-        _write_status(out, "failed", phase=phase, only=only,
-                      message=f"{type(exc).__name__}: {exc}")
+        _write_status(out, "failed", phase=phase, message=f"{type(exc).__name__}: {exc}",
+                      **base, ended_utc=utc_now())
         raise
-    _write_status(out, "completed", only=only)
+    _write_status(out, "completed", **base, ended_utc=utc_now())
     return res
 
 
@@ -223,17 +260,16 @@ def _moduli(out: Path, config, d: Path) -> None:
     c = compare_moduli(r.K, r.G, K_err=r.K_se, G_err=r.G_se, kn=config.kn, kt=config.kt,
                        R=config.radius_mean, nu=r.nu, f_initial=r.fn_mean, mu=config.friction,
                        Z=r.Z, Z_mech=r.Z_mech)
-    (out / "compare").mkdir(parents=True, exist_ok=True)
-    tmp = out / "compare" / ".moduli.json.tmp"
-    tmp.write_text(json.dumps({"comparison": c.to_dict(), "probe": r.to_dict()}, indent=2))
-    os.replace(tmp, out / "compare" / "moduli.json")
+    both = {"comparison": c.to_dict(), "probe": r.to_dict()}
+    dem.atomic_write_text(out / "compare" / "moduli.json", dem.strict_json(both, indent=2))
 
 
 def _compare(out: Path, model, run, sc: Scenario | None, progress: bool = False,
-             partial: str | None = None) -> Comparison:
+             partial: str | None = None, prov: dict | None = None) -> Comparison:
     """compare_runs into ``out/compare`` and the report; with the scenario,
     ``model_inputs.csv`` (the inputs and their sources); the calibration
-    and moduli files of the run directory, if present, enter the report."""
+    and moduli files of the run directory, if present, enter the report,
+    and ``prov`` (:func:`compare.workbench._provenance.provenance`) its header."""
     with _phase_bar(progress, ["measures and scores", "report"], "comparison") as done:
         c = compare_runs(run, model, sc.tolerances if sc else {})
         c.save(out / "compare")
@@ -247,7 +283,7 @@ def _compare(out: Path, model, run, sc: Scenario | None, progress: bool = False,
         moduli = json.loads(mod.read_text()) if mod.is_file() else None
         done()
         report = write_report(out / "compare" / "report.html", c, run, model, inputs=inputs,
-                              moduli=moduli)
+                              moduli=moduli, provenance=prov)
         if partial:
             _mark_partial(report, partial)
         done()
@@ -258,26 +294,28 @@ def _mark_partial(report: Path, text: str) -> None:
     """Put a PARTIAL banner at the top of a written report."""
     page = report.read_text(encoding="utf-8")
     banner = f'<p class="warn" id="partial"><b>PARTIAL</b>: {html.escape(text)}</p>'
-    tmp = report.with_name(f".{report.name}.tmp")
-    tmp.write_text(page.replace("<body>", "<body>" + banner, 1), encoding="utf-8")
-    os.replace(tmp, report)
+    dem.atomic_write_text(report, page.replace("<body>", "<body>" + banner, 1))
 
 
 def partial_text(state: dict) -> str:
     """What a PARTIAL report or score table says of a run that is not completed."""
     strain = state.get("axial_strain")
     reached = f"{100 * strain:.2f} %" if strain is not None else "none"
-    return (f"the run is {state['state']} (DEM: {state.get('dem_state')}); "
-            f"the DEM reached an axial strain of {reached}")
+    # "running" here is a run killed (SIGKILL, a crash of the machine) or still going
+    failed = "failed" in (state["state"], state.get("dem_state"))
+    return (f"the run is incomplete ({'failed' if failed else 'interrupted'}); "
+            f"the DEM reached an axial strain of {reached} ({state['n_snapshots']} snapshots)")
 
 
-def compare_dir(out, partial: bool = False, progress: bool = False) -> Comparison:
+def compare_dir(out, partial: bool = False, progress: bool = False,
+                argv: list[str] | None = None) -> Comparison:
     """Compare ``out/dem`` with ``out/model`` again (tolerances from
     ``out/scenario.toml`` if present) and rewrite ``out/compare``.
 
     A DEM run that is not completed (interrupted, killed, failed) is refused
     with ValueError naming its state and the resume command, unless
     ``partial``: then the report's banner says PARTIAL with the strain reached.
+    The report's header holds the provenance of this comparison (``argv``).
     """
     out = Path(out)
     state = run_state(out)
@@ -287,9 +325,14 @@ def compare_dir(out, partial: bool = False, progress: bool = False) -> Compariso
     sc = load_scenario(out / "scenario.toml") if (out / "scenario.toml").is_file() else None
     model = continuum.BiaxialResult.load(out / "model")
     run = dem.load_run(out / "dem")
-    c = _compare(out, model, run, sc, progress, partial=None if dem_done else partial_text(state))
+    scenario = out / "scenario.toml"
+    prov = provenance(scenario if scenario.is_file() else None, argv)
+    c = _compare(out, model, run, sc, progress, partial=None if dem_done else partial_text(state),
+                 prov=prov)
     if dem_done and state["state"] != "completed":
-        _write_status(out, "completed", only=state.get("only"))
+        kept = {k: v for k, v in _read_status(out / "status.json").items()
+                if k not in ("state", "phase", "message", "ended_utc")}
+        _write_status(out, "completed", **kept, ended_utc=utc_now())
     return c
 
 
@@ -400,6 +443,7 @@ def sweep(sc: Scenario, grid: dict, out, jobs: int = 1, only: str | None = None,
     """
     if int(jobs) != jobs or jobs < 1:
         raise ValueError(f"jobs = {jobs!r}; expected an integer >= 1")
+    check_sides(sc, only)
     out = Path(out)
     variants = _variants(sc, grid)  # every variant is validated before any run
     keys = {tag: json.dumps(v.dem.packing_key(), sort_keys=True) if v.dem is not None else None

@@ -14,7 +14,8 @@ A scenario is a TOML file (``scenarios/*.toml``) with the tables
 * ``[biaxial]`` — options of :func:`continuum.biaxial` (optional);
 * ``[dem]`` — the rest of :class:`dem.BiaxialConfig` (optional; omitted
   fields take their defaults; without the table the scenario is
-  model-only); the DEM's friction is written ``mu`` as on the model side;
+  model-only, run with ``mpdem run --only model``); the DEM's friction is
+  written ``mu`` as on the model side;
 * ``[compare]`` — tolerances overriding :data:`compare.DEFAULT_TOLERANCES`,
   ``calibrate`` (model inputs set from the DEM's first biaxial snapshot
   before the model runs, any of :data:`compare.CALIBRATION_KEYS`) and ``moduli``
@@ -111,6 +112,9 @@ def scenario_from_dict(cfg: dict, name: str, path: Path | None = None,
     """A :class:`Scenario` from parsed tables ``cfg`` (errors name ``path``
     or ``name``)."""
     where = str(path) if path is not None else name
+    if not cfg:
+        raise ValueError(f"{where}: the scenario is empty (no tables); a scenario needs [model] "
+                         "(the model alone), or [material], [model] and [dem] (model and DEM)")
     if "dem" in cfg and "material" not in cfg:
         raise ValueError(_older_format(where, cfg))
     # the DEM's names are refused in [model] too ("given twice"); then continuum reads it
@@ -274,8 +278,10 @@ def model_inputs(sc: Scenario, params: continuum.ModelParams,
     :func:`compare.calibrate_model` (parameter, value, se, measure).
     ``source``: "calibrated" (a ``[compare] calibrate`` input: measured on
     the DEM's first biaxial snapshot, with ``se`` and ``measure``), "paper"
-    (the scenario's value is the one the paper states, :data:`PAPER_STATED`)
-    or "scenario" (chosen by the scenario).  ``entry``: where the scenario
+    (the scenario's value is the one the paper states, :data:`PAPER_STATED`),
+    "scenario" (chosen by the scenario) or "default" (an optional field the
+    scenario does not write: the affinities alpha_n = alpha_t = 1 of the
+    non-affine closure, i.e. the paper's affine kinematics).  ``entry``: where the scenario
     writes it (``[material] radius``, ``[model] mu``); ``scenario_value``:
     its value there; ``dem_value``: the DEM's value of the same material
     quantity (NaN for what the DEM does not have or does not use: kn, kt
@@ -293,6 +299,8 @@ def model_inputs(sc: Scenario, params: continuum.ModelParams,
     if calibration is not None:
         for r in calibration.to_dict("records"):
             measured[CALIBRATION_FIELDS.get(r["parameter"], r["parameter"])] = r
+    defaulted = {f.name for f in dataclasses.fields(continuum.ModelParams)
+                 if f.default is not dataclasses.MISSING} - set(sc.tables.get("model", {}))
     rows = []
     for name in (f.name for f in dataclasses.fields(continuum.ModelParams)):
         key, dem_field = by_field.get(name, (None, None))
@@ -300,6 +308,8 @@ def model_inputs(sc: Scenario, params: continuum.ModelParams,
         m = measured.get(name, {}) if name in calibrated else {}
         if name in calibrated and math.isfinite(float(m.get("se", 0.0))):
             source = "calibrated"   # (an input the DEM does not determine keeps its source)
+        elif name in defaulted:
+            source = "default"      # not written: the field's default (alpha_n, alpha_t = 1)
         elif name in PAPER_STATED and math.isclose(given, getattr(paper, name), rel_tol=1e-12,
                                                    abs_tol=1e-15):
             source = "paper"
