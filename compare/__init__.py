@@ -59,7 +59,7 @@ from .measures import (BAND_STRIP_WIDTH, FWHM_PER_SIGMA, LOCALISATION_ONSET, PER
 from .pairing import (ALONE_STEPS, ATTRIBUTION_COLUMNS, ATTRIBUTION_MEASURES, ATTRIBUTION_STEPS,
                       SHARE_FLOOR, Attribution, attribute, CALIBRATION_COLUMNS, CALIBRATION_KEYS, Calibration, calibrate_model,
                       COMPARISON_FORMAT, DEFAULT_TOLERANCES, PATH_CURVES, PATH_MEASURES,
-                      PATH_SCORE_COLUMNS, SCORE_COLUMNS, STAGE_COLUMNS, STRAIN_FACTOR,
+                      PATH_SCORE_COLUMNS, FORCES_UNPAIRED, SCORE_COLUMNS, STAGE_COLUMNS, STRAIN_FACTOR,
                       Comparison, band_particles, compare_runs, model_band_shear, path_measures,
                       path_table, score_path, score_stages, stage_row, stage_snapshots,
                       ModuliComparison, compare_moduli, model_moduli)
@@ -85,7 +85,7 @@ __all__ = [
     "NEIGHBOUR_RADIUS", "LocalStrain", "local_strain", "shear_strain", "relative_rotation",
     "snapshot_strain", "homogeneous_strain", "region_strain",
     "KINEMATICS_COLUMNS", "ContactKinematics", "contact_kinematics",
-    "PATH_MEASURES", "PATH_CURVES", "PATH_SCORE_COLUMNS", "path_measures", "path_table",
+    "PATH_MEASURES", "PATH_CURVES", "PATH_SCORE_COLUMNS", "FORCES_UNPAIRED", "path_measures", "path_table",
     "score_path", "COMPARISON_FORMAT", "STRAIN_FACTOR",
     "LOCALISATION_ONSET", "PERSIST_ANGLE", "PERSIST_SHIFT", "STRIP_WIDTH", "BAND_STRIP_WIDTH",
     "PLATEN_EXCLUSION", "FWHM_PER_SIGMA", "BandScan", "StrainWindow", "ShearBand",

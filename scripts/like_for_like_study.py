@@ -197,7 +197,7 @@ def _model_run(run, params, out: Path):
     out/compare; (its study.json entry, the :class:`compare.Comparison`)."""
     model = continuum.biaxial(params)
     model.save(out / "model")
-    c = compare.compare_runs(run, model)
+    c = compare.compare_runs(run, model, forces_paired="f_initial" in MODEL_KEYS)
     c.save(out / "compare")
     compare.write_report(out / "compare" / "report.html", c, run, model)
     h = model.history

@@ -154,7 +154,8 @@ def test_interrupt_in_the_model_phase_and_of_a_sweep(tmp_path, capsys, monkeypat
 
     monkeypatch.setattr(continuum, "biaxial_from_scenario", interrupt)
     out = tmp_path / "run"
-    assert mpdem(["run", "quick", "--out", str(out), "--quiet"]) == 130
+    # different-materials runs the model first (it is not calibrated on the DEM)
+    assert mpdem(["run", "different-materials", "--out", str(out), "--quiet"]) == 130
     resume = f"mpdem run {out / 'scenario.toml'} --out {out} --resume"
     assert capsys.readouterr().err.strip() == (
         f"mpdem run: interrupted by SIGINT; kept in {out}: nothing computed yet; "

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import os
@@ -41,8 +42,13 @@ def test_shipped_scenarios_load():
     assert (s.dem.n_particles, s.dem.radius_mean, s.dem.platen_friction) == (4000, 0.005, 0.1)
     # the DEM disks are the model's particles
     assert s.dem.radius_mean == s.params.R
-    q = load_scenario(SCENARIO_DIR / "quick.toml")
-    assert q.params == s.params and q.dem.n_particles == 1000
+    d = load_scenario(SCENARIO_DIR / "different-materials.toml")
+    assert d.params == s.params and d.dem.n_particles == 1000 and d.dem.contact_law == "rigid"
+    # the main job is like-for-like at N = 1000, with paired force scales
+    q, lfl = load_scenario(SCENARIO_DIR / "quick.toml"), load_scenario(SCENARIO_DIR / "like-for-like.toml")
+    assert q.params == lfl.params and q.dem == dataclasses.replace(lfl.dem, n_particles=1000)
+    assert q.calibrate == lfl.calibrate and "f_initial" in q.calibrate
+    assert (q.params.mu, q.params.kn, q.params.k_ms) == (q.dem.friction, q.dem.kn, q.dem.rolling_k_ms)
 
 
 @pytest.mark.parametrize("text, match", [
@@ -63,7 +69,7 @@ def test_cli_errors_are_one_line_with_status_2(tmp_path, capsys):
     assert main(["show", str(tmp_path)]) == 2
     assert "comparison.json does not exist" in capsys.readouterr().err
     assert main(["run", "no-such-scenario"]) == 2
-    assert "shipped: ['like-for-like-mu01', 'like-for-like', 'paper', 'quick']" in capsys.readouterr().err
+    assert "shipped: ['different-materials', 'like-for-like-mu01', 'like-for-like', 'paper', 'quick']" in capsys.readouterr().err
 
 
 def test_list_names_the_shipped_scenarios(capsys):

@@ -150,8 +150,8 @@ def test_score_path_rms_z_of_planted_errors():
     at snapshot 1: pre-peak RMS z = √½, post-peak √(5/2); the test curve
     (all NaN) has n = 0 and no verdict.  θ_c: 89° vs −89° is 2° (axial);
     the last row's a_c is below 3 noise floors (3 √(π/2) · 0.2): skipped.
-    fn_mean: 10 % relative error, τ = 0.1: z = 1."""
-    t = compare.score_path(_planted(), peak_snapshot=1)
+    fn_mean (force scales paired): 10 % relative error, τ = 0.1: z = 1."""
+    t = compare.score_path(_planted(), peak_snapshot=1, forces_paired=True)
     t = t.set_index(["measure", "model", "part"]).sort_index()
     assert list(t.reset_index().columns) == list(compare.PATH_SCORE_COLUMNS)
     q = t.loc[("q_over_p", "kinematic")]
@@ -167,3 +167,19 @@ def test_score_path_rms_z_of_planted_errors():
     assert th.loc["post-peak", "rms_error"] == pytest.approx(math.radians(9.0), rel=1e-9)
     fn = t.loc[("fn_mean", "kinematic", "pre-peak")]
     assert fn["rms_z"] == pytest.approx(1.0, rel=1e-12) and fn["passed"]
+    assert fn["status"] == "scored" and q.loc["pre-peak", "status"] == "scored"
+    assert t.loc[("q_over_p", "test", "pre-peak"), "status"].startswith("not scored: no snapshot")
+
+
+def test_score_path_leaves_unpaired_force_scales_unscored():
+    """Without calibrated f_initial the two force scales are set apart: the
+    fn_mean rows have no snapshot scored, no verdict and say why; every
+    other row is as with paired forces."""
+    paired = compare.score_path(_planted(), peak_snapshot=1, forces_paired=True)
+    t = compare.score_path(_planted(), peak_snapshot=1)
+    fn = t[t["measure"] == "fn_mean"]
+    assert len(fn) == 4 and (fn["n"] == 0).all() and fn["passed"].isna().all()
+    assert (fn["status"] == compare.FORCES_UNPAIRED).all()
+    assert "f_initial is not calibrated" in compare.FORCES_UNPAIRED
+    rest = t["measure"] != "fn_mean"
+    pd.testing.assert_frame_equal(t[rest], paired[rest])

@@ -37,8 +37,9 @@ from ._stages import stage_row
 __all__ = ["Comparison", "compare_runs", "COMPARISON_FORMAT", "STRAIN_FACTOR"]
 
 #: format of a saved comparison; :meth:`Comparison.load` refuses any other
-COMPARISON_FORMAT = "compare.comparison/5"  # /4: the DEM's q/p at the snapshot instants;
-# /5: the attribution ladder (attribution.csv, attribution_alone.csv)
+COMPARISON_FORMAT = "compare.comparison/6"  # /4: the DEM's q/p at the snapshot instants;
+# /5: the attribution ladder (attribution.csv, attribution_alone.csv); /6: path_scores' status
+# (fn_mean scored only when the force scales are paired)
 #: a stage whose DEM and model axial strains differ by more than this factor
 #: is reported as not comparable (not scored)
 STRAIN_FACTOR = 10.0
@@ -236,7 +237,7 @@ def _cosserat(dem_run, model, ba, pairs) -> tuple[pd.DataFrame, dict]:
 
 
 def compare_runs(dem_run, model, tolerances: dict | None = None, seed: int = 0,
-                 path: bool = True) -> Comparison:
+                 path: bool = True, forces_paired: bool = False) -> Comparison:
     """Pair, measure and score a DEM run (:class:`dem.Run`) against a model
     run (:class:`continuum.BiaxialResult`).
 
@@ -249,7 +250,11 @@ def compare_runs(dem_run, model, tolerances: dict | None = None, seed: int = 0,
     and stages whose DEM and model axial strains differ by more than
     :data:`STRAIN_FACTOR` are marked in the scores' ``status``, not scored.
     ``path`` False leaves the path comparison and the attribution ladder
-    (:func:`compare.attribute`) empty (for quick tests).
+    (:func:`compare.attribute`) empty (for quick tests).  ``forces_paired``:
+    the model's f_initial was calibrated on this DEM run
+    (:func:`compare.calibrate_model`), so the mean normal force ``fn_mean`` is
+    scored along the path (:func:`compare.score_path`); otherwise it is shown,
+    not scored.
     The Cosserat fields across the DEM band (``band_profiles``,
     ``cosserat``): see :class:`Comparison`.
     """
@@ -281,7 +286,7 @@ def compare_runs(dem_run, model, tolerances: dict | None = None, seed: int = 0,
     unreached = [k for k in (1, 2, 3) if pairs[k] is None]
     scores = stage_scores(stages, tolerances, unreached)
     peak = int(ba.band.k0)  # the snapshot of the peak of q/p at the snapshot instants
-    ps = score_path(pt, peak, tolerances) if path else pd.DataFrame()
+    ps = score_path(pt, peak, tolerances, forces_paired) if path else pd.DataFrame()
     attribution = attribute(dem_run, model) if path else Attribution.empty()
     pairing = {"snapshots": {str(k): pairs[k] for k in (1, 2, 3)}, "model_band_shear": target,
                "band_shear": pairs["band_shear"], "unreached": unreached,

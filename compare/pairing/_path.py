@@ -49,7 +49,7 @@ from ..sources._region import DEFAULT_EXCLUDE, region_mask
 from ..sources._samples import dem_sample, model_params, model_sample
 from ._scores import DEFAULT_TOLERANCES, FLOOR_PER_SE
 
-__all__ = ["PATH_MEASURES", "PATH_CURVES", "PATH_SCORE_COLUMNS", "EMPTY_BINS", "path_measures",
+__all__ = ["PATH_MEASURES", "PATH_CURVES", "PATH_SCORE_COLUMNS", "FORCES_UNPAIRED", "EMPTY_BINS", "path_measures",
            "path_table", "score_path"]
 
 #: measures along the path (columns ``<measure>_<curve>``)
@@ -59,7 +59,10 @@ PATH_MEASURES = ("q_over_p", "Z", "a_c", "theta_c", "sliding_fraction", "empty_f
 PATH_CURVES = ("dem", "dem_se", "model_kinematic", "model_test")
 #: columns of :func:`score_path`
 PATH_SCORE_COLUMNS = ("measure", "model", "part", "strain_from", "strain_to", "n", "rms_error",
-                      "tolerance", "rms_z", "passed")
+                      "tolerance", "rms_z", "passed", "status")
+#: why ``fn_mean`` is not scored when the two force scales are set apart
+FORCES_UNPAIRED = ("not scored: the model's f_initial is not calibrated on the DEM, so the two "
+                   "force scales are set independently")
 #: direction bins of the empty fraction (10° each)
 EMPTY_BINS = 36
 _TOLERANCE_NAME = {"a_c": "fabric", "a_n": "normal_force", "sliding_fraction": "frac_GS"}
@@ -171,7 +174,7 @@ def _errors(path: pd.DataFrame, m: str, curve: str, tol: float):
         floor = 3.0 * FLOOR_PER_SE * path[f"{a}_dem_se"].to_numpy(dtype=float)
         err = np.abs(wrap_axial(d - mod))
         err = np.where(np.minimum(amp_d, amp_m) > floor, err, np.nan)
-    elif m == "fn_mean":  # relative: the two sides' force scales are set independently
+    elif m == "fn_mean":  # relative to the DEM's mean normal force
         err = np.abs(d - mod) / np.abs(d)
         se = se / np.abs(d)
     else:
@@ -181,7 +184,7 @@ def _errors(path: pd.DataFrame, m: str, curve: str, tol: float):
 
 
 def score_path(path: pd.DataFrame, peak_snapshot: int,
-               tolerances: dict | None = None) -> pd.DataFrame:
+               tolerances: dict | None = None, forces_paired: bool = False) -> pd.DataFrame:
     """Scores along the path: for every measure of :data:`PATH_MEASURES` and
     model curve (``kinematic``, ``test``), over the pre-peak snapshots
     (k ≤ ``peak_snapshot``, the DEM's peak of q/p) and the post-peak ones,
@@ -191,7 +194,11 @@ def score_path(path: pd.DataFrame, peak_snapshot: int,
     the DEM's), and the RMS of z over the snapshots where both sides are
     defined.  Columns :data:`PATH_SCORE_COLUMNS`: ``strain_from``,
     ``strain_to`` the boundary axial strain −ε22 range of the part, ``n``
-    the snapshots scored, ``passed`` RMS z ≤ 1 (None when n = 0).
+    the snapshots scored, ``passed`` RMS z ≤ 1 (None when n = 0), ``status``
+    "scored" or why not.  ``fn_mean`` (N) is scored only with
+    ``forces_paired``: when the model's f_initial is calibrated on the DEM
+    (``[compare] calibrate`` holds ``f_initial``), so that both sides start
+    from one force scale; otherwise its rows say :data:`FORCES_UNPAIRED`.
     """
     tol = dict(DEFAULT_TOLERANCES)
     tol.update(tolerances or {})
@@ -203,7 +210,8 @@ def score_path(path: pd.DataFrame, peak_snapshot: int,
         for curve in ("kinematic", "test"):
             err, z = _errors(path, m, curve, tau)
             for part, sel in (("pre-peak", k <= peak_snapshot), ("post-peak", k > peak_snapshot)):
-                ok = sel & np.isfinite(z)
+                unpaired = m == "fn_mean" and not forces_paired
+                ok = sel & np.isfinite(z) & (not unpaired)
                 n = int(ok.sum())
                 rms_z = float(np.sqrt(np.mean(z[ok] ** 2))) if n else float("nan")
                 rows.append({"measure": m, "model": curve, "part": part,
@@ -211,5 +219,8 @@ def score_path(path: pd.DataFrame, peak_snapshot: int,
                              "strain_to": float(ax[sel].max()) if sel.any() else float("nan"),
                              "n": n, "rms_error": float(np.sqrt(np.mean(err[ok] ** 2)))
                              if n else float("nan"), "tolerance": tau, "rms_z": rms_z,
-                             "passed": bool(rms_z <= 1.0) if n else None})
+                             "passed": bool(rms_z <= 1.0) if n else None,
+                             "status": "scored" if n else (FORCES_UNPAIRED if unpaired else
+                                                           "not scored: no snapshot where both "
+                                                           "sides are defined")})
     return pd.DataFrame(rows, columns=list(PATH_SCORE_COLUMNS))

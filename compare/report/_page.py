@@ -39,6 +39,7 @@ import dem
 
 from ..measures._cosserat import like_for_like_label
 from ..measures._kinematics import contact_kinematics
+from ..pairing._comparison import STRAIN_FACTOR
 from ..pairing._pairing import band_particles
 from ..pairing._path import PATH_MEASURES
 from ..sources._samples import model_params, model_sample
@@ -120,9 +121,12 @@ def format_path_scores(scores: pd.DataFrame) -> pd.DataFrame:
     >>> t = pd.DataFrame([{"measure": "theta_c", "model": "test", "part": "pre-peak",
     ...                    "strain_from": 0.0, "strain_to": 0.0125, "n": 0,
     ...                    "rms_error": np.nan, "tolerance": np.radians(5), "rms_z": np.nan,
-    ...                    "passed": None}])
-    >>> format_path_scores(t).iloc[0].tolist()
+    ...                    "passed": None, "status": "not scored: no snapshot where both "
+    ...                    "sides are defined"}])
+    >>> format_path_scores(t).iloc[0].tolist()[:10]
     ['theta_c', 'test', 'pre-peak', '0.00–1.25 %', '0', 'deg', '—', '5.0', '—', '—']
+    >>> format_path_scores(t).iloc[0]["status"]
+    'not scored: no snapshot where both sides are defined'
     """
     rows = []
     for _, r in scores.iterrows():
@@ -134,9 +138,10 @@ def format_path_scores(scores: pd.DataFrame) -> pd.DataFrame:
                      "unit": "deg" if ang else ("relative" if r["measure"] == "fn_mean" else "-"),
                      "rms_error": num(conv(r["rms_error"]), fmt) if finite(r["rms_error"])
                      else DASH, "tolerance": num(conv(r["tolerance"]), fmt),
-                     "rms_z": num(r["rms_z"], ".2f"), "passed": _verdict(r["passed"])})
+                     "rms_z": num(r["rms_z"], ".2f"), "passed": _verdict(r["passed"]),
+                     "status": str(r.get("status", "scored"))})
     return pd.DataFrame(rows, columns=["measure", "model", "part", "strain", "n", "unit",
-                                       "rms_error", "tolerance", "rms_z", "passed"])
+                                       "rms_error", "tolerance", "rms_z", "passed", "status"])
 
 
 # ----------------------------------------------------------------------------
@@ -271,6 +276,12 @@ def _header(data: Data, prov: dict | None = None) -> str:
                      "measures and no scores; their DEM panels say so.</p>")
     else:
         unreached = '<p id="unreached">The DEM reached all three stages.</p>'
+    unreached += (f'<p class="small" id="strain-rule">A stage is scored only where the DEM\'s '
+                  f"and the model's axial strains at it lie within a factor {STRAIN_FACTOR:g} of "
+                  "each other (both zero at stage 1). The fabric, the forces and the sliding "
+                  "evolve with strain, so between states a decade of strain apart a difference "
+                  "of measures says more about the strain than about the model; such a stage is "
+                  "shown, not scored.</p>")
     sc = data.comparison.scores
     if "status" in sc:
         far = sc[sc["status"].astype(str).str.startswith("not comparable")].drop_duplicates("stage")
@@ -513,7 +524,10 @@ def _path_score_html(scores: pd.DataFrame) -> str:
               "peak of q/p: z = |DEM − model|/√(τ² + σ²) at each snapshot (σ the DEM's standard "
               "error; angles axially wrapped and skipped where an amplitude is below three DEM "
               "noise floors; fn_mean relative to the DEM's), RMS over the snapshots where both "
-              "are defined (n); pass when RMS z ≤ 1. Strains: the part's boundary −ε22 range.")
+              "are defined (n); pass when RMS z ≤ 1. Strains: the part's boundary −ε22 range. "
+              "fn_mean is scored only when the model's f_initial was calibrated on the DEM "
+              "([compare] calibrate): otherwise the two force scales are set independently and "
+              "their ratio is a choice of the scenario, not a result.")
     return (f'<table id="path-scores"><tr>{head}</tr>{body}</table>'
             f'<p class="small">{esc(legend)}</p>')
 

@@ -60,14 +60,14 @@ from ._runs import (compare_dir, not_completed, partial_text, resume_command, ru
 _EXAMPLES = """\
 examples (times on a 2-core machine):
   mpdem list                      the shipped scenarios (instant)
-  mpdem run quick                 model + 1000 disks + comparison, about 2 min
+  mpdem run quick                 like for like: model + 1000 spring-law disks, about 3 min
   mpdem run paper                 model + 4000 disks + comparison, about 15 min
   mpdem run paper --only model    the model alone, about 10 s
   mpdem run paper --resume        continue an interrupted run (from its last snapshot)
   mpdem show runs/paper           the score table again (instant)
   mpdem report runs/paper         recompute the comparison and report.html, about 10 s
-  mpdem sweep quick --set dem.mu=0.3,0.5 --jobs 2
-                                  two variants, two at a time, about 3 min
+  mpdem sweep quick --set material.mu=0.3,0.5 --jobs 2
+                                  two variants (friction on both sides), two at a time
   mpdem sweep quick --set dem.seed=0,1,2,3 --dask tcp://scheduler:8786
                                   on a Dask cluster (pip install 'micropolar-dem[dask]')
   mpdem diff runs/quick runs/quick-mu03
@@ -79,7 +79,8 @@ examples (times on a 2-core machine):
 _HELP = {
     "list": ("the shipped scenarios", "  mpdem list                      instant\n"),
     "run": ("run a paired scenario: model, DEM, comparison",
-            "  mpdem run quick                 about 2 min (1000 disks)\n"
+            "  mpdem run quick                 about 3 min (1000 disks, spring law, calibrated)\n"
+            "  mpdem run different-materials   about 2 min (the paper's model vs a rigid DEM)\n"
             "  mpdem run paper                 about 15 min (4000 disks)\n"
             "  mpdem run paper --only model    about 10 s\n"
             "  mpdem run like-for-like         about 6 min (2000 disks, spring law, calibrated)\n"
@@ -93,8 +94,8 @@ _HELP = {
     "show": ("print the score table of DIR/compare",
              "  mpdem show runs/quick           instant\n"),
     "sweep": ("run a grid of variants of a scenario",
-              "  mpdem sweep quick --set dem.mu=0.3,0.5 --jobs 2\n"
-              "                                  2 variants, about 3 min\n"
+              "  mpdem sweep quick --set material.mu=0.3,0.5 --jobs 2\n"
+              "                                  2 variants, two at a time\n"
               "  mpdem sweep like-for-like --set material.mu=0.1,0.5 \\\n"
               "        --set dem.confining_pressure=8.65e5,8.65e4 --jobs 2\n"
               "                                  mu on both sides x kappa = 46, 462: about 1 h\n"

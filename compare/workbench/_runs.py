@@ -271,7 +271,8 @@ def _compare(out: Path, model, run, sc: Scenario | None, progress: bool = False,
     and moduli files of the run directory, if present, enter the report,
     and ``prov`` (:func:`compare.workbench._provenance.provenance`) its header."""
     with _phase_bar(progress, ["measures and scores", "report"], "comparison") as done:
-        c = compare_runs(run, model, sc.tolerances if sc else {})
+        c = compare_runs(run, model, sc.tolerances if sc else {},
+                         forces_paired=sc is not None and "f_initial" in sc.calibrate)
         c.save(out / "compare")
         inputs = None
         if sc is not None:
