@@ -113,3 +113,20 @@ def test_stages_the_model_does_not_reach_are_marked_not_scored():
     assert rest["stage"].tolist() == [2, 3] and (rest["measure"] == "all").all()
     assert (rest["status"] == "not reached by the model (no bifurcation)").all()
     assert rest["z"].isna().all() and rest["passed"].isna().all()
+
+
+def test_stages_neither_side_reaches_say_so():
+    """A DEM without localisation onset (stage 1 only) against a model without
+    bifurcation (stage 1 only), as in the like-for-like runs at μ = 0.5:
+    stages 2 and 3 say that neither side reaches them; one the model reaches
+    but the DEM does not says the DEM alone."""
+    from compare.pairing._comparison import stage_scores
+    one = [{"stage": 1, "source": s, "axial_strain": 0.0, "Z": 4.0} for s in ("dem", "model")]
+    t = stage_scores(pd.DataFrame(one), None, [2, 3])
+    rest = t[t["stage"] > 1]
+    assert rest["stage"].tolist() == [2, 3]
+    assert (rest["status"] == "not reached by the DEM nor by the model (no bifurcation)").all()
+    model2 = one + [{"stage": 2, "source": "model", "axial_strain": 0.02, "Z": 4.0}]
+    t = stage_scores(pd.DataFrame(model2), None, [2, 3]).set_index("stage")["status"]
+    assert (t[2], t[3]) == ("not reached by the DEM",
+                            "not reached by the DEM nor by the model (no bifurcation)")

@@ -173,9 +173,11 @@ def _band(d: dict) -> dict:
 
 def _stage_status(stages: pd.DataFrame, unreached: list) -> dict:
     """{stage: status} of the stages: ``scored``, or why not."""
-    out = {k: "not reached by the DEM" for k in unreached}
     d = stages[stages["source"] == "dem"].set_index("stage")["axial_strain"]
     m = stages[stages["source"] == "model"].set_index("stage")["axial_strain"]
+    out = {k: "not reached by the DEM" + ("" if k in m.index else
+                                          " nor by the model (no bifurcation)")
+           for k in unreached}
     for k in d.index:
         if k not in m.index:
             out[k] = "not reached by the model (no bifurcation)"

@@ -507,7 +507,7 @@ def summary(comparison, dem_run, model) -> list[str]:
 
 def _why_not(data: Data, stage: int, status: str) -> str:
     """A stage's status with, for one the DEM did not reach, the reason."""
-    if status == "not reached by the DEM":
+    if status.startswith("not reached by the DEM"):
         return f"{status}: " + reason(data, stage).replace("\n", " ")
     return status
 
