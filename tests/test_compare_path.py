@@ -164,6 +164,9 @@ def test_score_path_rms_z_of_planted_errors():
     th = t.loc[("theta_c", "kinematic")]
     assert th.loc["pre-peak", "rms_error"] == pytest.approx(math.radians(2.0), rel=1e-9)
     assert th.loc["post-peak", "n"] == 1     # snapshot 3 skipped
+    # the strain range is that of the scored snapshot 2 alone; unscored: the part's
+    assert (th.loc["post-peak", "strain_from"], th.loc["post-peak", "strain_to"]) == (0.01, 0.01)
+    assert (q.loc["post-peak", "strain_from"], q.loc["post-peak", "strain_to"]) == (0.01, 0.015)
     assert th.loc["post-peak", "rms_error"] == pytest.approx(math.radians(9.0), rel=1e-9)
     fn = t.loc[("fn_mean", "kinematic", "pre-peak")]
     assert fn["rms_z"] == pytest.approx(1.0, rel=1e-12) and fn["passed"]

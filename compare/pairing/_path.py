@@ -193,7 +193,8 @@ def score_path(path: pd.DataFrame, peak_snapshot: int,
     amplitude is below three DEM noise floors; for ``fn_mean`` relative to
     the DEM's), and the RMS of z over the snapshots where both sides are
     defined.  Columns :data:`PATH_SCORE_COLUMNS`: ``strain_from``,
-    ``strain_to`` the boundary axial strain −ε22 range of the part, ``n``
+    ``strain_to`` the boundary axial strain −ε22 range of the scored
+    snapshots (of the whole part when none is scored), ``n``
     the snapshots scored, ``passed`` RMS z ≤ 1 (None when n = 0), ``status``
     "scored" or why not.  ``fn_mean`` (N) is scored only with
     ``forces_paired``: when the model's f_initial is calibrated on the DEM
@@ -214,9 +215,10 @@ def score_path(path: pd.DataFrame, peak_snapshot: int,
                 ok = sel & np.isfinite(z) & (not unpaired)
                 n = int(ok.sum())
                 rms_z = float(np.sqrt(np.mean(z[ok] ** 2))) if n else float("nan")
+                span = ok if n else sel  # the scored snapshots, else the part
                 rows.append({"measure": m, "model": curve, "part": part,
-                             "strain_from": float(ax[sel].min()) if sel.any() else float("nan"),
-                             "strain_to": float(ax[sel].max()) if sel.any() else float("nan"),
+                             "strain_from": float(ax[span].min()) if span.any() else float("nan"),
+                             "strain_to": float(ax[span].max()) if span.any() else float("nan"),
                              "n": n, "rms_error": float(np.sqrt(np.mean(err[ok] ** 2)))
                              if n else float("nan"), "tolerance": tau, "rms_z": rms_z,
                              "passed": bool(rms_z <= 1.0) if n else None,

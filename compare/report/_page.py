@@ -524,7 +524,8 @@ def _path_score_html(scores: pd.DataFrame) -> str:
               "peak of q/p: z = |DEM − model|/√(τ² + σ²) at each snapshot (σ the DEM's standard "
               "error; angles axially wrapped and skipped where an amplitude is below three DEM "
               "noise floors; fn_mean relative to the DEM's), RMS over the snapshots where both "
-              "are defined (n); pass when RMS z ≤ 1. Strains: the part's boundary −ε22 range. "
+              "are defined (n); pass when RMS z ≤ 1. Strains: the boundary −ε22 range of the "
+              "scored snapshots (of the part when none is scored). "
               "fn_mean is scored only when the model's f_initial was calibrated on the DEM "
               "([compare] calibrate): otherwise the two force scales are set independently and "
               "their ratio is a choice of the scenario, not a result.")
