@@ -104,23 +104,44 @@ class CoreMaterial:
 class BiaxialSettings:
     """Numerical and reading choices of :func:`biaxial` (SI, angles in degrees where `_deg`).
 
-    band_angle_deg      None: band at the critical angle; else the fixed angle θb
-    max_band_shear      stop the band stage at this band-centre shear strain
-    d_eps22             axial strain increment of the homogeneous stage (< 0)
-    eps22_limit         give up (no bifurcation) beyond this axial strain
-    nu_form             "exact", "approx" or "log" void-ratio formula (Appendix; see void_ratio)
-    nu_in_tangent       add ∂σ/∂ν ∂ν/∂ε to the tangent used for bifurcation
-    reading             "half" (D = π/k) or "full" (D = 2π/k) — OPEN 1
-    angle_step_deg      band-angle grid step on (0°, 180°)
-    bisection_steps     bisection steps refining the bifurcation strain
-    d_gamma             band-centre shear increment of the band stage
-    max_thickness_d     cap of the band thickness (particle diameters)
-    dy_d                y-grid spacing (particle diameters)
-    profile_shears      band shears at which profiles are stored (the last is max)
-    newton_rtol         relative tolerance on σ11 of the mixed control
-    shooting_check      also compute the thickness with y-dependent coefficients
-                        (column ``thickness_shooting_d``; costs one batched
-                        tangent call over the y-grid per band increment)
+    (The entries below, in numpy's format, are the reference of the
+    scenario keys of ``[biaxial]``: ``mpdem init``, docs/scenario-keys.md.)
+
+    Attributes
+    ----------
+    band_angle_deg : float or None, deg
+        The fixed band angle θb from x1; None: the band forms at the
+        critical angle of the first bifurcation.
+    max_band_shear : float
+        Band-centre shear strain at which the band stage stops.
+    d_eps22 : float
+        Axial strain increment of the homogeneous stage, < 0.
+    eps22_limit : float
+        Axial strain beyond which the search gives up (no bifurcation).
+    nu_form : {"exact", "approx", "log"}
+        Void-ratio formula of the Appendix (see :func:`void_ratio`).
+    nu_in_tangent : bool
+        Whether the tangent used for the bifurcation includes ∂σ/∂ν ∂ν/∂ε.
+    reading : {"half", "full"}
+        Band-thickness reading D = π/k ("half") or D = 2π/k ("full"), OPEN 1.
+    angle_step_deg : float, deg
+        Step of the band-angle grid on (0°, 180°).
+    bisection_steps : int
+        Bisection steps refining the bifurcation strain.
+    d_gamma : float
+        Band-centre shear increment of the band stage, > 0.
+    max_thickness_d : float, particle diameters
+        Cap of the band thickness.
+    dy_d : float, particle diameters
+        Spacing of the y-grid across the band.
+    profile_shears : tuple of float
+        Band shears at which the profiles are stored (the last is the largest).
+    newton_rtol : float
+        Relative tolerance on σ11 of the mixed control.
+    shooting_check : bool
+        Whether to also compute the thickness with y-dependent coefficients
+        (column ``thickness_shooting_d``; costs one batched tangent call
+        over the y-grid per band increment).
     """
 
     band_angle_deg: float | None = None

@@ -60,25 +60,46 @@ NU_RANGE = (1.0 - math.pi**2 / (_C36 - 6.0 * _DEN), 1.0 - math.pi**2 / _C36)
 class ModelParams:
     """Parameters of the micropolar contact model (paper, sections 1–2).
 
-    Fields (SI):
-      R          particle radius, m (> 0)
-      nu0        initial void ratio ν0 (void area / total area), N(ν0) in [0, 6],
-                 i.e. NU_RANGE = [0.0931, 0.3066]
-      chi        initial contact anisotropy χ of Φ (1.3), 0 ≤ χ ≤ 1
-      chi_star   initial normal-force anisotropy χ* of (2.3), 0 ≤ χ* ≤ 1
-      phi        phase φ of the force anisotropy in (2.3), rad
-      f_initial  initial normal contact force, N (≤ 0, compression negative)
-      kn, kt     normal and tangential contact stiffness, N/m (> 0)
-      mu         interparticle friction coefficient μ (≥ 0)
-      k_gs, k_ms rolling stiffness in gross slip / microslip (2.11)–(2.12), N·m (≥ 0)
-      m_angle    angle of m (direction of maximum contact probability) from x1, rad
-      alpha_n, alpha_t  affinity factors of the non-affine closure (> 0, default 1:
-                 the paper's model exactly): the contacts move by
-                 Δu^n = α_n 2R ε_αβ n_α n_β and Δu^t = α_t 2R(ε_qr n_r t_q − R n_φ κ_φ)
-                 instead of (2.4), (2.6); see :attr:`kn_eff`
-
     θ in the contact laws is measured counter-clockwise from m.
     A bad value raises ValueError naming the field, its value and the range.
+    (The entries below, in numpy's format, are the reference of the
+    scenario keys of ``[model]``: ``mpdem init``, docs/scenario-keys.md.)
+
+    Attributes
+    ----------
+    R : float, m
+        Particle radius (> 0).
+    nu0 : float
+        Initial void ratio ν0, void area / total area (a porosity), with
+        N(ν0) of (2.16) in [0, 6], i.e. in NU_RANGE = [0.0931, 0.3066].
+    chi : float
+        Initial contact anisotropy χ of Φ (1.3), 0 ≤ χ ≤ 1.
+    chi_star : float
+        Initial normal-force anisotropy χ* of (2.3), 0 ≤ χ* ≤ 1.
+    phi : float, rad
+        Phase φ of the normal-force anisotropy in (2.3).
+    f_initial : float, N
+        Initial normal contact force, ≤ 0 (compression negative).
+    kn : float, N/m
+        Normal contact stiffness of (2.3), > 0.
+    kt : float, N/m
+        Tangential contact stiffness of (2.5), > 0.
+    mu : float
+        Interparticle friction coefficient μ, ≥ 0.
+    k_gs : float, N·m
+        Rolling stiffness k_GS in gross slip (2.11), ≥ 0.
+    k_ms : float, N·m
+        Rolling stiffness k_MS in microslip (2.12), ≥ 0.
+    m_angle : float, rad
+        Angle from x1 of m, the direction of maximum contact probability.
+    alpha_n : float
+        Normal affinity factor α_n of the non-affine closure, > 0 (default 1:
+        the paper's model exactly).  The contacts move by
+        Δu^n = α_n 2R ε_αβ n_α n_β instead of (2.4); see :attr:`kn_eff`.
+    alpha_t : float
+        Tangential affinity factor α_t of the non-affine closure, > 0
+        (default 1: the paper's model exactly).  The contacts move by
+        Δu^t = α_t 2R(ε_qr n_r t_q − R n_φ κ_φ) instead of (2.6).
     """
 
     R: float

@@ -53,14 +53,17 @@ class BiaxialConfig:
     friction : float
         Interparticle Coulomb friction coefficient mu during the biaxial stage.
     contact_law : {"rigid", "spring"}
-        ``rigid`` (default): pymunk's impulse solver, no contact stiffness.
+        Contact law.  ``rigid`` (default): pymunk's impulse solver, no contact stiffness.
         ``spring``: the model's contact law (paper (2.2)-(2.5)): linear
         normal spring ``kn`` plus a dashpot, no tension; incremental
         tangential spring ``kt`` capped at ``friction * |f_n|`` (platens:
         ``platen_friction``); see :mod:`dem._spring`.
-    kn, kt : float, N/m
-        Normal and tangential contact stiffness of the spring law (the
-        paper's 4e7 N/m); unused by the rigid law.
+    kn : float, N/m
+        Normal contact stiffness of the spring law (the paper's 4e7 N/m);
+        unused by the rigid law.
+    kt : float, N/m
+        Tangential contact stiffness of the spring law (the paper's 4e7 N/m);
+        unused by the rigid law.
     normal_damping : float
         Damping ratio zeta of the spring law's normal dashpot,
         ``c_n = 2 zeta sqrt(m_eff kn)`` (restitution
@@ -85,11 +88,14 @@ class BiaxialConfig:
         ``rolling_eta / 40`` rad).
     rolling_eta : float
         Dimensionless rolling-resistance coefficient eta.
-    rolling_k_ms, rolling_k_gs : float, N m / rad
-        Rolling stiffness of ``ms_gs`` in microslip / gross slip; the same
-        numbers as the model's k_MS, k_GS (N m) of M = 2 k R kappa.n
-        (docs/dem.md derives the mapping).  Default: the model's default
-        R**2 kt / 4 for R = 5 mm, kt = 4e7 N/m.
+    rolling_k_ms : float, N m / rad
+        Rolling stiffness of ``ms_gs`` in microslip; the same number as the
+        model's k_MS (N m) of M = 2 k R kappa.n (docs/dem.md derives the
+        mapping).  Default: the model's default R**2 kt / 4 for R = 5 mm,
+        kt = 4e7 N/m.
+    rolling_k_gs : float, N m / rad
+        Rolling stiffness of ``ms_gs`` in gross slip; the same number as the
+        model's k_GS (N m), mapped as ``rolling_k_ms``.
     rolling_damping : float
         Viscous rolling damping as a fraction of the critical damping of the
         rolling spring of a contact pair (the damped moment is capped too).
@@ -98,7 +104,7 @@ class BiaxialConfig:
     aspect_ratio : float
         Specimen height / width.
     lateral_boundary : {"flexible", "walls"}
-        ``flexible``: a pressure membrane on the boundary disks (default);
+        Lateral boundary.  ``flexible``: a pressure membrane on the boundary disks (default);
         ``walls``: force-controlled rigid walls.
     platen_friction : float
         Platen-disk friction coefficient.  pymunk multiplies the two shapes'
@@ -124,9 +130,9 @@ class BiaxialConfig:
         averages over the second half of them.
     membrane_update_every : int or None
         Steps between two detections of the flexible boundary; ``None``:
-        200 for the rigid law, 20 for the spring law (each detection
+        200 for the rigid law, 20 for the spring law.  Each detection
         changes the membrane loads at once; soft contacts turn that jump
-        into elastic ringing, so they need smaller, more frequent ones).
+        into elastic ringing, so they need smaller, more frequent ones.
     stress_sample_every : int
         Steps between two samples of the stress sums averaged over an output
         interval (Love-Weber, boundary average, platens); 1 samples every

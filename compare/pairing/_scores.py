@@ -19,7 +19,7 @@ import math
 import numpy as np
 import pandas as pd
 
-__all__ = ["DEFAULT_TOLERANCES", "SCORE_COLUMNS", "score_stages"]
+__all__ = ["DEFAULT_TOLERANCES", "TOLERANCE_DOCS", "SCORE_COLUMNS", "score_stages"]
 
 #: τ per measure (same units as the measure; angles in rad; fn_mean, scored
 #: along the path only, as a relative error; empty_fraction along the path
@@ -29,6 +29,28 @@ DEFAULT_TOLERANCES = {
     "theta_c": math.radians(5.0), "theta_n": math.radians(5.0), "theta_t": math.radians(5.0),
     "Z": 0.25, "frac_MS": 0.10, "frac_GS": 0.10, "nu": 0.01, "q_over_p": 0.05,
     "empty_fraction": 0.10, "fn_mean": 0.10, "nu_true": 0.01,
+}
+#: (unit, meaning) of each tolerance of :data:`DEFAULT_TOLERANCES`, the
+#: ``[compare]`` keys of a scenario (docs/scenario-keys.md); "stages": the
+#: three stage scores, "path": the scores along the loading path
+TOLERANCE_DOCS = {
+    "fabric": ("", "of the contact-fabric phasor a_c e^(2i theta_c) (stages) and of a_c (path)"),
+    "normal_force": ("", "of the normal-force phasor a_n e^(2i theta_n) (stages) and of a_n "
+                         "(path)"),
+    "tangential_force": ("", "of the tangential-force phasor a_t e^(2i theta_t) (stages)"),
+    "theta_c": ("rad", "of the contact-fabric direction theta_c (stages, path)"),
+    "theta_n": ("rad", "of the normal-force direction theta_n (stages, path)"),
+    "theta_t": ("rad", "of the tangential-force direction theta_t (stages)"),
+    "Z": ("", "of the coordination number Z (stages, path)"),
+    "frac_MS": ("", "of the fraction of contacts in microslip (stages)"),
+    "frac_GS": ("", "of the fraction of contacts in gross slip (stages; sliding_fraction "
+                    "along the path)"),
+    "nu": ("", "of the nominal void fraction nu (stages, path)"),
+    "q_over_p": ("", "of the stress ratio q/p (stages, path)"),
+    "empty_fraction": ("", "of the fraction of 10-degree direction bins without a contact "
+                           "(path)"),
+    "fn_mean": ("relative", "of the mean normal contact force, a relative error (path)"),
+    "nu_true": ("", "of the true void fraction nu_true (stages, path)"),
 }
 SCORE_COLUMNS = ("stage", "measure", "unit", "dem", "model", "error", "tolerance", "sigma", "z",
                  "score", "passed", "status")

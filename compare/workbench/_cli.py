@@ -1,6 +1,8 @@
 """``mpdem``: the workbench's command line.
 
     mpdem list                            the shipped scenarios
+    mpdem init [NAME] [--out FILE] [--from SCENARIO] [--overwrite]
+                                          a commented scenario template (every key)
     mpdem run SCENARIO [--out DIR] [--only model|dem] [--resume | --overwrite] [--quiet]
     mpdem report DIR [--partial]          compare DIR/dem with DIR/model again
     mpdem show DIR [--partial]            the score table of DIR/compare
@@ -17,7 +19,11 @@ path, path scores, pairing and band of :func:`compare.compare_runs`, and
 ``report.html`` of :func:`compare.write_report`, whose path it prints),
 ``status.json`` (state and provenance), ``run.log`` (the terminal's lines,
 time-stamped) and a copy of the scenario.  SCENARIO is a path or the name
-of a shipped scenario.  ``sweep`` runs the grid of the ``--set`` values
+of a shipped scenario.  ``init`` writes ``NAME.toml`` (or FILE): every key
+of the five tables with its unit and meaning
+(:func:`compare.workbench._scenario_keys.scenario_template`), at its
+default or at the values of ``--from SCENARIO``; it refuses to replace an
+existing file unless ``--overwrite``.  ``sweep`` runs the grid of the ``--set`` values
 (each a TOML value; bare words are strings) into ``DIR/<index>/`` and
 writes ``DIR/sweep.csv`` (default DIR: ``runs/<scenario>-sweep``).
 ``diff`` prints and writes (``diff.csv``, ``diff_scores.csv``,
@@ -53,6 +59,7 @@ from ..report import attribution_text, diff_png, format_path_scores, format_scor
 from ._export import FORMATS, export_run
 from ._provenance import package_version, run_log, stdout_to_devnull
 from ._scenario import load_scenario, shipped_scenarios
+from ._scenario_keys import scenario_template
 from ._diff import STRAIN_TOL, diff_runs
 from ._runs import (compare_dir, not_completed, partial_text, resume_command, run_scenario,
                          run_state, sweep)
@@ -60,6 +67,7 @@ from ._runs import (compare_dir, not_completed, partial_text, resume_command, ru
 _EXAMPLES = """\
 examples (times on a 2-core machine):
   mpdem list                      the shipped scenarios (instant)
+  mpdem init mine --from quick    mine.toml: quick's values, every other key commented
   mpdem run quick                 model + 1000 disks + comparison, about 2 min
   mpdem run paper                 model + 4000 disks + comparison, about 15 min
   mpdem run paper --only model    the model alone, about 10 s
@@ -78,6 +86,13 @@ examples (times on a 2-core machine):
 
 _HELP = {
     "list": ("the shipped scenarios", "  mpdem list                      instant\n"),
+    "init": ("write a commented scenario template: every key with its unit and meaning",
+             "  mpdem init mine                 mine.toml, every key at its default\n"
+             "  mpdem init mine --from like-for-like\n"
+             "                                  like-for-like's values, the other keys "
+             "commented\n"
+             "  mpdem init --from paper --out variants/paper-mu.toml\n"
+             "                                  instant\n"),
     "run": ("run a paired scenario: model, DEM, comparison",
             "  mpdem run quick                 about 2 min (1000 disks)\n"
             "  mpdem run paper                 about 15 min (4000 disks)\n"
@@ -135,6 +150,22 @@ def _list(_args) -> int:
         sides = "model + DEM" if s.dem is not None else "model only"
         dem_n = f", N = {s.dem.n_particles}" if s.dem is not None else ""
         print(f"{s.name:16s} {sides}{dem_n}: {s.description}")
+    return 0
+
+
+def _init(args) -> int:
+    source = load_scenario(args.source) if args.source is not None else None
+    name = args.name or (source.name if source is not None else "scenario")
+    out = args.out or Path(name if name.endswith(".toml") else f"{name}.toml")
+    if out.is_dir():
+        raise ValueError(f"--out {out}: is a directory; expected the name of a file to write")
+    if out.exists() and not args.overwrite:
+        raise FileExistsError(f"{out} exists; add --overwrite to replace it")
+    if not out.parent.is_dir():
+        raise ValueError(f"--out {out}: directory {out.parent} does not exist")
+    out.write_text(scenario_template(source, Path(name).stem), encoding="utf-8")
+    what = f"the values of {source.name}" if source is not None else "every key at its default"
+    print(f"init: wrote {out} ({what}); run it with: mpdem run {out}")
     return 0
 
 
@@ -328,6 +359,16 @@ def _parser() -> argparse.ArgumentParser:
                               epilog="examples (times on a 2-core machine):\n" + examples)
 
     command("list").set_defaults(func=_list)
+    i = command("init")
+    i.add_argument("name", nargs="?", default=None,
+                   help="the scenario's name: the file NAME.toml (default: the --from "
+                        "scenario's name, else 'scenario')")
+    i.add_argument("--out", type=Path, default=None, metavar="FILE",
+                   help="the file to write (NAME.toml)")
+    i.add_argument("--from", dest="source", default=None, metavar="SCENARIO",
+                   help="start from the values of this scenario (a file or a shipped name)")
+    i.add_argument("--overwrite", action="store_true", help="replace an existing file")
+    i.set_defaults(func=_init)
     r = command("run")
     r.add_argument("--resume", action="store_true",
                    help="continue an interrupted DEM run from its last snapshot")

@@ -48,7 +48,7 @@ from ..pairing._scores import DEFAULT_TOLERANCES
 
 __all__ = ["Scenario", "load_scenario", "scenario_from_dict", "dump_scenario", "shipped_scenarios",
            "model_inputs", "SCENARIO_DIR", "MATERIAL_NAMES", "CALIBRATION_FIELDS",
-           "INPUT_COLUMNS", "PAPER_STATED"]
+           "INPUT_COLUMNS", "PAPER_STATED", "COMPARE_OPTIONS"]
 
 #: the scenarios shipped with the package (:data:`continuum.SCENARIO_DIR`)
 SCENARIO_DIR = continuum.SCENARIO_DIR
@@ -66,7 +66,17 @@ _DEM_NAMES = {k: _DEM_WRITTEN.get(v[1], v[1]) for k, v in MATERIAL_NAMES.items()
 #: the ModelParams field of each model input [compare] calibrate may set
 #: from the DEM (:data:`compare.CALIBRATION_KEYS`)
 CALIBRATION_FIELDS = {k: "m_angle" if k == "m" else k for k in CALIBRATION_KEYS}
-_COMPARE_OPTIONS = ("calibrate", "moduli")
+#: the [compare] keys besides the tolerances: {key: (type, default, meaning)}
+#: (docs/scenario-keys.md)
+COMPARE_OPTIONS = {
+    "calibrate": ("list of strings: " + ", ".join(CALIBRATION_KEYS), [],
+                  "Model inputs measured on the DEM's first biaxial snapshot before the model "
+                  "runs (compare.calibrate_model); needs [dem]"),
+    "moduli": ("boolean", False,
+               "Measure the DEM's small-strain moduli (dem.strain_probe) against the model's "
+               "tangent; needs [dem] contact_law = \"spring\" and rolling other than "
+               "\"elastic_plastic\""),
+}
 
 
 @dataclass(frozen=True)
@@ -173,15 +183,15 @@ def _compare_table(cfg: dict, where: str, cfg_dem) -> tuple[tuple, bool, dict]:
     tab = cfg.get("compare", {})
     if not isinstance(tab, dict):
         raise ValueError(f"{where}: compare = {tab!r}: expected a [compare] table")
-    allowed = sorted(DEFAULT_TOLERANCES) + list(_COMPARE_OPTIONS)
+    allowed = sorted(DEFAULT_TOLERANCES) + list(COMPARE_OPTIONS)
     bad = sorted(set(tab) - set(allowed))
     if bad:
         raise ValueError(f"{where}: unknown key(s) {bad} in [compare]; allowed: {allowed}")
-    tol = {k: v for k, v in tab.items() if k not in _COMPARE_OPTIONS}
+    tol = {k: v for k, v in tab.items() if k not in COMPARE_OPTIONS}
     for k, v in tol.items():
         if not isinstance(v, (int, float)) or isinstance(v, bool) or not v > 0:
             raise ValueError(f"{where}: [compare] {k} = {v!r}; expected a number > 0")
-    cal = tab.get("calibrate", [])
+    cal = tab.get("calibrate", COMPARE_OPTIONS["calibrate"][1])
     if not isinstance(cal, list) or not all(isinstance(c, str) for c in cal):
         raise ValueError(f"{where}: [compare] calibrate = {cal!r}: expected a list of names "
                          f"from {list(CALIBRATION_KEYS)}")
@@ -193,7 +203,7 @@ def _compare_table(cfg: dict, where: str, cfg_dem) -> tuple[tuple, bool, dict]:
     if cal and cfg_dem is None:
         raise ValueError(f"{where}: [compare] calibrate = {cal!r} needs a [dem] table (the "
                          "model's inputs are measured on the DEM's first snapshot)")
-    moduli = tab.get("moduli", False)
+    moduli = tab.get("moduli", COMPARE_OPTIONS["moduli"][1])
     if not isinstance(moduli, bool):
         raise ValueError(f"{where}: [compare] moduli = {moduli!r}: expected true or false")
     if moduli and (cfg_dem is None or not cfg_dem.spring or cfg_dem.rolling == "elastic_plastic"):

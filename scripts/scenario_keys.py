@@ -1,0 +1,19 @@
+"""Write docs/scenario-keys.md: every scenario key with its type, default,
+unit and meaning, generated from the definitions
+(:func:`compare.workbench.scenario_keys_markdown`).  Run it after changing a
+field of continuum.ModelParams, continuum.BiaxialSettings or
+dem.BiaxialConfig (or its docstring entry), a tolerance or a [compare]
+option; tests/test_scenario_keys.py fails while the page is stale.
+
+    python scripts/scenario_keys.py
+"""
+
+from pathlib import Path
+
+from compare.workbench import scenario_keys_markdown
+
+OUT = Path(__file__).resolve().parents[1] / "docs" / "scenario-keys.md"
+
+if __name__ == "__main__":
+    OUT.write_text(scenario_keys_markdown(), encoding="utf-8")
+    print(f"wrote {OUT}")
