@@ -304,7 +304,7 @@ def scenario_template(source: Scenario | None = None, name: str = "scenario") ->
             if (table, r.key) in set_by:
                 mat = set_by[table, r.key]
                 value = _value_text(tables["material"][mat])
-                note = f"set by [material] {mat}; {note}"
+                note = f"{note}; set by [material] {mat}"
             elif table == "material":
                 value = "(not shared)"
             elif r.default is None:
