@@ -8,7 +8,7 @@ Layout of a run directory::
                        averaged over the interval ending at the row)
     snapshots/snapshot_00000.npz ...   one per history row (dem.Snapshot.load)
     checkpoint.npz     dynamic state at the last checkpoint (internal units)
-    status.json        {"state": "running" | "completed" | "failed", "message", ...}
+    status.json        {"state": "running" | "completed" | "interrupted" | "failed", "message", ...}
     stiffness.json     spring law only: kappa = kn / p and <delta>/R at the start of loading
 
 Every file is written atomically (temporary file, then ``os.replace``) with the

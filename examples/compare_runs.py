@@ -16,7 +16,10 @@ a 2-core machine:
 
     python examples/compare_runs.py [OUT_DIR]
 
-OUT_DIR (default ``runs/example-compare``) gets ``dem/`` and ``report.html``.
+OUT_DIR (default ``runs/example-compare``) gets ``dem/``, ``model/`` (the
+model's result, :meth:`continuum.BiaxialResult.save`) and ``report.html``;
+``examples/compare_saved.py`` compares the saved ``dem/`` and ``model/``
+again.
 """
 
 import dataclasses
@@ -34,6 +37,7 @@ def main(out: Path) -> None:
                               output_every=0.001, hold_steps=200)
     run = dem.run_biaxial(cfg, out / "dem", progress=False, overwrite=True)
     model = continuum.biaxial_from_scenario(sc.params, dict(sc.biaxial, max_band_shear=0.02))
+    model.save(out / "model")
     c = compare.compare_runs(run, model, sc.tolerances)
     page = compare.write_report(out / "report.html", c, run, model)
     p = c.path

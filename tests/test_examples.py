@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-EXAMPLES = ("model_alone", "dem_alone", "compare_runs")
+EXAMPLES = ("model_alone", "dem_alone", "compare_runs", "compare_saved")
 
 
 def _run(name: str, cwd: Path, *args: str) -> str:
@@ -93,7 +93,7 @@ def test_dem_alone(tmp_path):
     assert n == 300 and contacts > 300 and compressive == 1.0  # rigid disks do not pull
 
 
-def test_compare_runs(tmp_path):
+def test_compare_runs_and_again_from_the_saved_runs(tmp_path):
     out = _run("compare_runs", tmp_path, "cmp")
     assert (tmp_path / "cmp" / "report.html").stat().st_size > 10_000
     assert "DEM snapshots compared: 5; stages not reached: [2, 3]" in out  # 0.4 % in 0.1 %
@@ -111,3 +111,9 @@ def test_compare_runs(tmp_path):
     assert z_model == pytest.approx(N, abs=5e-5) and 2.0 < z_dem < 6.0
     ok, bad, none = _num(r"path scores: (\d+) passed, (\d+) failed, (\d+) not scored", out)
     assert ok + bad + none == 11 * 2 * 2  # measures × model curves × pre/post-peak
+    # compare_saved: the same comparison from the saved dem/ and model/ (read back from
+    # CSV and JSON), so the same q/p at the same snapshots, to the printed digits
+    again = re.findall(r"-eps22 = (\S+): q/p DEM (\S+), model \(same test\) (\S+)$",
+                       _run("compare_saved", tmp_path, "cmp"), flags=re.M)
+    assert again == [(r[0], r[1], r[3]) for r in rows]
+    assert (tmp_path / "cmp" / "compare-again" / "comparison.json").is_file()
