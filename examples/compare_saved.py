@@ -34,12 +34,12 @@ def main(run_dir: Path) -> None:
     # README begin
     run = dem.load_run(run_dir / "dem")                      # dem.Run: config, history, snapshots
     model = continuum.BiaxialResult.load(run_dir / "model")  # the model's saved result
-    c = compare.compare_runs(run, model)  # default tolerances; a scenario's as the third argument:
-    # compare.load_scenario(run_dir / "scenario.toml").tolerances
-    for _, row in c.path.iterrows():                          # both sides at every DEM snapshot
+    c = compare.compare_runs(run, model)                     # default tolerances; a scenario's:
+    # compare.compare_runs(run, model, compare.load_scenario(run_dir / "scenario.toml").tolerances)
+    for _, row in c.path.iterrows():                         # both sides at every DEM snapshot
         print(f"-eps22 = {-row['eps22_boundary'] + 0.0:.4f}: q/p DEM {row['q_over_p_dem']:.4f}, "
               f"model (same test) {row['q_over_p_model_test']:.4f}")
-    c.save(run_dir / "compare-again")                         # stages.csv, scores.csv, path.csv, ...
+    c.save(run_dir / "compare-again")                        # the files of a run's compare/
     # README end
 
 

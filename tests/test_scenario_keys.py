@@ -170,7 +170,8 @@ def test_every_key_is_on_a_line_of_the_template_with_its_meaning():
             key = body.split(" = ", 1)[0]
             seen.add((table, key))
             row = next(r for r in ROWS if (r.table, r.key) == (table, key))
-            assert (f"  # {row.unit}; {row.meaning}" if row.unit else f"  # {row.meaning}") in body, line
+            comment = f"  # {row.unit}; {row.meaning}" if row.unit else f"  # {row.meaning}"
+            assert comment in body, line
     assert seen == {(r.table, r.key) for r in ROWS}
     tomllib.loads(text)  # valid TOML
 
