@@ -208,7 +208,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=Path("docs/figures/report.png"))
     ap.add_argument("--height", type=int, default=1500, help="CSS px of the page shown")
     ap.add_argument("--from", dest="start_id", default=None,
-                    help="start at the element with this id (e.g. stress_ratio)")
+                    help="start at the element with this id (e.g. path-scores)")
     args = ap.parse_args(argv)
     exe = find_chromium()
     if exe is None:

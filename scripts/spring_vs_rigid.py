@@ -46,8 +46,8 @@ def summary(run, result) -> dict:
     on, b = result.onset, result.band
     h = run.history
     return {"path": str(run.path), "contact_law": run.config.contact_law,
-            "peak_q_over_p": result.peak_stress_ratio, "peak_axial_strain": result.peak_axial_strain,
-            "q_over_p_at_end": float(h["stress_ratio"].iloc[-1]),
+            "peak_q_over_p": result.peak_q_over_p, "peak_axial_strain": result.peak_axial_strain,
+            "q_over_p_at_end": float(h["q_over_p"].iloc[-1]),
             "axial_strain_at_end": float(-h["eps22"].iloc[-1]),
             "onset": None if on is None else [on.eps_from, on.eps_to],
             "band_angle_to_x1_deg": b.angle_to_x1_deg, "band_contrast_ratio": b.localisation,
@@ -79,7 +79,7 @@ def figure(spring_dir: str, rigid_dir: str, out: str = "docs/figures/dem_spring_
                      f"⟨δ⟩/R = {s['stiffness'].get('delta_mean_over_R', float('nan')):.3f}")
         else:
             label = f"rigid (pymunk impulses), p = {cfg.confining_pressure:.3g} N/m"
-        ax.plot(100 * eps, h["stress_ratio"], style, lw=1, label=label)
+        ax.plot(100 * eps, h["q_over_p"], style, lw=1, label=label)
         ev = (1 + h["eps11"]) * (1 + h["eps22"]) - 1
         ax2.plot(100 * eps, 100 * ev, style, lw=1, label=f"{cfg.contact_law}: ν0 = "
                  f"{s['void_fraction_start']:.3f}, Z0 = {s['Z_start']:.2f}")

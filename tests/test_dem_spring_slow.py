@@ -40,7 +40,7 @@ def test_q_over_p_does_not_depend_on_damping(tmp_path):
     runs = [dem.run_biaxial(c, tmp_path / f"zeta{c.normal_damping}", progress=False,
                             packing=dataclasses.replace(pk, key=c.packing_key())) for c in cfgs]
     eps = -runs[0].history["eps22"].to_numpy()[1:]
-    q = [r.history["stress_ratio"].to_numpy()[1:] for r in runs]
+    q = [r.history["q_over_p"].to_numpy()[1:] for r in runs]
     s = float(np.sqrt(0.5 * (_noise(eps, q[0]) ** 2 + _noise(eps, q[1]) ** 2)))
     d = q[0] - q[1]
     print(f"spread s = {s:.4f}; rms difference {np.sqrt(np.mean(d ** 2)):.4f}, "
