@@ -231,7 +231,8 @@ def model_side(out_dir: str, names: list[str]) -> None:
         base = model_inputs(run.config)
         s0 = run.snapshot(0)
         cal = compare.calibrate_model(base, s0, MODEL_KEYS)
-        measured = compare.calibrate_model(base, s0, compare.CALIBRATION_KEYS).table
+        measured = compare.calibrate_model(base, s0, compare.CALIBRATION_KEYS,
+                                           next_snapshot=run.snapshot(1)).table
         sample0 = compare.dem_sample(s0)
         sf, vf = compare.fabric(sample0), compare.void_fraction(sample0)
         nu0_z = nu_of_coordination(sf.Z)

@@ -17,7 +17,8 @@ import dem
 from compare_helpers import sample_directions
 
 R = 0.005          # m
-ALL = list(compare.CALIBRATION_KEYS)
+#: the keys one snapshot gives (the affinities need an increment: test_affinity_*)
+ALL = [k for k in compare.CALIBRATION_KEYS if k not in ("alpha_n", "alpha_t")]
 
 
 def true_void_fraction(s):
@@ -174,3 +175,24 @@ def test_m_of_an_isotropic_fabric_is_not_calibrated():
     assert cal.params.m_angle == p0.m_angle and t.loc["m", "value"] == p0.m_angle
     assert math.isnan(t.loc["m", "se"]) and "not determined" in t.loc["m", "measure"]
     assert t.loc["chi", "value"] < 3 * math.sqrt(math.pi / th.size)
+
+
+def test_affinity_closure_is_the_first_increments_slopes(tmp_path):
+    """alpha_n, alpha_t are contact_kinematics' slopes over snapshot 0 → 1,
+    with their SEs, and enter the params; without the second snapshot the
+    error says what is missing."""
+    from dem_helpers import small_config
+    cfg = small_config(n_particles=150, axial_strain_max=0.001, contact_law="spring",
+                       confining_pressure=8.65e5)
+    run = dem.run_biaxial(cfg, tmp_path / "run", progress=False)
+    s0, s1 = run.snapshot(0), run.snapshot(1)
+    kin = compare.contact_kinematics(s0, s1, exclude=2.0)
+    cal = compare.calibrate_model(continuum.paper_params(), s0, ["alpha_t", "alpha_n"],
+                                  next_snapshot=s1)
+    t = cal.table.set_index("parameter")
+    assert list(t.index) == ["alpha_n", "alpha_t"]   # the order of CALIBRATION_KEYS
+    assert (cal.params.alpha_n, cal.params.alpha_t) == (kin.affinity_n, kin.affinity_t)
+    assert (t.loc["alpha_n", "se"], t.loc["alpha_t", "se"]) == (kin.affinity_n_se, kin.affinity_t_se)
+    assert 0.0 < kin.affinity_t < 1.0 and kin.affinity_t_se > 0  # the DEM is not affine
+    with pytest.raises(ValueError, match=r"\['alpha_n'\] needs the DEM's second snapshot"):
+        compare.calibrate_model(continuum.paper_params(), s0, ["alpha_n"])

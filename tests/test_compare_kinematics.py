@@ -72,6 +72,32 @@ def test_affine_deformation_gives_slopes_one():
     assert row["du_n"] == pytest.approx(2 * R * n @ E @ n, rel=1e-9)
     assert row["du_t"] == pytest.approx(2 * R * tt @ E @ n, rel=1e-9)
     assert (k.n_lost, k.n_gained, k.n_persisting) == (0, 0, len(pairs))
+    assert k.affinity_n_se < 1e-9 and k.affinity_t_se < 1e-9  # no residual
+
+
+def test_affinity_standard_error_of_planted_spin_noise():
+    """The affine deformation with an independent random spin ε_i (spread σ)
+    added to every disk: Δu_t gains −R(ε_i + ε_j), Δu_n and the fitted H
+    nothing.  So the tangential slope stays 1 within its error, and its
+    standard error is √(2R²σ² / Σa²) (the residual's variance is 2R²σ²) —
+    to the sampling accuracy of a variance over ~700 contacts (10 %)."""
+    x0 = lattice()
+    pairs = touching(x0)
+    x1 = x0 @ (np.eye(2) + H).T
+    omega = 0.5 * (H[1, 0] - H[0, 1])
+    sigma = 2e-4
+    eps = np.random.default_rng(3).normal(0.0, sigma, len(x0))
+    k = compare.contact_kinematics(snapshot(x0, 0.0, pairs), snapshot(x1, omega + eps, pairs),
+                                   exclude=0)
+    E = 0.5 * (H + H.T)
+    d = x0[pairs[:, 1]] - x0[pairs[:, 0]]
+    n = d / np.linalg.norm(d, axis=1)[:, None]
+    tt = np.column_stack([-n[:, 1], n[:, 0]])
+    a = 2 * R * np.einsum("ka,ab,kb->k", tt, E, n)
+    expected = np.sqrt(2 * R * R * sigma ** 2 / np.sum(a * a))
+    assert k.affinity_t_se == pytest.approx(expected, rel=0.10)
+    assert abs(k.affinity_t - 1.0) < 4 * k.affinity_t_se
+    assert k.affinity_n == pytest.approx(1.0, abs=1e-9) and k.affinity_n_se < 1e-9
 
 
 def test_rigid_clusters_give_slope_zero():

@@ -17,6 +17,7 @@ both disks) and sets it against that prediction.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -47,6 +48,10 @@ class ContactKinematics:
         Least-squares slope through the origin of measured on affine over
         all persisting contacts, Σ m a / Σ a²: 1 = affine, 0 = no relative
         motion at the contacts; NaN without an affine prediction (no strain).
+    affinity_n_se, affinity_t_se : float
+        Their standard errors, √(Σ(m − s a)² / (n − 1)) / √(Σ a²), the
+        least-squares rule for n independent contacts; neighbouring contacts
+        share a disk, so the true spread may be somewhat larger.
     strain : (2, 2) ndarray
         The increment's best-fit displacement gradient H of the region's
         disks (:func:`compare.homogeneous_strain`); E = ½(H + Hᵀ).
@@ -57,6 +62,8 @@ class ContactKinematics:
     table: pd.DataFrame
     affinity_n: float
     affinity_t: float
+    affinity_n_se: float
+    affinity_t_se: float
     strain: np.ndarray = field(repr=False)
     n_persisting: int
     n_lost: int
@@ -141,10 +148,16 @@ def contact_kinematics(s0, s1, *, exclude: float = DEFAULT_EXCLUDE, bins: int = 
     aff_t = ell * np.einsum("ka,ab,kb->k", t, E, n)
 
     def slope(m, a):
-        # NaN when the affine prediction is rounding noise (|a| ~ 1e-12 ℓ: no strain)
+        """(slope, its SE); NaN when the affine prediction is rounding noise
+        (|a| ~ 1e-12 ℓ: no strain)."""
         den = float(np.sum(a * a))
         floor = a.size * (1e-12 * float(np.mean(ell))) ** 2 if a.size else 0.0
-        return float(np.sum(m * a) / den) if den > floor else float("nan")
+        if not den > floor:
+            return float("nan"), float("nan")
+        s = float(np.sum(m * a) / den)
+        se = (math.sqrt(float(np.sum((m - s * a) ** 2)) / (a.size - 1) / den)
+              if a.size > 1 else float("nan"))
+        return s, se
 
     b = _axial_bins(x0, pi, pj, bins)
     cnt = np.bincount(b, minlength=bins)
@@ -162,7 +175,8 @@ def contact_kinematics(s0, s1, *, exclude: float = DEFAULT_EXCLUDE, bins: int = 
                           "lost": lost, "gained": gained}, columns=list(KINEMATICS_COLUMNS))
     H = np.array(H)
     H.flags.writeable = False
-    return ContactKinematics(table=table, affinity_n=slope(du_n, aff_n),
-                             affinity_t=slope(du_t, aff_t), strain=H,
+    (s_n, se_n), (s_t, se_t) = slope(du_n, aff_n), slope(du_t, aff_t)
+    return ContactKinematics(table=table, affinity_n=s_n, affinity_t=s_t, affinity_n_se=se_n,
+                             affinity_t_se=se_t, strain=H,
                              n_persisting=int(both.sum()), n_lost=int((~both).sum()),
                              n_gained=int(new.sum()))

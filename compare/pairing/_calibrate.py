@@ -1,5 +1,6 @@
 """The model's inputs calibrated from a DEM snapshot (issue 10): ν0, χ, m,
-χ*, φ, f_initial from the interior of the DEM's first biaxial snapshot.
+χ*, φ, f_initial from the interior of the DEM's first biaxial snapshot;
+the affinity closure α_n, α_t from its first increment.
 
 Definitions (θ counter-clockwise from x1, rad; forces N per unit thickness,
 compression negative):
@@ -29,6 +30,12 @@ compression negative):
   ⟨f^n⟩ = ∫Φ f^n dθ / ∫Φ dθ = f_initial[1 + (χχ*/2) cos φ]
   ((1/2π)∫cos 2u cos(2u + φ) du = cos φ / 2); inverted with the calibrated
   χ, χ*, φ where they are calibrated and the given parameters' otherwise.
+* α_n, α_t — the non-affine closure of ModelParams (the factors on the
+  affine normal and tangential relative contact displacements of (2.4),
+  (2.6)): the DEM's least-squares affinity slopes over its first increment,
+  the first snapshot to the second (:func:`compare.contact_kinematics`,
+  the same interior).  The model does not predict them (it assumes 1); they
+  are measured on the kinematics only, never on a stress.
 
 Standard errors come from the measures' own (fabric: √(2/N); force
 anisotropy: delta method; mean force: std/√N over the independent contacts;
@@ -47,13 +54,13 @@ import pandas as pd
 import continuum
 
 from .._angles import wrap_axial
-from ..measures import fabric, force_anisotropy, void_fraction
+from ..measures import contact_kinematics, fabric, force_anisotropy, void_fraction
 from ..sources import dem_sample
 
 __all__ = ["CALIBRATION_KEYS", "CALIBRATION_COLUMNS", "Calibration", "calibrate_model"]
 
 #: The model inputs that can be calibrated, in the order of the table.
-CALIBRATION_KEYS = ("nu0", "chi", "m", "chi_star", "phi", "f_initial")
+CALIBRATION_KEYS = ("nu0", "chi", "m", "chi_star", "phi", "f_initial", "alpha_n", "alpha_t")
 #: Columns of :attr:`Calibration.table`.
 CALIBRATION_COLUMNS = ("parameter", "value", "se", "measure")
 _FIELD = {"m": "m_angle"}          # key → ModelParams field where they differ
@@ -78,11 +85,12 @@ class Calibration:
 
 
 def calibrate_model(params: continuum.ModelParams, snapshot, keys, *,
-                    exclude: float = 2.0) -> Calibration:
+                    exclude: float = 2.0, next_snapshot=None) -> Calibration:
     """Calibrate ``keys`` ⊆ :data:`CALIBRATION_KEYS` of ``params`` from the
     interior of a DEM snapshot (:class:`dem.Snapshot`; boundary layer
     ``exclude`` mean diameters, as :func:`compare.dem_sample`).  See the
-    module docstring for the definitions.
+    module docstring for the definitions.  ``alpha_n`` and ``alpha_t`` need
+    ``next_snapshot``, the end of the increment they are measured over.
 
     Raises ``ValueError`` for an unknown key, naming it and the allowed set,
     and (from :class:`continuum.ModelParams`) for a calibrated value out of
@@ -93,6 +101,10 @@ def calibrate_model(params: continuum.ModelParams, snapshot, keys, *,
     if unknown:
         raise ValueError(f"calibrate key(s) {unknown} unknown; allowed: {list(CALIBRATION_KEYS)}")
     wanted = [k for k in CALIBRATION_KEYS if k in keys]
+    affinity = [k for k in ("alpha_n", "alpha_t") if k in wanted]
+    if affinity and next_snapshot is None:
+        raise ValueError(f"calibrate {affinity} needs the DEM's second snapshot (the end of "
+                         "its first increment): the run has one snapshot only")
     sample = dem_sample(snapshot, exclude=exclude)
     rows: dict[str, tuple[float, float, str]] = {}
     if "nu0" in wanted:
@@ -124,6 +136,14 @@ def calibrate_model(params: continuum.ModelParams, snapshot, keys, *,
                        "2(θ_c − θ_n): contact against normal-force direction, rad")
     if "f_initial" in wanted:
         rows["f_initial"] = _f_initial(params, sample, fab, force, rows)
+    if affinity:
+        kin = contact_kinematics(snapshot, next_snapshot, exclude=exclude)
+        slopes = {"alpha_n": (kin.affinity_n, kin.affinity_n_se, "normal"),
+                  "alpha_t": (kin.affinity_t, kin.affinity_t_se, "tangential")}
+        for k in affinity:
+            value, se, side = slopes[k]
+            rows[k] = (value, se, f"affinity slope of the {side} relative contact displacement "
+                                  f"over the first increment ({kin.n_persisting} persisting contacts)")
     changes = {_FIELD.get(k, k): rows[k][0] for k in wanted}
     table = pd.DataFrame([(k, *rows[k]) for k in wanted], columns=list(CALIBRATION_COLUMNS))
     return Calibration(params=params.replace(**changes), table=table)

@@ -246,7 +246,8 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
 def _calibrate(out: Path, sc: Scenario, run) -> continuum.ModelParams:
     """The model's inputs of ``sc`` with ``sc.calibrate`` measured on the
     DEM's first snapshot; the table to ``out/compare/calibration.csv``."""
-    cal = calibrate_model(sc.params, run.snapshot(0), sc.calibrate)
+    cal = calibrate_model(sc.params, run.snapshot(0), sc.calibrate,
+                          next_snapshot=run.snapshot(1) if run.n_snapshots > 1 else None)
     (out / "compare").mkdir(parents=True, exist_ok=True)
     cal.table.to_csv(out / "compare" / "calibration.csv", index=False)
     return cal.params
