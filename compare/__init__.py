@@ -27,7 +27,8 @@ Layers (a module imports only from the layers above it in this list):
   (:func:`calibrate_model` → :class:`Calibration`).
   The attribution ladder: which of the model's assumptions costs what share
   of the model–DEM gap along the path (:func:`attribute` → :class:`Attribution`).
-* :mod:`compare.report` — the HTML page (:func:`write_report`).
+* :mod:`compare.report` — the HTML page (:func:`write_report`) and the
+  animation of a DEM run's snapshots (:func:`animate`).
 * :mod:`compare.workbench` — scenarios (:func:`load_scenario`), runs
   (:func:`run_scenario`, :func:`compare_dir`, :func:`sweep`, in processes or
   on a Dask cluster) and the
@@ -63,7 +64,7 @@ from .pairing import (ALONE_STEPS, ATTRIBUTION_COLUMNS, ATTRIBUTION_MEASURES, AT
                       Comparison, band_particles, compare_runs, model_band_shear, path_measures,
                       path_table, score_path, score_stages, stage_row, stage_snapshots,
                       ModuliComparison, compare_moduli, model_moduli)
-from .report import REPORT_FIGURES, format_scores, write_report
+from .report import ANIMATE_FIELDS, REPORT_FIGURES, animate, format_scores, write_report
 from .sources import (DEFAULT_EXCLUDE, HISTORY_COLUMNS, Sample, density_sample, dem_history,
                       dem_sample, model_history, model_sample, model_stage_sample, q_over_p,
                       region_mask)
@@ -96,7 +97,7 @@ __all__ = [
     "Comparison", "compare_runs", "Scenario", "load_scenario", "shipped_scenarios",
     "scenario_from_dict", "dump_scenario", "run_scenario", "compare_dir", "sweep",
     "SWEEP_COLUMNS",
-    "write_report", "format_scores", "REPORT_FIGURES",
+    "write_report", "format_scores", "REPORT_FIGURES", "animate", "ANIMATE_FIELDS",
     "band_profiles", "cosserat_comparison", "cosserat_modulus", "model_band_profiles",
     "plot_band_profiles", "cosserat_summary_line",
     "ModuliComparison", "compare_moduli", "model_moduli",

@@ -1,8 +1,10 @@
 """The HTML report (imports every layer below it, never the workbench)."""
 
+from ._animate import FIELDS as ANIMATE_FIELDS, animate
 from ._attribution import attribution_text, fig_attribution
 from ._diff_figure import diff_png, fig_diff
 from ._page import REPORT_FIGURES, format_path_scores, format_scores, summary, write_report
 
 __all__ = ["REPORT_FIGURES", "format_path_scores", "format_scores", "summary", "write_report",
-           "attribution_text", "fig_attribution", "diff_png", "fig_diff"]
+           "attribution_text", "fig_attribution", "diff_png", "fig_diff", "animate",
+           "ANIMATE_FIELDS"]

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import io
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -19,9 +20,10 @@ from ..sources._region import DEFAULT_EXCLUDE, region_mask
 from ..sources._samples import dem_sample, q_over_p
 from ._data import (DEM_COLOUR, MODE_COLOURS, MODEL_COLOUR, MODES, Data, finite, not_reached,
                     num, pct, stage_list)
+from ._snapshot_plot import MEAN_WIDTH, draw_disks, draw_force_chains, force_chains, width_legend
 
-__all__ = ["png", "fig_q_over_p", "fig_contact_density", "fig_normal_force", "fig_void_ratio",
-           "fig_band_thickness", "fig_rotation", "fig_force_chains", "fig_band_profiles"]
+__all__ = ["png", "render", "save_figure", "FIGURE_FORMATS", "fig_q_over_p",
+           "fig_contact_density", "fig_normal_force", "fig_void_ratio", "fig_band_thickness", "fig_rotation", "fig_force_chains", "fig_band_profiles"]
 
 
 def _figure(w: float, h: float):
@@ -33,11 +35,38 @@ def _figure(w: float, h: float):
     return fig
 
 
-def png(fig, dpi: int) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
+def render(fig, dpi: int, formats=("png",)) -> dict[str, bytes]:
+    """``fig`` in each of ``formats`` (matplotlib's names: "png", "svg"), at
+    ``dpi`` (PNG); the figure is cleared afterwards.  An SVG carries no
+    date, so the same figure gives the same file."""
+    out = {}
+    for fmt in formats:
+        buf = io.BytesIO()
+        fig.savefig(buf, format=fmt, dpi=dpi, metadata={"Date": None} if fmt == "svg" else None)
+        out[fmt] = buf.getvalue()
     fig.clear()
-    return buf.getvalue()
+    return out
+
+
+def png(fig, dpi: int) -> bytes:
+    """``fig`` as PNG bytes (:func:`render`)."""
+    return render(fig, dpi)["png"]
+
+
+#: the files of a figure saved by :func:`save_figure`
+FIGURE_FORMATS = ("png", "svg")
+
+
+def save_figure(fig, directory, name: str, dpi: int) -> bytes:
+    """Write ``fig`` as ``directory/name.png`` and ``directory/name.svg``
+    (:data:`FIGURE_FORMATS`; the directory is made) and return the PNG's
+    bytes, the same as the file's."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    files = render(fig, dpi, FIGURE_FORMATS)
+    for fmt, raw in files.items():
+        (directory / f"{name}.{fmt}").write_bytes(raw)
+    return files["png"]
 
 
 def _note(ax, text: str, fontsize: float = 9) -> None:
@@ -436,24 +465,6 @@ def fig_band_thickness(data: Data):
     return fig, cap
 
 
-def _disks(ax, xy, r, values, cmap, vmin, vmax, face=None):
-    from matplotlib.collections import EllipseCollection
-    ec = EllipseCollection(2 * r, 2 * r, np.zeros(r.size), units="xy", offsets=xy,
-                           offset_transform=ax.transData, linewidths=0)
-    if values is None:
-        ec.set_facecolor(face)
-    else:
-        ec.set_array(np.nan_to_num(values))
-        ec.set_cmap(cmap)
-        ec.set_clim(vmin, vmax)
-    ax.add_collection(ec)
-    pad = 2 * float(r.max())
-    ax.set_xlim(xy[:, 0].min() - pad, xy[:, 0].max() + pad)
-    ax.set_ylim(xy[:, 1].min() - pad, xy[:, 1].max() + pad)
-    ax.set_aspect("equal")
-    return ec
-
-
 def _strip_means(xi, vals, edges, minimum=5):
     """Mean of ``vals`` in the strips ``edges`` of ``xi`` (NaN below ``minimum`` disks)."""
     ok = np.isfinite(vals) & np.isfinite(xi)
@@ -485,7 +496,7 @@ def fig_rotation(data: Data):
         xy, r = p1[["x", "y"]].to_numpy(), p1["r"].to_numpy()
         lim = float(np.nanpercentile(np.abs(rel), 95)) if np.any(np.isfinite(rel)) else 1.0
         lim = lim if lim > 0 else 1.0
-        ec = _disks(ax_map, xy, r, rel, "coolwarm", -lim, lim)
+        ec = draw_disks(ax_map, xy, r, rel, "coolwarm", -lim, lim)
         cb = fig.colorbar(ec, ax=ax_map, fraction=0.05, pad=0.02)
         cb.set_label("relative rotation (rad, ccw > 0)", fontsize=8)
         cb.ax.tick_params(labelsize=7)
@@ -569,52 +580,41 @@ def fig_rotation(data: Data):
 
 
 def fig_force_chains(data: Data):
-    k = data.snaps[2]
-    fig = _figure(7.5, 9 if k is not None else 2)
-    ax = fig.add_subplot(111)
-    if k is None:
-        _note(ax, not_reached(data, 2) + "\n(no force-chain map at stage 2)")
-        fig.tight_layout()
-        return fig, ("DEM force chains at stage 2: not drawn, the DEM did not reach stage 2.")
-    from matplotlib.collections import LineCollection
-    from matplotlib.lines import Line2D
-    s = data.snapshot(k)
-    P = s.particles.set_index("id")
-    C = s.contacts
-    keep = (C["kind"].to_numpy() == "particle") & (C["fn"].to_numpy() < 0)
-    C = C[keep]
-    xi = P.loc[C["i"].to_numpy(), ["x", "y"]].to_numpy()
-    xj = P.loc[C["j"].to_numpy(), ["x", "y"]].to_numpy()
-    fn = np.abs(C["fn"].to_numpy())
-    mean = float(fn.mean()) if fn.size else 1.0
-    scale = 0.8 / mean            # points per newton: the mean force 0.8 pt wide
-    xy, r = P[["x", "y"]].to_numpy(), P["r"].to_numpy()
-    _disks(ax, xy, r, None, None, None, None, face="0.93")
-    ax.add_collection(LineCollection(np.stack([xi, xj], axis=1), linewidths=scale * fn,
-                                     colors="#222222", capstyle="round"))
-    b = s.boundary
-    for key in ("y_bottom", "y_top"):
-        if key in b:
-            ax.axhline(float(b[key]), color="0.4", lw=2)
-    ax.legend([Line2D([], [], color="#222222", lw=scale * mean),
-               Line2D([], [], color="#222222", lw=scale * 4 * mean)],
-              [f"|f_n| = {mean:.0f} N (mean)", f"|f_n| = {4 * mean:.0f} N"],
-              loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7, title="line width",
-              title_fontsize=7)
-    ax.set_xlabel("x1 (m)")
-    ax.set_ylabel("x2 (m)")
-    ax.tick_params(labelsize=7)
-    ax.set_title(f"DEM force chains at stage 2 (snapshot {k}, −ε22 = {pct(data.eps(k), 1)}): "
-                 f"{fn.size} disk–disk contacts\nsegments between centres, width ∝ |f_n|",
-                 fontsize=9)
-    fig.tight_layout()
-    cap = ("DEM force chains at stage 2 (the onset of localisation): every disk–disk contact "
-           "in compression drawn as a segment between the two centres, line width "
-           "proportional to |f_n| (N per unit thickness); the disks in grey, the platens as "
-           "horizontal lines. The membrane loads are not drawn. The model has no "
-           "counterpart (a continuum).")
+    """The DEM's force chains at each paired stage (its snapshot), one panel
+    each (:func:`compare.report._snapshot_plot.draw_force_chains`)."""
+    fig = _figure(13.5, 8.5)
+    axes = fig.subplots(1, 3)
+    for ax, stage in zip(axes, (1, 2, 3)):
+        k = data.snaps[stage]
+        if k is None:
+            _note(ax, not_reached(data, stage), 8)
+            continue
+        s = data.snapshot(k)
+        P = s.particles
+        chains = force_chains(s)
+        draw_disks(ax, P[["x", "y"]].to_numpy(), P["r"].to_numpy(), face="0.93")
+        draw_force_chains(ax, chains)
+        for key in ("y_bottom", "y_top"):
+            if key in s.boundary:
+                ax.axhline(float(s.boundary[key]), color="0.4", lw=2)
+        width_legend(ax, chains, loc="upper center", bbox_to_anchor=(0.5, -0.07), ncol=2)
+        ax.set_xlabel("x1 (m)", fontsize=8)
+        ax.set_ylabel("x2 (m)", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.set_title(f"{_stage_title(data, 'dem', stage)}\n{chains.fn.size} disk–disk "
+                     f"contacts, ⟨|f_n|⟩ = {chains.mean:.0f} N", fontsize=8)
+    fig.suptitle("DEM force chains at the three stages: segments between centres, width ∝ "
+                 f"|f_n|/⟨|f_n|⟩ (a contact with its snapshot's mean |f_n| is {MEAN_WIDTH:g} pt "
+                 "wide)", fontsize=9)
+    fig.tight_layout(rect=(0, 0.07, 1, 0.96))
+    cap = ("DEM force chains at the snapshots paired with the model's stages 1–3: every "
+           "disk–disk contact in compression drawn as a segment between the two centres, line "
+           "width proportional to |f_n|/⟨|f_n|⟩ (the mean over that snapshot's contacts, so "
+           "the panels show where the force goes, not how large it is: the legends give each "
+           "snapshot's scale in N per unit thickness); the disks in grey (stage 3: the whole "
+           "specimen, not only the band particles), the platens as horizontal lines. The "
+           "membrane loads are not drawn. The model has no counterpart (a continuum).")
     return fig, cap
-
 
 
 # ----------------------------------------------------------------------------

@@ -18,7 +18,8 @@ Sections:
    and the path score table;
 4. the kinematic test at the DEM's peak and in the band;
 5. q/p, the polar plots at the three stages (contact density by mode, mean
-   normal force), void ratio, band thickness, rotations, force chains;
+   normal force), void ratio, band thickness, rotations, force chains at
+   the three stages;
 6. the Cosserat fields across the band, DEM beside model, with the
    measured Cosserat modulus beside the model's (2.14) value;
 7. the stage score table.
@@ -51,7 +52,8 @@ from ._inputs import inputs_html
 __all__ = ["write_report", "format_scores", "format_path_scores", "summary", "cosserat_text",
            "REPORT_FIGURES"]
 
-#: the figures of the page, in order (one embedded PNG each)
+#: the figures of the page, in order (one embedded PNG each; each also written as
+#: figures/<name>.png and .svg beside the page)
 REPORT_FIGURES = ("path", "attribution", "kinematics", "q_over_p", "contact_density", "normal_force",
                   "void_ratio", "band_thickness", "rotation", "force_chains", "band_profiles")
 _ANGLES = ("theta_c", "theta_n")
@@ -539,7 +541,10 @@ def write_report(path, comparison, dem_run, model, *, bins: int = 36, dpi: int =
     (:func:`format_path_scores`) and the stage score table
     (:func:`format_scores`).  Inline CSS, no JavaScript, no external
     reference; all text is HTML-escaped.  Written to a temporary file in the
-    same directory, then renamed.
+    same directory, then renamed.  Each figure is also written as its own
+    ``figures/<name>.png`` (the embedded PNG) and ``figures/<name>.svg``
+    beside the page (:func:`compare.report._figures.save_figure`; a
+    figure not computed removes its files of an earlier report).
     """
     data = gather(comparison, dem_run, model)
     has_path = len(comparison.path) > 0
@@ -556,23 +561,27 @@ def write_report(path, comparison, dem_run, model, *, bins: int = 36, dpi: int =
               "void_ratio": ("7. Void ratio", lambda: figs.fig_void_ratio(data)),
               "band_thickness": ("8. Band thickness", lambda: figs.fig_band_thickness(data)),
               "rotation": ("9. Rotations", lambda: figs.fig_rotation(data)),
-              "force_chains": ("10. DEM force chains at stage 2",
+              "force_chains": ("10. DEM force chains at the three stages",
                                lambda: figs.fig_force_chains(data)),
               "band_profiles": ("11. Cosserat fields across the band",
                                 lambda: figs.fig_band_profiles(data))}
+    out = Path(path)
+    fig_dir = out.parent / "figures"
     parts = []
     for name in REPORT_FIGURES:
         title, make = makers[name]
+        why = None
         if name == "attribution" and has_path and not len(comparison.attribution.table):
-            parts.append(f'<h2 id="{name}">{esc(title)}</h2><p>Not computed (the comparison '
-                         "was saved without the attribution ladder).</p>")
-            continue
+            why = "the comparison was saved without the attribution ladder"
         if name in ("path", "attribution", "kinematics") and not has_path:
-            parts.append(f'<h2 id="{name}">{esc(title)}</h2><p>Not computed (no path '
-                         "comparison).</p>")
+            why = "no path comparison"
+        if why is not None:
+            parts.append(f'<h2 id="{name}">{esc(title)}</h2><p>Not computed ({why}).</p>')
+            for fmt in figs.FIGURE_FORMATS:  # no stale picture of an earlier report
+                (fig_dir / f"{name}.{fmt}").unlink(missing_ok=True)
             continue
         fig, cap = make()
-        uri = base64.b64encode(figs.png(fig, dpi)).decode("ascii")
+        uri = base64.b64encode(figs.save_figure(fig, fig_dir, name, dpi)).decode("ascii")
         parts.append(f'<h2 id="{name}">{esc(title)}</h2><figure><img alt="{esc(title)}" '
                      f'src="data:image/png;base64,{uri}"><figcaption>{esc(cap)}</figcaption>'
                      "</figure>")
@@ -600,6 +609,5 @@ def write_report(path, comparison, dem_run, model, *, bins: int = 36, dpi: int =
             f"{_header(data, provenance)}{inputs_html(data, inputs, moduli)}{''.join(parts)}"
             f'<h2 id="score-table">12. Stage scores</h2>{_score_html(comparison.scores)}'
             "</body></html>\n")
-    out = Path(path)
     dem.atomic_write_text(out, page)
     return out

@@ -9,6 +9,8 @@
     mpdem diff RUN_A RUN_B [--out DIR]    two runs' path measures side by side, B − A
     mpdem export RUN --format vtk|lammps|csv [--snapshots LIST] [--out DIR]
                                           the DEM snapshots for ParaView, OVITO or as CSV
+    mpdem animate RUN [--field rotation|shear|force] [--snapshots LIST] --out FILE.gif|.mp4
+                                          the DEM snapshots as an animation
 
 ``run`` writes a run directory (default ``runs/<scenario>``): ``model/`` (the
 model's result and Figs 5–9, as ``python -m continuum``), ``dem/`` (the DEM
@@ -23,6 +25,8 @@ writes ``DIR/sweep.csv`` (default DIR: ``runs/<scenario>-sweep``).
 ``diff`` prints and writes (``diff.csv``, ``diff_scores.csv``,
 ``diff_attribution.csv``, ``diff.png``; default DIR:
 ``RUN_B/compare/diff_vs_<name of A>``) :func:`compare.workbench._diff.diff_runs`.
+``animate`` writes :func:`compare.animate`: one frame per snapshot, the
+disks coloured by the field, the force chains over them.
 
 Every input is checked before any work: a bad scenario, ``--set`` or
 ``--out``, or a missing run directory, gives one line on stderr and exit
@@ -49,7 +53,8 @@ import pandas as pd
 import continuum
 
 from ..pairing import Comparison
-from ..report import attribution_text, diff_png, format_path_scores, format_scores
+from ..report import (ANIMATE_FIELDS, animate, attribution_text, diff_png, format_path_scores,
+                      format_scores)
 from ._export import FORMATS, export_run
 from ._provenance import package_version, run_log, stdout_to_devnull
 from ._scenario import load_scenario, shipped_scenarios
@@ -74,6 +79,8 @@ examples (times on a 2-core machine):
                                   two runs side by side, B − A (instant)
   mpdem export runs/quick --format vtk
                                   ParaView files (pip install 'micropolar-dem[export]'), about 2 s
+  mpdem animate runs/quick --field rotation --out runs/quick/rotation.gif
+                                  disk rotations and force chains, one frame per snapshot
 """
 
 _HELP = {
@@ -112,6 +119,13 @@ _HELP = {
                "  mpdem export runs/quick --format lammps --snapshots 0:40:5\n"
                "                                  OVITO: runs/quick/export/lammps/particles.dump\n"
                "  mpdem export runs/quick/dem --format csv --snapshots 0,-1 --out flat\n"),
+    "animate": ("a run's DEM snapshots as an animation: disks coloured by a field, force chains",
+                "  mpdem animate runs/quick --out runs/quick/rotation.gif\n"
+                "                                  θ_p since snapshot 0, every snapshot\n"
+                "  mpdem animate runs/quick --field shear --snapshots 0:40:4 --out shear.gif\n"
+                "                                  the local shear strain γ, every 4th snapshot\n"
+                "  mpdem animate runs/quick --field force --out chains.mp4\n"
+                "                                  force chains coloured by |f_n| (needs ffmpeg)\n"),
 }
 
 
@@ -268,6 +282,12 @@ def _export(args) -> int:
     return 0
 
 
+def _animate(args) -> int:
+    path = animate(args.run, args.out, field=args.field, snapshots=args.snapshots)
+    print(f"animate: wrote {path} ({args.field})")
+    return 0
+
+
 def _kept(out: Path) -> str:
     """What an interrupted ``mpdem run`` left in ``out``."""
     parts = []
@@ -367,12 +387,25 @@ def _parser() -> argparse.ArgumentParser:
     x.add_argument("--format", required=True, choices=FORMATS,
                    help="vtk (ParaView .vtp/.pvd; pip install 'micropolar-dem[export]'), "
                         "lammps (a LAMMPS dump, OVITO) or csv")
-    x.add_argument("--snapshots", default=None, metavar="LIST",
-                   help="indices and ranges START:STOP[:STEP], e.g. 0,5,10 or 0:40:5 "
-                        "(Python's slices: STOP excluded; default all; a leading minus as "
-                        "--snapshots=-5:)")
+    def snapshots_option(p):
+        p.add_argument("--snapshots", default=None, metavar="LIST",
+                       help="indices and ranges START:STOP[:STEP], e.g. 0,5,10 or 0:40:5 "
+                            "(Python's slices: STOP excluded; default all; a leading minus as "
+                            "--snapshots=-5:)")
+
+    snapshots_option(x)
     x.add_argument("--out", type=Path, default=None, help="output directory (RUN/export/<format>)")
     x.set_defaults(func=_export)
+    a = command("animate")
+    a.add_argument("run", type=Path, help="a run directory of mpdem run, or its dem/")
+    a.add_argument("--field", default="rotation", metavar="|".join(ANIMATE_FIELDS),
+                   help="what colours the disks: rotation (θ_p since snapshot 0, rad), shear "
+                        "(local shear strain γ since snapshot 0) or force (the force chains "
+                        "coloured by |f_n|, N); default rotation")
+    snapshots_option(a)
+    a.add_argument("--out", type=Path, required=True, metavar="FILE.gif|FILE.mp4",
+                   help="the animation (.gif through Pillow; .mp4 needs ffmpeg)")
+    a.set_defaults(func=_animate)
     return ap
 
 

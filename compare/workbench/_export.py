@@ -59,7 +59,6 @@ only the snapshots of the latest export).
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -71,6 +70,7 @@ import dem
 from ..measures._contact_sums import contact_sums
 from ..measures._voids import interior_cells
 from ..sources._region import ids_to_index
+from ..sources._run_dir import open_run, parse_snapshots
 
 __all__ = ["FORMATS", "MODE_CODES", "LAMMPS_COLUMNS", "ParticleFields", "particle_fields",
            "parse_snapshots", "open_run", "export_run"]
@@ -83,8 +83,6 @@ MODE_CODES = {m: k for k, m in enumerate(dem.MODES)}
 LAMMPS_COLUMNS = ("id", "type", "x", "y", "z", "radius", "vx", "vy", "vz", "omegaz", "theta_p",
                   "ux", "uy", "stress_xx", "stress_xy", "stress_yx", "stress_yy", "cell_interior")
 _EXTRA = "pip install 'micropolar-dem[export]'"
-_INDEX = re.compile(r"^-?\d+$")
-_RANGE = re.compile(r"^(-?\d+)?:(-?\d+)?(?::(-?\d+)?)?$")
 
 
 @dataclass(frozen=True, eq=False)
@@ -138,58 +136,6 @@ def particle_fields(snapshot, reference) -> ParticleFields:
                       - R[["x", "y"]].to_numpy(dtype=float)[rows]),
         theta_p=P["angle"].to_numpy(dtype=float) - R["angle"].to_numpy(dtype=float)[rows],
         stress=stress, cell_interior=inner)
-
-
-def parse_snapshots(text: str | None, n: int) -> list[int]:
-    """The snapshot indices of ``--snapshots`` TEXT for a run of ``n``
-    snapshots, sorted, each once: None is all; else comma-separated items,
-    each an index or a range START:STOP[:STEP] of Python's slice (STOP
-    excluded, parts optional, negative counts from the end).  ValueError
-    naming the item otherwise.
-
-    >>> parse_snapshots("0:40:5,-1", 41)
-    [0, 5, 10, 15, 20, 25, 30, 35, 40]
-    >>> parse_snapshots(None, 3)
-    [0, 1, 2]
-    """
-    if text is None:
-        return list(range(n))
-    chosen: set[int] = set()
-    for item in text.split(","):
-        item = item.strip()
-        if _INDEX.match(item):
-            k = int(item)
-            if not -n <= k < n:
-                raise ValueError(f"--snapshots {text!r}: snapshot {k} is out of range; the run "
-                                 f"has {n} snapshots (0 to {n - 1})")
-            chosen.add(k % n)
-            continue
-        m = _RANGE.match(item)
-        if m is None:
-            raise ValueError(f"--snapshots {text!r}: {item!r} is neither an index nor a range "
-                             "START:STOP[:STEP]")
-        start, stop, step = (None if g is None else int(g) for g in m.groups())
-        if step == 0:
-            raise ValueError(f"--snapshots {text!r}: {item!r} has step 0")
-        picked = range(n)[slice(start, stop, step)]
-        if not picked:
-            raise ValueError(f"--snapshots {text!r}: {item!r} selects none of the run's {n} "
-                             "snapshots")
-        chosen.update(picked)
-    return sorted(chosen)
-
-
-def open_run(path) -> dem.Run:
-    """The DEM run of ``path``: an ``mpdem run`` directory (its ``dem/``) or
-    a DEM run directory itself; FileNotFoundError naming ``path`` otherwise."""
-    path = Path(path)
-    if not path.is_dir():
-        raise FileNotFoundError(f"{path}: run directory not found")
-    for d in (path / "dem", path):
-        if (d / "config.json").is_file():
-            return dem.load_run(d)
-    raise FileNotFoundError(f"{path}: neither an mpdem run directory (no dem/config.json) nor "
-                            "a dem run directory (no config.json)")
 
 
 def _pyevtk():
