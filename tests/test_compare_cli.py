@@ -357,6 +357,88 @@ def test_sweep_runs_the_grid_and_shares_packings(tmp_path, capsys):
     q_end = [pd.read_csv(out / f"{k:03d}" / "dem" / "history.csv")["q_over_p"].iloc[-1]
              for k in (0, 1)]
     assert q_end[1] - q_end[0] >= 0.02
+    # the sweep's figure: its files, and its lines are the columns of sweep.csv
+    assert (out / "sweep.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (out / "sweep.svg").read_text().lstrip().startswith("<?xml")
+    _check_sweep_lines(compare.report.fig_sweep(table, ["dem.mu"]), table, ["dem.mu"])
+
+
+def _check_sweep_lines(fig, table, params):
+    """Every (stage, measure) of ``table`` with a DEM or model value is one
+    line per side and parameter (and combination of the other parameters)
+    whose points are the table's values (angles in degrees) at the
+    parameter's values, in increasing order; the score panel's lines count
+    the passed and failed rows of each variant; there are no other lines."""
+    lines = {ln.get_gid(): ln for ax in fig.axes for ln in ax.lines if ln.get_gid()}
+    have = table[table["dem"].notna() | table["model"].notna()]
+    variants = have.groupby("variant").first()
+    verdict = have["passed"].map(lambda p: str(p).lower())
+    counts = {"passed": (verdict == "true").groupby(have["variant"]).sum(),
+              "failed": (verdict == "false").groupby(have["variant"]).sum()}
+    seen = set()
+    for param in params:
+        others = [q for q in params if q != param]
+
+        def label(row):
+            return ",".join(f"{k}={row[k]}" for k in others)
+
+        for (stage, measure), rows in have.groupby(["stage", "measure"]):
+            for lab, g in rows.groupby(rows.apply(label, axis=1)):
+                g = g.sort_values(param)
+                f = np.degrees(1.0) if (g["unit"] == "rad").all() else 1.0
+                for side in ("dem", "model"):
+                    gid = f"{measure}|{int(stage)}|{side}|{param}|{lab}"
+                    seen.add(gid)
+                    np.testing.assert_array_equal(lines[gid].get_xdata(), g[param].to_numpy(float))
+                    np.testing.assert_allclose(lines[gid].get_ydata(),
+                                               f * g[side].to_numpy(float), rtol=1e-15)
+        for lab, g in variants.groupby(variants.apply(label, axis=1)):
+            g = g.sort_values(param)
+            for what, n in counts.items():
+                gid = f"scores|{what}|{param}|{lab}"
+                seen.add(gid)
+                np.testing.assert_array_equal(lines[gid].get_xdata(), g[param].to_numpy(float))
+                np.testing.assert_array_equal(lines[gid].get_ydata(), n[g.index].to_numpy(float))
+    assert seen == set(lines)
+
+
+def test_sweep_figure_of_two_parameters_and_a_failed_variant(tmp_path):
+    """A planted sweep table: dem.mu × dem.seed, one variant failed (no
+    scores, no points), one stage not reached (its row "all" has no
+    values), an angle (drawn in degrees)."""
+    rows = []
+    for v, (mu, seed) in enumerate([(0.5, 0), (0.3, 0), (0.5, 1), (0.3, 1)]):
+        for stage, measure, unit, d, m, passed in (
+                (1, "Z", "-", 3.0 + v, 3.4, v % 2 == 0), (1, "theta_c", "rad", 0.1 * v, 1.5, None),
+                (2, "Z", "-", 4.0 - v, 3.5, False), (3, "all", "-", np.nan, np.nan, None)):
+            rows.append({"variant": v, "status": "ok", "dem.mu": mu, "dem.seed": seed,
+                         "stage": stage, "measure": measure, "unit": unit, "dem": d,
+                         "model": m, "passed": passed})
+    rows.append({"variant": 4, "status": "failed: planted", "dem.mu": 0.7, "dem.seed": 0})
+    pd.DataFrame(rows).to_csv(tmp_path / "sweep.csv", index=False)
+    table = pd.read_csv(tmp_path / "sweep.csv")
+    params = ["dem.mu", "dem.seed"]
+    fig = compare.report.fig_sweep(table, params)
+    _check_sweep_lines(fig, table, params)
+    lines = {ln.get_gid(): ln for ax in fig.axes for ln in ax.lines if ln.get_gid()}
+    # the planted numbers themselves: seed 0, mu = 0.3 then 0.5 (variants 1, 0)
+    np.testing.assert_array_equal(lines["Z|1|dem|dem.mu|dem.seed=0"].get_ydata(), [4.0, 3.0])
+    np.testing.assert_allclose(lines["theta_c|1|dem|dem.mu|dem.seed=1"].get_ydata(),
+                               np.degrees([0.3, 0.2]), rtol=1e-15)
+    np.testing.assert_array_equal(lines["scores|passed|dem.seed|dem.mu=0.5"].get_ydata(), [1, 1])
+    np.testing.assert_array_equal(lines["scores|failed|dem.seed|dem.mu=0.3"].get_ydata(), [2, 2])
+    assert not any(g.startswith("all|") for g in lines)
+    assert 0.7 not in np.concatenate([ln.get_xdata() for ln in lines.values()])
+    compare.report.sweep_figure(table, params, tmp_path)
+    assert {f.name for f in tmp_path.iterdir()} == {"sweep.csv", "sweep.png", "sweep.svg"}
+    # a parameter that is not a number: evenly spaced, labelled with its values
+    words = table[table["variant"] < 4].assign(**{"dem.seed": table["dem.seed"].map(
+        {0: "none", 1: "elastic_plastic"})})
+    fig = compare.report.fig_sweep(words, ["dem.seed"])
+    ax = next(ax for ax in fig.axes if any(ln.get_gid() == "Z|1|dem|dem.seed|" for ln in ax.lines))
+    (ln,) = [ln for ln in ax.lines if ln.get_gid() == "Z|1|dem|dem.seed|"]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["none", "elastic_plastic"]
+    np.testing.assert_array_equal(ln.get_xdata(), [0.0, 0.0, 1.0, 1.0])
 
 
 def test_the_report_lists_the_inputs_sources_and_the_coordination_check(tiny_run):

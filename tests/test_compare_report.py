@@ -13,6 +13,7 @@ import html
 import json
 import math
 import re
+import xml.etree.ElementTree as ET
 from html.parser import HTMLParser
 from pathlib import Path
 
@@ -173,8 +174,12 @@ def synthetic(runs, tmp_path_factory):
     planted = dataclasses.replace(model, bifurcation={**model.bifurcation,
                                                       "band_stop_reason": PLANTED})
     c = _synthetic(run, planted)
-    path = write_report(tmp_path_factory.mktemp("out_all") / "report.html", c, run, planted,
-                        dpi=40)
+    out = tmp_path_factory.mktemp("out_all")
+    # a figure of an earlier report that this one does not compute (no ladder)
+    (out / "figures").mkdir()
+    for ext in ("png", "svg"):
+        (out / "figures" / f"attribution.{ext}").write_text("stale")
+    path = write_report(out / "report.html", c, run, planted, dpi=40)
     return {"comparison": c, "path": path, "page": path.read_text(encoding="utf-8")}
 
 
@@ -278,6 +283,57 @@ def test_report_with_all_three_stages(synthetic):
     assert f"the model's (2.14) value {m['modulus_2_14_roll']:.3g} N·m" in text
     assert ("Cosserat fields across the band (DEM snapshots 2 → 4, stages 2 → 3 of the pairing; "
             "rolling moments recorded (contacts column mr))") in text
+
+
+_FIGURE = re.compile(r'<h2 id="(\w+)">[^<]*</h2><figure><img alt="[^"]*" '
+                     r'src="data:image/png;base64,([^"]+)">')
+
+
+@pytest.mark.parametrize("which", ["real", "synthetic"])
+def test_every_report_figure_is_also_a_png_and_an_svg_file(which, request):
+    """figures/<name>.png is the PNG the page embeds, figures/<name>.svg an
+    SVG document, for every figure shown and for nothing else (the
+    synthetic comparison has no attribution ladder: its stale files of an
+    earlier report are gone)."""
+    r = request.getfixturevalue(which)
+    shown = _FIGURE.findall(r["page"])
+    names = [name for name, _ in shown]
+    assert names == [n for n in REPORT_FIGURES if which == "real" or n != "attribution"]
+    folder = r["path"].parent / "figures"
+    assert sorted(f.name for f in folder.iterdir()) == sorted(
+        f"{n}.{ext}" for n in names for ext in ("png", "svg"))
+    for name, uri in shown:
+        assert (folder / f"{name}.png").read_bytes() == base64.b64decode(uri, validate=True)
+        root = ET.parse(folder / f"{name}.svg").getroot()
+        assert root.tag == "{http://www.w3.org/2000/svg}svg"
+        assert len(list(root.iter())) > 50  # drawn, not an empty document
+
+
+def test_force_chains_at_every_paired_stage(synthetic, real, runs):
+    """One panel per stage, the DEM snapshot of the stage (0, 2, 4 in the
+    synthetic pairing): every compressive disk–disk contact of it, width
+    MEAN_WIDTH · |f_n|/⟨|f_n|⟩; the real run reaches stage 1 only, and its
+    panels of stages 2 and 3 say so."""
+    from matplotlib.collections import LineCollection
+
+    from compare.report import _figures as figs
+    from compare.report._data import gather
+    from compare.report._snapshot_plot import MEAN_WIDTH, force_chains
+
+    run, model = runs
+    fig, cap = figs.fig_force_chains(gather(synthetic["comparison"], run, model))
+    axes = fig.axes
+    assert len(axes) == 3 and "stages 1–3" in cap
+    for ax, (stage, k) in zip(axes, ((1, 0), (2, 2), (3, 4))):
+        ch = force_chains(run.snapshot(k))
+        (lc,) = [c for c in ax.collections if isinstance(c, LineCollection)
+                 and len(c.get_segments()) == ch.fn.size]
+        fn = np.abs(run.snapshot(k).contacts.query("kind == 'particle' and fn < 0")["fn"])
+        np.testing.assert_allclose(lc.get_linewidths(), MEAN_WIDTH * fn / fn.mean(), rtol=1e-12)
+        assert ax.get_title().startswith(f"DEM stage {stage}: snapshot {k},")
+    fig, _ = figs.fig_force_chains(gather(real["comparison"], run, model))
+    assert [ax.axison for ax in fig.axes] == [True, False, False]
+    assert "stage 2 not reached by the DEM" in fig.axes[1].texts[0].get_text()
 
 
 def test_comparison_round_trip_with_band_profiles(synthetic, real, tmp_path):

@@ -30,7 +30,7 @@ from tqdm.auto import tqdm
 import continuum
 import dem
 
-from ..report import write_report
+from ..report import sweep_figure, write_report
 from ..pairing import Comparison, calibrate_model, compare_moduli, compare_runs
 from ..sources import model_params
 from ._provenance import provenance, run_log, tables_sha256, utc_now
@@ -439,7 +439,9 @@ def sweep(sc: Scenario, grid: dict, out, jobs: int = 1, only: str | None = None,
     message and the others go on.  Writes and returns ``out/sweep.csv``: one
     row per variant and score (variant, status, the swept parameters, then
     the :data:`compare.SCORE_COLUMNS`; a failed or model-only variant has one
-    row with its status); the same table whichever executor ran it.
+    row with its status); the same table whichever executor ran it.  Then
+    ``out/sweep.png`` and ``out/sweep.svg``: the scores and measures of
+    sweep.csv against each swept parameter (:func:`compare.report.fig_sweep`).
     """
     if int(jobs) != jobs or jobs < 1:
         raise ValueError(f"jobs = {jobs!r}; expected an integer >= 1")
@@ -488,4 +490,5 @@ def sweep(sc: Scenario, grid: dict, out, jobs: int = 1, only: str | None = None,
     lead = list(SWEEP_COLUMNS) + list(grid)
     table = table[lead + [c for c in table.columns if c not in lead]]
     table.to_csv(out / "sweep.csv", index=False)
+    sweep_figure(table, list(grid), out)
     return table
