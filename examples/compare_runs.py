@@ -16,7 +16,8 @@ a 2-core machine:
 
     python examples/compare_runs.py [OUT_DIR]
 
-OUT_DIR (default ``runs/example-compare``) gets ``dem/`` and ``report.html``.
+OUT_DIR (default ``runs/example-compare``) gets ``dem/``, ``report.html`` and its
+figures (``figures/``, PNG and SVG).
 """
 
 import dataclasses

@@ -601,8 +601,9 @@ def fig_force_chains(data: Data):
         ax.set_xlabel("x1 (m)", fontsize=8)
         ax.set_ylabel("x2 (m)", fontsize=8)
         ax.tick_params(labelsize=7)
-        ax.set_title(f"{_stage_title(data, 'dem', stage)}\n{chains.fn.size} disk–disk "
-                     f"contacts, ⟨|f_n|⟩ = {chains.mean:.0f} N", fontsize=8)
+        ax.set_title(f"DEM stage {stage}: snapshot {k}, −ε22 = {pct(data.eps(k), 1)}\n"
+                     f"{chains.fn.size} disk–disk contacts, ⟨|f_n|⟩ = {chains.mean:.0f} N",
+                     fontsize=8)
     fig.suptitle("DEM force chains at the three stages: segments between centres, width ∝ "
                  f"|f_n|/⟨|f_n|⟩ (a contact with its snapshot's mean |f_n| is {MEAN_WIDTH:g} pt "
                  "wide)", fontsize=9)

@@ -21,7 +21,8 @@ path, path scores, pairing and band of :func:`compare.compare_runs`, and
 time-stamped) and a copy of the scenario.  SCENARIO is a path or the name
 of a shipped scenario.  ``sweep`` runs the grid of the ``--set`` values
 (each a TOML value; bare words are strings) into ``DIR/<index>/`` and
-writes ``DIR/sweep.csv`` (default DIR: ``runs/<scenario>-sweep``).
+writes ``DIR/sweep.csv`` and its figure ``DIR/sweep.png`` (and ``.svg``; default DIR:
+``runs/<scenario>-sweep``).
 ``diff`` prints and writes (``diff.csv``, ``diff_scores.csv``,
 ``diff_attribution.csv``, ``diff.png``; default DIR:
 ``RUN_B/compare/diff_vs_<name of A>``) :func:`compare.workbench._diff.diff_runs`.
@@ -248,7 +249,8 @@ def _sweep(args) -> int:
                   progress=not args.quiet, dask=args.dask)
     status = table.drop_duplicates("variant")
     failed = status[status["status"] != "ok"]
-    print(f"sweep: {len(status)} variants, {len(failed)} failed; wrote {out / 'sweep.csv'}")
+    print(f"sweep: {len(status)} variants, {len(failed)} failed; wrote {out / 'sweep.csv'} "
+          "and its figure sweep.png, sweep.svg")
     for _, r in failed.iterrows():
         print(f"  variant {r['variant']}: {r['status']}", file=sys.stderr)
     return 0 if failed.empty else 1
