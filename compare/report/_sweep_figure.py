@@ -21,7 +21,6 @@ from __future__ import annotations
 import math
 from numbers import Real
 
-import numpy as np
 import pandas as pd
 
 from ._figures import _figure, _note, save_figure
