@@ -17,9 +17,9 @@ a 2-core machine:
     python examples/compare_runs.py [OUT_DIR]
 
 OUT_DIR (default ``runs/example-compare``) gets ``dem/``, ``model/`` (the
-model's result, :meth:`continuum.BiaxialResult.save`) and ``report.html``;
-``examples/compare_saved.py`` compares the saved ``dem/`` and ``model/``
-again.
+model's result, :meth:`continuum.BiaxialResult.save`), ``report.html`` and
+its figures (``figures/``, PNG and SVG); ``examples/compare_saved.py``
+compares the saved ``dem/`` and ``model/`` again.
 """
 
 import dataclasses
