@@ -358,7 +358,7 @@ def test_comparison_round_trip_with_band_profiles(synthetic, real, tmp_path):
     # /4 had no attribution ladder
     (out / "comparison.json").write_text(json.dumps({"format": "compare.comparison/4"}))
     with pytest.raises(ValueError, match=r"format 'compare.comparison/4', expected "
-                       r"'compare.comparison/5'; recompute it with `mpdem report"):
+                       r"'compare.comparison/6'; recompute it with `mpdem report"):
         compare.Comparison.load(out)
 
 
