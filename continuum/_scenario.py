@@ -201,6 +201,9 @@ def model_scenario_from_dict(cfg: dict, where: str = "scenario") -> tuple[ModelP
     """:func:`load_model_scenario` of the parsed tables ``cfg``; errors start
     with ``where`` (the file name) and name the table.  ``[material]``
     values enter ``[model]`` (:func:`merge_material`)."""
+    if not cfg:
+        raise ValueError(f"{where}: the scenario is empty (no tables); a model scenario needs "
+                         "a [model] table")
     unknown = sorted(set(cfg) - set(SCENARIO_TABLES))
     if unknown:
         raise ValueError(f"{where}: unknown table(s) {unknown}; allowed: {list(SCENARIO_TABLES)}")

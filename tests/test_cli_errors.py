@@ -242,3 +242,16 @@ def test_an_empty_scenario_says_it_is_empty(tmp_path, capsys, no_compute, text):
         f"mpdem run: {f}: the scenario is empty (no tables); a scenario needs [model] (the "
         "model alone), or [material], [model] and [dem] (model and DEM)")
     assert not out.exists()
+
+
+@pytest.mark.parametrize("text", ["", "# a description and nothing else\n\n"])
+def test_continuum_says_an_empty_scenario_is_empty(tmp_path, capsys, no_compute, text):
+    """``python -m continuum EMPTY.toml``: one line, exit 2, as ``mpdem run``."""
+    f = tmp_path / "empty.toml"
+    f.write_text(text)
+    out = tmp_path / "out"
+    assert continuum_main([str(f), "--out", str(out)]) == 2
+    assert _one_line(capsys.readouterr().err) == (
+        f"python -m continuum: {f}: the scenario is empty (no tables); a model scenario needs "
+        "a [model] table")
+    assert not out.exists()
