@@ -395,3 +395,36 @@ def test_run_log_goes_on_when_stdout_is_closed(tmp_path, monkeypatch):
         log("DEM: wrote y")
     text = [line[21:] for line in (tmp_path / "run.log").read_text().splitlines()]
     assert text == ["model: wrote x", "second line", "DEM: wrote y"]
+
+
+def test_a_model_only_sweep_records_the_models_results(tmp_path, capsys):
+    """``mpdem sweep SC --set model.mu=... --only model`` (the --help
+    example): sweep.csv holds each variant's model results, read here
+    independently from its model/ files: the peak and last q/p =
+    (σ11 − σ22)/(−σ11 − σ22) of the homogeneous history, the bifurcation's
+    −ε22 and angle, the band stage's end."""
+    sc = _write(tmp_path, _tiny_text(), "tiny.toml")
+    out = tmp_path / "sw"
+    assert main(["sweep", str(sc), "--set", "model.mu=0.1,0.2", "--only", "model",
+                 "--out", str(out), "--quiet"]) == 0
+    assert "2 variants, 0 failed" in capsys.readouterr().out
+    table = pd.read_csv(out / "sweep.csv", keep_default_na=False, na_values=[""])
+    assert list(table.columns) == (["variant", "status", "model.mu"]
+                                   + [f"model_{k}" for k in compare.workbench._runs.MODEL_SUMMARY_KEYS])
+    assert len(table) == 2 and set(table["status"]) == {"ok"}
+    for k, mu in ((0, 0.1), (1, 0.2)):
+        row = table[table["variant"] == k].iloc[0]
+        h = pd.read_csv(out / f"{k:03d}" / "model" / "history.csv")
+        b = json.loads((out / f"{k:03d}" / "model" / "result.json").read_text())["bifurcation"]
+        q = (h["sigma11"] - h["sigma22"]) / (-h["sigma11"] - h["sigma22"])
+        assert row["model.mu"] == mu
+        assert row["model_peak_q_over_p"] == pytest.approx(q.max(), rel=1e-12)
+        assert row["model_peak_axial_strain"] == pytest.approx(-h["eps22"][q.idxmax()], rel=1e-12)
+        assert row["model_last_q_over_p"] == pytest.approx(q.iloc[-1], rel=1e-12)
+        assert row["model_bifurcation_found"] == b["found"]
+        assert row["model_bifurcation_axial_strain"] == pytest.approx(-b["eps22"], rel=1e-12)
+        assert row["model_bifurcation_angle_deg"] == pytest.approx(b["theta_deg"], rel=1e-12)
+        assert row["model_band_shear_final"] == pytest.approx(b["band_shear_final"], rel=1e-12)
+        assert row["model_band_stop_reason"] == b["band_stop_reason"]
+    # the friction moves the model: μ = 0.2 reaches a higher stress ratio than 0.1
+    assert table["model_peak_q_over_p"].iloc[1] > table["model_peak_q_over_p"].iloc[0]

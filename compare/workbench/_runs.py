@@ -24,6 +24,7 @@ from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
@@ -32,15 +33,22 @@ import dem
 
 from ..report import write_report
 from ..pairing import Comparison, calibrate_model, compare_moduli, compare_runs
-from ..sources import model_params
+from ..sources import model_params, q_over_p
 from ._provenance import provenance, run_log, tables_sha256, utc_now
 from ._scenario import Scenario, dump_scenario, load_scenario, model_inputs, scenario_from_dict
 
 __all__ = ["run_scenario", "compare_dir", "sweep", "run_state", "resume_command",
-           "model_sha256", "check_sides", "SWEEP_COLUMNS", "RUN_STATES", "MODEL_TABLES"]
+           "model_sha256", "check_sides", "model_summary", "SWEEP_COLUMNS", "MODEL_SUMMARY_KEYS",
+           "RUN_STATES", "MODEL_TABLES"]
 
 #: columns of sweep.csv before the score columns
 SWEEP_COLUMNS = ("variant", "status")
+#: the model's results of a variant in sweep.csv, as columns ``model_<key>``
+#: (:func:`model_summary`)
+MODEL_SUMMARY_KEYS = ("peak_q_over_p", "peak_axial_strain", "last_q_over_p", "last_axial_strain",
+                      "bifurcation_found", "bifurcation_axial_strain", "bifurcation_angle_deg",
+                      "band_angle_deg", "onset_axial_strain", "onset_delta_nu",
+                      "band_shear_final", "thickness_final_d", "band_stop_reason")
 #: the states of a run directory's status.json
 RUN_STATES = ("running", "completed", "interrupted", "failed")
 #: the scenario tables the model's result depends on (with [compare]
@@ -373,14 +381,46 @@ def _variants(sc: Scenario, grid: dict) -> list[tuple[str, dict, Scenario]]:
     return out
 
 
-def _sweep_one(tables: dict, name: str, out: str, only, packing_path) -> pd.DataFrame:
-    """Worker: one variant; its score rows (empty without a comparison)."""
+def model_summary(result) -> dict:
+    """The model's results of one run (a :class:`continuum.BiaxialResult`)
+    as the ``model_<key>`` columns of sweep.csv (:data:`MODEL_SUMMARY_KEYS`):
+    over the homogeneous stage (the history, to the onset of the band
+    followed) the peak q/p = (σ11 − σ22)/(−σ11 − σ22) and its axial strain
+    −ε22, and the last increment's; the first bifurcation (found, −ε22,
+    critical angle θ from x1 in degrees); the band followed (its angle, the
+    onset's −ε22 and ν − ν0); the band stage's end (band shear Γ, thickness
+    in particle diameters, why it stopped).  NaN (or "") for what the run
+    does not have."""
+    h, b = result.history, result.bifurcation or {}
+    q = q_over_p(h["sigma11"], h["sigma22"])  # the history starts at the isotropic state
+    e = 0.0 - h["eps22"].to_numpy(dtype=float)
+    k = int(np.argmax(q))
+
+    def get(key, scale=1.0):
+        v = b.get(key)
+        return float("nan") if v is None else scale * float(v) + 0.0
+    out = {"peak_q_over_p": float(q[k]), "peak_axial_strain": float(e[k]),
+           "last_q_over_p": float(q[-1]), "last_axial_strain": float(e[-1]),
+           "bifurcation_found": bool(b.get("found", False)),
+           "bifurcation_axial_strain": get("eps22", -1.0),
+           "bifurcation_angle_deg": get("theta_deg"), "band_angle_deg": get("band_angle_deg"),
+           "onset_axial_strain": get("onset_eps22", -1.0), "onset_delta_nu": get("onset_delta_nu"),
+           "band_shear_final": get("band_shear_final"),
+           "thickness_final_d": get("thickness_final_d"),
+           "band_stop_reason": str(b.get("band_stop_reason", ""))}
+    return {f"model_{key}": out[key] for key in MODEL_SUMMARY_KEYS}
+
+
+def _sweep_one(tables: dict, name: str, out: str, only, packing_path) -> tuple[pd.DataFrame, dict]:
+    """Worker: one variant; its score rows (empty without a comparison) and
+    the model's results (:func:`model_summary`; empty without the model)."""
     sc = scenario_from_dict(tables, name=name)
     packing = dem.load_packing(packing_path) if packing_path else None
     res = run_scenario(sc, out, only=only, overwrite=True, progress=False, packing=packing,
                        log=_quiet)
-    c = res["comparison"]
-    return c.scores if c is not None else pd.DataFrame()
+    c, model = res["comparison"], res.get("model")
+    return (c.scores if c is not None else pd.DataFrame(),
+            model_summary(model) if model is not None else {})
 
 
 def _make_packing(config, path: str) -> str:
@@ -438,8 +478,11 @@ def sweep(sc: Scenario, grid: dict, out, jobs: int = 1, only: str | None = None,
     A variant that fails (or whose packing failed) is recorded with its
     message and the others go on.  Writes and returns ``out/sweep.csv``: one
     row per variant and score (variant, status, the swept parameters, then
-    the :data:`compare.SCORE_COLUMNS`; a failed or model-only variant has one
-    row with its status); the same table whichever executor ran it.
+    the :data:`compare.SCORE_COLUMNS` and the model's results,
+    :func:`model_summary`, on every row of a variant that ran the model); a
+    failed variant, or one without a comparison, has one row with its status
+    (and the model's results if it ran the model); the same table whichever
+    executor ran it.
     """
     if int(jobs) != jobs or jobs < 1:
         raise ValueError(f"jobs = {jobs!r}; expected an integer >= 1")
@@ -472,18 +515,19 @@ def sweep(sc: Scenario, grid: dict, out, jobs: int = 1, only: str | None = None,
             futures.append((tag, combo, fut))
         rows = []
         for tag, combo, fut in tqdm(futures, desc="sweep", disable=not progress):
+            model = {}
             if fut is None:
                 scores, status = pd.DataFrame(), packing_failed[keys[tag]]
             else:
                 try:
-                    scores, status = fut.result(), "ok"
+                    (scores, model), status = fut.result(), "ok"
                 except Exception as err:  # one failed variant must not lose the others
                     scores, status = pd.DataFrame(), _failure(err)
             head = {"variant": tag, "status": status, **combo}
             if len(scores):
-                rows.append(scores.assign(**head))
+                rows.append(scores.assign(**head, **model))
             else:
-                rows.append(pd.DataFrame([head]))
+                rows.append(pd.DataFrame([{**head, **model}]))
     table = pd.concat(rows, ignore_index=True)
     lead = list(SWEEP_COLUMNS) + list(grid)
     table = table[lead + [c for c in table.columns if c not in lead]]
