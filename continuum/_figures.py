@@ -8,7 +8,8 @@ writes all five as PNG files.
 * Fig. 6 — contact modes at stages 1, 2, 3 as concentric polar rings;
 * Fig. 7 — normal contact force |f^n(θ)| at the three stages (polar);
 * Fig. 8 — void ratio: global (stage 1 → 2) and local in the band (stage 3);
-* Fig. 9 — total rotation across the band at the last stored band shear.
+* Fig. 9 — particle rotation θ_p (the paper's Cosserat rotation ω) across the
+  band at the last stored band shear.
 """
 
 from __future__ import annotations
@@ -83,15 +84,21 @@ def fig6_contact_modes(result, ax=None):
 
 
 def fig7_normal_force(result, ax=None):
-    """Fig. 7: |f^n(θ)| at the three stages (θ from x1, N)."""
+    """Fig. 7: |f^n(θ)| at the three stages (θ from x1, kN), at most four
+    radial ticks, their labels small and clear of each other."""
+    from matplotlib.ticker import MaxNLocator
+
     ax = _new(ax, polar=True)
     f = result.stages.get("forces")
     if f is None or not len(f):
         return ax
     for stage, df in f.groupby("stage"):
-        ax.plot(df["theta"], np.abs(df["fn"]), label=f"stage {stage}")
+        ax.plot(df["theta"], np.abs(df["fn"]) / 1e3, label=f"stage {stage}")
+    ax.yaxis.set_major_locator(MaxNLocator(4))
+    ax.tick_params(axis="y", labelsize=7)
+    ax.set_rlabel_position(22.5)
     ax.legend(loc="lower left", bbox_to_anchor=(-0.15, -0.12), fontsize=8)
-    ax.set_title("Fig. 7 — normal contact force |f^n| (N)")
+    ax.set_title("Fig. 7 — normal contact force |f^n| (kN)")
     return ax
 
 
@@ -112,16 +119,17 @@ def fig8_void_ratio(result, ax=None):
 
 
 def fig9_rotation(result, ax=None):
-    """Fig. 9: accumulated particle rotation ω across the band (last stored profile)."""
+    """Fig. 9: the accumulated particle rotation θ_p across the band (last
+    stored profile; the paper's Cosserat rotation ω, ``profiles.rotation``)."""
     ax = _new(ax)
     p = result.profiles
     if len(p):
         last = p[p["increment"] == p["increment"].max()]
         ax.plot(last["y_d"], last["rotation"], "k-")
         ax.axhline(0.0, color="0.6", lw=0.5)
-        ax.set_title(f"Fig. 9 — total rotation at band shear {float(last['shear'].iloc[0]):.3f}")
+        ax.set_title(f"Fig. 9 — particle rotation at band shear {float(last['shear'].iloc[0]):.3f}")
     ax.set_xlabel("y / particle diameter (across the band)")
-    ax.set_ylabel("accumulated rotation ω (rad)")
+    ax.set_ylabel("particle rotation θ_p (rad)")
     return ax
 
 

@@ -203,6 +203,32 @@ def test_paper_figures_are_written(paper_run, tmp_path):
         assert p.stat().st_size > 10_000
 
 
+def test_paper_figure_labels_and_ticks(paper_run):
+    """Fig. 7's radial tick labels are clear of each other (they touched at
+    100000 and 120000 N); Fig. 9 names its rotation θ_p, the particle
+    rotation, never ω (compare's continuum rotation)."""
+    from continuum._figures import fig7_normal_force, fig9_rotation
+
+    _, r = paper_run
+    ax = fig7_normal_force(r)
+    fig = ax.figure
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    boxes = [t.get_window_extent(renderer) for t in ax.get_yticklabels()
+             if t.get_visible() and t.get_text()]
+    assert 2 <= len(boxes) <= 5
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1:]:
+            assert not a.overlaps(b), (a, b)
+    assert "(kN)" in ax.get_title()
+    ax9 = fig9_rotation(r)
+    assert ax9.get_ylabel() == "particle rotation θ_p (rad)"
+    assert "ω" not in ax9.get_ylabel() + ax9.get_title()
+    import matplotlib.pyplot as plt
+    plt.close(fig)
+    plt.close(ax9.figure)
+
+
 def test_mirror_symmetric_bands():
     """Bands at θ and 180° − θ are mirror images: V1*, V2* and ω flip, thickness equal."""
     p, _ = paper_scenario()
