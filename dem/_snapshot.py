@@ -37,7 +37,9 @@ class Snapshot:
     """Particles and contacts at one output step.
 
     ``particles`` columns: id, x, y (m), r (m), angle (rad, accumulated,
-    counter-clockwise), vx, vy (m/s), omega (rad/s).
+    counter-clockwise), vx, vy (m/s), omega (rad/s: the angular velocity,
+    compare's ``angular_velocity``; the stored name is kept for the runs on
+    disk, and is not compare's continuum rotation ω).
 
     ``contacts`` columns: i, j (particle ids; j < 0 for a boundary, see
     :data:`BOUNDARY_IDS`), cx, cy (contact point, m), nx, ny (unit normal

@@ -185,9 +185,15 @@ def _check_page(page: str) -> _StrictParser:
     assert page.startswith("<!DOCTYPE html>")
     # self-contained: no script, no external resource of any kind
     assert not {"script", "link", "iframe", "object", "embed"} & p.tags
-    assert 'src="http' not in page and "href=" not in page and "url(" not in page
+    assert 'src="http' not in page and "url(" not in page
     assert "@import" not in page
-    assert all(v.startswith("data:image/png;base64,") for _, _, v in p.refs), p.refs
+    # the only links are the table of contents', to sections of the page itself
+    links = [v for tag, name, v in p.refs if name == "href"]
+    assert links and all(tag == "a" for tag, name, _ in p.refs if name == "href")
+    ids = set(re.findall(r' id="([^"]+)"', page))
+    assert all(v.startswith("#") and v[1:] in ids for v in links), links
+    assert all(v.startswith("data:image/png;base64,") for _, name, v in p.refs
+               if name != "href"), p.refs
     imgs = [v for tag, name, v in p.refs if tag == "img" and name == "src"]
     # one PNG per figure; a comparison saved without the attribution ladder
     # says so in place of its figure
@@ -384,6 +390,134 @@ def test_summary_is_generated_from_the_path_scores(runs):
                            path=pd.DataFrame(), path_scores=ps,
                            pairing={"peak_snapshot": 2}, band={})
     text = " ".join(compare.report.summary(c, run, model))
-    assert "agrees within tolerance (RMS z ≤ 1) for q_over_p (pre-peak)" in text
-    assert "disagrees (RMS error) for Z (post-peak 0.5)" in text
+    assert "agrees within tolerance (RMS z ≤ 1) for stress ratio q/p (pre-peak)" in text
+    assert "disagrees (RMS error) for coordination Z (post-peak 0.5)" in text
     assert f"friction μ = {run.config.friction:g} (DEM) vs {model.params['mu']:g} (model)" in text
+
+
+def _texts(fig) -> list[str]:
+    """Every text drawn on a figure (labels, titles, legends, annotations)."""
+    from matplotlib.text import Text
+    return [t.get_text() for t in fig.findobj(Text) if t.get_text()]
+
+
+#: column names of the code that a legend or a sentence must not show
+_CODE_NAMES = ("theta_p", "omega", "theta_rel", "sigma11", "sigma12", "sigma21", "sigma22",
+               "sigma_anti", "q_over_p", "sliding_fraction", "nu_true")
+
+
+def test_figures_name_each_rotation_once_and_show_no_code_names(synthetic, runs):
+    """θ_p is the particle rotation and ω the continuum rotation in figures 9
+    and 11 (the model's rotation of figure 9 was labelled ω); the legends
+    show symbols and words, not column names."""
+    from compare.report import _figures as figs
+    from compare.report._data import gather
+    run, model = runs
+    data = gather(synthetic["comparison"], run, model)
+    fig, cap = figs.fig_rotation(data)
+    texts = _texts(fig)
+    assert "particle rotation θ_p (the paper's Cosserat ω)" in texts
+    assert "particle rotation since the bifurcation θ_p (rad, ccw > 0)" in texts
+    assert "mean particle rotation θ_p (signed)" in texts
+    assert "mean continuum rotation ω = ½(F21 − F12)" in texts
+    assert "mean |θ_p − ω|" in texts and "θ_p − ω (rad, ccw > 0)" in texts
+    assert not any("rotation ω" in t and "continuum" not in t and "Cosserat" not in t
+                   for t in texts), texts
+    assert "the model's particle rotation θ_p" in cap
+    fig, _ = figs.fig_band_profiles(data)
+    legends = [t.get_text() for ax in fig.axes if ax.get_legend()
+               for t in ax.get_legend().get_texts()]
+    for label in ("θ_p (particle rotation)", "ω (continuum rotation)", "θ_p − ω", "σ11",
+                  "½(σ12 − σ21)"):
+        assert legends.count(label) == 2, label  # the DEM's panel and the model's
+    assert not set(_CODE_NAMES) & set(_texts(fig))
+
+
+def _inside(fig, ax, texts) -> None:
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    frame = ax.get_window_extent(r)
+    for t in texts:
+        b = t.get_window_extent(r)
+        assert (frame.x0 - 0.5 <= b.x0 and b.x1 <= frame.x1 + 0.5 and frame.y0 - 0.5 <= b.y0
+                and b.y1 <= frame.y1 + 0.5), (t.get_text(), b, frame)
+
+
+def test_strain_panels_share_the_x_range_and_keep_stage_labels_inside(synthetic, runs):
+    """Figures 5 and 7: DEM and model on one strain range and one scale;
+    every stage label inside its panel's frame (the model's stage 3 label
+    was drawn over the top of the frame); the two ν named as the glossary
+    names them."""
+    from matplotlib.text import Annotation
+    from compare.report import _figures as figs
+    from compare.report._data import gather
+    run, model = runs
+    data = gather(synthetic["comparison"], run, model)
+    for make in (figs.fig_q_over_p, figs.fig_void_ratio):
+        fig, _ = make(data)
+        ax_d, ax_m = fig.axes[:2]
+        assert ax_d.get_xlim() == ax_m.get_xlim() and ax_d.get_ylim() == ax_m.get_ylim()
+        # the model's curve reaches its bifurcation strain, far beyond the DEM's 0.4 %
+        assert ax_m.get_xlim()[1] > 100 * -float(model.bifurcation["onset_eps22"])
+        for ax in (ax_d, ax_m):
+            marks = [t for t in ax.texts if isinstance(t, Annotation)]
+            assert marks
+            _inside(fig, ax, marks)
+    texts = _texts(figs.fig_void_ratio(data)[0])
+    assert "ν of the specimen (history: 1 − Σπr²/specimen area)" in texts
+    assert any(t.startswith("ν (nominal, 1 − Σπr²/ΣA_cell;") for t in texts)
+    path_texts = _texts(figs.fig_path(data)[0])
+    assert "ν_true (outside the union of the disks)" in path_texts
+    assert "DEM Z_mech (no rattlers); DEM ν (nominal, 1 − Σπr²/ΣA_cell)" in path_texts
+
+
+def test_page_contents_units_and_words(synthetic):
+    """A table of contents links every section in order; the band angle
+    has its unit; the model's α_n, α_t and the specimen's ν are named; the
+    summary says the measures in words, not column names."""
+    page = synthetic["page"]
+    assert re.findall(r'<li><a href="#([^"]+)">', page) == (["summary", "compared",
+                                                              *REPORT_FIGURES, "score-table"])
+    assert page.index('<nav id="contents">') < page.index('<h2 id="summary">')
+    assert "<tr><th>band angle followed (setting)</th><td>65.0° from x1</td></tr>" in page
+    assert "<tr><th>α_n</th><td>1</td></tr>" in page
+    assert ("<tr><th>ν of the specimen at the start (history: 1 − Σπr²/specimen area)</th>"
+            in html.unescape(page))
+    summ = html.unescape(page[page.index('id="summary-text"'):page.index('id="compared"')])
+    assert "stress ratio q/p (" in summ
+    assert not any(f"{name} (" in summ for name in _CODE_NAMES)
+
+
+def test_a_stage_not_comparable_is_said_once_with_its_reason(synthetic, runs, tmp_path):
+    """The synthetic pairing's stage 2 (the DEM at 0.2 %, the model at its
+    bifurcation) marked not comparable as compare_runs marks it: the header
+    says each once, with the strains and the rule; no sentence says "not
+    comparable" twice."""
+    from compare.pairing._comparison import _mark
+    run, model = runs
+    c = synthetic["comparison"]
+    far = {1: "scored", 2: "not comparable: axial strain 27.22 % (model) vs 0.20 % (DEM)",
+           3: "scored"}  # the status compare_runs gives such a stage
+    c = dataclasses.replace(c, scores=_mark(c.scores, far))
+    page = html.unescape(write_report(tmp_path / "r.html", c, run, model, dpi=20).read_text())
+    body = re.sub(r'<table id="scores">.*?</table>', "", page, flags=re.S)
+    far = c.scores[c.scores["status"].str.startswith("not comparable: axial strain ")]
+    assert len(far)
+    for stage, status in far.drop_duplicates("stage")[["stage", "status"]].values:
+        line = f"Stage {stage} is not scored, {status}, more than 10 times apart; its values are shown."
+        assert body.count(line) == 1, line
+    text = re.sub(r"<[^>]+>", " ", body)
+    assert not re.search(r"not comparable[^.]*not comparable", text)
+    assert "stage 2: not comparable" not in text
+
+
+def test_rounded_zeros_have_no_sign():
+    from compare.report._attribution import attribution_text
+    from compare.report._data import num, pct
+    assert (num(-0.001, ".2f"), num(-4e-4, "+.3f"), pct(-1e-7), num(-0.02, ".2f")) == (
+        "0.00", "+0.000", "0.00 %", "-0.02")
+    t = pd.DataFrame([{"snapshot": 0, "step": s, "eps22_boundary": -0.01,
+                       "q_over_p": {"model": -2e-4, "dem": 0.2}.get(s, 0.1),
+                       "share_q_over_p": np.nan, "p": 1.0}
+                      for s in compare.ATTRIBUTION_STEPS])
+    assert "q/p of the model 0.000, of the DEM 0.200 (DEM − model +0.200)" in attribution_text(t)[0]

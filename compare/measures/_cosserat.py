@@ -727,9 +727,10 @@ def cosserat_comparison(dem_run, model, band, k0: int, k1: int, *, strip: float 
     return df[["source"] + [c for c in df.columns if c != "source"]], strict
 
 
-_PANELS = (("u_t", ("u_t",), "m"), ("gamma", ("gamma",), "—"),
-           ("rotation", ("theta_p", "omega", "theta_rel"), "rad"), ("kappa", ("kappa",), "rad/m"),
-           ("nu", ("nu",), "—"), ("normal stress", ("sigma11", "sigma22"), "N/m"),
+_PANELS = (("u_t", ("u_t",), "m"), ("shear strain γ", ("gamma",), "—"),
+           ("rotation", ("theta_p", "omega", "theta_rel"), "rad"),
+           ("curvature κ", ("kappa",), "rad/m"), ("ν (nominal)", ("nu",), "—"),
+           ("normal stress", ("sigma11", "sigma22"), "N/m"),
            ("shear stress", ("sigma12", "sigma21", "sigma_anti"), "N/m"),
            ("couple stress", ("m1", "m2", "m1_roll", "m2_roll"), "N"))
 
@@ -802,6 +803,10 @@ def summary_line(summary: dict) -> str:
     return "; ".join(parts) + "; " + couple_stress_line(summary["couple_stress"]) + "."
 
 
+#: legend labels of the profile panels: symbols and words, never the column names
+_LABELS = {"theta_p": "θ_p (particle rotation)", "omega": "ω (continuum rotation)",
+           "theta_rel": "θ_p − ω", "sigma11": "σ11", "sigma22": "σ22", "sigma12": "σ12",
+           "sigma21": "σ21", "sigma_anti": "½(σ12 − σ21)"}
 #: legend labels of the couple-stress panel: which couple stress each side shows
 _COUPLE_LABELS = {"dem": {"m1": "m1 = Σ l1(M + l×f)/A", "m2": "m2 (whole moment about the centre)",
                           "m1_roll": "m1_roll = Σ l1 M/A", "m2_roll": "m2_roll (rolling part)"},
@@ -834,7 +839,7 @@ def plot_band_profiles(df: pd.DataFrame, summary: dict | None = None):
                 continue
             for name in names:
                 style = "--" if name.endswith("_roll") or name in ("omega", "sigma_anti") else "-"
-                label = _COUPLE_LABELS[source].get(name, name)
+                label = _COUPLE_LABELS[source].get(name, _LABELS.get(name, name))
                 if source == "dem":
                     ax.errorbar(part["xi_d"], part[name], yerr=part[name + "_se"], fmt="o" + style,
                                 ms=2.5, lw=1, capsize=0, label=label)

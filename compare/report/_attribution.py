@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 from ..pairing import ATTRIBUTION_STEPS
-from ._data import finite, pct
+from ._data import finite, num, pct
 
 __all__ = ["fig_attribution", "attribution_text", "STEP_LABELS", "TEXT_STRAINS"]
 
@@ -123,8 +123,8 @@ def attribution_text(table: pd.DataFrame, strains=TEXT_STRAINS,
         gap = float(q.loc[k, "dem"] - q.loc[k, "model"])
         row = share.loc[k]
         text = (f"At −ε22 = {pct(float(x.loc[k]))} (snapshot {k}): q/p of the model "
-                f"{q.loc[k, 'model']:.3f}, of the DEM {q.loc[k, 'dem']:.3f} (DEM − model "
-                f"{gap:+.3f}).")
+                f"{num(q.loc[k, 'model'], '.3f')}, of the DEM {num(q.loc[k, 'dem'], '.3f')} "
+                f"(DEM − model {num(gap, '+.3f')}).")
         if row[steps].notna().all():
             big = max(steps, key=lambda s: abs(float(row[s])))
             text += (f" Shares of that gap: {_share_text(row, steps)}; the largest is "

@@ -16,8 +16,9 @@ from ..pairing._pairing import band_particles
 from ..sources._samples import CONTACT_MODES
 from ..sources._samples import model_stage_sample
 
-__all__ = ["MODES", "MODE_COLOURS", "DEM_COLOUR", "MODEL_COLOUR", "STAGE_RULES", "DASH", "Data",
-           "gather", "esc", "finite", "num", "pct", "stage_list", "reason", "not_reached"]
+__all__ = ["MODES", "MODE_COLOURS", "DEM_COLOUR", "MODEL_COLOUR", "STAGE_RULES", "DASH",
+           "MEASURE_LABELS", "Data", "gather", "esc", "finite", "num", "pct", "stage_list", "reason",
+           "not_reached"]
 
 MODES = CONTACT_MODES
 MODE_COLOURS = continuum.MODE_COLOURS
@@ -29,6 +30,13 @@ STAGE_RULES = {
        "same band shear since the onset",
 }
 DASH = "—"
+#: the path measures in words with their symbols, for sentences and legends
+MEASURE_LABELS = {"q_over_p": "stress ratio q/p", "Z": "coordination Z",
+                  "a_c": "fabric anisotropy a_c", "theta_c": "fabric direction θ_c",
+                  "sliding_fraction": "sliding fraction", "empty_fraction":
+                  "fraction of empty direction bins", "a_n": "normal-force anisotropy a_n",
+                  "theta_n": "normal-force direction θ_n", "fn_mean": "mean normal force |f_n|",
+                  "nu_true": "void fraction ν_true", "nu": "void fraction ν"}
 
 
 # ----------------------------------------------------------------------------
@@ -107,15 +115,26 @@ def finite(x) -> bool:
 
 def num(x, fmt: str = ".4g") -> str:
     """A number for the page; NaN/None → "—"; |x| < 1e-12 (rounding noise of
-    a zero, e.g. an isotropic model's amplitude) → 0."""
+    a zero, e.g. an isotropic model's amplitude) → 0; a value that rounds to
+    zero has no minus sign.
+
+    >>> num(-0.001, ".2f"), num(-1e-13), num(-0.004, "+.2f"), num(-0.005, ".3f")
+    ('0.00', '0', '+0.00', '-0.005')
+    """
     if not finite(x):
         return DASH
     x = float(x)
-    return format(0.0 if abs(x) < 1e-12 else x + 0.0, fmt)
+    text = format(0.0 if abs(x) < 1e-12 else x + 0.0, fmt)
+    return format(0.0, fmt) if x < 0 and float(text) == 0.0 else text  # no "-0.00"
 
 
 def pct(x, nd: int = 2) -> str:
-    return DASH if not finite(x) else f"{100.0 * float(x) + 0.0:.{nd}f} %"
+    """``x`` in % with ``nd`` decimals ("1.25 %"), a rounded zero unsigned.
+
+    >>> pct(-1e-6), pct(0.0125)
+    ('0.00 %', '1.25 %')
+    """
+    return DASH if not finite(x) else num(100.0 * float(x), f".{nd}f") + " %"
 
 
 def stage_list(ks) -> str:

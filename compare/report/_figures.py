@@ -48,25 +48,55 @@ def _note(ax, text: str, fontsize: float = 9) -> None:
             bbox={"boxstyle": "round", "facecolor": "0.95", "edgecolor": "0.7"})
 
 
+#: fraction of the y range kept free above and below a stage mark for its marker and label
+_MARK_ROOM = 0.12
+
+
+_MARK_GID = "stage-mark"  # the gid of the stage labels of :func:`_stage_marks`
+
+
+def _settle_marks(*axes) -> None:
+    """Put the stage labels of ``axes`` left of their points in the right third
+    of the final x range and right of them elsewhere (a shared x range is
+    final only when every panel is drawn)."""
+    for ax in axes:
+        x0, x1 = ax.get_xlim()
+        for a in ax.texts:
+            if a.get_gid() == _MARK_GID:
+                left = a.xy[0] > x0 + 0.67 * (x1 - x0)
+                a.xyann = (-7 if left else 5, a.xyann[1])
+                a.set_ha("right" if left else "left")
+
+
 def _stage_marks(ax, xs, ys, labels, colour, marker="o") -> None:
-    """Open markers with labels inside the panel: a label left of its point
-    in the right third of the panel's strain range, right of it elsewhere; of two
-    points at the same strain (the model's stages 2 and 3) the lower one's
-    label goes below, the upper one's above."""
+    """Open markers with labels inside the panel's frame: a label left of its
+    point in the right third of the panel's strain range, right of it
+    elsewhere; of two points at the same strain (the model's stages 2 and 3)
+    the lower one's label goes below, the upper one's above, a lone point's
+    near the top below; the data limits grow by :data:`_MARK_ROOM` of the
+    range above and below each point, so that its marker and label stay
+    inside the frame."""
     pts = [(x, y, lab) for x, y, lab in zip(xs, ys, labels) if finite(x) and finite(y)]
     if not pts:
         return
     # the curve is drawn first: its x range decides where a label fits
     xmax = max(abs(ax.get_xlim()[1]), max(abs(x) for x, _, _ in pts)) or 1.0
+    y0, y1 = ax.get_ylim()
+    room_y = _MARK_ROOM * (y1 - y0)
     for x, y, lab in pts:  # three stages at most
         ax.plot([x], [y], marker=marker, ms=7, mfc="white", mec=colour, mew=1.5, ls="none",
                 zorder=5)
         twins = [q for q in pts if q[2] != lab and abs(q[0] - x) < 1e-3 * xmax + 1e-12]
-        below = any(q[1] > y for q in twins)
+        below = any(q[1] > y for q in twins) or (not twins and y > y1 - room_y)
         left = x > 0.67 * xmax
-        ax.annotate(lab, (x, y), textcoords="offset points", fontsize=8, color=colour,
-                    xytext=(-7 if left else 5, -13 if below else 6),
-                    ha="right" if left else "left", annotation_clip=True)
+        a = ax.annotate(lab, (x, y), textcoords="offset points", fontsize=8, color=colour,
+                        xytext=(-7 if left else 5, -13 if below else 6),
+                        ha="right" if left else "left", annotation_clip=True)
+        a.set_gid(_MARK_GID)
+        # room in the data limits, not fixed limits: autoscaling stays on for what
+        # is drawn later (a shared axis' other panel)
+        ax.update_datalim([(x, y - room_y), (x, y + room_y)])
+    ax.autoscale_view()
 
 
 def _dem_history(ax, data: Data, column: str, label: str, prefix: str) -> None:
@@ -118,7 +148,7 @@ def _dem_q_over_p(ax, data: Data) -> None:
 
 def fig_q_over_p(data: Data):
     fig = _figure(11, 4.2)
-    ax_d, ax_m = fig.subplots(1, 2, sharey=True)
+    ax_d, ax_m = fig.subplots(1, 2, sharex=True, sharey=True)  # one strain range, one scale
     _dem_q_over_p(ax_d, data)
     pk = (data.comparison.band or {}).get("peak_axial_strain")
     pq = (data.comparison.band or {}).get("peak_q_over_p")
@@ -145,6 +175,7 @@ def fig_q_over_p(data: Data):
     ax_m.legend(fontsize=8, loc="lower right")
     ax_m.grid(alpha=0.3)
     ax_m.tick_params(labelleft=True)
+    _settle_marks(ax_d, ax_m)
     fig.tight_layout()
     cap = ("Stress ratio q/p against the axial strain: DEM left (black: the interior's "
            "Love–Weber stress of each snapshot's own contacts, at its instant, ± SE, as the "
@@ -307,9 +338,9 @@ def fig_normal_force(data: Data, bins: int):
 
 def fig_void_ratio(data: Data):
     fig = _figure(11, 4.2)
-    ax_d, ax_m = fig.subplots(1, 2, sharey=True)
+    ax_d, ax_m = fig.subplots(1, 2, sharex=True, sharey=True)  # one strain range, one scale
     _dem_history(ax_d, data, "void_fraction",
-                 "DEM specimen (history: 1 − Σ disk area / specimen area)", "")
+                 "ν of the specimen (history: 1 − Σπr²/specimen area)", "")
     st = data.comparison.stages
     dem_rows = st[st["source"] == "dem"] if "source" in st else st.iloc[0:0]
     xs, ys = [], []
@@ -320,7 +351,8 @@ def fig_void_ratio(data: Data):
             ys.append(float(row["nu"]))
     if xs:
         ax_d.plot(xs, ys, "s", color="#2471a3", ms=6, mfc="none", mew=1.5,
-                  label="scored ν (power tessellation, interior; stage 3: band)")
+                  label="ν (nominal, 1 − Σπr²/ΣA_cell; interior power cells, stage 3 the "
+                        "band; scored)")
     ax_d.set_title("DEM" + (f" ({stage_list(data.unreached)} not reached)" if data.unreached
                             else ""), fontsize=10)
     ax_d.set_xlabel("axial strain −ε22 (%)")
@@ -337,6 +369,7 @@ def fig_void_ratio(data: Data):
     ax_m.legend(fontsize=8, loc="upper right")
     ax_m.grid(alpha=0.3)
     ax_m.tick_params(labelleft=True)
+    _settle_marks(ax_d, ax_m)
     fig.tight_layout()
     cap = ("Void ratio ν (the paper's: void area over total area, a porosity, not e = "
            "V_v/V_s) against the axial strain: DEM left (the history's specimen value, which "
@@ -487,12 +520,13 @@ def fig_rotation(data: Data):
         lim = lim if lim > 0 else 1.0
         ec = _disks(ax_map, xy, r, rel, "coolwarm", -lim, lim)
         cb = fig.colorbar(ec, ax=ax_map, fraction=0.05, pad=0.02)
-        cb.set_label("relative rotation (rad, ccw > 0)", fontsize=8)
+        cb.set_label("θ_p − ω (rad, ccw > 0)", fontsize=8)
         cb.ax.tick_params(labelsize=7)
         ax_map.set_xlabel("x1 (m)")
         ax_map.set_ylabel("x2 (m)")
         ax_map.tick_params(labelsize=7)
-        ax_map.set_title(f"DEM: disk rotation − local continuum rotation\nsnapshots {k2} → {k3} "
+        ax_map.set_title(f"DEM: particle rotation θ_p − local continuum rotation ω\n"
+                         f"snapshots {k2} → {k3} "
                          f"(onset → stage 3, −ε22 {pct(data.eps(k2), 1)} → "
                          f"{pct(data.eps(k3), 1)})\ncolour scale ±95th percentile of |·|",
                          fontsize=8)
@@ -509,10 +543,10 @@ def fig_rotation(data: Data):
             edges = np.arange(-_PROFILE_D, _PROFILE_D + 1e-9, _STRIP_D)
             mid = 0.5 * (edges[1:] + edges[:-1])
             for vals, lab, c, st in (
-                    (np.abs(rel[present]), "mean |relative rotation|", "#2471a3", "o-"),
-                    (tot, "mean disk rotation (signed)", "0.35", "s-"),
-                    (ls.rotation[present], "mean continuum rotation ½(F21 − F12)", "#27ae60",
-                     "^--")):
+                    (np.abs(rel[present]), "mean |θ_p − ω|", "#2471a3", "o-"),
+                    (tot, "mean particle rotation θ_p (signed)", "0.35", "s-"),
+                    (ls.rotation[present], "mean continuum rotation ω = ½(F21 − F12)",
+                     "#27ae60", "^--")):
                 ax_dp.plot(mid, _strip_means(xi, vals, edges), st, color=c, ms=3.5, lw=1,
                            label=lab)
             if finite(data.band.thickness_d):
@@ -533,7 +567,8 @@ def fig_rotation(data: Data):
     if len(p):
         last = p[p["increment"] == p["increment"].max()]
         continuum.fig9_rotation(data.model, ax=ax_m)  # the model's profile, its axes
-        ax_m.lines[0].set(color=MODEL_COLOUR, lw=1.3, label="accumulated rotation ω")
+        ax_m.lines[0].set(color=MODEL_COLOUR, lw=1.3,
+                          label="particle rotation θ_p (the paper's Cosserat ω)")
         D = float(last["thickness_d"].iloc[0])
         note = ""
         if not finite(D) and len(data.model.band):
@@ -550,20 +585,20 @@ def fig_rotation(data: Data):
                        f"at band shear Γ = {float(last['shear'].iloc[0]):.3f} (last profile)",
                        fontsize=8)
         ax_m.set_xlabel("y / particle diameter, across the band (–)")
-        ax_m.set_ylabel("rotation since the bifurcation ω (rad, ccw > 0)")
+        ax_m.set_ylabel("particle rotation since the bifurcation θ_p (rad, ccw > 0)")
         ax_m.legend(fontsize=7, loc="upper left")
         ax_m.grid(alpha=0.3)
     else:
         _note(ax_m, "the model has no band profiles (no band stage)")
     fig.tight_layout()
-    cap = ("Rotations. Left: each DEM disk's rotation from the onset (stage 2) to stage 3 minus "
-           "the local continuum rotation ½(F21 − F12) of the best-fit deformation of its "
+    cap = ("Rotations. Left: each DEM disk's rotation θ_p from the onset (stage 2) to stage 3 "
+           "minus the local continuum rotation ω = ½(F21 − F12) of the best-fit deformation of its "
            "neighbourhood (Falk & Langer), drawn on the disks at stage 3. Middle: the "
            f"magnitude of that relative rotation, the disks' rotation and the continuum "
            f"rotation averaged over {_STRIP_D:g} d strips parallel to the DEM band (positions "
            "and band line of the band scanned after the peak; interior disks; strips with at "
-           "least 5 disks). Right: the model's rotation profile across its band at the last "
-           "stored increment. Bands of conjugate orientation (β and 180° − β) rotate in "
+           "least 5 disks). Right: the model's particle rotation θ_p (its Cosserat rotation, "
+           "the paper's ω) across its band at the last stored increment. Bands of conjugate orientation (β and 180° − β) rotate in "
            "opposite senses.")
     return fig, cap
 
@@ -631,7 +666,7 @@ PATH_PANELS = (("q_over_p", "q/p  (–)", 1.0), ("Z", "Z, active contacts per pa
                ("theta_n", "normal-force direction θ_n  (deg from x1, in [0, 180))",
                 180.0 / math.pi),
                ("fn_mean", "mean |f_n|  (kN)", 1e-3),
-               ("nu_true", "ν true = void area / total area", 1.0))
+               ("nu_true", "ν_true (outside the union of the disks)", 1.0))
 
 
 _AMPLITUDE_OF = {"theta_c": "a_c", "theta_n": "a_n"}
@@ -704,7 +739,7 @@ def fig_path(data: Data):
                Line2D([], [], color=MODEL_COLOUR, ls="--", lw=1.3),
                Line2D([], [], color="#2471a3", ls=":", lw=1.6)]
     labels = ["DEM, interior region (band: ± standard error)",
-              "DEM Z_mech (no rattlers); DEM nominal ν (overlaps counted twice)",
+              "DEM Z_mech (no rattlers); DEM ν (nominal, 1 − Σπr²/ΣA_cell)",
               "model, DEM's kinematics (region's best-fit strain)",
               "model, same test (its own path at the same −ε22)"]
     for name, (_, style) in lines.items():

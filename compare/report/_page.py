@@ -4,7 +4,7 @@
 :func:`compare.compare_runs`), the DEM run and the model run it was made from
 into one HTML file: inline CSS, the figures (:mod:`compare.report._figures`)
 as PNG data URIs, no JavaScript, no external file or network reference.
-Sections:
+A table of contents (links to the sections) opens the page.  Sections:
 
 1. summary: a paragraph generated from the path scores, and the material
    and stiffness differences of the two sides;
@@ -39,14 +39,15 @@ import dem
 
 from ..measures._cosserat import like_for_like_label
 from ..measures._kinematics import contact_kinematics
+from ..pairing._comparison import STRAIN_FACTOR
 from ..pairing._pairing import band_particles
 from ..pairing._path import PATH_MEASURES
 from ..sources._samples import model_params, model_sample
 from . import _figures as figs
-from ._data import (DASH, STAGE_RULES, Data, esc, finite, gather, num, pct, reason,
-                    stage_list)
+from ._data import (DASH, MEASURE_LABELS, STAGE_RULES, Data, esc, finite, gather, num, pct,
+                    reason, stage_list)
 from ._attribution import attribution_text, fig_attribution
-from ._inputs import inputs_html
+from ._inputs import SYMBOLS, inputs_html
 
 __all__ = ["write_report", "format_scores", "format_path_scores", "summary", "cosserat_text",
            "REPORT_FIGURES"]
@@ -129,7 +130,8 @@ def format_path_scores(scores: pd.DataFrame) -> pd.DataFrame:
         ang = r["measure"] in _ANGLES
         conv, fmt = (math.degrees, ".1f") if ang else (float, ".3g")
         rows.append({"measure": r["measure"], "model": r["model"], "part": r["part"],
-                     "strain": f"{100 * r['strain_from']:.2f}–{100 * r['strain_to']:.2f} %"
+                     "strain": f"{num(100 * r['strain_from'], '.2f')}–"
+                               f"{num(100 * r['strain_to'], '.2f')} %"
                      if finite(r["strain_from"]) else DASH, "n": str(int(r["n"])),
                      "unit": "deg" if ang else ("relative" if r["measure"] == "fn_mean" else "-"),
                      "rms_error": num(conv(r["rms_error"]), fmt) if finite(r["rms_error"])
@@ -162,7 +164,14 @@ figure { margin: 1em 0; }
 figure img { max-width: 100%; height: auto; border: 1px solid #ddd; }
 figcaption { font-size: 0.9em; color: #444; max-width: 1100px; }
 .small { font-size: 0.85em; color: #555; }
+ol.toc { list-style: none; padding-left: 0; columns: 2; font-size: 0.9em; }
 """
+
+
+def _contents(sections) -> str:
+    """The table of contents: a link to each section, [(id, title)] in order."""
+    items = "".join(f'<li><a href="#{esc(i)}">{esc(t)}</a></li>' for i, t in sections)
+    return f'<nav id="contents"><h2>Contents</h2><ol class="toc">{items}</ol></nav>'
 
 
 def _kv_table(rows) -> str:
@@ -206,7 +215,8 @@ def _header(data: Data, prov: dict | None = None) -> str:
         ("confining pressure p", f"{cfg.confining_pressure:g} N/m"),
         ("axial strain reached", pct(-h["eps22"].min() if len(h) else np.nan)),
         ("snapshots", f"{run.n_snapshots} (every {pct(cfg.output_every)} of axial strain)"),
-        ("void ratio ν at the start", num(h["void_fraction"].iloc[0] if len(h) else np.nan, ".3f")),
+        ("ν of the specimen at the start (history: 1 − Σπr²/specimen area)",
+         num(h["void_fraction"].iloc[0] if len(h) else np.nan, ".3f")),
     ]
     labels = {"R": ("R", "m"), "nu0": ("ν0", ""), "chi": ("χ", ""), "chi_star": ("χ*", ""),
               "phi": ("φ", ""), "f_initial": ("f_initial", "N"), "kn": ("kn", "N/m"),
@@ -218,7 +228,7 @@ def _header(data: Data, prov: dict | None = None) -> str:
             model_rows.append(("m (direction of max. contact probability)",
                                f"{math.degrees(float(v)):.1f}° from x1"))
             continue
-        name, unit = labels.get(key, (key, ""))
+        name, unit = labels.get(key, (SYMBOLS.get(key, key), ""))
         model_rows.append((name, f"{v:g} {unit}".strip() if finite(v) else str(v)))
     st = model.settings or {}
     b = model.bifurcation or {}
@@ -226,7 +236,9 @@ def _header(data: Data, prov: dict | None = None) -> str:
                      ("max_band_shear", "max band shear (setting)"),
                      ("nu_form", "void-ratio form"), ("reading", "band thickness reading")):
         if key in st:
-            model_rows.append((lab, "critical" if st[key] is None else str(st[key])))
+            v = st[key]
+            model_rows.append((lab, "critical" if v is None else
+                               f"{float(v):.1f}° from x1" if key == "band_angle_deg" else str(v)))
     if b.get("found", True) and finite(b.get("eps22")):
         model_rows.append(("first bifurcation", f"−ε22 = {pct(-float(b['eps22']))}, band at "
                            f"{float(b.get('theta_deg', np.nan)):.1f}° (conjugate "
@@ -275,8 +287,9 @@ def _header(data: Data, prov: dict | None = None) -> str:
     if "status" in sc:
         far = sc[sc["status"].astype(str).str.startswith("not comparable")].drop_duplicates("stage")
         for _, r in far.iterrows():  # a stage each at most
-            unreached += (f'<p class="warn">Stage {int(r["stage"])} is {esc(r["status"])}: '
-                          "its values are shown, not scored.</p>")
+            unreached += (f'<p class="warn">Stage {int(r["stage"])} is not scored, '
+                          f'{esc(_why_not(data, int(r["stage"]), r["status"]))}; its values are '
+                          "shown.</p>")
     return (f'<h2 id="compared">2. What was compared</h2><div class="cols"><div><h3>DEM</h3>'
             f"{_kv_table(dem_rows)}</div><div><h3>model</h3>{_kv_table(model_rows)}</div></div>"
             f"<h3>Stages</h3>{pair_tab}{unreached}{_provenance_html(prov)}")
@@ -369,7 +382,7 @@ def _parts(path_scores: pd.DataFrame, curve: str, passed: bool) -> list[str]:
             unit = "°" if m in _ANGLES else (" relative" if m == "fn_mean" else "")
             bits.append(x["part"] if passed else f"{x['part']} {err:.2g}{unit}")
         if bits:
-            out.append(f"{m} ({', '.join(bits)})")
+            out.append(f"{MEASURE_LABELS.get(m, m)} ({', '.join(bits)})")
     return out
 
 
@@ -495,9 +508,13 @@ def summary(comparison, dem_run, model) -> list[str]:
 
 
 def _why_not(data: Data, stage: int, status: str) -> str:
-    """A stage's status with, for one the DEM did not reach, the reason."""
+    """A stage's status with its reason, said once: for one the DEM did not
+    reach, why; for one not comparable ("not comparable: axial strain …"),
+    the rule it breaks."""
     if status == "not reached by the DEM":
         return f"{status}: " + reason(data, stage).replace("\n", " ")
+    if status.startswith("not comparable"):
+        return f"{status}, more than {STRAIN_FACTOR:g} times apart"
     return status
 
 
@@ -593,9 +610,13 @@ def write_report(path, comparison, dem_run, model, *, bins: int = 36, dpi: int =
                    "ν = void area / total area (the paper calls it the void ratio; it is a "
                    "porosity).")
     summ = "".join(f"<p>{esc(t)}</p>" for t in summary(comparison, dem_run, model))
+    sections = ([("summary", "1. Summary"), ("compared", "2. What was compared")]
+                + [(name, makers[name][0]) for name in REPORT_FIGURES]
+                + [("score-table", "12. Stage scores")])
     page = ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<title>{esc(title)}</title><style>{_CSS}</style></head><body>"
             f"<h1>{esc(title)}</h1><p class=\"small\">{esc(conventions)}</p>"
+            f"{_contents(sections)}"
             f'<h2 id="summary">1. Summary</h2><div id="summary-text">{summ}</div>'
             f"{_header(data, provenance)}{inputs_html(data, inputs, moduli)}{''.join(parts)}"
             f'<h2 id="score-table">12. Stage scores</h2>{_score_html(comparison.scores)}'

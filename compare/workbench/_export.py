@@ -45,7 +45,8 @@ into ``OUT`` (default ``RUN/export/<format>/``) in one of :data:`FORMATS`:
 ``csv`` (anything)
     The snapshot frames as they are, SI units: ``particles_<k>.csv``
     (:data:`dem.PARTICLE_COLUMNS`: id, x, y, r in m, angle in rad,
-    accumulated, vx, vy in m/s, omega in rad/s) and ``contacts_<k>.csv``
+    accumulated, vx, vy in m/s, omega the angular velocity in rad/s, the
+    snapshot's stored name) and ``contacts_<k>.csv``
     (:data:`dem.CONTACT_COLUMNS`, every contact including the boundaries';
     :class:`dem.Snapshot` documents them), and ``snapshots.csv``: the
     snapshot index with its history row's step, time (s), eps11 and eps22.
