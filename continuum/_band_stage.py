@@ -12,6 +12,7 @@ docs/band-method.md).
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -126,14 +127,29 @@ def _mode_integrals(ch, d_b, reading, n=2001):
 
 
 
-def band_stage(mat, params, s, onset, th_b):
+def band_increments(s) -> int:
+    """The most increments of the band stage: band-centre shear ``s.d_gamma``
+    each (the last one shorter) to ``s.max_band_shear``; it ends earlier
+    when the band mode is lost.
+
+    >>> from continuum import BiaxialSettings
+    >>> band_increments(BiaxialSettings()), band_increments(BiaxialSettings(max_band_shear=0.005))
+    (400, 3)
+    """
+    return int(math.ceil(s.max_band_shear / s.d_gamma - 1e-9))
+
+
+def band_stage(mat, params, s, onset, th_b, progress=None):
     """Post-bifurcation increments (docs/band-method.md, steps 1–7).
 
     ``onset``: the refined onset state (``_state`` = (ε, ν)); ``th_b`` (rad):
-    the band angle.  Returns ``(band, profiles, final)``: the DataFrames of
-    ``BiaxialResult`` and the last state with a band mode, ``{"reason",
-    "eps", "kappa", "nu"}``.
+    the band angle; ``progress``: None or ``progress("band", done, total,
+    shear=...)`` after every increment, ``total`` = :func:`band_increments`,
+    and once more with ``total = done`` when the stage ends.  Returns
+    ``(band, profiles, final)``: the DataFrames of ``BiaxialResult`` and the
+    last state with a band mode, ``{"reason", "eps", "kappa", "nu"}``.
     """
+    total = band_increments(s)
     d = 2.0 * params.R
     cap = s.max_thickness_d * d
     ymax = 0.5 * cap
@@ -207,9 +223,13 @@ def band_stage(mat, params, s, onset, th_b):
         rows[-1]["dV1_star"], rows[-1]["dV2_star"], rows[-1]["Omega"] = float(dV[0]), float(dV[1]), float(Om)
         gamma += dgam
         step += 1
+        if progress is not None:
+            progress("band", step, total, shear=gamma)
     if prof and prof[-1]["increment"] != step:   # always keep the last state's profile
         prof.extend(f.profile(step, gamma, rows[-1]["thickness"] if rows else np.inf))
     final = {"reason": reason, "eps": last_ok[0], "kappa": last_ok[1], "nu": last_ok[2]}
+    if progress is not None:
+        progress("band", step, step, shear=gamma)
     band = pd.DataFrame(rows)
     profiles = pd.DataFrame(prof)
     return band, profiles, final

@@ -158,7 +158,8 @@ class BiaxialSettings:
 # the driver
 # ----------------------------------------------------------------------------
 
-def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, **options) -> BiaxialResult:
+def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, progress=None,
+            **options) -> BiaxialResult:
     """The paper's biaxial test: homogeneous path, Cosserat bifurcation, band evolution.
 
     Parameters
@@ -172,6 +173,13 @@ def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, **opt
         Band-centre shear strain at which the band stage stops (paper: 0.8).
     material : object, optional
         Replacement for the core (see :class:`CoreMaterial`); for tests.
+    progress : callable, optional
+        ``progress(stage, done, total, **state)`` after every increment of
+        the homogeneous stage (``"homogeneous"``, ``eps22=``; total: the
+        increments to ``eps22_limit``) and of the band stage (``"band"``,
+        ``shear=``; total: the increments to ``max_band_shear``), and once
+        more with ``total = done`` when a stage ends (the progress bars of
+        :func:`continuum.biaxial_from_scenario`).
     **options
         Fields of :class:`BiaxialSettings` (``d_eps22``, ``nu_form``,
         ``reading``, ``d_gamma``, ...).
@@ -187,7 +195,7 @@ def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, **opt
     hom = Homogeneous(mat, params.nu0, s)
     theta = np.radians(np.arange(s.angle_step_deg / 2, 180.0, s.angle_step_deg))
     user_th = None if s.band_angle_deg is None else math.radians(s.band_angle_deg)
-    path = homogeneous_path(mat, hom, s, theta, user_th)
+    path = homogeneous_path(mat, hom, s, theta, user_th, progress)
     history = path.history
     timing["homogeneous"] = time.perf_counter() - t0 - path.scan_time
     timing["angle_scan"] = path.scan_time
@@ -199,7 +207,7 @@ def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, **opt
     t2 = time.perf_counter()
     if onset_info is not None:
         band, profiles, final = band_stage(mat, params, s, onset_info,
-                                           math.radians(bifurcation["band_angle_deg"]))
+                                           math.radians(bifurcation["band_angle_deg"]), progress)
         bifurcation.update(_band_summary(band, final))
     else:
         band, profiles, final = pd.DataFrame(), pd.DataFrame(), None

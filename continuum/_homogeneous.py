@@ -26,7 +26,7 @@ from ._params import coordination_number
 from ._void_ratio import void_ratio, void_ratio_gradient
 
 __all__ = ["Homogeneous", "HomogeneousPath", "effective_blocks", "homogeneous_path",
-           "locate_bifurcation"]
+           "homogeneous_increments", "locate_bifurcation"]
 
 
 def effective_blocks(state, dnu_deps, include: bool):
@@ -120,14 +120,19 @@ class HomogeneousPath:
     scan_time: float
 
 
-def homogeneous_path(mat, hom: Homogeneous, s, theta, user_th) -> HomogeneousPath:
+def homogeneous_path(mat, hom: Homogeneous, s, theta, user_th, progress=None) -> HomogeneousPath:
     """Increments of ε22 by ``s.d_eps22`` from 0 until the onset of the band that
     is followed, ``s.eps22_limit`` or ν leaving the range of (2.16).
 
     ``theta`` (rad): the band-angle grid scanned for the critical angle;
     ``user_th`` (rad): the fixed band angle, or None (the band forms at the
-    critical angle of the first bifurcation).
+    critical angle of the first bifurcation); ``progress``: None or
+    ``progress("homogeneous", done, total, eps22=...)`` after every
+    increment, ``total`` the increments to ``s.eps22_limit``
+    (:func:`homogeneous_increments`), and once more with ``total = done``
+    when the stage ends.
     """
+    total = homogeneous_increments(s)
     rows = []
     stop_reason = "eps22_limit"
     t_scan = 0.0
@@ -163,6 +168,8 @@ def homogeneous_path(mat, hom: Homogeneous, s, theta, user_th) -> HomogeneousPat
         ind_u = _at_angle(L, K, G, H, st.sigma, user_th)[0] if user_th is not None else None
         t_scan += time.perf_counter() - ts
         rows.append(_history_row(mat, e11, e22, nu, st, s, ind, thm, ind_u))
+        if progress is not None:
+            progress("homogeneous", i, total, eps22=e22)
         if bif is None and ind < 0:
             bif = (e22_prev, e22)
         if user_th is None and bif is not None:
@@ -174,8 +181,21 @@ def homogeneous_path(mat, hom: Homogeneous, s, theta, user_th) -> HomogeneousPat
                 bif = onset
             break
         e22_prev = e22
+    if progress is not None:
+        progress("homogeneous", len(rows) - 1, len(rows) - 1, eps22=rows[-1]["eps22"])
     return HomogeneousPath(history=pd.DataFrame(rows), bifurcation_bracket=bif,
                            onset_bracket=onset, stop_reason=stop_reason, scan_time=t_scan)
+
+
+def homogeneous_increments(s) -> int:
+    """The most increments of the homogeneous stage: ε22 = i d_eps22 down to
+    ``s.eps22_limit`` (it ends earlier at the onset of the band).
+
+    >>> from continuum import BiaxialSettings
+    >>> homogeneous_increments(BiaxialSettings()), homogeneous_increments(BiaxialSettings(d_eps22=-0.3))
+    (2000, 1)
+    """
+    return int(math.floor(s.eps22_limit / s.d_eps22 + 1e-9))
 
 
 def locate_bifurcation(hom: Homogeneous, path: HomogeneousPath, theta, user_th, s):

@@ -27,7 +27,7 @@ from pathlib import Path
 
 from tqdm.auto import tqdm
 
-from ._biaxial import BiaxialResult, BiaxialSettings, CoreMaterial, biaxial
+from ._biaxial import BiaxialResult, BiaxialSettings, biaxial
 from ._params import ModelParams
 
 __all__ = ["load_model_scenario", "model_scenario_from_dict", "read_scenario_tables",
@@ -260,35 +260,50 @@ def check_output_dir(path, what: str = "--out") -> Path:
     return path
 
 
-class _ProgressMaterial:
-    """The core material of ``params`` advancing a tqdm bar at each tangent
-    evaluation (a batch of states), with the axial strain ε22 of a single
-    state as postfix; everything else is the :class:`CoreMaterial`'s."""
+class _ProgressBars:
+    """The ``progress`` of :func:`continuum.biaxial` as one tqdm bar per
+    stage, made as the DEM's loading bar is (total, ETA, the state as
+    postfix); a stage's bar closes, complete, when the stage ends (its total
+    set to the increments done: the homogeneous stage ends at the onset of
+    the band, before its limit)."""
 
-    def __init__(self, params, bar):
-        self._core = CoreMaterial(params)
-        self._bar = bar
+    _DESC = {"homogeneous": "model, homogeneous stage", "band": "model, band stage"}
 
-    def evaluate(self, eps, kappa, nu):
-        self._bar.update(1)
-        if getattr(eps, "ndim", 0) == 2:
-            self._bar.set_postfix(eps22=f"{eps[1, 1]:.4f}", refresh=False)
-        return self._core.evaluate(eps, kappa, nu)
+    def __init__(self):
+        self._bars = {}
 
-    def __getattr__(self, name):
-        return getattr(self._core, name)
+    def __call__(self, stage, done, total, **state):
+        bar = self._bars.get(stage)
+        if bar is None:
+            self.close()
+            bar = self._bars[stage] = tqdm(total=total, unit=" increments",
+                                           desc=self._DESC[stage], smoothing=0.1)
+        bar.total = total
+        bar.set_postfix({k: f"{v:.4f}" for k, v in state.items()}, refresh=False)
+        bar.update(done - bar.n)
+        if done >= total:
+            bar.close()
+
+    def close(self):
+        for bar in self._bars.values():
+            bar.close()
 
 
 def biaxial_from_scenario(params: ModelParams, options: dict,
                           progress: bool = False) -> BiaxialResult:
     """:func:`continuum.biaxial` with the ``[biaxial]`` options of a scenario
     (as returned by :func:`load_model_scenario`); ``progress`` shows a tqdm
-    counter of the tangent evaluations (homogeneous stage with its angle
-    scans, refinement, band stage; about 2300 for the paper scenario)."""
+    bar per stage over its increments, with its total and ETA: the
+    homogeneous stage (total: the increments to ``eps22_limit``, an upper
+    bound, the stage ends at the onset of the band) and the band stage
+    (total: the increments to ``max_band_shear``)."""
     opts = dict(options)
     band_angle = opts.pop("band_angle_deg", None)
     max_shear = opts.pop("max_band_shear", 0.8)
-    with tqdm(desc="model", unit=" tangents", disable=not progress) as bar:
-        material = _ProgressMaterial(params, bar) if progress else None
+    bars = _ProgressBars() if progress else None
+    try:
         return biaxial(params, band_angle=band_angle, max_band_shear=max_shear,
-                       material=material, **opts)
+                       progress=bars, **opts)
+    finally:
+        if bars is not None:
+            bars.close()

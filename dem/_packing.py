@@ -177,7 +177,56 @@ def _advance(eng: Engine, law: SpringLaw | None, force: np.ndarray | None,
     return c
 
 
-def _squeeze(eng: Engine, law: SpringLaw | None, bodies: list, a_disks: float) -> int:
+def squeeze_steps_estimate() -> int:
+    """Steps of the squeeze phase if the walls moved exactly at _SQUEEZE_RATE:
+    each step scales the box area by (1 − rate)², from _PLACEMENT_FRACTION to
+    _SQUEEZE_FRACTION (the disks push the walls back a little, so the phase
+    takes a few % more).
+
+    >>> squeeze_steps_estimate()  # ln(0.75/0.40) / (−2 ln(1 − 2e-4))
+    1572
+    """
+    return int(math.ceil(math.log(_SQUEEZE_FRACTION / _PLACEMENT_FRACTION)
+                         / (-2.0 * math.log1p(-_SQUEEZE_RATE))))
+
+
+class _PackingBar:
+    """The packing's tqdm bar, made as the DEM loading's (total, ETA, the state
+    as postfix): its total is an estimate, the squeeze's steps
+    (:func:`squeeze_steps_estimate`, then the steps it took) and _RELAX_AFTER
+    steps of the stress phases (after which their criteria relax); it grows
+    by _RELAX_AFTER when reached, and is set to the steps taken at the end."""
+
+    def __init__(self, progress: bool):
+        self.bar = (tqdm(total=squeeze_steps_estimate() + _RELAX_AFTER, unit="step",
+                         desc="packing", smoothing=0.1) if progress else None)
+
+    def update(self, steps: int, **postfix) -> None:
+        """``steps`` taken in all; ``postfix`` shown beside the bar."""
+        if self.bar is None:
+            return
+        if steps >= self.bar.total:
+            self.bar.total = steps + _RELAX_AFTER
+        if postfix:
+            self.bar.set_postfix(postfix, refresh=False)
+        self.bar.update(steps - self.bar.n)
+
+    def squeezed(self, steps: int) -> None:
+        """The squeeze took ``steps``: the estimate of the rest starts there."""
+        if self.bar is not None:
+            self.bar.total = steps + _RELAX_AFTER
+            self.update(steps, phase="squeeze done")
+
+    def close(self, steps: int) -> None:
+        """The packing settled after ``steps``: the bar ends complete."""
+        if self.bar is not None:
+            self.bar.total = steps
+            self.bar.update(steps - self.bar.n)
+            self.bar.close()
+
+
+def _squeeze(eng: Engine, law: SpringLaw | None, bodies: list, a_disks: float,
+             bar: _PackingBar | None = None) -> int:
     """Close the box by isotropic strain, the walls moved kinematically at
     _SQUEEZE_RATE per step on each axis, to the area fraction
     _SQUEEZE_FRACTION; return the steps taken.  Force-driven walls would
@@ -197,6 +246,8 @@ def _squeeze(eng: Engine, law: SpringLaw | None, bodies: list, a_disks: float) -
             b.velocity = v
         _advance(eng, law, None, contacts=False)
         steps += 1
+        if bar is not None and steps % 100 == 0:
+            bar.update(steps, phase="squeeze", area_fraction=f"{a_disks / (w * h):.3f}")
     for b in bodies:
         b.velocity = (0.0, 0.0)
     return steps
@@ -243,8 +294,9 @@ def _compact(config: BiaxialConfig, progress: bool = False) -> Packing:
     phase_start = 0
     stresses = np.full(4, np.nan)
     ke_ratio = np.nan
-    squeeze_steps = _squeeze(eng, law, bodies, a_disks)
-    bar = tqdm(desc="packing", unit=" steps", initial=squeeze_steps) if progress else None
+    bar = _PackingBar(progress)
+    squeeze_steps = _squeeze(eng, law, bodies, a_disks, bar)
+    bar.squeezed(squeeze_steps)
     while True:
         xl = bodies[0].position.x + rw
         xr = bodies[1].position.x - rw
@@ -272,10 +324,9 @@ def _compact(config: BiaxialConfig, progress: bool = False) -> Packing:
                              + np.sum(eng.moment * om[:n] ** 2))
             ke_ratio = ke / (sp * w * h)
             area_hist.append(w * h)
-            if bar is not None:
-                bar.update(window)
-                bar.set_postfix(p=phase_pressure, wall_stress=f"{stresses.min():.3f}-"
-                                f"{stresses.max():.3f}", ke_ratio=f"{ke_ratio:.1e}", refresh=False)
+            bar.update(squeeze_steps + steps, p=phase_pressure,
+                       wall_stress=f"{stresses.min():.3f}-{stresses.max():.3f}",
+                       ke_ratio=f"{ke_ratio:.1e}")
             if not np.all(np.isfinite(stresses)):
                 raise RuntimeError(f"compaction: non-finite wall stress at step {steps}")
             settled = (len(area_hist) >= 3 and steps - phase_start >= 3 * window
@@ -295,8 +346,7 @@ def _compact(config: BiaxialConfig, progress: bool = False) -> Packing:
         if steps >= _MAX_COMPACTION_STEPS:
             raise RuntimeError(f"compaction did not settle in {steps} steps (wall stresses "
                                f"{stresses.tolist()}, kinetic-energy ratio {ke_ratio:.3g})")
-    if bar is not None:
-        bar.close()
+    bar.close(squeeze_steps + steps)
     pos, _, _, _ = eng.state()
     box = np.array([xl, xr, yb, yt])
     void = 1.0 - a_disks / (w * h)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -77,3 +79,22 @@ def test_packing_keeps_the_aspect_ratio(aspect):
     lo = (pk.positions - pk.radii[:, None]).min(axis=0)
     hi = (pk.positions + pk.radii[:, None]).max(axis=0)
     np.testing.assert_allclose([lo[0], hi[0], lo[1], hi[1]], pk.box, atol=0.05 * pk.radii.mean())
+
+
+def test_packing_progress_bar_has_a_total_and_ends_complete(capsys):
+    """progress=True: a tqdm bar "packing" with a total from the start (the
+    squeeze's 1572 steps of ln(0.75/0.40)/(−2 ln(1 − 2e-4)) and the 5000
+    steps after which the stress phases' criteria relax), ending at
+    N/N with N the steps the packing took; progress=False: nothing."""
+    from dem._packing import squeeze_steps_estimate
+    cfg = small_config(n_particles=100)
+    p = dem.make_packing(cfg, progress=True)
+    err = capsys.readouterr().err.replace("\r", "\n")
+    steps = p.info["steps"]
+    assert f"0/{1572 + 5000}" in err
+    assert re.search(rf"packing: 100%\|[^\n]*\| {steps}/{steps} \[", err), err[-400:]
+    assert squeeze_steps_estimate() == 1572
+    # the disks push the walls back a little: the squeeze takes a few % more
+    assert 1572 <= p.info["squeeze_steps"] <= 1.1 * 1572
+    q = dem.make_packing(cfg, progress=False)
+    assert capsys.readouterr().err == "" and q.info["steps"] == steps

@@ -56,3 +56,25 @@ def test_result_directory_errors(tmp_path):
     (tmp_path / "result.json").write_text('{"stages": [], "format": "micropolar-dem biaxial v2"}')
     with pytest.raises(FileNotFoundError, match="history.csv is missing"):
         BiaxialResult.load(tmp_path)
+
+
+def test_model_progress_bars_have_totals_and_end_complete(capsys):
+    """biaxial_from_scenario(progress=True): one bar per stage over its
+    increments, with a total from the start (homogeneous: 0.5/1e-3 = 500
+    increments to eps22_limit; band: 0.01/2e-3 = 5 to max_band_shear), each
+    ending at N/N with N the increments done (the history's rows but the
+    isotropic one, the band's rows but its first); progress=False: nothing."""
+    import re
+
+    from continuum import biaxial_from_scenario
+    params, opts = load_model_scenario(ROOT / "scenarios" / "paper.toml")
+    opts = {**opts, "d_eps22": -1e-3, "max_band_shear": 0.01, "bisection_steps": 8}
+    r = biaxial_from_scenario(params, opts, progress=True)
+    err = capsys.readouterr().err.replace("\r", "\n")
+    n_hom, n_band = len(r.history) - 1, len(r.band) - 1
+    assert n_hom < 500 and n_band == 5
+    assert "model, homogeneous stage:   0%|          | 0/500 [" in err
+    assert re.search(rf"model, homogeneous stage: 100%\|[^\n]*\| {n_hom}/{n_hom} \[", err)
+    assert re.search(r"model, band stage: 100%\|[^\n]*\| 5/5 \[", err)
+    biaxial_from_scenario(params, opts, progress=False)
+    assert capsys.readouterr().err == ""
