@@ -30,7 +30,9 @@ Layers (a module imports only from the layers above it in this list):
 * :mod:`compare.report` — the HTML page (:func:`write_report`).
 * :mod:`compare.workbench` — scenarios (:func:`load_scenario`), runs
   (:func:`run_scenario`, :func:`compare_dir`, :func:`sweep`, in processes or
-  on a Dask cluster) and the
+  on a Dask cluster), seed ensembles (:func:`ensemble` → :class:`Ensemble`:
+  the DEM's mean, spread and 95 % confidence interval over seeds,
+  :func:`ensemble_path`, :func:`ensemble_scores`, :func:`ensemble_band`) and the
   ``mpdem`` command line (:mod:`compare.workbench._cli`; also ``python -m compare``).
 
 SI units, angles in radians counter-clockwise from x1 (``_deg`` names hold
@@ -62,13 +64,17 @@ from .pairing import (ALONE_STEPS, ATTRIBUTION_COLUMNS, ATTRIBUTION_MEASURES, AT
                       PATH_SCORE_COLUMNS, SCORE_COLUMNS, STAGE_COLUMNS, STRAIN_FACTOR,
                       Comparison, band_particles, compare_runs, model_band_shear, path_measures,
                       path_table, score_path, score_stages, stage_row, stage_snapshots,
-                      ModuliComparison, compare_moduli, model_moduli)
+                      ModuliComparison, compare_moduli, model_moduli, ENSEMBLE_BAND_COLUMNS,
+                      ENSEMBLE_SCORE_COLUMNS, ENSEMBLE_STATS, VERDICTS, ci95_half_width,
+                      ensemble_band, ensemble_path, ensemble_scores, seed_statistics,
+                      seed_verdict)
 from .report import REPORT_FIGURES, format_scores, write_report
 from .sources import (DEFAULT_EXCLUDE, HISTORY_COLUMNS, Sample, density_sample, dem_history,
                       dem_sample, model_history, model_sample, model_stage_sample, q_over_p,
                       region_mask)
-from .workbench import (SWEEP_COLUMNS, Scenario, compare_dir, dump_scenario, load_scenario,
-                        run_scenario, scenario_from_dict, shipped_scenarios, sweep)
+from .workbench import (SWEEP_COLUMNS, Ensemble, Scenario, compare_dir, dump_scenario, ensemble,
+                        load_scenario, run_scenario, scenario_from_dict, shipped_scenarios,
+                        sweep)
 
 __citation__ = _continuum.__citation__
 
@@ -103,4 +109,7 @@ __all__ = [
     "CALIBRATION_KEYS", "CALIBRATION_COLUMNS", "Calibration", "calibrate_model",
     "ATTRIBUTION_STEPS", "ALONE_STEPS", "ATTRIBUTION_MEASURES", "ATTRIBUTION_COLUMNS",
     "SHARE_FLOOR", "Attribution", "attribute",
+    "Ensemble", "ensemble", "ENSEMBLE_STATS", "ENSEMBLE_SCORE_COLUMNS", "ENSEMBLE_BAND_COLUMNS",
+    "VERDICTS", "ci95_half_width", "seed_statistics", "ensemble_path", "ensemble_scores",
+    "seed_verdict", "ensemble_band",
 ]

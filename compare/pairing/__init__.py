@@ -1,11 +1,15 @@
 """Pairing and scores: which DEM state stands for which model state, the
 measures of both, their scores along the path and at the stages, and the
-whole comparison (imports sources and measures)."""
+whole comparison; statistics over an ensemble of seeds (imports sources
+and measures)."""
 
 from ._attribution import (ALONE_STEPS, ATTRIBUTION_COLUMNS, ATTRIBUTION_MEASURES,
                            ATTRIBUTION_STEPS, SHARE_FLOOR, Attribution, attribute)
 from ._calibrate import CALIBRATION_COLUMNS, CALIBRATION_KEYS, Calibration, calibrate_model
 from ._comparison import COMPARISON_FORMAT, STRAIN_FACTOR, Comparison, compare_runs
+from ._ensemble_tables import (ENSEMBLE_BAND_COLUMNS, ENSEMBLE_SCORE_COLUMNS, ENSEMBLE_STATS,
+                              VERDICTS, ci95_half_width, ensemble_band, ensemble_path,
+                              ensemble_scores, seed_statistics, seed_verdict)
 from ._moduli import ModuliComparison, compare_moduli, model_moduli
 from ._pairing import band_particles, model_band_shear, stage_snapshots
 from ._path import (EMPTY_BINS, PATH_CURVES, PATH_MEASURES, PATH_SCORE_COLUMNS, path_measures,
@@ -19,4 +23,7 @@ __all__ = ["ATTRIBUTION_STEPS", "ALONE_STEPS", "ATTRIBUTION_MEASURES", "ATTRIBUT
            "model_band_shear", "stage_snapshots", "EMPTY_BINS", "PATH_CURVES", "PATH_MEASURES",
            "PATH_SCORE_COLUMNS", "path_measures", "path_table", "score_path",
            "DEFAULT_TOLERANCES", "SCORE_COLUMNS", "score_stages", "STAGE_COLUMNS", "stage_row",
-           "ModuliComparison", "compare_moduli", "model_moduli"]
+           "ModuliComparison", "compare_moduli", "model_moduli",
+           "ENSEMBLE_STATS", "ENSEMBLE_SCORE_COLUMNS", "ENSEMBLE_BAND_COLUMNS", "VERDICTS",
+           "ci95_half_width", "seed_statistics", "ensemble_path", "ensemble_scores",
+           "seed_verdict", "ensemble_band"]

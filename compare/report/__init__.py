@@ -2,7 +2,9 @@
 
 from ._attribution import attribution_text, fig_attribution
 from ._diff_figure import diff_png, fig_diff
+from ._ensemble_page import fig_ensemble_path, format_ensemble_scores, write_ensemble_report
 from ._page import REPORT_FIGURES, format_path_scores, format_scores, summary, write_report
 
 __all__ = ["REPORT_FIGURES", "format_path_scores", "format_scores", "summary", "write_report",
-           "attribution_text", "fig_attribution", "diff_png", "fig_diff"]
+           "attribution_text", "fig_attribution", "diff_png", "fig_diff", "fig_ensemble_path",
+           "format_ensemble_scores", "write_ensemble_report"]

@@ -6,6 +6,8 @@
     mpdem show DIR [--partial]            the score table of DIR/compare
     mpdem sweep SCENARIO --set TABLE.KEY=V1,V2 [--set ...] [--jobs N] [--dask ADDRESS]
                 [--out DIR] [--only ...]
+    mpdem ensemble SCENARIO --seeds K [--set TABLE.KEY=V ...] [--jobs N] [--dask ADDRESS]
+                [--out DIR]               K seeds of the DEM, mean and 95 % intervals
     mpdem diff RUN_A RUN_B [--out DIR]    two runs' path measures side by side, B − A
     mpdem export RUN --format vtk|lammps|csv [--snapshots LIST] [--out DIR]
                                           the DEM snapshots for ParaView, OVITO or as CSV
@@ -20,6 +22,10 @@ time-stamped) and a copy of the scenario.  SCENARIO is a path or the name
 of a shipped scenario.  ``sweep`` runs the grid of the ``--set`` values
 (each a TOML value; bare words are strings) into ``DIR/<index>/`` and
 writes ``DIR/sweep.csv`` (default DIR: ``runs/<scenario>-sweep``).
+``ensemble`` runs seeds 0 … K−1 of the DEM into ``DIR/seed_<k>/`` (resuming
+the seeds not completed) and writes ``DIR/ensemble/`` (path, scores, band,
+report; :func:`compare.ensemble`; default DIR: ``runs/<scenario>-ensemble``);
+exit status 1 when a seed failed, each failed seed named in one line.
 ``diff`` prints and writes (``diff.csv``, ``diff_scores.csv``,
 ``diff_attribution.csv``, ``diff.png``; default DIR:
 ``RUN_B/compare/diff_vs_<name of A>``) :func:`compare.workbench._diff.diff_runs`.
@@ -50,6 +56,8 @@ import continuum
 
 from ..pairing import Comparison
 from ..report import attribution_text, diff_png, format_path_scores, format_scores
+from ..report import format_ensemble_scores
+from ._ensemble import ensemble
 from ._export import FORMATS, export_run
 from ._provenance import package_version, run_log, stdout_to_devnull
 from ._scenario import load_scenario, shipped_scenarios
@@ -70,6 +78,8 @@ examples (times on a 2-core machine):
                                   two variants, two at a time, about 3 min
   mpdem sweep quick --set dem.seed=0,1,2,3 --dask tcp://scheduler:8786
                                   on a Dask cluster (pip install 'micropolar-dem[dask]')
+  mpdem ensemble quick --seeds 5 --jobs 2
+                                  five seeds, mean and 95 % intervals, about 6 min
   mpdem diff runs/quick runs/quick-mu03
                                   two runs side by side, B − A (instant)
   mpdem export runs/quick --format vtk
@@ -103,6 +113,16 @@ _HELP = {
               "  mpdem sweep quick --set dem.seed=0,1,2,3 --dask local --jobs 2\n"
               "  mpdem sweep quick --set dem.seed=0,1,2,3 --dask tcp://scheduler:8786\n"
               "                                  workers must see --out at the same path\n"),
+    "ensemble": ("K paired runs differing in the DEM's seed: mean, spread, 95 % intervals",
+                 "  mpdem ensemble quick --seeds 5 --jobs 2\n"
+                 "                                  5 seeds of 1000 disks, about 6 min\n"
+                 "  mpdem ensemble quick --seeds 5 --jobs 2\n"
+                 "                                  again: the completed seeds are kept, the\n"
+                 "                                  others resumed (instant if all completed)\n"
+                 "  mpdem ensemble like-for-like --seeds 3 --set dem.n_particles=1000 --jobs 2\n"
+                 "                                  calibrated: one model per seed, about 8 min\n"
+                 "  mpdem ensemble quick --seeds 8 --dask tcp://scheduler:8786\n"
+                 "                                  workers must see --out at the same path\n"),
     "diff": ("two runs' path measures, scores and shares side by side, B − A",
              "  mpdem diff runs/quick runs/quick-mu03   instant\n"),
     "export": ("write a run's DEM snapshots for ParaView, OVITO or as CSV",
@@ -240,6 +260,41 @@ def _sweep(args) -> int:
     return 0 if failed.empty else 1
 
 
+def _settings(settings: list[str]) -> dict:
+    """{TABLE.KEY: value} of ``--set TABLE.KEY=V`` (one value each; a list
+    is refused by :func:`compare.workbench._ensemble.ensemble_variants`)."""
+    return {k: v[0] if len(v) == 1 else v for k, v in _grid(settings).items()}
+
+
+def _ensemble_out(args, sc) -> Path:
+    return args.out or Path("runs") / f"{sc.name}-ensemble"
+
+
+def _ensemble(args) -> int:
+    sc = load_scenario(args.scenario)
+    out = continuum.check_output_dir(_ensemble_out(args, sc))
+    ens = ensemble(sc, args.seeds, out, jobs=args.jobs, dask=args.dask,
+                   settings=_settings(args.set or []), progress=not args.quiet,
+                   argv=args.argv)
+    log = run_log(out, print)
+    if ens.files:
+        with pd.option_context("display.width", 250, "display.max_rows", None,
+                               "display.float_format", "{:.4g}".format):
+            log("ensemble path scores (the mean over the seeds; verdict where the seeds agree)")
+            log(format_ensemble_scores(ens.scores).to_string(index=False))
+            log("the band of every seed (thickness in mean diameters d)")
+            log(ens.band.to_string(index=False))
+        log(f"report: {ens.files['report.html']}")
+    log(f"ensemble: {len(ens.seeds)} seeds, {len(ens.completed)} completed, "
+        f"{len(ens.failed)} failed; wrote {out / 'ensemble'}" if ens.files else
+        f"ensemble: {len(ens.seeds)} seeds, {len(ens.completed)} completed, "
+        f"{len(ens.failed)} failed; no ensemble tables (fewer than two seeds completed)")
+    err = run_log(out, lambda text: print(text, file=sys.stderr))
+    for k, msg in ens.failed.items():
+        err(f"  seed {k}: {msg} (kept in {out / f'seed_{k}'}; run again to resume)")
+    return 1 if ens.failed else 0
+
+
 def _diff(args) -> int:
     d = diff_runs(args.run_a, args.run_b, strain_tol=args.strain_tol)
     out = d.save(args.out or args.run_b / "compare" / f"diff_vs_{d.name_a}")
@@ -306,6 +361,10 @@ def _interrupted(args, exc: KeyboardInterrupt) -> int:
         out = _run_out(args, sc)
         _say(args, f"{where}; kept in {out}: {_kept(out)}; resume with: "
                    f"{resume_command(out, args.only)}")
+    elif args.command == "ensemble":
+        out = _ensemble_out(args, load_scenario(args.scenario))
+        print(f"{where}; the completed seeds are kept in {out}/seed_<k>/, the others resume "
+              "from their last snapshot: run the same command again", file=sys.stderr)
     elif args.command == "sweep":
         out = _sweep_out(args, load_scenario(args.scenario))
         print(f"{where}; the finished variants are kept in {out}/<index>/, sweep.csv is not "
@@ -336,17 +395,26 @@ def _parser() -> argparse.ArgumentParser:
     w = command("sweep")
     w.add_argument("--set", action="append", required=True, metavar="TABLE.KEY=V1,V2",
                    help="values of one parameter (repeat for a grid)")
-    w.add_argument("--jobs", type=int, default=1,
-                   help="variants run at a time (default 1; with --dask local, its workers)")
-    w.add_argument("--dask", metavar="ADDRESS", default=None,
-                   help="run the variants on the Dask scheduler at ADDRESS "
-                        "(tcp://host:8786), or 'local' for a LocalCluster here")
     w.set_defaults(func=_sweep)
-    for p, default in ((r, "runs/<name>"), (w, "runs/<name>-sweep")):
+    e = command("ensemble")
+    e.add_argument("--seeds", type=int, required=True, metavar="K",
+                   help="the number of seeds: dem.seed = 0 … K−1 (K >= 2)")
+    e.add_argument("--set", action="append", default=None, metavar="TABLE.KEY=V",
+                   help="a value of one parameter for every seed (repeat for more)")
+    e.set_defaults(func=_ensemble)
+    for p, what in ((w, "variants"), (e, "seeds")):
+        p.add_argument("--jobs", type=int, default=1,
+                       help=f"{what} run at a time (default 1; with --dask local, its workers)")
+        p.add_argument("--dask", metavar="ADDRESS", default=None,
+                       help=f"run the {what} on the Dask scheduler at ADDRESS "
+                            "(tcp://host:8786), or 'local' for a LocalCluster here")
+    for p, default in ((r, "runs/<name>"), (w, "runs/<name>-sweep"),
+                       (e, "runs/<name>-ensemble")):
         p.add_argument("scenario", help="a scenario file or the name of a shipped one")
         p.add_argument("--out", type=Path, default=None, help=f"output directory ({default})")
-        p.add_argument("--only", choices=("model", "dem"), default=None,
-                       help="run one side only")
+        if p is not e:
+            p.add_argument("--only", choices=("model", "dem"), default=None,
+                           help="run one side only")
         p.add_argument("--quiet", action="store_true", help="no progress bars")
     for name, func in (("report", _report), ("show", _show)):
         p = command(name)
@@ -380,7 +448,7 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``mpdem`` console script; returns the exit status
     (2 with a one-line message for a bad scenario, ``--set`` or ``--out``, a
     missing or unfinished run directory, an unreadable file; 1 when variants
-    of a sweep failed; 130/143 after SIGINT/SIGTERM; 141, silently, when
+    of a sweep or seeds of an ensemble failed; 130/143 after SIGINT/SIGTERM; 141, silently, when
     stdout is a pipe closed by its reader)."""
     args = _parser().parse_args(argv)
     args.argv = None if argv is None else ["mpdem", *argv]  # the command recorded in a run

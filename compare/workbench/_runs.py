@@ -20,7 +20,6 @@ import itertools
 import json
 import shlex
 import shutil
-from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -35,6 +34,7 @@ from ..pairing import Comparison, calibrate_model, compare_moduli, compare_runs
 from ..sources import model_params
 from ._provenance import provenance, run_log, tables_sha256, utc_now
 from ._scenario import Scenario, dump_scenario, load_scenario, model_inputs, scenario_from_dict
+from ._tasks import executor, failure
 
 __all__ = ["run_scenario", "compare_dir", "sweep", "run_state", "resume_command",
            "model_sha256", "check_sides", "SWEEP_COLUMNS", "RUN_STATES", "MODEL_TABLES"]
@@ -128,7 +128,7 @@ def _phase_bar(progress: bool, phases: list[str], desc: str):
 
 def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = False,
                  overwrite: bool = False, progress: bool = True, packing=None,
-                 log=print, argv: list[str] | None = None) -> dict:
+                 log=print, argv: list[str] | None = None, model_from=None) -> dict:
     """Run the model and/or the DEM of ``sc`` into ``out`` and compare them.
 
     ``only`` "model" or "dem" runs one side (a scenario without ``[dem]``
@@ -144,7 +144,11 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
     tangent by :func:`compare.compare_moduli`) go to ``compare/moduli.json``
     after the DEM.  With ``resume``, a complete model (``model/result.json``)
     computed from the same model tables (:func:`model_sha256`, kept in
-    status.json) is reused, not recomputed.  ``log`` lines also go to
+    status.json) is reused, not recomputed.  ``model_from`` a completed run
+    directory (one of ``only="model"`` will do) whose model was computed from
+    the same model tables as ``sc`` (:func:`model_sha256`; ValueError, before
+    anything is written, otherwise): its ``model/`` is copied to
+    ``out/model`` instead of computing the model.  ``log`` lines also go to
     ``out/run.log`` with their UTC time.  ``out/status.json`` records the
     provenance (:func:`compare.workbench._provenance.provenance` of
     ``argv``, ``ended_utc`` at the end), the state
@@ -166,6 +170,8 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
     if only == "model" and sc.calibrate and not (d / "history.csv").is_file():
         raise ValueError(f"{sc.path or sc.name}: [compare] calibrate needs the DEM's first "
                          f"snapshot, and {d} holds no DEM run: run the DEM first (--only dem)")
+    if model_from is not None:
+        _check_model_from(Path(model_from), sc)
     previous = _read_status(out / "status.json")  # an unreadable one: refused here
     out.mkdir(parents=True, exist_ok=True)
     target = out / "scenario.toml"
@@ -195,6 +201,12 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
             return
         base["model_sha256"] = None  # until the new result is saved
         start("model")
+        if model_from is not None:
+            shutil.copytree(Path(model_from) / "model", out / "model", dirs_exist_ok=True)
+            res["model"] = continuum.BiaxialResult.load(out / "model")
+            base["model_sha256"] = model_sha256(sc)
+            log(f"model: copied {Path(model_from) / 'model'} (the same model tables)")
+            return
         res["model"] = continuum.biaxial_from_scenario(params, sc.biaxial, progress=progress)
         res["model"].save(out / "model")
         continuum.paper_figures(res["model"], out / "model" / "figures")
@@ -241,6 +253,19 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
         raise
     _write_status(out, "completed", **base, ended_utc=utc_now())
     return res
+
+
+def _check_model_from(src: Path, sc: Scenario) -> None:
+    """Refuse ``model_from`` = ``src`` unless it is a completed run whose
+    model was computed from the model tables of ``sc``."""
+    st = _read_status(src / "status.json")
+    if st.get("state") != "completed" or not (src / "model" / "result.json").is_file():
+        raise ValueError(f"{src}: no completed model run to copy the model from "
+                         f"(state {st.get('state')!r})")
+    if st.get("model_sha256") != model_sha256(sc):
+        raise ValueError(f"{src}: its model was computed from other model tables than "
+                         f"{sc.path or sc.name}'s ({', '.join(MODEL_TABLES)}"
+                         f"{', dem, compare: calibrated' if sc.calibrate else ''})")
 
 
 def _calibrate(out: Path, sc: Scenario, run) -> continuum.ModelParams:
@@ -389,41 +414,6 @@ def _make_packing(config, path: str) -> str:
     return path
 
 
-@contextmanager
-def _executor(jobs: int, dask: str | None):
-    """``submit(fn, *args) -> future`` on a process pool of ``jobs`` workers
-    (``dask`` None), a Dask LocalCluster of ``jobs`` worker processes on the
-    loopback interface (``dask`` "local"), or the Dask scheduler at the
-    address ``dask``."""
-    if dask is None:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            yield pool.submit
-        return
-    try:
-        from distributed import Client, LocalCluster
-    except ImportError:
-        raise ValueError("--dask needs Dask: pip install 'micropolar-dem[dask]'") from None
-    if dask == "local":
-        cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=None)
-    else:
-        cluster = None
-    try:
-        try:
-            client = Client(cluster if cluster is not None else dask, timeout="20s")
-        except OSError as err:
-            raise ValueError(f"--dask {dask}: cannot reach the scheduler ({err})") from None
-        with client:
-            yield lambda fn, *args: client.submit(fn, *args, pure=False)
-    finally:
-        if cluster is not None:
-            cluster.close()
-
-
-def _failure(err: BaseException) -> str:
-    return f"failed: {type(err).__name__}: {err}"
-
-
 def sweep(sc: Scenario, grid: dict, out, jobs: int = 1, only: str | None = None,
           progress: bool = True, dask: str | None = None) -> pd.DataFrame:
     """Run every combination of ``grid`` ({"TABLE.KEY": [values]}) of ``sc``.
@@ -435,20 +425,19 @@ def sweep(sc: Scenario, grid: dict, out, jobs: int = 1, only: str | None = None,
     workers must see ``out`` at the same path and have this package
     installed).  DEM packings are made first, once per distinct
     :meth:`dem.BiaxialConfig.packing_key` (in ``out/packings/``), and shared.
-    A variant that fails (or whose packing failed) is recorded with its
-    message and the others go on.  Writes and returns ``out/sweep.csv``: one
+    A variant that fails (or whose packing failed, or whose worker process
+    dies: :mod:`compare.workbench._tasks`) is recorded with its message and
+    the others go on.  Writes and returns ``out/sweep.csv``: one
     row per variant and score (variant, status, the swept parameters, then
     the :data:`compare.SCORE_COLUMNS`; a failed or model-only variant has one
     row with its status); the same table whichever executor ran it.
     """
-    if int(jobs) != jobs or jobs < 1:
-        raise ValueError(f"jobs = {jobs!r}; expected an integer >= 1")
     check_sides(sc, only)
     out = Path(out)
     variants = _variants(sc, grid)  # every variant is validated before any run
     keys = {tag: json.dumps(v.dem.packing_key(), sort_keys=True) if v.dem is not None else None
             for tag, _, v in variants}
-    with _executor(int(jobs), dask) as submit:
+    with executor(jobs, dask) as tasks:
         out.mkdir(parents=True, exist_ok=True)
         packings: dict[str, str] = {}        # packing key -> path
         packing_failed: dict[str, str] = {}  # packing key -> status of its variants
@@ -458,16 +447,16 @@ def sweep(sc: Scenario, grid: dict, out, jobs: int = 1, only: str | None = None,
                 if keys[tag] is not None and keys[tag] not in made:
                     path = out / "packings" / f"packing_{len(made):03d}.npz"
                     path.parent.mkdir(exist_ok=True)
-                    made[keys[tag]] = submit(_make_packing, v.dem, str(path))
+                    made[keys[tag]] = tasks.submit(_make_packing, v.dem, str(path))
             for key, fut in tqdm(made.items(), desc="packings", disable=not progress):
                 try:
-                    packings[key] = fut.result()
+                    packings[key] = tasks.result(fut)
                 except Exception as err:  # recorded for the variants that need it
-                    packing_failed[key] = f"{_failure(err)} (packing)"
+                    packing_failed[key] = f"{failure(err)} (packing)"
         futures = []
         for tag, combo, v in variants:
             fut = (None if keys[tag] in packing_failed else
-                   submit(_sweep_one, v.tables, v.name, str(out / tag), only,
+                   tasks.submit(_sweep_one, v.tables, v.name, str(out / tag), only,
                           packings.get(keys[tag])))
             futures.append((tag, combo, fut))
         rows = []
@@ -476,9 +465,9 @@ def sweep(sc: Scenario, grid: dict, out, jobs: int = 1, only: str | None = None,
                 scores, status = pd.DataFrame(), packing_failed[keys[tag]]
             else:
                 try:
-                    scores, status = fut.result(), "ok"
+                    scores, status = tasks.result(fut), "ok"
                 except Exception as err:  # one failed variant must not lose the others
-                    scores, status = pd.DataFrame(), _failure(err)
+                    scores, status = pd.DataFrame(), failure(err)
             head = {"variant": tag, "status": status, **combo}
             if len(scores):
                 rows.append(scores.assign(**head))
