@@ -183,7 +183,7 @@ def test_version_and_help_show_examples_and_run_times(capsys):
         mpdem(["--version"])
     assert ex.value.code == 0
     assert re.fullmatch(r"mpdem \d+\.\d+\.\d+\n", capsys.readouterr().out)
-    for argv in ([], ["run"], ["report"], ["show"], ["sweep"], ["list"]):
+    for argv in ([], ["run"], ["report"], ["show"], ["sweep"], ["ensemble"], ["list"]):
         with pytest.raises(SystemExit):
             mpdem(argv + ["--help"])
         text = capsys.readouterr().out

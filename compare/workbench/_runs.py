@@ -380,10 +380,10 @@ def _variants(sc: Scenario, grid: dict) -> list[tuple[str, dict, Scenario]]:
     for key in grid:
         table, _, field = key.partition(".")
         if not field or table not in continuum.SCENARIO_TABLES:
-            raise ValueError(f"sweep parameter {key!r}: expected TABLE.KEY with TABLE one of "
+            raise ValueError(f"parameter {key!r}: expected TABLE.KEY with TABLE one of "
                              f"{', '.join(continuum.SCENARIO_TABLES)}")
         if not grid[key]:
-            raise ValueError(f"sweep parameter {key!r} has no values")
+            raise ValueError(f"parameter {key!r} has no values")
     out = []
     keys = list(grid)
     for k, values in enumerate(itertools.product(*(grid[key] for key in keys))):
