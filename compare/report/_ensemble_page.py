@@ -25,6 +25,7 @@ from ._page import _CSS, _provenance_html, format_path_scores
 __all__ = ["fig_ensemble_path", "format_ensemble_scores", "write_ensemble_report"]
 
 _VERDICT_CLASS = {VERDICTS[0]: "pass", VERDICTS[1]: "fail"}
+_VERDICT_CELL = ' class="verdict"'
 
 
 def fig_ensemble_path(path: pd.DataFrame, n_seeds: int, model_note: str):
@@ -103,7 +104,7 @@ def _scores_html(scores: pd.DataFrame) -> str:
     head = "".join(f"<th>{esc(c)}</th>" for c in f.columns)
     body = "".join(
         f'<tr class="{_VERDICT_CLASS.get(r["verdict"], "na")}">'
-        + "".join(f'<td{" class=verdict" if c == "verdict" else ""}>{esc(v)}</td>'
+        + "".join(f"<td{_VERDICT_CELL if c == 'verdict' else ''}>{esc(v)}</td>"
                   for c, v in r.items()) + "</tr>" for _, r in f.iterrows())
     legend = ("The ensemble mean scored as one run's path (z = |mean − model|/√(τ² + σ²) per "
               "snapshot, RMS over the snapshots before and after the peak of the mean q/p), σ "

@@ -162,7 +162,7 @@ def ensemble(scenario, seeds: int, out, jobs: int = 1, dask: str | None = None,
     with executor(jobs, dask) as tasks:
         out.mkdir(parents=True, exist_ok=True)
         log = run_log(out, log)
-        prov = provenance(None, argv)
+        prov = provenance(sc.path if sc.path is not None and sc.path.is_file() else None, argv)
         log(f"ensemble: {len(variants)} seeds of {sc.name}, {len(variants) - len(todo)} "
             f"already completed, {len(todo)} to run")
         model_from = None
