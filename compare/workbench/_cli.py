@@ -92,7 +92,7 @@ examples (times on a 2-core machine):
   mpdem sweep quick --set dem.seed=0,1,2,3 --dask tcp://scheduler:8786
                                   on a Dask cluster (pip install 'micropolar-dem[dask]')
   mpdem ensemble quick --seeds 5 --jobs 2
-                                  five seeds, mean and 95 % intervals, about 10 min
+                                  five seeds, mean and 95 % intervals, two at a time
   mpdem diff runs/quick runs/quick-mu03
                                   two runs side by side, B − A (instant)
   mpdem export runs/quick --format vtk
@@ -138,12 +138,12 @@ _HELP = {
               "                                  workers must see --out at the same path\n"),
     "ensemble": ("K paired runs differing in the DEM's seed: mean, spread, confidence intervals",
                  "  mpdem ensemble quick --seeds 5 --jobs 2\n"
-                 "                                  5 seeds of 1000 disks, about 10 min\n"
+                 "                                  5 seeds of 1000 disks, two at a time\n"
                  "  mpdem ensemble quick --seeds 5 --jobs 2\n"
                  "                                  again: the completed seeds are kept, the\n"
                  "                                  others resumed (seconds if all are completed)\n"
-                 "  mpdem ensemble like-for-like --seeds 3 --set dem.n_particles=1000 --jobs 2\n"
-                 "                                  calibrated: each seed its own model\n"
+                 "  mpdem ensemble like-for-like --seeds 3 --jobs 2\n"
+                 "                                  2000 disks, calibrated: each seed its own model\n"
                  "  mpdem ensemble quick --seeds 8 --dask tcp://scheduler:8786\n"
                  "                                  workers must see --out at the same path\n"),
     "diff": ("two runs' path measures, scores and shares side by side, B − A",
