@@ -15,8 +15,11 @@ __citation__ = _citation.CITATION
 
 from ._contact import (GS_MINUS, GS_PLUS, MODE_NAMES, MS, NC, contact_density, contact_forces,
                        contact_law, directions, initial_normal_force)
-from ._params import (NU_RANGE, ModelParams, a_factor, coordination_number, da_factor_dnu,
-                      paper_params)
+from ._params import (COORDINATION_LAWS, NU_RANGE, ModelParams, a_factor, coordination_number,
+                      da_factor_dnu, dcoordination_number_dnu, paper_params)
+from ._jamming import (JAMMING_FIT, jamming_coordination, jamming_dcoordination_dnu,
+                       jamming_nu_range)
+from ._coordination import Coordination, coordination_law
 from ._regions import Regions, regions, transition_angles
 from ._stress import StressState, stress
 from ._appendix import coefficients
@@ -36,7 +39,9 @@ from ._figures import (MODE_COLOURS, fig5_thickness, fig6_contact_modes, fig7_no
                        fig9_rotation, paper_figures)
 
 __all__ = ["ModelParams", "paper_params", "coordination_number", "a_factor", "da_factor_dnu",
-           "NU_RANGE", "contact_density", "contact_forces", "contact_law", "initial_normal_force", "directions", "regions", "Regions", "transition_angles",
+           "dcoordination_number_dnu", "NU_RANGE", "COORDINATION_LAWS", "JAMMING_FIT",
+           "jamming_coordination", "jamming_dcoordination_dnu", "jamming_nu_range",
+           "Coordination", "coordination_law", "contact_density", "contact_forces", "contact_law", "initial_normal_force", "directions", "regions", "Regions", "transition_angles",
            "stress", "StressState", "tangent", "Tangent", "NC", "MS", "GS_PLUS", "GS_MINUS", "MODE_NAMES",
            # section 3: band mathematics and the biaxial test
            "biaxial", "BiaxialResult", "BiaxialSettings", "CoreMaterial", "void_ratio",

@@ -42,6 +42,7 @@ import pandas as pd
 from ._band_stage import band_stage
 from ._biaxial_result import BiaxialResult
 from ._contact import MODE_NAMES, contact_forces
+from ._coordination import coordination_law
 from ._homogeneous import Homogeneous, homogeneous_path, locate_bifurcation
 from ._regions import regions
 from ._stress import active_contacts
@@ -61,12 +62,14 @@ class CoreMaterial:
     ``evaluate(eps, kappa, nu)`` returns the core's ``Tangent`` (sigma,
     couple, L, K, G, H, dsigma_dnu, dcouple_dnu, regions); the number of
     calls is counted in ``n_tangent``.  Any object with the
-    same ``evaluate`` (and, for the stage data, ``forces``/``regions_frame``)
-    can be passed to :func:`biaxial` as ``material=`` (tests use toy laws).
+    same ``evaluate`` (and, for the homogeneous history, ``mode_widths``,
+    ``n_active`` and ``coordination_number``; for the stage data,
+    ``forces``/``regions_frame``) can be passed to :func:`biaxial` as ``material=`` (tests use toy laws).
     """
 
     def __init__(self, params):
         self.params = params
+        self.law = coordination_law(params)
         self.n_tangent = 0
 
     def evaluate(self, eps, kappa, nu):
@@ -77,6 +80,10 @@ class CoreMaterial:
         """Widths (rad) of NC, MS, GS+, GS− and N_active of an evaluated state."""
         w = state.regions.mode_widths()
         return w
+
+    def coordination_number(self, nu):
+        """N(ν) of the coordination law of the parameters (2.16 or the jamming law)."""
+        return self.law.n(nu)
 
     def n_active(self, state, nu):
         """Active contacts per particle ∫Φ over the contact regions."""

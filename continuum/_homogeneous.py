@@ -22,7 +22,6 @@ import numpy as np
 import pandas as pd
 
 from . import _band
-from ._params import coordination_number
 from ._void_ratio import void_ratio, void_ratio_gradient
 
 __all__ = ["Homogeneous", "HomogeneousPath", "effective_blocks", "homogeneous_path",
@@ -122,7 +121,9 @@ class HomogeneousPath:
 
 def homogeneous_path(mat, hom: Homogeneous, s, theta, user_th) -> HomogeneousPath:
     """Increments of ε22 by ``s.d_eps22`` from 0 until the onset of the band that
-    is followed, ``s.eps22_limit`` or ν leaving the range of (2.16).
+    is followed, ``s.eps22_limit`` or ν leaving the range of the coordination
+    law (N of (2.16) outside [0, 6], or the jamming law unjammed or above 6:
+    :func:`continuum.coordination_law`).
 
     ``theta`` (rad): the band-angle grid scanned for the critical angle;
     ``user_th`` (rad): the fixed band angle, or None (the band forms at the
@@ -153,7 +154,7 @@ def homogeneous_path(mat, hom: Homogeneous, s, theta, user_th) -> HomogeneousPat
             guess = e11
         try:
             e11_new, nu, st, dnu = hom.solve(e22, guess)
-        except ValueError as exc:   # ν left the range of (2.16): 0 ≤ N ≤ 6
+        except ValueError as exc:   # ν left the range of the coordination law
             stop_reason = f"void ratio out of range at eps22 = {e22:.4g}: {exc}"
             break
         e11 = e11_new
@@ -212,16 +213,12 @@ def _history_row(mat, e11, e22, nu, st, s, ind, thm, ind_u):
     row = {"eps11": e11, "eps22": e22, "sigma11": float(sig[0, 0]), "sigma22": float(sig[1, 1]),
            "sigma22_over_sigma11": float(sig[1, 1] / sig[0, 0]),
            "q_over_p": float((sig[0, 0] - sig[1, 1]) / (-sig[0, 0] - sig[1, 1])),
-           "nu": nu, "N": _coord(nu), "N_active": float(mat.n_active(st, nu)),
+           "nu": nu, "N": float(mat.coordination_number(nu)), "N_active": float(mat.n_active(st, nu)),
            "width_NC_deg": w[0], "width_MS_deg": w[1], "width_GSp_deg": w[2], "width_GSm_deg": w[3],
            "indicator": np.nan if ind is None else ind,
            "theta_min_deg": np.nan if thm is None else math.degrees(thm),
            "indicator_band_angle": np.nan if ind_u is None else ind_u}
     return row
-
-
-def _coord(nu):
-    return float(coordination_number(nu))
 
 
 def _refine(hom, history, bracket, theta, user_th, s):

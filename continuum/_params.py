@@ -1,5 +1,9 @@
 """Model parameters of the paper and the void-ratio relations (2.15)–(2.16).
 
+The coordination law the model uses (ModelParams ``coordination``: (2.16)
+or the jamming law of :mod:`continuum._jamming`) is given, with a(ν) of
+(2.15) and the derivatives, by :func:`continuum.coordination_law`.
+
 Units (SI, plane problem, per unit thickness as in the paper): lengths in m,
 contact forces in N, stiffnesses kn, kt in N/m, rolling stiffnesses k_gs,
 k_ms in N·m (M = 2 k R κ·n is a moment, κ in 1/m), stress in N/m, couple
@@ -13,8 +17,10 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
+from ._jamming import JAMMING_FIT, jamming_nu_range
+
 __all__ = ["ModelParams", "paper_params", "coordination_number", "a_factor", "da_factor_dnu",
-           "NU_RANGE"]
+           "dcoordination_number_dnu", "NU_RANGE", "COORDINATION_LAWS"]
 
 _SQ3PI = math.pi * math.sqrt(3.0)
 _DEN = 6.0 - _SQ3PI          # 6 − π√3
@@ -52,8 +58,21 @@ def da_factor_dnu(R):
     return -_C36 / (_DEN * 2.0 * math.pi * R)
 
 
+def dcoordination_number_dnu(nu):
+    """dN/dν of (2.16), −π²/((6 − π√3)(1 − ν)²), dimensionless.
+
+    >>> round(float(dcoordination_number_dnu(0.2)), 6)
+    -27.606882
+    """
+    nu = np.asarray(nu, dtype=float)
+    return -math.pi**2 / (_DEN * (1.0 - nu) ** 2)
+
+
 #: Void ratios for which 0 ≤ N(ν) ≤ 6 (the range the paper allows for (2.16)).
 NU_RANGE = (1.0 - math.pi**2 / (_C36 - 6.0 * _DEN), 1.0 - math.pi**2 / _C36)
+#: the values of ModelParams ``coordination``: N(ν) of (2.16), or the
+#: jamming law Z_c + z0 (1 − ν − φ_c)^β (:mod:`continuum._jamming`)
+COORDINATION_LAWS = ("paper", "jamming")
 
 
 @dataclass(frozen=True)
@@ -70,8 +89,10 @@ class ModelParams:
     R : float, m
         Particle radius (> 0).
     nu0 : float
-        Initial void ratio ν0, void area / total area (a porosity), with
-        N(ν0) of (2.16) in [0, 6], i.e. in NU_RANGE = [0.0931, 0.3066].
+        Initial void ratio ν0, void area / total area (a porosity), in the
+        range of the coordination law: for (2.16) N(ν0) in [0, 6], i.e. in
+        NU_RANGE = [0.0931, 0.3066]; for the jamming law
+        max(0, 1 − φ_6) ≤ ν0 < 1 − phi_c (:attr:`nu_range`).
     chi : float
         Initial contact anisotropy χ of Φ (1.3), 0 ≤ χ ≤ 1.
     chi_star : float
@@ -100,6 +121,24 @@ class ModelParams:
         Tangential affinity factor α_t of the non-affine closure, > 0
         (default 1: the paper's model exactly).  The contacts move by
         Δu^t = α_t 2R(ε_qr n_r t_q − R n_φ κ_φ) instead of (2.6).
+    coordination : {"paper", "jamming"}
+        Coordination law N(ν) in Φ (1.3) and a(ν) (2.15).  ``paper``
+        (default): (2.16), the paper's model exactly.  ``jamming``:
+        N = z_c + z0 (1 − ν − phi_c)^beta above jamming, ν the true void
+        fraction; the model is not defined below phi_c (the homogeneous stage
+        stops there) nor where N > 6 (docs/findings.md, "A jamming
+        coordination law").
+    z_c : float
+        Coordination number of the jamming law at phi_c, 0 ≤ z_c < 6 (the
+        isostatic 4 of frictionless disks; default: the fit to the DEM).
+    z0 : float
+        Prefactor z0 of the jamming law, > 0 (default: the fit to the DEM).
+    phi_c : float
+        Jamming packing fraction φ_c of the jamming law, 0 < phi_c < 1
+        (default: the fit to the DEM).
+    beta : float
+        Exponent β of the jamming law, 0 < beta ≤ 3 (1/2 for frictionless
+        disks; default: the fit to the DEM).
     """
 
     R: float
@@ -116,9 +155,19 @@ class ModelParams:
     m_angle: float
     alpha_n: float = 1.0
     alpha_t: float = 1.0
+    coordination: str = "paper"
+    z_c: float = JAMMING_FIT["z_c"]
+    z0: float = JAMMING_FIT["z0"]
+    phi_c: float = JAMMING_FIT["phi_c"]
+    beta: float = JAMMING_FIT["beta"]
 
     def __post_init__(self):
+        if self.coordination not in COORDINATION_LAWS:
+            raise ValueError(f"coordination = {self.coordination!r}; expected one of "
+                             f"{list(COORDINATION_LAWS)}")
         for f in fields(self):
+            if f.name == "coordination":
+                continue
             v = getattr(self, f.name)
             if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
                 raise ValueError(f"{f.name} = {v!r}; expected a real number")
@@ -137,9 +186,28 @@ class ModelParams:
         _check("alpha_t", self.alpha_t, self.alpha_t > 0, "alpha_t > 0 (1: affine, eq. 2.6)")
         _check("f_initial", self.f_initial, self.f_initial <= 0,
                "f_initial ≤ 0 (N, compression negative)")
-        lo, hi = NU_RANGE   # 0 ≤ N(ν0) ≤ 6 of (2.16); N decreases with ν
-        _check("nu0", self.nu0, self.nu0 >= lo, f"nu0 ≥ {lo:.6f} (N(nu0) ≤ 6, eq. 2.16)")
-        _check("nu0", self.nu0, self.nu0 <= hi, f"nu0 ≤ {hi:.6f} (N(nu0) ≥ 0, eq. 2.16)")
+        _check("z_c", self.z_c, 0 <= self.z_c < 6, "0 ≤ z_c < 6 (contacts per particle at phi_c)")
+        _check("z0", self.z0, self.z0 > 0, "z0 > 0")
+        _check("phi_c", self.phi_c, 0 < self.phi_c < 1, "0 < phi_c < 1 (a packing fraction)")
+        _check("beta", self.beta, 0 < self.beta <= 3, "0 < beta ≤ 3")
+        lo, hi = self.nu_range   # N decreases with ν under both laws
+        if self.coordination == "paper":   # 0 ≤ N(ν0) ≤ 6 of (2.16)
+            _check("nu0", self.nu0, self.nu0 >= lo, f"nu0 ≥ {lo:.6f} (N(nu0) ≤ 6, eq. 2.16)")
+            _check("nu0", self.nu0, self.nu0 <= hi, f"nu0 ≤ {hi:.6f} (N(nu0) ≥ 0, eq. 2.16)")
+        else:
+            _check("nu0", self.nu0, self.nu0 >= lo,
+                   f"nu0 ≥ {lo:.6f} (N(nu0) ≤ 6, the jamming law)")
+            _check("nu0", self.nu0, self.nu0 < hi,
+                   f"nu0 < {hi:.6f} = 1 − phi_c (jammed, the jamming law)")
+
+    @property
+    def nu_range(self) -> tuple[float, float]:
+        """(lo, hi): the void ratios where the coordination law is defined:
+        (2.16) lo ≤ ν ≤ hi, :data:`NU_RANGE`; the jamming law lo ≤ ν < hi = 1 −
+        phi_c (:func:`continuum.jamming_nu_range`)."""
+        if self.coordination == "paper":
+            return NU_RANGE
+        return jamming_nu_range(self.z_c, self.z0, self.phi_c, self.beta)
 
     @property
     def m(self) -> np.ndarray:
@@ -186,7 +254,9 @@ def paper_params(**overrides) -> ModelParams:
 
     χ = χ* = 0, m = (0, 1) (m_angle = π/2), ν0 = 0.2, φ = 0,
     f_initial = −R kn/20, kn = kt = 4e7 N/m, R = 0.005 m, and the affine
-    kinematics of (2.4), (2.6): alpha_n = alpha_t = 1.
+    kinematics of (2.4), (2.6): alpha_n = alpha_t = 1, and the coordination
+    number of (2.16): coordination = "paper" (the jamming law's z_c, z0,
+    phi_c, beta at their defaults, unused).
 
     The paper does not state μ, k_GS or k_MS. Defaults here: μ = 0.5,
     k_gs = k_ms = R² kt / 4 (= 250 N·m), chosen as a moderate rolling stiffness
@@ -203,7 +273,8 @@ def paper_params(**overrides) -> ModelParams:
     kt = overrides.get("kt", 4e7)
     base = dict(R=R, nu0=0.2, chi=0.0, chi_star=0.0, phi=0.0, f_initial=-R * kn / 20.0,
                 kn=kn, kt=kt, mu=0.5, k_gs=R**2 * kt / 4.0, k_ms=R**2 * kt / 4.0,
-                m_angle=math.pi / 2, alpha_n=1.0, alpha_t=1.0)
+                m_angle=math.pi / 2, alpha_n=1.0, alpha_t=1.0, coordination="paper",
+                **JAMMING_FIT)
     unknown = set(overrides) - set(base)
     if unknown:
         raise ValueError(f"unknown parameter(s) {sorted(unknown)}; allowed: {sorted(base)}")

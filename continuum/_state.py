@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._params import NU_RANGE, ModelParams
+from ._coordination import coordination_law
+from ._params import ModelParams
 
 __all__ = ["as_state", "as_strain"]
 
@@ -31,10 +32,11 @@ def as_strain(p: ModelParams, eps, kappa):
 def as_state(p: ModelParams, eps, kappa, nu, n_given: bool = False):
     """Validate and broadcast (eps (..., 2, 2), kappa (..., 2), nu (...)).
 
-    nu=None means p.nu0.  ν must lie where 0 ≤ N(ν) ≤ 6 of (2.16)
-    (:data:`NU_RANGE`), or, with ``n_given`` (the coordination number is
-    given, not read from ν through (2.16)), in [0, 1).  Raises ValueError
-    naming the argument.
+    nu=None means p.nu0.  ν must lie in the range of the coordination law
+    of ``p`` (:func:`continuum.coordination_law`: 0 ≤ N(ν) ≤ 6 of (2.16),
+    :data:`NU_RANGE`; or jammed for the jamming law), or, with ``n_given``
+    (the coordination number is given, not read from ν), in [0, 1).
+    Raises ValueError naming the argument.
     """
     eps, kappa = as_strain(p, eps, kappa)
     nu = np.asarray(p.nu0 if nu is None else nu, dtype=float)
@@ -46,11 +48,10 @@ def as_state(p: ModelParams, eps, kappa, nu, n_given: bool = False):
             raise ValueError(f"nu = {bad!r} is out of range; allowed 0 ≤ nu < 1 "
                              "(a void fraction; the coordination number is given)")
     else:
-        lo, hi = NU_RANGE
-        if np.any((nu < lo) | (nu > hi)):
-            bad = float(nu.min() if np.any(nu < lo) else nu.max())
-            raise ValueError(f"nu = {bad!r} is out of range; "
-                             f"allowed {lo:.6f} ≤ nu ≤ {hi:.6f} (0 ≤ N(nu) ≤ 6, eq. 2.16)")
+        law = coordination_law(p)
+        if np.any(law.out_of_range(nu)):
+            bad = float(nu.min() if np.any(nu < law.nu_range[0]) else nu.max())
+            raise ValueError(f"nu = {bad!r} is out of range; allowed {law.range_text()}")
     shape = np.broadcast_shapes(eps.shape[:-2], kappa.shape[:-1], nu.shape)
     return (np.broadcast_to(eps, shape + (2, 2)), np.broadcast_to(kappa, shape + (2,)),
             np.broadcast_to(nu, shape))

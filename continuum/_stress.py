@@ -17,7 +17,8 @@ import numpy as np
 
 from ._appendix import coefficients
 from ._contact import NC, contact_density, contact_laws, directions
-from ._params import ModelParams, a_factor, coordination_number
+from ._coordination import coordination_law
+from ._params import ModelParams
 from ._regions import Regions, mode_regions
 from ._state import as_state
 from ._tensors import EPS
@@ -47,7 +48,9 @@ def stress(params: ModelParams, eps, kappa, nu=None, method: str = "closed",
            coordination=None) -> StressState:
     """σ and μ of the model for strain ε_qr (eps[..., q, r]) and curvature κ (1/m).
 
-    ``coordination`` None: N(ν) of (2.16) in Φ (1.3) and a(ν) (2.15); a
+    ``coordination`` None: N(ν) of the law of ``params`` (its
+    ``coordination``: (2.16) or the jamming law; :func:`continuum.coordination_law`)
+    in Φ (1.3) and a(ν) (2.15); a
     number (or array broadcast with ν): that N instead, in Φ and in
     a = (1 − ν) N/(2πR) (a scalar factor: σ, μ and n_active scale with it,
     no ratio changes); ν then needs only 0 ≤ ν < 1, not the range of (2.16).
@@ -61,7 +64,7 @@ def stress(params: ModelParams, eps, kappa, nu=None, method: str = "closed",
     eps, kappa, nu = as_state(p, eps, kappa, nu, n_given=coordination is not None)
     reg = mode_regions(p, eps, kappa)
     if coordination is None:
-        a = a_factor(nu, p.R)
+        a = coordination_law(p).a(nu)
     else:
         coordination = np.asarray(coordination, dtype=float)
         a = (1.0 - nu) * coordination / (2.0 * np.pi * p.R)
@@ -76,10 +79,10 @@ def stress(params: ModelParams, eps, kappa, nu=None, method: str = "closed",
 
 def active_contacts(p: ModelParams, reg: Regions, nu, coordination=None):
     """∫Φ dθ over the contact regions, N/(2π) Σ [(y − x) + χ/2 (sin 2y − sin 2x)],
-    N = N(ν) of (2.16) or ``coordination``."""
+    N = N(ν) of the law of ``p`` (:func:`continuum.coordination_law`) or ``coordination``."""
     lo, hi = reg.lower, reg.upper
     part = (hi - lo) + 0.5 * p.chi * (np.sin(2 * hi) - np.sin(2 * lo))
-    n = coordination_number(nu) if coordination is None else coordination
+    n = coordination_law(p).n(nu) if coordination is None else coordination
     return n / (2 * np.pi) * np.where(reg.modes != NC, part, 0.0).sum(-1)
 
 

@@ -21,7 +21,8 @@ import numpy as np
 
 from ._appendix import coefficients
 from ._contact import GS_PLUS, NC, directions, eval_harmonics
-from ._params import ModelParams, a_factor, da_factor_dnu
+from ._coordination import coordination_law
+from ._params import ModelParams
 from ._regions import Regions, mode_regions
 from ._state import as_state
 from ._stress import closed_form
@@ -64,12 +65,13 @@ def tangent(params: ModelParams, eps, kappa, nu=None) -> Tangent:
     p = params
     eps, kappa, nu = as_state(p, eps, kappa, nu)
     reg = mode_regions(p, eps, kappa)
-    a = a_factor(nu, p.R)
+    law = coordination_law(p)    # (2.16) or the jamming law: N(ν) and a(ν) of (2.15)
+    a = law.a(nu)
     c = coefficients(p, reg.bounds, reg.modes)
     L = c.Q + np.einsum("ae,...bl->...abel", DELTA, c.R) + c.S
     G_bnd, H_bnd = _boundary_terms(p, eps, kappa, reg)
     sigma, couple = closed_form(c, eps, kappa, a)
-    ratio = da_factor_dnu(p.R) / a
+    ratio = law.da_dnu(nu) / a
     a4, a3, a2 = a[..., None, None, None, None], a[..., None, None, None], a[..., None, None]
     return Tangent(L=a4 * L, K=a3 * c.U, G=a3 * (c.Gc + G_bnd), H=a2 * (c.T + H_bnd),
                    dsigma_dnu=ratio[..., None, None] * sigma,

@@ -1,0 +1,236 @@
+"""The jamming coordination law Z(φ) = Z_c + z0 (φ − φ_c)^β fitted to a
+series of frictionless spring-law DEM packings (issue #16 item 1).
+
+    python scripts/jamming_fit.py run [--n 1000] [--packings DIR]
+        compacts the series (:data:`KAPPAS` × :data:`SEEDS`, N disks,
+        friction 0, spring law, kn = kt = 4e7 N/m, the confining pressure
+        p = kn/κ), measures each packing (:func:`measure_packing`), writes
+        docs/data/jamming_series.csv, then does ``fit``.  ``--packings``
+        keeps the packings there (and reuses them).
+    python scripts/jamming_fit.py fit
+        fits Z_mech(φ) of docs/data/jamming_series.csv (:func:`fit_series`),
+        writes docs/data/jamming_fit.json and docs/figures/jamming_fit.png
+        (the data, the fit, (2.16)) and prints the fit.
+
+The measures are compare's, on the interior of the packing (2 mean
+diameters from the compaction walls, :data:`compare.DEFAULT_EXCLUDE`):
+φ = 1 − ν_true (the area outside the union of the disks over the power
+cells, :func:`compare.void_fraction`), Z (compressive disk–disk contacts
+per interior disk) and Z_mech with its rattlers (Thornton's: disks with 0
+or 1 contact, :func:`compare.fabric`).  docs/findings.md, "A jamming
+coordination law", states the result.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import curve_fit
+from scipy.spatial import cKDTree
+
+import compare
+import continuum
+import dem
+
+REPO = Path(__file__).resolve().parents[1]
+SERIES_CSV = REPO / "docs" / "data" / "jamming_series.csv"
+FIT_JSON = REPO / "docs" / "data" / "jamming_fit.json"
+FIGURE = REPO / "docs" / "figures" / "jamming_fit.png"
+
+#: stiffness numbers κ = kn/p of the series (p = KN/κ) and the seeds of each
+KAPPAS = (20.0, 46.0, 100.0, 220.0, 460.0, 1000.0)
+SEEDS = (0, 1, 2)
+KN = 4.0e7  # N/m, kn = kt (the paper's)
+#: the columns of docs/data/jamming_series.csv
+SERIES_COLUMNS = ("kappa", "seed", "n_particles", "confining_pressure", "phi", "nu_true",
+                  "nu_true_se", "nu", "nu_box", "n_region", "Z", "Z_mech", "rattler_fraction",
+                  "delta_mean_over_R", "cpu_s")
+#: the literature: 2D frictionless disks (O'Hern, Silbert, Liu & Nagel,
+#: PRE 68, 011306 (2003)): isostatic Z_c = 2d, φ_c ≈ 0.84, Z − Z_c ∝ (φ − φ_c)^½
+LITERATURE = {"z_c": 4.0, "phi_c": 0.84, "beta": 0.5}
+#: start of the least-squares iteration (z_c, z0, phi_c, beta)
+P0 = (4.0, 3.5, 0.84, 0.5)
+
+
+def series_config(kappa: float, seed: int, n: int) -> dem.BiaxialConfig:
+    """The packing of one point of the series: frictionless compaction under
+    the spring law at κ = kn/p (p = KN/κ, N/m)."""
+    return dem.BiaxialConfig(n_particles=n, contact_law="spring", kn=KN, kt=KN, friction=0.0,
+                             compaction_friction=0.0, platen_friction=0.0, rolling="none",
+                             confining_pressure=KN / kappa, seed=seed)
+
+
+def packing_snapshot(packing: dem.Packing, kn: float) -> dem.Snapshot:
+    """The packing as a :class:`dem.Snapshot` at rest under the spring law:
+    every overlapping pair (δ = r_i + r_j − |x_j − x_i| > 0) is a contact of
+    f_n = −kn δ (N; the dashpot is zero at rest, f_t = 0 without friction),
+    normal n from i to j, contact point x_i + (r_i − δ/2) n; a disk crossing a
+    compaction wall touches it (kind ``wall_left``, ``wall_right``,
+    ``platen_bottom``, ``platen_top``; its ``boundary`` holds the walls'
+    inner surfaces x_left, x_right, y_bottom, y_top, m, and the area)."""
+    r, x = packing.radii, packing.positions
+    n = r.size
+    pairs = cKDTree(x).query_pairs(2.0 * float(r.max()), output_type="ndarray")
+    i, j = pairs[:, 0], pairs[:, 1]
+    d = x[j] - x[i]
+    dist = np.hypot(d[:, 0], d[:, 1])
+    delta = r[i] + r[j] - dist
+    keep = delta > 0
+    i, j, d, dist, delta = i[keep], j[keep], d[keep], dist[keep], delta[keep]
+    nvec = d / dist[:, None]
+    cpt = x[i] + (r[i] - 0.5 * delta)[:, None] * nvec
+    xl, xr, yb, yt = (float(v) for v in packing.box)
+    walls = []   # (boundary id, axis, surface, outward sign)
+    for name, axis, surf, sign in (("wall_left", 0, xl, -1), ("wall_right", 0, xr, 1),
+                                   ("platen_bottom", 1, yb, -1), ("platen_top", 1, yt, 1)):
+        dw = r - sign * (surf - x[:, axis])
+        k = np.flatnonzero(dw > 0)
+        nw = np.zeros((k.size, 2))
+        nw[:, axis] = sign
+        walls.append((np.full(k.size, dem.BOUNDARY_IDS[name]), k, nw, dw[k]))
+    ci = np.concatenate([i] + [w[1] for w in walls])
+    cj = np.concatenate([j] + [w[0] for w in walls])
+    cn = np.concatenate([nvec] + [w[2] for w in walls])
+    cd = np.concatenate([delta] + [w[3] for w in walls])
+    cc = np.concatenate([cpt] + [x[w[1]] + (r[w[1]] - w[3])[:, None] * w[2] for w in walls])
+    particles = pd.DataFrame({"id": np.arange(n), "x": x[:, 0], "y": x[:, 1], "r": r,
+                              "angle": 0.0, "vx": 0.0, "vy": 0.0, "omega": 0.0})
+    contacts = pd.DataFrame({"i": ci, "j": cj, "cx": cc[:, 0], "cy": cc[:, 1], "nx": cn[:, 0],
+                             "ny": cn[:, 1], "fn": -kn * cd, "ft": 0.0, "delta": cd,
+                             "us": 0.0, "fn_dashpot": 0.0, "ft_dashpot": 0.0, "mr": 0.0})
+    boundary = {"x_left": xl, "x_right": xr, "y_bottom": yb, "y_top": yt,
+                "area": (xr - xl) * (yt - yb)}
+    return dem.Snapshot.from_frames(particles, contacts, boundary)
+
+
+def measure_packing(packing: dem.Packing, kn: float) -> dict:
+    """φ = 1 − ν_true, ν_true and its standard error, the nominal ν, the box
+    void fraction, the interior disk count, Z, Z_mech, the rattler fraction
+    (n0 + n1)/n_region of Thornton's Z_mech and the mean pair overlap ⟨δ⟩/R
+    of the interior of ``packing`` (:func:`packing_snapshot`)."""
+    snap = packing_snapshot(packing, kn)
+    sample = compare.dem_sample(snap)
+    vf = compare.void_fraction(sample)
+    fab = compare.fabric(sample)
+    delta = sample.snapshot.contacts.query("kind == 'particle'")["delta"].to_numpy()
+    return {"phi": 1.0 - vf.nu_true, "nu_true": vf.nu_true, "nu_true_se": vf.nu_true_se,
+            "nu": vf.nu, "nu_box": packing.void_fraction, "n_region": sample.n_particles,
+            "Z": fab.Z, "Z_mech": fab.Z_mech,
+            "rattler_fraction": (fab.n0 + fab.n1) / fab.n_particles,
+            "delta_mean_over_R": float(np.mean(delta) / np.mean(packing.radii))}
+
+
+def run_series(n: int, packings: Path | None = None) -> pd.DataFrame:
+    """Compact and measure every packing of the series; one row each
+    (:data:`SERIES_COLUMNS`; ``cpu_s`` the compaction's process time)."""
+    rows = []
+    for kappa in KAPPAS:
+        for seed in SEEDS:
+            cfg = series_config(kappa, seed, n)
+            path = None if packings is None else packings / f"k{kappa:g}_s{seed}_n{n}.npz"
+            t0 = time.process_time()
+            pk = dem.make_packing(cfg, path)
+            cpu = time.process_time() - t0
+            row = {"kappa": kappa, "seed": seed, "n_particles": n,
+                   "confining_pressure": cfg.confining_pressure, **measure_packing(pk, KN),
+                   "cpu_s": cpu}
+            print(f"kappa {kappa:6g} seed {seed}: phi {row['phi']:.4f}  Z {row['Z']:.3f}  "
+                  f"Z_mech {row['Z_mech']:.3f}  rattlers {row['rattler_fraction']:.3f}  "
+                  f"({cpu:.0f} s CPU)", flush=True)
+            rows.append(row)
+    return pd.DataFrame(rows, columns=list(SERIES_COLUMNS))
+
+
+def jamming_law(phi, z_c, z0, phi_c, beta):
+    """Z_c + z0 (φ − φ_c)^β for φ ≥ φ_c, Z_c below (the fit's model; the
+    model's law is :func:`continuum.jamming_coordination`)."""
+    return z_c + z0 * np.clip(np.asarray(phi, dtype=float) - phi_c, 0.0, None) ** beta
+
+
+def fit_series(table: pd.DataFrame) -> dict:
+    """Nonlinear least squares of Z_mech(φ) = Z_c + z0 (φ − φ_c)^β over the
+    packings of ``table`` (scipy.optimize.curve_fit from :data:`P0`,
+    unweighted); the values, their standard errors (√diag of the covariance
+    scaled by the residual variance), the correlations, the RMS residual
+    and the number of points."""
+    phi, z = table["phi"].to_numpy(float), table["Z_mech"].to_numpy(float)
+    names = ("z_c", "z0", "phi_c", "beta")
+    popt, pcov = curve_fit(jamming_law, phi, z, p0=P0,
+                           bounds=([0.0, 0.0, 0.5, 0.05], [6.0, 50.0, float(phi.min()), 3.0]))
+    se = np.sqrt(np.diag(pcov))
+    corr = pcov / np.outer(se, se)
+    resid = z - jamming_law(phi, *popt)
+    return {"values": dict(zip(names, map(float, popt))), "se": dict(zip(names, map(float, se))),
+            "correlation": {a: dict(zip(names, map(float, corr[k]))) for k, a in enumerate(names)},
+            "rms_residual": float(np.sqrt(np.mean(resid**2))), "n_points": int(phi.size),
+            "quantity": "Z_mech", "x": "phi = 1 - nu_true", "literature": LITERATURE,
+            "series": str(SERIES_CSV.relative_to(REPO))}
+
+
+def figure(table: pd.DataFrame, fit: dict, out: Path = FIGURE) -> None:
+    """The packings' Z and Z_mech against φ, the fit and (2.16)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    v = fit["values"]
+    phi = np.linspace(v["phi_c"], max(0.9, float(table["phi"].max()) + 0.01), 300)
+    fig, ax = plt.subplots(figsize=(6.0, 4.2))
+    ax.plot(table["phi"], table["Z_mech"], "o", ms=4, label="DEM $Z_{mech}$ (fitted)")
+    ax.plot(table["phi"], table["Z"], "x", ms=4, color="grey", label="DEM $Z$ (with rattlers)")
+    ax.plot(phi, jamming_law(phi, **v), "-",
+            label=(f"fit $Z_c + z_0(\\phi-\\phi_c)^\\beta$: $Z_c$={v['z_c']:.2f}, "
+                   f"$z_0$={v['z0']:.2f}, $\\phi_c$={v['phi_c']:.4f}, $\\beta$={v['beta']:.2f}"))
+    ax.plot(phi, continuum.coordination_number(1.0 - phi), "--", label="(2.16)")
+    ax.axhline(4.0, color="k", lw=0.5, ls=":")
+    ax.set_xlabel(r"$\phi = 1 - \nu_{true}$")
+    ax.set_ylabel("contacts per disk")
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(out, dpi=150)
+    plt.close(fig)
+
+
+def do_fit() -> dict:
+    """``fit``: the fit of the stored series, its JSON, its figure, printed."""
+    table = pd.read_csv(SERIES_CSV)
+    fit = fit_series(table)
+    FIT_JSON.write_text(json.dumps(fit, indent=2) + "\n", encoding="utf-8")
+    figure(table, fit)
+    for k in ("z_c", "z0", "phi_c", "beta"):
+        print(f"{k:6s} = {fit['values'][k]:.5f} ± {fit['se'][k]:.5f}")
+    print(f"RMS residual {fit['rms_residual']:.4f} over {fit['n_points']} packings; "
+          f"wrote {FIT_JSON.relative_to(REPO)}, {FIGURE.relative_to(REPO)}")
+    return fit
+
+
+def main(argv: list[str]) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    run = sub.add_parser("run", help="compact and measure the series, then fit")
+    run.add_argument("--n", type=int, default=1000, help="disks per packing (default 1000)")
+    run.add_argument("--packings", type=Path, default=None, help="keep the packings here")
+    sub.add_parser("fit", help="fit the stored series")
+    a = ap.parse_args(argv)
+    if a.cmd == "run":
+        if a.packings is not None:
+            a.packings.mkdir(parents=True, exist_ok=True)
+        t0 = time.process_time()
+        table = run_series(a.n, a.packings)
+        SERIES_CSV.parent.mkdir(parents=True, exist_ok=True)
+        table.to_csv(SERIES_CSV, index=False, float_format="%.10g")
+        print(f"series: {len(table)} packings, {time.process_time() - t0:.0f} s CPU; "
+              f"wrote {SERIES_CSV.relative_to(REPO)}")
+    do_fit()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
