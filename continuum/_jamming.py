@@ -24,7 +24,7 @@ __all__ = ["JAMMING_FIT", "jamming_coordination", "jamming_dcoordination_dnu",
 
 #: the fitted parameters (docs/data/jamming_fit.json, rounded as their
 #: standard errors allow): Z_c, z0, φ_c, β
-JAMMING_FIT = {"z_c": 4.0, "z0": 3.5, "phi_c": 0.84, "beta": 0.5}
+JAMMING_FIT = {"z_c": 3.9, "z0": 7.2, "phi_c": 0.834, "beta": 0.7}
 
 
 def jamming_coordination(nu, z_c, z0, phi_c, beta):

@@ -122,12 +122,12 @@ class ModelParams:
         (default 1: the paper's model exactly).  The contacts move by
         Δu^t = α_t 2R(ε_qr n_r t_q − R n_φ κ_φ) instead of (2.6).
     coordination : {"paper", "jamming"}
-        Coordination law N(ν) in Φ (1.3) and a(ν) (2.15).  ``paper``
-        (default): (2.16), the paper's model exactly.  ``jamming``:
-        N = z_c + z0 (1 − ν − phi_c)^beta above jamming, ν the true void
-        fraction; the model is not defined below phi_c (the homogeneous stage
-        stops there) nor where N > 6 (docs/findings.md, "A jamming
-        coordination law").
+        Coordination law N(ν) in Φ (1.3) and a(ν) (2.15): ``paper``, (2.16)
+        (the paper's model exactly); ``jamming``, N = z_c + z0 (1 − ν −
+        phi_c)^beta with ν the true void fraction, defined only jammed
+        (ν < 1 − phi_c: the homogeneous stage stops there) and for N ≤ 6.
+        The defaults of z_c, z0, phi_c, beta are the fit of docs/findings.md,
+        "A jamming coordination law".
     z_c : float
         Coordination number of the jamming law at phi_c, 0 ≤ z_c < 6 (the
         isostatic 4 of frictionless disks; default: the fit to the DEM).

@@ -56,7 +56,8 @@ SERIES_COLUMNS = ("kappa", "seed", "n_particles", "confining_pressure", "phi", "
 #: PRE 68, 011306 (2003)): isostatic Z_c = 2d, φ_c ≈ 0.84, Z − Z_c ∝ (φ − φ_c)^½
 LITERATURE = {"z_c": 4.0, "phi_c": 0.84, "beta": 0.5}
 #: start of the least-squares iteration (z_c, z0, phi_c, beta)
-P0 = (4.0, 3.5, 0.84, 0.5)
+P0 = (4.0, 3.5, 0.83, 0.5)
+NAMES = ("z_c", "z0", "phi_c", "beta")
 
 
 def series_config(kappa: float, seed: int, n: int) -> dem.BiaxialConfig:
@@ -149,27 +150,62 @@ def run_series(n: int, packings: Path | None = None) -> pd.DataFrame:
 
 
 def jamming_law(phi, z_c, z0, phi_c, beta):
-    """Z_c + z0 (φ − φ_c)^β for φ ≥ φ_c, Z_c below (the fit's model; the
-    model's law is :func:`continuum.jamming_coordination`)."""
-    return z_c + z0 * np.clip(np.asarray(phi, dtype=float) - phi_c, 0.0, None) ** beta
+    """Z(φ) of the model's jamming law (:func:`continuum.jamming_coordination`
+    at ν = 1 − φ; NaN below φ_c)."""
+    return continuum.jamming_coordination(1.0 - np.asarray(phi, dtype=float), z_c, z0, phi_c, beta)
 
 
-def fit_series(table: pd.DataFrame) -> dict:
+def round_to_se(value: float, se: float) -> float:
+    """``value`` rounded at the second significant digit of its standard
+    error ``se`` (3.896 ± 0.45 → 3.90; 0.83424 ± 0.0129 → 0.834).
+
+    >>> round_to_se(3.89606, 0.45006), round_to_se(0.834241, 0.012877)
+    (3.9, 0.834)
+    """
+    return round(value, 1 - math.floor(math.log10(se)))
+
+
+def fit_series(table: pd.DataFrame, fixed: dict | None = None) -> dict:
     """Nonlinear least squares of Z_mech(φ) = Z_c + z0 (φ − φ_c)^β over the
     packings of ``table`` (scipy.optimize.curve_fit from :data:`P0`,
-    unweighted); the values, their standard errors (√diag of the covariance
-    scaled by the residual variance), the correlations, the RMS residual
-    and the number of points."""
+    unweighted, φ_c bounded by the smallest φ of the series, where the law
+    is defined; ``fixed`` {name: value} holds parameters fixed): the values,
+    their standard errors (√diag of the covariance scaled by the residual
+    variance), the correlations, the RMS residual and the number of points;
+    without ``fixed`` also the values rounded by :func:`round_to_se` (the
+    defaults of the model's law, :data:`continuum.JAMMING_FIT`) and their
+    RMS residual."""
+    fixed = dict(fixed or {})
     phi, z = table["phi"].to_numpy(float), table["Z_mech"].to_numpy(float)
-    names = ("z_c", "z0", "phi_c", "beta")
-    popt, pcov = curve_fit(jamming_law, phi, z, p0=P0,
-                           bounds=([0.0, 0.0, 0.5, 0.05], [6.0, 50.0, float(phi.min()), 3.0]))
+    free = [k for k in NAMES if k not in fixed]
+    lo = {"z_c": 0.0, "z0": 0.0, "phi_c": 0.5, "beta": 0.05}
+    hi = {"z_c": 6.0, "z0": 50.0, "phi_c": float(phi.min()), "beta": 3.0}
+
+    def law(x, *p):
+        return jamming_law(x, **{**fixed, **dict(zip(free, p))})
+
+    popt, pcov = curve_fit(law, phi, z, p0=[dict(zip(NAMES, P0))[k] for k in free],
+                           bounds=([lo[k] for k in free], [hi[k] for k in free]))
     se = np.sqrt(np.diag(pcov))
     corr = pcov / np.outer(se, se)
-    resid = z - jamming_law(phi, *popt)
-    return {"values": dict(zip(names, map(float, popt))), "se": dict(zip(names, map(float, se))),
-            "correlation": {a: dict(zip(names, map(float, corr[k]))) for k, a in enumerate(names)},
-            "rms_residual": float(np.sqrt(np.mean(resid**2))), "n_points": int(phi.size),
+    values = {**fixed, **dict(zip(free, map(float, popt)))}
+    rms = float(np.sqrt(np.mean((z - jamming_law(phi, **values)) ** 2)))
+    out = {"values": {k: float(values[k]) for k in NAMES}, "se": dict(zip(free, map(float, se))),
+           "fixed": fixed,
+           "correlation": {a: dict(zip(free, map(float, corr[k]))) for k, a in enumerate(free)},
+           "rms_residual": rms, "n_points": int(phi.size)}
+    if not fixed:
+        rounded = {k: round_to_se(values[k], out["se"][k]) for k in NAMES}
+        out.update({"rounded": rounded, "rms_residual_rounded": float(
+            np.sqrt(np.mean((z - jamming_law(phi, **rounded)) ** 2)))})
+    return out
+
+
+def fits(table: pd.DataFrame) -> dict:
+    """The free fit (:func:`fit_series`) with what jamming_fit.json records
+    beside it: the fits with Z_c = 4 and with β = 1/2 held (the literature's)."""
+    return {**fit_series(table), "fit_z_c_4": fit_series(table, {"z_c": 4.0}),
+            "fit_beta_half": fit_series(table, {"beta": 0.5}),
             "quantity": "Z_mech", "x": "phi = 1 - nu_true", "literature": LITERATURE,
             "series": str(SERIES_CSV.relative_to(REPO))}
 
@@ -201,13 +237,18 @@ def figure(table: pd.DataFrame, fit: dict, out: Path = FIGURE) -> None:
 def do_fit() -> dict:
     """``fit``: the fit of the stored series, its JSON, its figure, printed."""
     table = pd.read_csv(SERIES_CSV)
-    fit = fit_series(table)
+    fit = fits(table)
     FIT_JSON.write_text(json.dumps(fit, indent=2) + "\n", encoding="utf-8")
     figure(table, fit)
-    for k in ("z_c", "z0", "phi_c", "beta"):
-        print(f"{k:6s} = {fit['values'][k]:.5f} ± {fit['se'][k]:.5f}")
-    print(f"RMS residual {fit['rms_residual']:.4f} over {fit['n_points']} packings; "
-          f"wrote {FIT_JSON.relative_to(REPO)}, {FIGURE.relative_to(REPO)}")
+    for k in NAMES:
+        print(f"{k:6s} = {fit['values'][k]:.5f} ± {fit['se'][k]:.5f}   "
+              f"(rounded: {fit['rounded'][k]:g})")
+    print(f"RMS residual {fit['rms_residual']:.4f} over {fit['n_points']} packings "
+          f"({fit['rms_residual_rounded']:.4f} with the rounded values)")
+    for name, f in (("Z_c = 4 held", fit["fit_z_c_4"]), ("beta = 1/2 held", fit["fit_beta_half"])):
+        print(f"{name}: " + ", ".join(f"{k} = {f['values'][k]:.4f} ± {f['se'][k]:.4f}"
+                                      for k in f["se"]) + f"; RMS {f['rms_residual']:.4f}")
+    print(f"wrote {FIT_JSON.relative_to(REPO)}, {FIGURE.relative_to(REPO)}")
     return fit
 
 

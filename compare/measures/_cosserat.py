@@ -372,7 +372,7 @@ def model_band_profiles(result, increment: int | None = None) -> pd.DataFrame:
     st = continuum.stress(params, eps, kap, nu)
     reg = mode_regions(params, eps, kap)
     t_roll = _t_roll(params, reg)
-    a = continuum.a_factor(nu, params.R)
+    a = continuum.coordination_law(params).a(nu)
     m_roll = a[:, None] * np.einsum("yap,yp->ya", t_roll, kap)
     sym = 0.5 * (dH + np.swapaxes(dH, 1, 2))
     omega = 0.5 * (dH[:, 1, 0] - dH[:, 0, 1])
@@ -402,7 +402,7 @@ def model_cosserat_modulus(result, increment: int | None = None) -> dict:
     params, p, eps, kap, nu, _, sn = _model_states(result, increment)
     c = int(np.argmin(np.abs(p["y"].to_numpy())))
     reg = mode_regions(params, eps[c], kap[c])
-    a = float(continuum.a_factor(nu[c], params.R))
+    a = float(continuum.coordination_law(params).a(nu[c]))
     full = coefficients(params, reg.bounds, reg.modes).T
     roll = _t_roll(params, reg)
     return {"modulus": a * float(sn @ full @ sn), "modulus_roll": a * float(sn @ roll @ sn),
@@ -415,12 +415,15 @@ def model_rolling_modulus(params, eps, nu: float, normal, coordination: float | 
     ``normal`` s (a band normal): T_roll the Appendix's T without its R²k^t
     term (:func:`_t_roll`, k_MS on the microslip and k_GS on the gross-slip
     directions of (2.11)–(2.12)), a(ν) = (1 − ν) N/(2πR) of (2.15) with
-    N = N(ν) of (2.16), or N = ``coordination`` (e.g. a DEM's Z) when given.
+    N = N(ν) of the parameters' law ((2.16) or the jamming law,
+    :func:`continuum.coordination_law`), or N = ``coordination`` (e.g. a
+    DEM's Z) when given.
     Isotropic and all in microslip: (1 − ν) N k_MS/π."""
     reg = continuum.regions(params, eps, np.zeros(2))
-    a = float(continuum.a_factor(nu, params.R))
+    law = continuum.coordination_law(params)
+    a = float(law.a(nu))
     if coordination is not None:
-        a *= float(coordination) / float(continuum.coordination_number(nu))
+        a *= float(coordination) / float(law.n(nu))
     s = np.asarray(normal, dtype=float)
     return a * float(s @ _t_roll(params, reg) @ s)
 
@@ -520,12 +523,11 @@ def _couple_stress(dem_run, params, dem_df, k1: int, band_roll=None) -> dict:
     at_z = model_rolling_modulus(params, eps, nu, normal, coordination=z)
     at_n = model_rolling_modulus(params, eps, nu, normal)
     # the directions the model keeps in contact at that strain (Φ-weighted)
-    active = float(continuum.stress(params, eps, np.zeros(2)).n_active
-                   / continuum.coordination_number(params.nu0))
+    law = continuum.coordination_law(params)
+    active = float(continuum.stress(params, eps, np.zeros(2)).n_active / law.n(params.nu0))
     at_active = model_rolling_modulus(params, eps, nu, normal, coordination=z / active)
     dem_law, model_law = dem_rolling_law(dem_run.config), model_rolling_law(params)
     affine = affine_rolling_modulus(s1, region_mask(s1), normal, dem_law)
-    lo, hi = continuum.NU_RANGE
     model = {"modulus_roll_at_z": at_z, "modulus_roll_at_n": at_n,
              "modulus_roll_at_z_over_p_d2": over(at_z), "modulus_roll_at_n_over_p_d2": over(at_n),
              "modulus_roll_at_active_z": at_active,
@@ -535,7 +537,7 @@ def _couple_stress(dem_run, params, dem_df, k1: int, band_roll=None) -> dict:
         model.update({"modulus_roll_band": band_roll, "modulus_roll_band_over_p_d2": over(band_roll)})
     return {"k1": int(k1), "p": p, "d": d, "p_d2": pd2,
             "eps": [[float(v) for v in row] for row in eps], "nu": nu, "Z": z,
-            "N_nu": float(continuum.coordination_number(nu)), "nu_in_range": bool(lo <= nu <= hi),
+            "N_nu": float(law.n(nu)), "nu_in_range": not bool(law.out_of_range(nu)),
             "band_normal": normal.tolist(),
             "dem": {"modulus_roll": b, "modulus_roll_se": b_se, "modulus_roll_over_p_d2": over(b),
                     "modulus_roll_over_p_d2_se": over(b_se), "rolling_law": dem_law,

@@ -178,10 +178,11 @@ def _dem_network(snapshot, mask) -> _Network:
 def _model_network(p: continuum.ModelParams, nu: float, grid: int) -> _Network:
     """The model's mean-field contacts of one particle at ν: the grid of
     :func:`compare.model_sample`, weights Φ(θ_k) 2π/K with N(ν), ℓ = 2R,
-    lever R n, f^n_0 of (2.3), f^t_0 = 0."""
+    lever R n, f^n_0 of (2.3), f^t_0 = 0 (N(ν) of the law of ``p``,
+    :func:`continuum.coordination_law`)."""
     th = (np.arange(grid) + 0.5) * TWO_PI / grid - p.m_angle
     n, t = continuum.directions(p, th)
-    w = continuum.contact_density(p, th, continuum.coordination_number(nu)) * TWO_PI / grid
+    w = continuum.contact_density(p, th, continuum.coordination_law(p).n(nu)) * TWO_PI / grid
     return _Network(n=n, t=t, ell=np.full(grid, 2 * p.R),
                     fn0=continuum.initial_normal_force(p, th), ft0=np.zeros(grid),
                     lever=p.R * n, weight=w, stress_weight=w,
@@ -224,9 +225,10 @@ def _evaluate(net: _Network, E, J: float, p: continuum.ModelParams, *, cap: bool
 
 def _closed_form(p, E, nu, coordination=None) -> dict:
     """The model's measures at (E, ν) (closed form; NaN where ν leaves the
-    range of (2.16), unless ``coordination`` gives N)."""
-    lo, hi = continuum.NU_RANGE if coordination is None else (0.0, math.nextafter(1.0, 0.0))
-    if not lo <= nu <= hi:
+    range of the coordination law of ``p`` ((2.16) or the jamming law), unless
+    ``coordination`` gives N)."""
+    if (coordination is None and continuum.coordination_law(p).out_of_range(nu)) \
+            or not 0.0 <= nu < 1.0:
         return dict.fromkeys(ATTRIBUTION_MEASURES, _NAN)
     s = model_sample(p, E, nu=nu, coordination=coordination)
     sigma = continuum.stress(p, E, np.zeros(2), nu, coordination=coordination).sigma

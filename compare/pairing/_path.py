@@ -13,8 +13,9 @@ For every DEM snapshot k (:func:`path_table`):
 * "model, DEM's kinematics": the model at ε = ½(H + Hᵀ) (its spin equal to
   the continuum spin, so the antisymmetric part of ε is 0), κ = 0, ν from
   the exact form ν = 1 − (1 − ν0)/det(I + ε) (:func:`continuum.void_ratio`);
-  NaN where that ν leaves the range of (2.16), 0 ≤ N(ν) ≤ 6
-  (:data:`continuum.NU_RANGE`: the model is not defined there);
+  NaN where that ν leaves the range of the model's coordination law
+  ((2.16): 0 ≤ N(ν) ≤ 6, :data:`continuum.NU_RANGE`; the jamming law: jammed,
+  N ≤ 6; :func:`continuum.coordination_law`): the model is not defined there;
 * "model, same test": the model's own stress-controlled homogeneous path
   (its history) at the DEM's boundary axial strain ε22 (ε11 and ν
   interpolated linearly in the history; NaN beyond the model's homogeneous
@@ -132,7 +133,7 @@ def path_table(dem_run, model, *, exclude: float = DEFAULT_EXCLUDE, snapshots=No
     ``Z_mech_dem``.  ``model`` a :class:`continuum.BiaxialResult`;
     ``grid`` directions of the model's samples."""
     p = model_params(model.params)
-    lo, hi = continuum.NU_RANGE
+    law = continuum.coordination_law(p)
     h = dem_run.history
     ks = range(dem_run.n_snapshots) if snapshots is None else [int(k) for k in snapshots]
     s0 = dem_run.snapshot(0)
@@ -149,7 +150,7 @@ def path_table(dem_run, model, *, exclude: float = DEFAULT_EXCLUDE, snapshots=No
         dem_m = path_measures(dem_sample(s, None, exclude))
         nu = float(continuum.void_ratio(p.nu0, E))
         kin = (path_measures(model_sample(p, E, nu=nu, grid=grid))
-               if lo <= nu <= hi else None)
+               if not law.out_of_range(nu) else None)
         state = _model_test_state(model.history, row["eps22_boundary"])
         test = (path_measures(model_sample(p, state[0], nu=state[1], grid=grid))
                 if state is not None else None)

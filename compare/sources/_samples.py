@@ -255,7 +255,8 @@ def model_sample(params, eps, kappa=(0.0, 0.0), nu: float | None = None,
                  grid: int = MODEL_GRID, coordination: float | None = None) -> Sample:
     """The model's contacts at the state (ε, κ, ν): continuum's contact laws
     (eqs (2.3)–(2.7), :func:`continuum.contact_forces`) and density (1.3)
-    (:func:`continuum.contact_density` with N(ν), (2.16)) on the grid of
+    (:func:`continuum.contact_density` with N(ν) of the parameters' law,
+    (2.16) or the jamming law: :func:`continuum.coordination_law`) on the grid of
     :func:`density_sample` (``grid`` directions), its q/p from
     :func:`continuum.stress` (closed form (2.13)).
 
@@ -274,7 +275,7 @@ def model_sample(params, eps, kappa=(0.0, 0.0), nu: float | None = None,
     kappa = np.asarray(kappa, dtype=float)
     th = (np.arange(grid) + 0.5) * TWO_PI / grid
     fn, ft, _, mode = continuum.contact_forces(p, th - p.m_angle, eps, kappa)
-    n = continuum.coordination_number(nu) if coordination is None else float(coordination)
+    n = continuum.coordination_law(p).n(nu) if coordination is None else float(coordination)
     phi = continuum.contact_density(p, th - p.m_angle, n)
     sig = continuum.stress(p, eps, kappa, nu, coordination=coordination).sigma
     names = np.asarray(continuum.MODE_NAMES)[np.asarray(mode, dtype=int)]

@@ -282,7 +282,10 @@ def _dem_uses(config, field: str | None) -> bool:
 def model_inputs(sc: Scenario, params: continuum.ModelParams,
                  calibration: pd.DataFrame | None = None) -> pd.DataFrame:
     """Every model input of a run of ``sc`` with its source (columns
-    :data:`INPUT_COLUMNS`, one row per ModelParams field, SI, angles in rad).
+    :data:`INPUT_COLUMNS`, one row per numeric ModelParams field the model
+    uses, SI, angles in rad: the jamming law's ``z_c``, ``z0``, ``phi_c``,
+    ``beta`` only when ``params.coordination`` is ``"jamming"``; the law
+    itself, a string, is in the result's parameters).
 
     ``params``: the inputs the model ran with; ``calibration``: the table of
     :func:`compare.calibrate_model` (parameter, value, se, measure).
@@ -291,7 +294,8 @@ def model_inputs(sc: Scenario, params: continuum.ModelParams,
     (the scenario's value is the one the paper states, :data:`PAPER_STATED`),
     "scenario" (chosen by the scenario) or "default" (an optional field the
     scenario does not write: the affinities alpha_n = alpha_t = 1 of the
-    non-affine closure, i.e. the paper's affine kinematics).  ``entry``: where the scenario
+    non-affine closure, i.e. the paper's affine kinematics; the jamming
+    law's fitted parameters).  ``entry``: where the scenario
     writes it (``[material] radius``, ``[model] mu``); ``scenario_value``:
     its value there; ``dem_value``: the DEM's value of the same material
     quantity (NaN for what the DEM does not have or does not use: kn, kt
@@ -311,8 +315,10 @@ def model_inputs(sc: Scenario, params: continuum.ModelParams,
             measured[CALIBRATION_FIELDS.get(r["parameter"], r["parameter"])] = r
     defaulted = {f.name for f in dataclasses.fields(continuum.ModelParams)
                  if f.default is not dataclasses.MISSING} - set(sc.tables.get("model", {}))
+    used = [f.name for f in dataclasses.fields(continuum.ModelParams) if f.name != "coordination"
+            and (params.coordination == "jamming" or f.name not in continuum.JAMMING_FIT)]
     rows = []
-    for name in (f.name for f in dataclasses.fields(continuum.ModelParams)):
+    for name in used:
         key, dem_field = by_field.get(name, (None, None))
         given = float(getattr(sc.params, name))
         m = measured.get(name, {}) if name in calibrated else {}
