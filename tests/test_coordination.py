@@ -38,7 +38,7 @@ def test_paper_path_calls_the_unchanged_functions_of_2_16(monkeypatch):
                         lambda nu, R: calls.append(R) or real(nu, R))
     s = continuum.stress(continuum.paper_params(), np.zeros((2, 2)), np.zeros(2))
     assert calls == [0.005]
-    # the isotropic stress a(ν0)·f_initial·2R·(1/2)… as its doctest: −8.6496e5 N/m
+    # the isotropic stress of continuum.stress's doctest: −8.6496e5 N/m
     np.testing.assert_allclose(s.sigma[0, 0], -8.6496e5, rtol=1e-5)
 
 
