@@ -8,7 +8,8 @@ the coordination check of (2.16) and the small-strain moduli.
   measured), where the scenario writes it and the DEM's value of the same
   material quantity; a sentence names what the two sides share and where
   they differ.
-* The coordination check: the model's N(ν0) of (2.16) beside the DEM's Z
+* The coordination check: the model's N(ν0) of its coordination law ((2.16), or the
+  jamming law of ``ModelParams.coordination``) beside the DEM's Z
   and Z_mech at its first snapshot (the interior region of the path
   comparison; without one, the whole specimen of the DEM's history).
 * The moduli (``compare/moduli.json``: the strain probe, :mod:`dem._probe`,
@@ -27,6 +28,7 @@ import pandas as pd
 
 import continuum
 
+from ..sources._samples import model_params
 from ._data import DASH, Data, esc, finite, num
 
 __all__ = ["inputs_html", "material_differences", "SYMBOLS"]
@@ -103,17 +105,25 @@ def _first_snapshot(data: Data) -> tuple[dict, str]:
 
 
 def _coordination(data: Data) -> str:
-    nu0 = float((data.model.params or {}).get("nu0", np.nan))
-    n_model = float(continuum.coordination_number(nu0)) if finite(nu0) else np.nan
-    d, where = _first_snapshot(data)
-    def n_of(nu):
-        return float(continuum.coordination_number(nu)) if finite(nu) else np.nan
+    params = model_params(data.model.params)
+    law = continuum.coordination_law(params)
+    name = ("N(ν) of (2.16)" if params.coordination == "paper" else
+            "N(ν) of the jamming law Z_c + z0 (φ − φ_c)^β")
+    who = ("of (2.16) (Hinrichsen et al.)" if params.coordination == "paper" else
+           f"of the jamming law (Z_c = {params.z_c:g}, z0 = {params.z0:g}, φ_c = {params.phi_c:g}, "
+           f"β = {params.beta:g}; φ = 1 − ν)")
+    nu0 = float(params.nu0)
 
+    def n_of(nu):
+        return float(law.n(nu)) if finite(nu) else np.nan
+
+    n_model = n_of(nu0)
+    d, where = _first_snapshot(data)
     rows = [("ν true (void area outside the union of the disks / total area)", num(nu0, ".4f"),
              num(d["nu_true"], ".4f")),
             ("ν nominal (1 − Σπr²/ΣA_cell, overlaps counted twice)", DASH, num(d["nu"], ".4f")),
-            ("N(ν) of (2.16), true ν", num(n_model, ".3f"), num(n_of(d["nu_true"]), ".3f")),
-            ("N(ν) of (2.16), nominal ν", DASH, num(n_of(d["nu"]), ".3f")),
+            (f"{name}, true ν", num(n_model, ".3f"), num(n_of(d["nu_true"]), ".3f")),
+            (f"{name}, nominal ν", DASH, num(n_of(d["nu"]), ".3f")),
             ("Z (contacts per particle)", DASH, num(d["Z"], ".3f")),
             ("Z_mech (rattlers removed)", DASH, num(d["Z_mech"], ".3f"))]
     body = "".join(f'<tr><th>{esc(a)}</th><td class="num">{esc(b)}</td>'
@@ -122,12 +132,13 @@ def _coordination(data: Data) -> str:
              f"{n_model / float(d['Z_mech']):.3f}" if finite(d["Z"]) and finite(d["Z_mech"])
              and finite(n_model) and float(d["Z"]) > 0 and float(d["Z_mech"]) > 0
              else "no ratio (a value is missing)")
-    text = (f"The model's contacts per particle N(ν0) of (2.16) (Hinrichsen et al.) at its ν0 "
+    text = (f"The model's contacts per particle N(ν0) {who} at its ν0 "
             f"beside the DEM's coordination numbers at its first biaxial snapshot, over {where}: "
-            f"{ratio}. A ratio of 1 is what (2.16) claims for this assembly. (2.16) is a law "
-            "for rigid disks and reads the true void fraction, which the calibration gives the "
-            "model as ν0; the nominal one counts every overlap twice.")
-    return (f'<h3 id="coordination">N(ν0) of (2.16) against the DEM\'s coordination</h3>'
+            f"{ratio}. A ratio of 1 is what the law claims for this assembly. Both laws read "
+            "the true void fraction, which the calibration gives the model as ν0; the nominal "
+            "one counts every overlap twice.")
+    law_name = "(2.16)" if params.coordination == "paper" else "the jamming law"
+    return (f'<h3 id="coordination">N(ν0) of {esc(law_name)} against the DEM\'s coordination</h3>'
             f'<table id="coordination-table"><tr><th></th><th>model</th><th>DEM</th></tr>'
             f'{body}</table><p class="small">{esc(text)}</p>')
 
