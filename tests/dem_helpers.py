@@ -66,3 +66,10 @@ def assert_love_weber_matches_boundary(h) -> None:
         np.testing.assert_allclose(p0[f"sigma{a}_lw"], p0[f"sigma{a}_b"], rtol=0.02)
         np.testing.assert_allclose(h[f"sigma{a}_lw"], h[f"sigma{a}_b"], rtol=0.05)
         np.testing.assert_allclose(h[f"sigma{a}_lw"], h[f"sigma{a}"], rtol=0.05)
+
+
+def one_line(err: str) -> str:
+    """The one line of a command's stderr (the CLI's rule for every error)."""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    return lines[0]

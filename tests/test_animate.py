@@ -19,26 +19,18 @@ from compare.report._figures import _figure
 from compare.report._snapshot_plot import (MEAN_WIDTH, ForceChains, draw_force_chains,
                                            force_chains)
 from compare.workbench._cli import main as mpdem
-from dem_helpers import small_config
+from dem_helpers import one_line
 
 
 @pytest.fixture(scope="module")
-def run_dir(tmp_path_factory):
+def run_dir(small_run_dir):
     """An mpdem-like run directory: ``dem/`` holds 200 disks, 5 snapshots."""
-    root = tmp_path_factory.mktemp("animate") / "run"
-    dem.run_biaxial(small_config(n_particles=200), root / "dem", progress=False)
-    return root
+    return small_run_dir
 
 
 @pytest.fixture(scope="module")
 def run(run_dir):
     return dem.load_run(run_dir / "dem")
-
-
-def _one_line(err: str) -> str:
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    return lines[0]
 
 
 def _gif(path):
@@ -165,7 +157,7 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(run_dir, tmp_path, c
                                                             message):
     argv = ["animate", str(run_dir)] + [a.replace("{tmp}", str(tmp_path)) for a in args]
     assert mpdem(argv) == 2
-    assert _one_line(capsys.readouterr().err) == message.replace("{tmp}", str(tmp_path))
+    assert one_line(capsys.readouterr().err) == message.replace("{tmp}", str(tmp_path))
     assert list(tmp_path.iterdir()) == []
 
 
@@ -174,7 +166,7 @@ def test_mp4_without_ffmpeg_says_to_write_a_gif(run_dir, tmp_path, capsys, monke
 
     monkeypatch.setattr(animation.FFMpegWriter, "isAvailable", classmethod(lambda cls: False))
     assert mpdem(["animate", str(run_dir), "--out", str(tmp_path / "a.mp4")]) == 2
-    assert _one_line(capsys.readouterr().err) == (
+    assert one_line(capsys.readouterr().err) == (
         f"mpdem animate: --out {tmp_path / 'a.mp4'}: an .mp4 needs ffmpeg, which is not "
         "installed; write a .gif instead (Pillow, no ffmpeg needed)")
     assert list(tmp_path.iterdir()) == []
@@ -182,5 +174,5 @@ def test_mp4_without_ffmpeg_says_to_write_a_gif(run_dir, tmp_path, capsys, monke
 
 def test_missing_run_exits_2(tmp_path, capsys):
     assert mpdem(["animate", str(tmp_path / "none"), "--out", str(tmp_path / "a.gif")]) == 2
-    assert _one_line(capsys.readouterr().err) == (
+    assert one_line(capsys.readouterr().err) == (
         f"mpdem animate: {tmp_path / 'none'}: run directory not found")

@@ -15,15 +15,10 @@ import continuum
 import compare.workbench._runs
 from compare.workbench._cli import main as mpdem
 from continuum.__main__ import main as continuum_main
+from dem_helpers import one_line
 
 REPO = Path(__file__).resolve().parents[1]
 PAPER = (continuum.SCENARIO_DIR / "paper.toml").read_text()
-
-
-def _one_line(err: str) -> str:
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    return lines[0]
 
 
 @pytest.fixture
@@ -70,7 +65,7 @@ def test_continuum_bad_model_scenario(tmp_path, capsys, no_compute, change, mess
     f.write_text(PAPER.replace(*change))
     out = tmp_path / "out"
     assert continuum_main([str(f), "--out", str(out)]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert re.search(rf"^python -m continuum: {re.escape(str(f))}: {message}", line), line
     assert not out.exists()
 
@@ -95,7 +90,7 @@ def test_continuum_bad_model_scenario(tmp_path, capsys, no_compute, change, mess
      r"for both sides, \[dem\] mu for the DEM alone\)$"),
     (("\n[dem]\n", "\n[compare]\ncalibrate = [\"nu0\", \"void\"]\n[dem]\n"),
      r"\[compare\] calibrate = \['nu0', 'void'\]: unknown \['void'\]; allowed: \['nu0', 'chi', 'm', "
-     r"'chi_star', 'phi', 'f_initial'\]$"),
+     r"'chi_star', 'phi', 'f_initial', 'alpha_n', 'alpha_t'\]$"),
     (("\n[dem]\n", "\n[compare]\ncalibrate = \"nu0\"\n[dem]\n"),
      r"\[compare\] calibrate = 'nu0': expected a list of names from \['nu0', "),
     (("\n[dem]\n", "\n[compare]\nmoduli = true\n[dem]\n"),
@@ -109,7 +104,7 @@ def test_mpdem_bad_scenario(tmp_path, capsys, no_compute, change, message):
     f.write_text(PAPER.replace(*change))
     out = tmp_path / "out"
     assert mpdem(["run", str(f), "--out", str(out), "--quiet"]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert re.search(rf"^mpdem run: {re.escape(str(f))}: {message}", line), line
     assert not out.exists()
 
@@ -123,7 +118,7 @@ def test_an_older_scenario_says_what_moved_where(tmp_path, capsys, no_compute):
     f.write_text(old)
     out = tmp_path / "out"
     assert mpdem(["run", str(f), "--out", str(out), "--quiet"]) == 2
-    assert _one_line(capsys.readouterr().err) == (
+    assert one_line(capsys.readouterr().err) == (
         f"mpdem run: {f}: no [material] table (an older scenario format): what both sides share "
         "is now written once in [material] and a value the sides do not share stays in its "
         "side's table; move [model] R and [dem] radius_mean -> [material] radius; [dem] "
@@ -134,10 +129,10 @@ def test_an_older_scenario_says_what_moved_where(tmp_path, capsys, no_compute):
 def test_missing_scenario_file(tmp_path, capsys, no_compute):
     f = tmp_path / "none.toml"
     assert continuum_main([str(f)]) == 2
-    assert _one_line(capsys.readouterr().err) == (
+    assert one_line(capsys.readouterr().err) == (
         f"python -m continuum: scenario file {f} does not exist")
     assert mpdem(["run", "nope"]) == 2
-    assert _one_line(capsys.readouterr().err) == (
+    assert one_line(capsys.readouterr().err) == (
         "mpdem run: scenario 'nope' is neither a file nor a shipped scenario "
         "(shipped: ['different-materials', 'like-for-like-mu01', 'like-for-like', 'paper', 'quick'])")
 
@@ -148,15 +143,15 @@ def test_unwritable_out_is_named_before_any_work(tmp_path, capsys, no_compute):
     bad = blocker / "run"
     before = sorted(tmp_path.rglob("*"))
     assert continuum_main(["paper", "--out", str(bad)]) == 2
-    assert _one_line(capsys.readouterr().err) == (
+    assert one_line(capsys.readouterr().err) == (
         f"python -m continuum: --out {bad}: cannot be created, {blocker} is not a directory")
     for argv in (["run", "quick", "--out", str(bad)],
                  ["sweep", "quick", "--set", "dem.seed=1,2", "--out", str(bad)]):
         assert mpdem(argv) == 2
-        assert _one_line(capsys.readouterr().err) == (
+        assert one_line(capsys.readouterr().err) == (
             f"mpdem {argv[0]}: --out {bad}: cannot be created, {blocker} is not a directory")
     assert continuum_main(["paper", "--out", str(blocker)]) == 2
-    assert _one_line(capsys.readouterr().err) == (
+    assert one_line(capsys.readouterr().err) == (
         f"python -m continuum: --out {blocker}: exists and is not a directory")
     assert sorted(tmp_path.rglob("*")) == before  # nothing written
 
@@ -165,7 +160,7 @@ def test_report_and_show_of_a_missing_directory(tmp_path, capsys):
     missing = tmp_path / "no-run"
     for cmd in ("report", "show"):
         assert mpdem([cmd, str(missing)]) == 2
-        assert _one_line(capsys.readouterr().err) == (
+        assert one_line(capsys.readouterr().err) == (
             f"mpdem {cmd}: {missing}: run directory does not exist")
     assert not missing.exists()
 
@@ -173,7 +168,7 @@ def test_report_and_show_of_a_missing_directory(tmp_path, capsys):
 def test_bad_sweep_settings(tmp_path, capsys, no_compute):
     out = tmp_path / "sw"
     assert mpdem(["sweep", "quick", "--set", "dem.n_particles=300,many", "--out", str(out)]) == 2
-    assert _one_line(capsys.readouterr().err).endswith(
+    assert one_line(capsys.readouterr().err).endswith(
         "quick[dem.n_particles=many]: [dem] n_particles = 'many': expected an integer")
     assert not out.exists()
 
@@ -202,14 +197,14 @@ def test_console_entry_exit_status_in_a_subprocess(tmp_path):
     p = subprocess.run([sys.executable, "-m", "continuum", str(f)], cwd=tmp_path,
                        capture_output=True, text=True, timeout=120)
     assert p.returncode == 2 and p.stdout == ""
-    assert _one_line(p.stderr) == f"python -m continuum: {f}: [model] mu = 'small': expected a number"
+    assert one_line(p.stderr) == f"python -m continuum: {f}: [model] mu = 'small': expected a number"
     assert not (tmp_path / "runs").exists()
 
 
 def test_show_of_a_run_with_a_broken_status_file(tmp_path, capsys):
     (tmp_path / "status.json").write_text("{ not json")
     assert mpdem(["show", str(tmp_path)]) == 2
-    assert _one_line(capsys.readouterr().err).startswith(
+    assert one_line(capsys.readouterr().err).startswith(
         f"mpdem show: {tmp_path / 'status.json'}: unreadable status file (")
 
 
@@ -224,7 +219,7 @@ def test_a_scenario_without_dem_needs_only_model(tmp_path, capsys, no_compute, o
     out = tmp_path / "out"
     argv = ["run", str(f), "--out", str(out), "--quiet"] + (["--only", only] if only else [])
     assert mpdem(argv) == 2
-    assert _one_line(capsys.readouterr().err) == (
+    assert one_line(capsys.readouterr().err) == (
         f"mpdem run: {f}: no [dem] table: {what}; run the model alone with --only model, "
         "or add a [dem] table")
     assert not out.exists()
@@ -238,7 +233,7 @@ def test_an_empty_scenario_says_it_is_empty(tmp_path, capsys, no_compute, text):
     f.write_text(text)
     out = tmp_path / "out"
     assert mpdem(["run", str(f), "--out", str(out)]) == 2
-    assert _one_line(capsys.readouterr().err) == (
+    assert one_line(capsys.readouterr().err) == (
         f"mpdem run: {f}: the scenario is empty (no tables); a scenario needs [model] (the "
         "model alone), or [material], [model] and [dem] (model and DEM)")
     assert not out.exists()
@@ -251,7 +246,7 @@ def test_continuum_says_an_empty_scenario_is_empty(tmp_path, capsys, no_compute,
     f.write_text(text)
     out = tmp_path / "out"
     assert continuum_main([str(f), "--out", str(out)]) == 2
-    assert _one_line(capsys.readouterr().err) == (
+    assert one_line(capsys.readouterr().err) == (
         f"python -m continuum: {f}: the scenario is empty (no tables); a model scenario needs "
         "a [model] table")
     assert not out.exists()

@@ -26,15 +26,10 @@ from compare import (PATH_MEASURES, ci95_half_width, ensemble_path, ensemble_sco
 from compare.report import write_ensemble_report
 from compare.workbench._cli import main as mpdem
 from test_cli_interrupt import tiny_scenario
+from dem_helpers import one_line
 
 K = 3
 ANGLES = ("theta_c", "theta_n")
-
-
-def _one_line(err: str) -> str:
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    return lines[0]
 
 
 @pytest.fixture(scope="module")
@@ -265,7 +260,7 @@ def test_a_failing_seed_is_reported_and_the_others_kept(ens_dir, scenario, tmp_p
     assert mpdem(["ensemble", str(scenario), "--seeds", str(K), "--out", str(out),
                   "--quiet"]) == 1
     err = capsys.readouterr().err
-    assert _one_line(err) == (f"seed 1: failed: RuntimeError: planted failure (kept in "
+    assert one_line(err) == (f"seed 1: failed: RuntimeError: planted failure (kept in "
                               f"{out / 'seed_1'}; run again to resume)")
     assert {k: _mtimes(out / f"seed_{k}") for k in (0, 2)} == kept
     assert json.loads((out / "seed_1" / "status.json").read_text())["state"] == "failed"
@@ -292,7 +287,7 @@ def test_a_seed_whose_worker_dies_is_reported_and_the_other_completes(
     _planted(monkeypatch, lambda: os._exit(3))
     assert mpdem(["ensemble", str(scenario), "--seeds", str(K), "--jobs", "2", "--out", str(out),
                   "--quiet"]) == 1
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert line.startswith("seed 1: failed: WorkerDied: the worker process died")
     assert json.loads((out / "seed_2" / "status.json").read_text())["state"] == "completed"
     assert json.loads((out / "ensemble" / "ensemble.json").read_text())["completed"] == [0, 2]
@@ -320,7 +315,7 @@ def test_a_model_of_other_tables_is_not_copied(ens_dir, scenario, tmp_path):
 def test_bad_input_gives_one_line_and_exit_2(scenario, tmp_path, capsys, argv, tail):
     out = tmp_path / "e"
     assert mpdem(["ensemble", str(scenario), *argv, "--out", str(out)]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert line.startswith("mpdem ensemble: ") and tail in line
     assert not out.exists()
 
@@ -331,7 +326,7 @@ def test_a_seed_directory_of_another_scenario_is_refused(scenario, tmp_path, cap
     (out / "seed_0" / "scenario.toml").write_text(
         scenario.read_text().replace("mu = 0.5", "mu = 0.3"))
     assert mpdem(["ensemble", str(scenario), "--seeds", "2", "--out", str(out)]) == 2
-    assert _one_line(capsys.readouterr().err) == (
+    assert one_line(capsys.readouterr().err) == (
         f"mpdem ensemble: {out / 'seed_0'}: a run of another scenario than tiny[dem.seed=0] "
         "(its scenario.toml differs); use another --out, or remove it")
     assert sorted(p.name for p in out.rglob("*")) == ["scenario.toml", "seed_0"]
@@ -343,6 +338,6 @@ def test_ctrl_c_says_what_is_kept_and_how_to_resume(scenario, tmp_path, capsys, 
     monkeypatch.setattr(compare.workbench._cli, "ensemble", interrupt)
     out = tmp_path / "e"
     assert mpdem(["ensemble", str(scenario), "--seeds", "3", "--out", str(out)]) == 130
-    assert _one_line(capsys.readouterr().err) == (
+    assert one_line(capsys.readouterr().err) == (
         f"mpdem ensemble: interrupted by SIGINT; the completed seeds are kept in {out}/seed_<k>/, "
         "the others resume from their last snapshot: run the same command again")

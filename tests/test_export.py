@@ -20,26 +20,18 @@ import dem
 from compare.measures import power_tessellation
 from compare.workbench._cli import main as mpdem
 from compare.workbench._export import LAMMPS_COLUMNS, parse_snapshots
-from dem_helpers import small_config
+from dem_helpers import one_line
 
 
 @pytest.fixture(scope="module")
-def run_dir(tmp_path_factory):
+def run_dir(small_run_dir):
     """An mpdem-like run directory: ``dem/`` holds 200 disks, 5 snapshots."""
-    root = tmp_path_factory.mktemp("export") / "run"
-    dem.run_biaxial(small_config(n_particles=200), root / "dem", progress=False)
-    return root
+    return small_run_dir
 
 
 @pytest.fixture(scope="module")
 def run(run_dir):
     return dem.load_run(run_dir / "dem")
-
-
-def _one_line(err: str) -> str:
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    return lines[0]
 
 
 # -- readers of our own -----------------------------------------------------------
@@ -310,7 +302,7 @@ def test_bad_snapshots_exit_2_with_one_line_and_write_nothing(run_dir, tmp_path,
     out = tmp_path / "out"
     assert mpdem(["export", str(run_dir), "--format", "csv", f"--snapshots={spec}",
                   "--out", str(out)]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert re.search(rf"^mpdem export: --snapshots {re.escape(repr(spec))}: {message}", line), line
     assert not out.exists()
 
@@ -326,17 +318,17 @@ def test_help_shows_examples_and_run_times(capsys):
 def test_missing_foreign_or_empty_run_exits_2_with_one_line(run_dir, tmp_path, capsys):
     missing = tmp_path / "nope"
     assert mpdem(["export", str(missing), "--format", "lammps"]) == 2
-    assert _one_line(capsys.readouterr().err) == f"mpdem export: {missing}: run directory not found"
+    assert one_line(capsys.readouterr().err) == f"mpdem export: {missing}: run directory not found"
     assert not missing.exists()
     other = tmp_path / "other"
     other.mkdir()
     assert mpdem(["export", str(other), "--format", "lammps"]) == 2
-    line = _one_line(capsys.readouterr().err)
+    line = one_line(capsys.readouterr().err)
     assert line.startswith(f"mpdem export: {other}: neither an mpdem run directory"), line
     assert list(other.iterdir()) == []
     (other / "config.json").write_text((run_dir / "dem" / "config.json").read_text())
     assert mpdem(["export", str(other), "--format", "csv"]) == 2      # a run before snapshot 0
-    assert _one_line(capsys.readouterr().err) == (
+    assert one_line(capsys.readouterr().err) == (
         f"mpdem export: {other}: the run has no snapshots yet")
     assert [p.name for p in other.iterdir()] == ["config.json"]
 
@@ -347,6 +339,6 @@ def test_vtk_without_pyevtk_names_the_extra(run_dir, tmp_path, capsys, monkeypat
     monkeypatch.setitem(sys.modules, "pyevtk", None)     # import pyevtk raises ImportError
     out = tmp_path / "out"
     assert mpdem(["export", str(run_dir), "--format", "vtk", "--out", str(out)]) == 2
-    assert _one_line(capsys.readouterr().err) == (
+    assert one_line(capsys.readouterr().err) == (
         "mpdem export: --format vtk needs pyevtk: pip install 'micropolar-dem[export]'")
     assert not out.exists()
