@@ -19,7 +19,8 @@ Layers (a module imports only from the layers above it in this list):
   (:func:`contact_kinematics`) take DEM snapshots.
 * :mod:`compare.pairing` — stage rows (:func:`stage_row`), the stage
   pairing (:func:`stage_snapshots`), scores (:func:`score_stages`), the
-  path comparison (:func:`path_table`, :func:`score_path`) and the whole
+  path comparison (:func:`path_table` = :func:`model_path_curves` on
+  :func:`dem_path_table`, :func:`score_path`) and the whole
   comparison (:func:`compare_runs` → :class:`Comparison`).
   The small-strain moduli: the DEM strain probe against the model's tangent
   (:func:`model_moduli`, :func:`compare_moduli` → :class:`ModuliComparison`).
@@ -64,7 +65,8 @@ from .pairing import (ALONE_STEPS, ATTRIBUTION_COLUMNS, ATTRIBUTION_MEASURES, AT
                       COMPARISON_FORMAT, DEFAULT_TOLERANCES, PATH_CURVES, PATH_MEASURES,
                       PATH_SCORE_COLUMNS, FORCES_UNPAIRED, SCORE_COLUMNS, STAGE_COLUMNS, STRAIN_FACTOR,
                       Comparison, band_particles, compare_runs, model_band_shear, path_measures,
-                      path_table, score_path, score_stages, stage_row, stage_snapshots,
+                      path_table, dem_path_table, model_path_curves, score_path, score_stages, stage_row,
+                      stage_snapshots,
                       ModuliComparison, compare_moduli, model_moduli, ENSEMBLE_BAND_COLUMNS,
                       ENSEMBLE_SCORE_COLUMNS, ENSEMBLE_STATS, VERDICTS, ci95_half_width,
                       ensemble_band, ensemble_path, ensemble_scores, seed_statistics,
@@ -93,7 +95,7 @@ __all__ = [
     "snapshot_strain", "homogeneous_strain", "region_strain",
     "KINEMATICS_COLUMNS", "ContactKinematics", "contact_kinematics",
     "PATH_MEASURES", "PATH_CURVES", "PATH_SCORE_COLUMNS", "FORCES_UNPAIRED", "path_measures", "path_table",
-    "score_path", "COMPARISON_FORMAT", "STRAIN_FACTOR",
+    "dem_path_table", "model_path_curves", "score_path", "COMPARISON_FORMAT", "STRAIN_FACTOR",
     "LOCALISATION_ONSET", "PERSIST_ANGLE", "PERSIST_SHIFT", "STRIP_WIDTH", "BAND_STRIP_WIDTH",
     "PLATEN_EXCLUSION", "FWHM_PER_SIGMA", "BandScan", "StrainWindow", "ShearBand",
     "BandAnalysis", "strip_profile", "band_scan", "shuffled_contrast", "displacement_width",

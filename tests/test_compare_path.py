@@ -1,4 +1,5 @@
-"""The path comparison (compare.path_table, compare.score_path) on planted
+"""The path comparison (compare.path_table = compare.model_path_curves on
+compare.dem_path_table, compare.score_path) on planted
 answers: an affinely deformed lattice as the DEM run (the region's best-fit
 strain is the planted one), the closed-form ν of the exact form on the
 "DEM's kinematics" curve, the model's history interpolated for "same test"
@@ -143,6 +144,35 @@ def _planted():
                  a_c_model_test=0.3, fn_mean_dem=1000.0, fn_mean_model_kinematic=1100.0)
         rows.append(r)
     return pd.DataFrame(rows)
+
+
+def test_several_models_on_one_pass_over_the_dem_snapshots(path):
+    """dem_path_table reads each snapshot once; model_path_curves of any
+    model on it is path_table of that model: the DEM columns unchanged, the
+    model's kinematic ν the exact form of its own ν0."""
+    class CountingRun(FakeRun):
+        reads = 0
+
+        def snapshot(self, k):
+            CountingRun.reads += 1
+            return super().snapshot(k)
+
+    run = CountingRun()
+    side = compare.dem_path_table(run, exclude=0)
+    assert CountingRun.reads == run.n_snapshots
+    assert not any(c.endswith(("_model_kinematic", "_model_test")) for c in side)
+    other = FakeModel()
+    nu0 = 0.21
+    other.params = dataclasses.asdict(continuum.paper_params(nu0=nu0))
+    for model, expected in ((FakeModel(), path),
+                            (other, compare.path_table(FakeRun(), other, exclude=0, grid=360))):
+        got = compare.model_path_curves(side, model, grid=360)
+        assert list(got.columns) == list(expected.columns)
+        pd.testing.assert_frame_equal(got, expected, check_exact=False, rtol=1e-12)
+    e11, e22 = np.array(STRAINS).T
+    np.testing.assert_allclose(compare.model_path_curves(side, other, grid=360)["nu_model_kinematic"],
+                               1 - (1 - nu0) / ((1 + e11) * (1 + e22)), rtol=1e-12)
+    assert CountingRun.reads == run.n_snapshots
 
 
 def test_score_path_rms_z_of_planted_errors():

@@ -13,7 +13,7 @@ from ._ensemble_tables import (ENSEMBLE_BAND_COLUMNS, ENSEMBLE_SCORE_COLUMNS, EN
 from ._moduli import ModuliComparison, compare_moduli, model_moduli
 from ._pairing import band_particles, model_band_shear, stage_snapshots
 from ._path import (EMPTY_BINS, FORCES_UNPAIRED, PATH_CURVES, PATH_MEASURES, PATH_SCORE_COLUMNS, path_measures,
-                    path_table, score_path)
+                    path_table, dem_path_table, model_path_curves, score_path)
 from ._scores import DEFAULT_TOLERANCES, SCORE_COLUMNS, score_stages
 from ._stages import STAGE_COLUMNS, stage_row
 
@@ -21,7 +21,8 @@ __all__ = ["ATTRIBUTION_STEPS", "ALONE_STEPS", "ATTRIBUTION_MEASURES", "ATTRIBUT
            "SHARE_FLOOR", "Attribution", "attribute", "CALIBRATION_COLUMNS", "CALIBRATION_KEYS", "Calibration", "calibrate_model",
            "COMPARISON_FORMAT", "STRAIN_FACTOR", "Comparison", "compare_runs", "band_particles",
            "model_band_shear", "stage_snapshots", "EMPTY_BINS", "PATH_CURVES", "PATH_MEASURES",
-           "PATH_SCORE_COLUMNS", "FORCES_UNPAIRED", "path_measures", "path_table", "score_path",
+           "PATH_SCORE_COLUMNS", "FORCES_UNPAIRED", "path_measures", "path_table", "dem_path_table",
+           "model_path_curves", "score_path",
            "DEFAULT_TOLERANCES", "SCORE_COLUMNS", "score_stages", "STAGE_COLUMNS", "stage_row",
            "ModuliComparison", "compare_moduli", "model_moduli",
            "ENSEMBLE_STATS", "ENSEMBLE_SCORE_COLUMNS", "ENSEMBLE_BAND_COLUMNS", "VERDICTS",

@@ -1,6 +1,7 @@
 """The model against the DEM along the whole loading path, at equal strain.
 
-For every DEM snapshot k (:func:`path_table`):
+For every DEM snapshot k (:func:`path_table`; its DEM side alone
+:func:`dem_path_table`, the model curves on it :func:`model_path_curves`):
 
 * the DEM's measures over the interior region (:func:`compare.dem_sample`,
   default boundary layer), with their standard errors, all at the
@@ -51,7 +52,7 @@ from ..sources._samples import dem_sample, model_params, model_sample
 from ._scores import DEFAULT_TOLERANCES, FLOOR_PER_SE
 
 __all__ = ["PATH_MEASURES", "PATH_CURVES", "PATH_SCORE_COLUMNS", "FORCES_UNPAIRED", "EMPTY_BINS", "path_measures",
-           "path_table", "score_path"]
+           "path_table", "dem_path_table", "model_path_curves", "score_path"]
 
 #: measures along the path (columns ``<measure>_<curve>``)
 PATH_MEASURES = ("q_over_p", "Z", "a_c", "theta_c", "sliding_fraction", "empty_fraction",
@@ -68,6 +69,9 @@ FORCES_UNPAIRED = ("not scored: the model's f_initial is not calibrated on the D
 EMPTY_BINS = 36
 _TOLERANCE_NAME = {"a_c": "fabric", "a_n": "normal_force", "sliding_fraction": "frac_GS"}
 _AMPLITUDE = {"theta_c": "a_c", "theta_n": "a_n"}
+#: the leading columns of :func:`path_table`: the snapshot and its strains
+_STRAIN_COLUMNS = ("snapshot", "eps11", "eps22", "eps12", "eps_vol", "eps11_boundary",
+                   "eps22_boundary")
 
 
 def path_measures(sample) -> dict:
@@ -131,9 +135,17 @@ def path_table(dem_run, model, *, exclude: float = DEFAULT_EXCLUDE, snapshots=No
     every measure m of :data:`PATH_MEASURES` the columns ``m_dem``,
     ``m_dem_se``, ``m_model_kinematic``, ``m_model_test``, and
     ``Z_mech_dem``.  ``model`` a :class:`continuum.BiaxialResult`;
-    ``grid`` directions of the model's samples."""
-    p = model_params(model.params)
-    law = continuum.coordination_law(p)
+    ``grid`` directions of the model's samples.  The same as
+    :func:`model_path_curves` of :func:`dem_path_table`: several models
+    against one DEM run read its snapshots once that way."""
+    return model_path_curves(dem_path_table(dem_run, exclude=exclude, snapshots=snapshots),
+                             model, grid=grid)
+
+
+def dem_path_table(dem_run, *, exclude: float = DEFAULT_EXCLUDE, snapshots=None) -> pd.DataFrame:
+    """The DEM's side of :func:`path_table` (its columns without the model
+    curves), one row per DEM snapshot: the one pass over the run's
+    snapshots."""
     h = dem_run.history
     ks = range(dem_run.n_snapshots) if snapshots is None else [int(k) for k in snapshots]
     s0 = dem_run.snapshot(0)
@@ -148,17 +160,38 @@ def path_table(dem_run, model, *, exclude: float = DEFAULT_EXCLUDE, snapshots=No
                "eps11_boundary": float(h["eps11"].iloc[k]),
                "eps22_boundary": float(h["eps22"].iloc[k])}
         dem_m = path_measures(dem_sample(s, None, exclude))
+        for m in PATH_MEASURES:
+            row[f"{m}_dem"], row[f"{m}_dem_se"] = dem_m[m]
+        row["Z_mech_dem"] = dem_m["Z_mech"][0]
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def model_path_curves(path: pd.DataFrame, model, *, grid: int = 720) -> pd.DataFrame:
+    """:func:`path_table` from its DEM side ``path`` (:func:`dem_path_table`,
+    or a path table whose model curves are replaced): the two model curves
+    of ``model`` (a :class:`continuum.BiaxialResult`) at every row, from the
+    row's fitted strain (``eps11``, ``eps22``, ``eps12``) and boundary
+    ``eps22_boundary``; ``grid`` directions of the model's samples.  A new
+    table in :func:`path_table`'s column order."""
+    p = model_params(model.params)
+    law = continuum.coordination_law(p)
+    nan = float("nan")
+    rows = []
+    for r in path.to_dict("records"):  # one row per DEM snapshot
+        E = np.array([[r["eps11"], r["eps12"]], [r["eps12"], r["eps22"]]], dtype=float)
         nu = float(continuum.void_ratio(p.nu0, E))
         kin = (path_measures(model_sample(p, E, nu=nu, grid=grid))
                if not law.out_of_range(nu) else None)
-        state = _model_test_state(model.history, row["eps22_boundary"])
+        state = _model_test_state(model.history, r["eps22_boundary"])
         test = (path_measures(model_sample(p, state[0], nu=state[1], grid=grid))
                 if state is not None else None)
+        row = {c: r[c] for c in _STRAIN_COLUMNS}
         for m in PATH_MEASURES:
-            row[f"{m}_dem"], row[f"{m}_dem_se"] = dem_m[m]
-            row[f"{m}_model_kinematic"] = kin[m][0] if kin is not None else float("nan")
-            row[f"{m}_model_test"] = test[m][0] if test is not None else float("nan")
-        row["Z_mech_dem"] = dem_m["Z_mech"][0]
+            row[f"{m}_dem"], row[f"{m}_dem_se"] = r[f"{m}_dem"], r[f"{m}_dem_se"]
+            row[f"{m}_model_kinematic"] = kin[m][0] if kin is not None else nan
+            row[f"{m}_model_test"] = test[m][0] if test is not None else nan
+        row["Z_mech_dem"] = r["Z_mech_dem"]
         rows.append(row)
     return pd.DataFrame(rows)
 
