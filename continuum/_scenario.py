@@ -50,9 +50,9 @@ def shipped_scenarios() -> list[Path]:
     """The scenario files in :data:`SCENARIO_DIR`, sorted by name.
 
     >>> [p.stem for p in shipped_scenarios()]
-    ['like-for-like-mu01', 'like-for-like', 'paper', 'quick']
+    ['different-materials', 'like-for-like', 'like-for-like-corrected', 'like-for-like-mu01', 'paper', 'quick']
     """
-    return sorted(SCENARIO_DIR.glob("*.toml"))
+    return sorted(SCENARIO_DIR.glob("*.toml"), key=lambda p: p.stem)
 
 
 def scenario_path(name) -> Path:

@@ -134,7 +134,8 @@ def test_missing_scenario_file(tmp_path, capsys, no_compute):
     assert mpdem(["run", "nope"]) == 2
     assert one_line(capsys.readouterr().err) == (
         "mpdem run: scenario 'nope' is neither a file nor a shipped scenario "
-        "(shipped: ['different-materials', 'like-for-like-mu01', 'like-for-like', 'paper', 'quick'])")
+        "(shipped: ['different-materials', 'like-for-like', "
+        "'like-for-like-corrected', 'like-for-like-mu01', 'paper', 'quick'])")
 
 
 def test_unwritable_out_is_named_before_any_work(tmp_path, capsys, no_compute):

@@ -24,7 +24,7 @@ def test_the_package_finds_the_one_source():
     assert continuum.SCENARIO_DIR.resolve() == (REPO / "scenarios").resolve()
     assert compare.shipped_scenarios() == continuum.shipped_scenarios()
     assert [p.name for p in continuum.shipped_scenarios()] == sorted(
-        p.name for p in (REPO / "scenarios").glob("*.toml"))
+        (p.name for p in (REPO / "scenarios").glob("*.toml")), key=lambda n: n.removesuffix(".toml"))
 
 
 def test_the_wheel_ships_the_scenarios_unchanged(tmp_path):

@@ -69,7 +69,7 @@ def test_cli_errors_are_one_line_with_status_2(tmp_path, capsys):
     assert main(["show", str(tmp_path)]) == 2
     assert "comparison.json does not exist" in capsys.readouterr().err
     assert main(["run", "no-such-scenario"]) == 2
-    assert "shipped: ['different-materials', 'like-for-like-mu01', 'like-for-like', 'paper', 'quick']" in capsys.readouterr().err
+    assert "shipped: ['different-materials', 'like-for-like', 'like-for-like-corrected', 'like-for-like-mu01', 'paper', 'quick']" in capsys.readouterr().err
 
 
 def test_list_names_the_shipped_scenarios(capsys):

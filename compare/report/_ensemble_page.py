@@ -89,7 +89,7 @@ def format_ensemble_scores(scores: pd.DataFrame) -> pd.DataFrame:
     ...                    "tolerance": 0.25, "rms_z": 0.4, "passed": True, "seeds_scored": 3,
     ...                    "seeds_passed": 2, "pass_fraction": 2 / 3,
     ...                    "verdict": "depends on the sample"}])
-    >>> format_ensemble_scores(t).iloc[0, -3:].tolist()
+    >>> format_ensemble_scores(t).loc[0, ["passed", "seeds passed", "verdict"]].tolist()
     ['pass', '2/3', 'depends on the sample']
     """
     f = format_path_scores(scores)
