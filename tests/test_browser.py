@@ -15,8 +15,6 @@ import pytest
 from matplotlib.figure import Figure
 
 from compare import REPORT_FIGURES
-from compare.workbench._cli import main as mpdem
-from test_cli_interrupt import tiny_scenario
 
 REPO = Path(__file__).resolve().parents[1]
 _spec = importlib.util.spec_from_file_location("report_screenshot",
@@ -30,13 +28,9 @@ pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="no chromium on PATH "
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory) -> Path:
-    """report.html of a tiny real mpdem run (coarse model, 200 disks to 0.3 %)."""
-    tmp = tmp_path_factory.mktemp("browser")
-    sc = tiny_scenario(tmp)
-    sc.write_text(sc.read_text().replace("axial_strain_max = 0.012", "axial_strain_max = 0.003"))
-    assert mpdem(["run", str(sc), "--out", str(tmp / "run"), "--quiet"]) == 0
-    return tmp / "run" / "compare" / "report.html"
+def report(tiny_run) -> Path:
+    """report.html of a tiny real mpdem run (the paper's model, 200 disks to 0.3 %)."""
+    return tiny_run / "compare" / "report.html"
 
 
 def test_every_figure_decodes_and_displays_and_nothing_is_logged(report):

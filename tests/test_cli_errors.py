@@ -98,6 +98,9 @@ def test_continuum_bad_model_scenario(tmp_path, capsys, no_compute, change, mess
      r"rolling \"none\", \"ms_gs\" or \"ms_gs_capped\" \(contact_law = 'rigid', rolling = "
      r"'elastic_plastic'\)$"),
     (("\n[dem]\n", "\n[compare]\nnu = \"x\"\n[dem]\n"), r"\[compare\] nu = 'x'; expected a number > 0$"),
+    (("\n[dem]\n", "\n[compare]\nfigure_files = [\"png\", \"pdf\"]\n[dem]\n"),
+     r"\[compare\] figure_files = \['png', 'pdf'\]: expected a list of distinct names from "
+     r"\['png', 'svg'\]$"),
 ])
 def test_mpdem_bad_scenario(tmp_path, capsys, no_compute, change, message):
     f = tmp_path / "s.toml"

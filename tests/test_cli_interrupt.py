@@ -30,12 +30,13 @@ N_OUTPUTS = 12  # snapshots after the isotropic one
 def tiny_scenario(tmp_path: Path) -> Path:
     """The paper model, coarse (increments of 0.1 %, angles every 0.5°, band
     stage cut at shear 0.02), and 200 disks to 1.2 % in 12 snapshots (a few
-    seconds each)."""
+    seconds each); the report's figures written as PNG files only."""
     text = PAPER.replace("max_band_shear = 0.8", "max_band_shear = 0.02")
     text = text.replace("d_eps22 = -2.5e-4", "d_eps22 = -1.0e-3\nangle_step_deg = 0.5")
     text = text.replace("n_particles = 4000", "n_particles = 200\nhold_steps = 200")
     text = text.replace("axial_strain_max = 0.15", f"axial_strain_max = {N_OUTPUTS / 1000}")
     text = text.replace("output_every = 0.0025", "output_every = 0.001")
+    text += '\n[compare]\nfigure_files = ["png"]\n'  # no SVG: one drawing per figure
     f = tmp_path / "tiny.toml"
     f.write_text(text)
     return f

@@ -9,7 +9,6 @@ import os
 import re
 import shlex
 import shutil
-import stat
 import subprocess
 import sys
 from pathlib import Path
@@ -24,9 +23,8 @@ from compare.report import format_scores
 from compare.workbench._cli import main
 from compare.workbench._provenance import PINNED, PROVENANCE_KEYS
 from compare.workbench._scenario import SCENARIO_DIR, load_scenario
-from compare_helpers import strict_loads
+from compare_helpers import PAPER, run_with_umask, strict_loads, tiny_paired_text
 
-PAPER = (SCENARIO_DIR / "paper.toml").read_text()
 REPO = Path(__file__).resolve().parents[1]
 
 
@@ -78,38 +76,6 @@ def test_list_names_the_shipped_scenarios(capsys):
     assert "paper" in out and "quick" in out and "N = 4000" in out
 
 
-def _run_with_umask(sc, out, umask: int) -> dict:
-    """`mpdem run sc --out out` in a child process with umask ``umask`` (the
-    test process's is left alone); the mode of every file of ``out`` after it."""
-    code = ("import os, sys; os.umask(int(sys.argv[1])); "
-            "from compare.workbench._cli import main; sys.exit(main(sys.argv[2:]))")
-    r = subprocess.run([sys.executable, "-c", code, str(umask), "run", str(sc), "--out", str(out),
-                        "--quiet"], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
-    return {str(f.relative_to(out)): stat.S_IMODE(f.stat().st_mode)
-            for f in out.rglob("*") if f.is_file()}
-
-
-@pytest.fixture(scope="module")
-def tiny_scenario(tmp_path_factory):
-    """The paper model (band stage cut at shear 0.02) and 200 disks to 0.3 %."""
-    text = _tiny_text() + "\n[compare]\nnu = 0.02\n"
-    return _write(tmp_path_factory.mktemp("scenario"), text, "tiny.toml")
-
-
-@pytest.fixture(scope="module")
-def tiny_run_modes(tiny_scenario, tmp_path_factory):
-    """The run of :func:`tiny_scenario` under umask 022 and the modes of its
-    files right after it (other tests write into it later)."""
-    out = tmp_path_factory.mktemp("mpdem") / "run"
-    return out, _run_with_umask(tiny_scenario, out, 0o022)
-
-
-@pytest.fixture(scope="module")
-def tiny_run(tiny_run_modes):
-    return tiny_run_modes[0]
-
-
 def test_every_file_of_a_run_has_the_mode_of_the_umask(tiny_run_modes, tiny_scenario, tmp_path):
     """A new file gets 0o666 & ~umask, as open(path, "w") gives it: 0644
     under umask 022, 0600 under 077, the atomic writes (temporary file,
@@ -120,7 +86,7 @@ def test_every_file_of_a_run_has_the_mode_of_the_umask(tiny_run_modes, tiny_scen
                  "model/result.json", "scenario.toml"):
         assert name in modes
     assert {k: oct(v) for k, v in modes.items() if v != 0o644} == {}
-    private = _run_with_umask(tiny_scenario, tmp_path / "run", 0o077)
+    private = run_with_umask(tiny_scenario, tmp_path / "run", 0o077)
     assert private.keys() == modes.keys()
     assert {k: oct(v) for k, v in private.items() if v != 0o600} == {}
 
@@ -314,15 +280,8 @@ def test_run_refuses_to_overwrite_a_dem_run(tiny_run, capsys):
     assert json.loads((tiny_run / "status.json").read_text())["state"] == "completed"
 
 
-def _tiny_text():
-    text = PAPER.replace("max_band_shear = 0.8", "max_band_shear = 0.02")
-    text = text.replace("n_particles = 4000", "n_particles = 200\nhold_steps = 200")
-    text = text.replace("axial_strain_max = 0.15", "axial_strain_max = 0.003")
-    return text.replace("output_every = 0.0025", "output_every = 0.001")
-
-
 def test_sweep_rejects_bad_variants_before_running(tmp_path, capsys):
-    sc = _write(tmp_path, _tiny_text(), "tiny.toml")
+    sc = _write(tmp_path, tiny_paired_text(), "tiny.toml")
     out = tmp_path / "sw"
     assert main(["sweep", str(sc), "--set", "dem.n_particles=300,5", "--out", str(out)]) == 2
     assert "[dem]: n_particles = 5" in capsys.readouterr().err
@@ -337,7 +296,7 @@ def test_sweep_runs_the_grid_and_shares_packings(tmp_path, capsys):
     serves both) in two processes: two complete run directories whose
     scenarios carry the swept value, one packing, and sweep.csv with every
     score of both variants."""
-    sc = _write(tmp_path, _tiny_text(), "tiny.toml")
+    sc = _write(tmp_path, tiny_paired_text(), "tiny.toml")
     out = tmp_path / "sw"
     assert main(["sweep", str(sc), "--set", "dem.mu=0.3,0.5", "--jobs", "2",
                  "--out", str(out), "--quiet"]) == 0
@@ -491,7 +450,7 @@ def test_a_model_only_sweep_records_the_models_results(tmp_path, capsys):
     independently from its model/ files: the peak and last q/p =
     (σ11 − σ22)/(−σ11 − σ22) of the homogeneous history, the bifurcation's
     −ε22 and angle, the band stage's end."""
-    sc = _write(tmp_path, _tiny_text(), "tiny.toml")
+    sc = _write(tmp_path, tiny_paired_text(), "tiny.toml")
     out = tmp_path / "sw"
     assert main(["sweep", str(sc), "--set", "model.mu=0.1,0.2", "--only", "model",
                  "--out", str(out), "--quiet"]) == 0

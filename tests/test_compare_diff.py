@@ -16,7 +16,6 @@ import pytest
 import compare
 from compare.workbench._cli import main
 from compare.workbench._diff import DIFF_COLUMNS, STRAIN_TOL, diff_runs, match_strains
-from test_compare_cli import tiny_run, tiny_run_modes, tiny_scenario  # noqa: F401 (fixtures)
 
 # |(x + d) − x − d| ≤ ulp(x): the values are O(1e4) at most (fn_mean, N), and
 # pandas writes and reads floats exactly (repr), so 1e-11 relative is rounding

@@ -175,11 +175,12 @@ def synthetic(runs, tmp_path_factory):
                                                       "band_stop_reason": PLANTED})
     c = _synthetic(run, planted)
     out = tmp_path_factory.mktemp("out_all")
-    # a figure of an earlier report that this one does not compute (no ladder)
+    # a figure of an earlier report that this one does not compute (no ladder),
+    # and an SVG of one it computes but is not asked to write as SVG
     (out / "figures").mkdir()
-    for ext in ("png", "svg"):
-        (out / "figures" / f"attribution.{ext}").write_text("stale")
-    path = write_report(out / "report.html", c, run, planted, dpi=40)
+    for name in ("attribution.png", "attribution.svg", "q_over_p.svg"):
+        (out / "figures" / name).write_text("stale")
+    path = write_report(out / "report.html", c, run, planted, dpi=40, figure_files=("png",))
     return {"comparison": c, "path": path, "page": path.read_text(encoding="utf-8")}
 
 
@@ -300,16 +301,20 @@ def test_every_report_figure_is_also_a_png_and_an_svg_file(which, request):
     """figures/<name>.png is the PNG the page embeds, figures/<name>.svg an
     SVG document, for every figure shown and for nothing else (the
     synthetic comparison has no attribution ladder: its stale files of an
-    earlier report are gone)."""
+    earlier report are gone; it asks for PNG files only, figure_files =
+    ("png",): its stale SVG is gone too)."""
     r = request.getfixturevalue(which)
     shown = _FIGURE.findall(r["page"])
     names = [name for name, _ in shown]
     assert names == [n for n in REPORT_FIGURES if which == "real" or n != "attribution"]
     folder = r["path"].parent / "figures"
+    formats = ("png", "svg") if which == "real" else ("png",)
     assert sorted(f.name for f in folder.iterdir()) == sorted(
-        f"{n}.{ext}" for n in names for ext in ("png", "svg"))
+        f"{n}.{ext}" for n in names for ext in formats)
     for name, uri in shown:
         assert (folder / f"{name}.png").read_bytes() == base64.b64decode(uri, validate=True)
+        if which != "real":
+            continue
         root = ET.parse(folder / f"{name}.svg").getroot()
         assert root.tag == "{http://www.w3.org/2000/svg}svg"
         assert len(list(root.iter())) > 50  # drawn, not an empty document

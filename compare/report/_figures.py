@@ -53,19 +53,22 @@ def png(fig, dpi: int) -> bytes:
     return render(fig, dpi)["png"]
 
 
-#: the files of a figure saved by :func:`save_figure`
+#: the files a figure may be saved as by :func:`save_figure` (the default:
+#: both; the report's ``[compare] figure_files``)
 FIGURE_FORMATS = ("png", "svg")
 
 
-def save_figure(fig, directory, name: str, dpi: int) -> bytes:
-    """Write ``fig`` as ``directory/name.png`` and ``directory/name.svg``
-    (:data:`FIGURE_FORMATS`; the directory is made) and return the PNG's
-    bytes, the same as the file's."""
+def save_figure(fig, directory, name: str, dpi: int, formats=FIGURE_FORMATS) -> bytes:
+    """Write ``fig`` as ``directory/name.<fmt>`` for each of ``formats`` (a
+    subset of :data:`FIGURE_FORMATS`; the directory is made when a file is
+    written) and return the PNG's bytes, the same as the PNG file's.  The
+    figure is drawn once per format: the PNG always (it is returned), the
+    SVG only when asked for."""
+    files = render(fig, dpi, ("png",) + tuple(f for f in formats if f != "png"))
     directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    files = render(fig, dpi, FIGURE_FORMATS)
-    for fmt, raw in files.items():
-        (directory / f"{name}.{fmt}").write_bytes(raw)
+    for fmt in formats:
+        directory.mkdir(parents=True, exist_ok=True)
+        (directory / f"{name}.{fmt}").write_bytes(files[fmt])
     return files["png"]
 
 

@@ -553,7 +553,8 @@ def _path_score_html(scores: pd.DataFrame) -> str:
 
 def write_report(path, comparison, dem_run, model, *, bins: int = 36, dpi: int = 90,
                  inputs: pd.DataFrame | None = None, moduli: dict | None = None,
-                 provenance: dict | None = None) -> Path:
+                 provenance: dict | None = None,
+                 figure_files: tuple = figs.FIGURE_FORMATS) -> Path:
     """Write the comparison report, one self-contained HTML file; return its path.
 
     ``comparison``: a :class:`compare.Comparison` of ``dem_run`` (a
@@ -574,8 +575,10 @@ def write_report(path, comparison, dem_run, model, *, bins: int = 36, dpi: int =
     reference; all text is HTML-escaped.  Written to a temporary file in the
     same directory, then renamed.  Each figure is also written as its own
     ``figures/<name>.png`` (the embedded PNG) and ``figures/<name>.svg``
-    beside the page (:func:`compare.report._figures.save_figure`; a
-    figure not computed removes its files of an earlier report).
+    beside the page, or only the formats of ``figure_files`` (a subset of
+    ("png", "svg"); the scenario's ``[compare] figure_files``;
+    :func:`compare.report._figures.save_figure`).  A figure not computed,
+    or a format not asked for, removes its file of an earlier report.
     """
     data = gather(comparison, dem_run, model)
     has_path = len(comparison.path) > 0
@@ -612,7 +615,10 @@ def write_report(path, comparison, dem_run, model, *, bins: int = 36, dpi: int =
                 (fig_dir / f"{name}.{fmt}").unlink(missing_ok=True)
             continue
         fig, cap = make()
-        uri = base64.b64encode(figs.save_figure(fig, fig_dir, name, dpi)).decode("ascii")
+        for fmt in set(figs.FIGURE_FORMATS) - set(figure_files):
+            (fig_dir / f"{name}.{fmt}").unlink(missing_ok=True)
+        uri = base64.b64encode(figs.save_figure(fig, fig_dir, name, dpi, figure_files)
+                               ).decode("ascii")
         parts.append(f'<h2 id="{name}">{esc(title)}</h2><figure><img alt="{esc(title)}" '
                      f'src="data:image/png;base64,{uri}"><figcaption>{esc(cap)}</figcaption>'
                      "</figure>")

@@ -30,7 +30,7 @@ from tqdm.auto import tqdm
 import continuum
 import dem
 
-from ..report import sweep_figure, write_report
+from ..report import FIGURE_FORMATS, sweep_figure, write_report
 from ..pairing import Comparison, calibrate_model, compare_moduli, compare_runs
 from ..sources import model_params, q_over_p
 from ._provenance import provenance, run_log, tables_sha256, utc_now
@@ -318,7 +318,8 @@ def _compare(out: Path, model, run, sc: Scenario | None, progress: bool = False,
         moduli = json.loads(mod.read_text()) if mod.is_file() else None
         done()
         report = write_report(out / "compare" / "report.html", c, run, model, inputs=inputs,
-                              moduli=moduli, provenance=prov)
+                              moduli=moduli, provenance=prov,
+                              figure_files=sc.figure_files if sc else FIGURE_FORMATS)
         if partial:
             _mark_partial(report, partial)
         done()

@@ -20,7 +20,9 @@ A scenario is a TOML file (``scenarios/*.toml``) with the tables
   ``calibrate`` (model inputs set from the DEM's first biaxial snapshot
   before the model runs, any of :data:`compare.CALIBRATION_KEYS`) and ``moduli``
   (true: the runner measures the small-strain moduli with
-  :func:`dem.strain_probe`; spring law only) (optional).
+  :func:`dem.strain_probe`; spring law only) and ``figure_files`` (the
+  files each report figure is also written as, a subset of ["png", "svg"])
+  (optional).
 
 A value in ``[material]`` and again in a side's table (under the material
 key or either side's name) is an error naming both; a file of the older
@@ -76,6 +78,10 @@ COMPARE_OPTIONS = {
                "Measure the DEM's small-strain moduli (dem.strain_probe) against the model's "
                "tangent; needs [dem] contact_law = \"spring\" and rolling other than "
                "\"elastic_plastic\""),
+    "figure_files": ("list of strings: png, svg", ["png", "svg"],
+                     "The files each report figure is also written as, beside report.html in "
+                     "compare/figures/ (the page embeds the PNG either way; an SVG costs a "
+                     "second drawing of the figure)"),
 }
 
 
@@ -93,6 +99,7 @@ class Scenario:
     tables: dict  # the parsed tables, for variants (sweeps)
     calibrate: tuple = ()  # CALIBRATION_KEYS set from the DEM before the model runs
     moduli: bool = False   # measure the DEM's small-strain moduli (dem.strain_probe)
+    figure_files: tuple = ("png", "svg")  # the report's figure files (compare/figures/)
 
 
 def load_scenario(path) -> Scenario:
@@ -132,10 +139,10 @@ def scenario_from_dict(cfg: dict, name: str, path: Path | None = None,
                              also={k: (v[1], _DEM_NAMES[k]) for k, v in MATERIAL_NAMES.items()})
     params, biaxial = continuum.model_scenario_from_dict(cfg, where=where)  # tables checked
     cfg_dem = _dem_config(cfg, where) if "dem" in cfg else None
-    calibrate, moduli, tol = _compare_table(cfg, where, cfg_dem)
+    calibrate, moduli, figure_files, tol = _compare_table(cfg, where, cfg_dem)
     return Scenario(name=name, path=path, description=description, params=params,
                     biaxial=biaxial, dem=cfg_dem, tolerances=tol, tables=cfg,
-                    calibrate=calibrate, moduli=moduli)
+                    calibrate=calibrate, moduli=moduli, figure_files=figure_files)
 
 
 def _older_format(where: str, cfg: dict) -> str:
@@ -179,7 +186,7 @@ def _dem_config(cfg: dict, where: str) -> dem.BiaxialConfig:
 
 
 def _compare_table(cfg: dict, where: str, cfg_dem) -> tuple[tuple, bool, dict]:
-    """(calibrate, moduli, tolerances) of the [compare] table, checked."""
+    """(calibrate, moduli, figure_files, tolerances) of the [compare] table, checked."""
     tab = cfg.get("compare", {})
     if not isinstance(tab, dict):
         raise ValueError(f"{where}: compare = {tab!r}: expected a [compare] table")
@@ -212,7 +219,13 @@ def _compare_table(cfg: dict, where: str, cfg_dem) -> tuple[tuple, bool, dict]:
         raise ValueError(f"{where}: [compare] moduli = true: the strain probe needs [dem] "
                          "contact_law = \"spring\" and rolling \"none\", \"ms_gs\" or "
                          f"\"ms_gs_capped\" ({got})")
-    return tuple(cal), moduli, tol
+    files = tab.get("figure_files", COMPARE_OPTIONS["figure_files"][1])
+    allowed_files = COMPARE_OPTIONS["figure_files"][1]
+    if (not isinstance(files, list) or not all(f in allowed_files for f in files)
+            or len(set(files)) < len(files)):
+        raise ValueError(f"{where}: [compare] figure_files = {files!r}: expected a list of "
+                         f"distinct names from {allowed_files}")
+    return tuple(cal), moduli, tuple(files), tol
 
 
 def _toml_value(v) -> str | None:
