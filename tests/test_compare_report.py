@@ -560,7 +560,8 @@ def test_a_stage_not_comparable_is_said_once_with_its_reason(synthetic, runs, tm
     far = {1: "scored", 2: "not comparable: axial strain 27.22 % (model) vs 0.20 % (DEM)",
            3: "scored"}  # the status compare_runs gives such a stage
     c = dataclasses.replace(c, scores=_mark(c.scores, far))
-    page = html.unescape(write_report(tmp_path / "r.html", c, run, model, dpi=20).read_text())
+    page = html.unescape(write_report(tmp_path / "r.html", c, run, model, dpi=20,
+                                      figure_files=()).read_text())
     body = re.sub(r'<table id="scores">.*?</table>', "", page, flags=re.S)
     far = c.scores[c.scores["status"].str.startswith("not comparable: axial strain ")]
     assert len(far)
