@@ -43,7 +43,7 @@ Writes:
 * DIR/corrected_bifurcation.csv — per run and variant: the inputs (ν0,
   α_n, α_t, the law), bifurcation found, its −ε22 and angle (deg from x1),
   the end of the homogeneous stage (−ε22) and why it ended, the model's
-  largest q/p there, its ν at the DEM's peak; the DEM's peak (q/p, −ε22),
+  largest q/p there, its ν and q/p at the DEM's peak; the DEM's peak (q/p, −ε22),
   its smallest ν_true and where, and its onset of localisation (from the
   run's compare/band.json, NaN where the run found none);
 * DIR/corrected_model.png — q/p, Z and ν_true against −ε22 of the first
@@ -153,6 +153,8 @@ def _bifurcation(run_name: str, d: Path, models: dict, paths: dict, peak: int) -
                      "homogeneous_stop": b["homogeneous_stop"],
                      "model_q_over_p_max": float(h["q_over_p"].max()),
                      "model_nu_at_dem_peak": float(paths[name]["nu_model_test"].iloc[peak]),
+                     "model_q_over_p_at_dem_peak":
+                         float(paths[name]["q_over_p_model_test"].iloc[peak]),
                      "dem_peak_strain": ax[peak],
                      "dem_peak_q_over_p": float(side["q_over_p_dem"].iloc[peak]),
                      "dem_nu_true_at_peak": nu_dem[peak],
