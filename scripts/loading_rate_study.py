@@ -6,16 +6,19 @@ springs, friction and rolling law) at three inertial numbers
 I ∈ {1e-3, 3e-4, 1e-4} and three seeds each, every other input the same:
 
     python scripts/loading_rate_study.py run DIR [--n 2000] [--jobs 2]
-    python scripts/loading_rate_study.py summary DIR
+           [--rates 1e-3,3e-4,1e-4] [--seeds 0,1,2]
+    python scripts/loading_rate_study.py summary DIR [DIR ...] [--out OUT]
 
 ``run`` is one ``mpdem sweep`` (seeds × inertial numbers; the moduli probe
 off, since it does not depend on the loading; a packing per seed, shared by
-the three rates).  ``summary`` reads the variants' run directories and
-writes DIR/rate_path.csv, DIR/rate_band.csv, DIR/rate_verdict.csv and
-DIR/loading_rate.png, and prints the verdict table.
+the rates).  ``summary`` reads the variants' run directories of every DIR
+(several sweeps pooled, e.g. a slower rate run later with ``--rates 3e-5``)
+and writes OUT (default: the first DIR)/rate_path.csv, rate_band.csv,
+rate_verdict.csv and loading_rate.png, and prints the verdict table and
+the largest inertial number whose every measure stays within the spread.
 
-What is compared, per inertial number I against the slowest, I_ref = 1e-4
-(the loading the workbench shipped): for every path measure of path.csv
+What is compared, per inertial number I against the slowest present,
+I_ref: for every path measure of path.csv
 (q/p at the snapshot instants, Z, the sliding fraction, the volumetric
 strain ε_vol = ε11 + ε22 of the history at the snapshot, …) the difference
 of the seed means at each snapshot, Δ_k = x̄_I,k − x̄_ref,k, against the
@@ -48,17 +51,16 @@ import compare
 
 RATES = (1e-3, 3e-4, 1e-4)
 SEEDS = (0, 1, 2)
-REFERENCE = 1e-4
 #: path measures compared (the path table's DEM columns) and ε_vol
 MEASURES = ("q_over_p", "Z", "sliding_fraction", "a_c", "a_n", "nu_true", "eps_vol")
 BAND = ("peak_q_over_p", "peak_axial_strain", "onset_strain", "angle_to_x1_deg", "thickness_d")
 
 
-def run(out: Path, n: int, jobs: int) -> int:
+def run(out: Path, n: int, jobs: int, rates=RATES, seeds=SEEDS) -> int:
     from compare.workbench._cli import main
     return main(["sweep", "like-for-like",
-                 "--set", "dem.seed=" + ",".join(map(str, SEEDS)),
-                 "--set", "dem.inertial_number=" + ",".join(f"{r:g}" for r in RATES),
+                 "--set", "dem.seed=" + ",".join(map(str, seeds)),
+                 "--set", "dem.inertial_number=" + ",".join(f"{r:g}" for r in rates),
                  "--set", f"dem.n_particles={n}", "--set", "compare.moduli=false",
                  "--jobs", str(jobs), "--out", str(out), "--quiet"])
 
@@ -93,14 +95,17 @@ def _stats(paths: dict, column: str) -> tuple[np.ndarray, np.ndarray, np.ndarray
     return compare.seed_statistics(values, axial=column.startswith("theta"))
 
 
-def summary(out: Path) -> pd.DataFrame:
-    v = _variants(out)
+def summary(dirs: list[Path], out: Path | None = None) -> pd.DataFrame:
+    out = dirs[0] if out is None else out
+    out.mkdir(parents=True, exist_ok=True)
+    v = pd.concat([_variants(d) for d in dirs], ignore_index=True)
+    ref_rate = float(v["rate"].min())
     paths = {rate: {int(s): _path(d) for s, d in zip(g["seed"], g["dir"])}
              for rate, g in v.groupby("rate")}
     bands = {rate: compare.ensemble_band({int(s): json.loads((d / "compare" / "band.json").read_text())
                                           for s, d in zip(g["seed"], g["dir"])})
              for rate, g in v.groupby("rate")}
-    ref = paths[REFERENCE]
+    ref = paths[ref_rate]
     strain = -_stats(ref, "eps22_boundary")[0]
     q_ref = _stats(ref, "q_over_p_dem")[0]
     peak = int(np.nanargmax(q_ref))
@@ -115,7 +120,7 @@ def summary(out: Path) -> pd.DataFrame:
             rows += [{"rate": rate, "measure": m, "snapshot": i, "axial_strain": strain[i],
                       "mean": mean[i], "sd": sd[i], "n": n[i], "delta": delta[i],
                       "pooled_sd": pooled[i]} for i in range(k)]
-            if rate == REFERENCE:
+            if rate == ref_rate:
                 continue
             for part, sel in (("pre-peak", np.arange(k) <= peak), ("post-peak", np.arange(k) > peak)):
                 ok = sel & np.isfinite(delta) & np.isfinite(pooled)
@@ -124,9 +129,9 @@ def summary(out: Path) -> pd.DataFrame:
                 verdict.append({"rate": rate, "measure": m, "part": part, "n_snapshots": int(ok.sum()),
                                 "rms_delta": rms_d, "rms_spread": rms_s,
                                 "within": bool(rms_d <= rms_s) if ok.any() else None})
-        if rate == REFERENCE:
+        if rate == ref_rate:
             continue
-        b, br = bands[rate].set_index("seed"), bands[REFERENCE].set_index("seed")
+        b, br = bands[rate].set_index("seed"), bands[ref_rate].set_index("seed")
         for m in BAND:
             x = b.loc[[s for s in b.index if isinstance(s, (int, np.integer))], m].astype(float)
             xr = br.loc[[s for s in br.index if isinstance(s, (int, np.integer))], m].astype(float)
@@ -145,6 +150,10 @@ def summary(out: Path) -> pd.DataFrame:
     pd.set_option("display.width", 200)
     print(band_t.to_string(index=False))
     print(verdict_t.to_string(index=False))
+    ok = verdict_t[verdict_t["within"].notna()].groupby("rate")["within"].all()
+    faster = [r for r in sorted(ok.index) if ok.loc[r]]
+    print(f"reference I = {ref_rate:g}; every measure within the spread at: "
+          + (", ".join(f"I = {r:g}" for r in faster) or "no faster rate"))
     return verdict_t
 
 
@@ -175,12 +184,16 @@ def main(argv=None) -> int:
     r.add_argument("out", type=Path)
     r.add_argument("--n", type=int, default=2000)
     r.add_argument("--jobs", type=int, default=2)
+    r.add_argument("--rates", default=",".join(f"{x:g}" for x in RATES))
+    r.add_argument("--seeds", default=",".join(map(str, SEEDS)))
     s = sub.add_parser("summary")
-    s.add_argument("out", type=Path)
+    s.add_argument("dirs", type=Path, nargs="+")
+    s.add_argument("--out", type=Path, default=None)
     a = ap.parse_args(argv)
     if a.what == "run":
-        return run(a.out, a.n, a.jobs)
-    summary(a.out)
+        return run(a.out, a.n, a.jobs, [float(x) for x in a.rates.split(",")],
+                   [int(x) for x in a.seeds.split(",")])
+    summary(a.dirs, a.out)
     return 0
 
 
