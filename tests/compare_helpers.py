@@ -27,6 +27,28 @@ def tiny_paired_text() -> str:
     return text + '\n[compare]\nfigure_files = ["png"]\n'
 
 
+def small_scenario(tmp_path, name: str, axial_strain_max: str, output_every: str | None = None):
+    """The shipped scenario ``name`` (written with 2000 disks to 10 %) cut
+    down: 200 disks to ``axial_strain_max`` (snapshots every
+    ``output_every`` if given), the model coarse (increments of 0.1 %,
+    angles every 0.5°, band stage to shear 0.02), the report's figures as
+    PNG files only; written to ``tmp_path/<name>-small.toml``."""
+    text = (continuum.SCENARIO_DIR / f"{name}.toml").read_text()
+    changes = [("n_particles = 2000", "n_particles = 200\nhold_steps = 200"),
+               ("axial_strain_max = 0.10", f"axial_strain_max = {axial_strain_max}"),
+               ("max_band_shear = 0.8", "max_band_shear = 0.02"),
+               ("d_eps22 = -2.5e-4", "d_eps22 = -1.0e-3\nangle_step_deg = 0.5"),
+               ("[compare]\n", "[compare]\nfigure_files = [\"png\"]\n")]
+    if output_every is not None:
+        changes.append(("output_every = 0.0025", f"output_every = {output_every}"))
+    for old, new in changes:
+        assert old in text, (name, old)
+        text = text.replace(old, new)
+    f = tmp_path / f"{name}-small.toml"
+    f.write_text(text)
+    return f
+
+
 def run_with_umask(sc, out, umask: int) -> dict:
     """`mpdem run sc --out out` in a child process with umask ``umask`` (the
     test process's is left alone); the mode of every file of ``out`` after it."""

@@ -23,14 +23,8 @@ from dem_helpers import one_line
 
 
 @pytest.fixture(scope="module")
-def run_dir(small_run_dir):
-    """An mpdem-like run directory: ``dem/`` holds 200 disks, 5 snapshots."""
-    return small_run_dir
-
-
-@pytest.fixture(scope="module")
-def run(run_dir):
-    return dem.load_run(run_dir / "dem")
+def run(small_run_dir):
+    return dem.load_run(small_run_dir / "dem")
 
 
 def _gif(path):
@@ -41,9 +35,9 @@ def _gif(path):
 @pytest.mark.parametrize("field, spec, frames", [("rotation", "0,2:5", [0, 2, 3, 4]),
                                                   ("force", None, [0, 1, 2, 3, 4]),
                                                   ("shear", "-1", [4])])
-def test_gif_has_one_frame_per_chosen_snapshot(run_dir, tmp_path, capsys, field, spec, frames):
+def test_gif_has_one_frame_per_chosen_snapshot(small_run_dir, tmp_path, capsys, field, spec, frames):
     out = tmp_path / "sub" / f"{field}.gif"
-    argv = ["animate", str(run_dir), "--field", field, "--out", str(out)]
+    argv = ["animate", str(small_run_dir), "--field", field, "--out", str(out)]
     assert mpdem(argv + (["--snapshots", spec] if spec else [])) == 0
     assert capsys.readouterr().out == f"animate: wrote {out} ({field})\n"
     dpi = 100  # animate's default
@@ -51,8 +45,8 @@ def test_gif_has_one_frame_per_chosen_snapshot(run_dir, tmp_path, capsys, field,
     assert [p.name for p in out.parent.iterdir()] == [out.name]  # no partial file left
 
 
-def test_animate_takes_a_list_of_indices_and_the_dem_directory(run_dir, tmp_path):
-    out = compare.animate(run_dir / "dem", tmp_path / "a.gif", field="force", snapshots=[4, 0],
+def test_animate_takes_a_list_of_indices_and_the_dem_directory(small_run_dir, tmp_path):
+    out = compare.animate(small_run_dir / "dem", tmp_path / "a.gif", field="force", snapshots=[4, 0],
                           dpi=50)
     assert _gif(out) == ("GIF", 2, (FRAME_INCHES[0] * 50, FRAME_INCHES[1] * 50))
 
@@ -153,19 +147,19 @@ def test_force_chain_widths_are_proportional_to_fn():
      "mpdem animate: --snapshots '7': snapshot 7 is out of range; the run has 5 snapshots "
      "(0 to 4)"),
 ])
-def test_bad_input_exits_2_with_one_line_and_writes_nothing(run_dir, tmp_path, capsys, args,
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(small_run_dir, tmp_path, capsys, args,
                                                             message):
-    argv = ["animate", str(run_dir)] + [a.replace("{tmp}", str(tmp_path)) for a in args]
+    argv = ["animate", str(small_run_dir)] + [a.replace("{tmp}", str(tmp_path)) for a in args]
     assert mpdem(argv) == 2
     assert one_line(capsys.readouterr().err) == message.replace("{tmp}", str(tmp_path))
     assert list(tmp_path.iterdir()) == []
 
 
-def test_mp4_without_ffmpeg_says_to_write_a_gif(run_dir, tmp_path, capsys, monkeypatch):
+def test_mp4_without_ffmpeg_says_to_write_a_gif(small_run_dir, tmp_path, capsys, monkeypatch):
     from matplotlib import animation
 
     monkeypatch.setattr(animation.FFMpegWriter, "isAvailable", classmethod(lambda cls: False))
-    assert mpdem(["animate", str(run_dir), "--out", str(tmp_path / "a.mp4")]) == 2
+    assert mpdem(["animate", str(small_run_dir), "--out", str(tmp_path / "a.mp4")]) == 2
     assert one_line(capsys.readouterr().err) == (
         f"mpdem animate: --out {tmp_path / 'a.mp4'}: an .mp4 needs ffmpeg, which is not "
         "installed; write a .gif instead (Pillow, no ffmpeg needed)")

@@ -17,22 +17,12 @@ import continuum
 import dem
 from compare.workbench._cli import main as mpdem
 from compare.workbench._scenario import SCENARIO_DIR
+from compare_helpers import small_scenario
 
 
 def small_corrected(tmp_path):
-    """like-for-like-corrected with 200 disks to 1 % a coarse model and
-    the report's figures as PNG files only."""
-    text = (SCENARIO_DIR / "like-for-like-corrected.toml").read_text()
-    for old, new in (("n_particles = 2000", "n_particles = 200\nhold_steps = 200"),
-                     ("axial_strain_max = 0.10", "axial_strain_max = 0.005"),
-                     ("max_band_shear = 0.8", "max_band_shear = 0.02"),
-                     ("d_eps22 = -2.5e-4", "d_eps22 = -1.0e-3\nangle_step_deg = 0.5"),
-                     ("[compare]\n", "[compare]\nfigure_files = [\"png\"]\n")):
-        assert old in text
-        text = text.replace(old, new)
-    f = tmp_path / "small-corrected.toml"
-    f.write_text(text)
-    return f
+    """like-for-like-corrected with 200 disks to 0.5 % (:func:`compare_helpers.small_scenario`)."""
+    return small_scenario(tmp_path, "like-for-like-corrected", "0.005")
 
 
 def test_the_shipped_scenario_loads_with_both_closures():

@@ -24,14 +24,8 @@ from dem_helpers import one_line
 
 
 @pytest.fixture(scope="module")
-def run_dir(small_run_dir):
-    """An mpdem-like run directory: ``dem/`` holds 200 disks, 5 snapshots."""
-    return small_run_dir
-
-
-@pytest.fixture(scope="module")
-def run(run_dir):
-    return dem.load_run(run_dir / "dem")
+def run(small_run_dir):
+    return dem.load_run(small_run_dir / "dem")
 
 
 # -- readers of our own -----------------------------------------------------------
@@ -123,10 +117,10 @@ def central_disk(snapshot) -> int:
 
 # -- vtk ---------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
-def vtk_dir(run_dir):
+def vtk_dir(small_run_dir):
     pytest.importorskip("pyevtk")
-    assert mpdem(["export", str(run_dir), "--format", "vtk"]) == 0
-    return run_dir / "export" / "vtk"
+    assert mpdem(["export", str(small_run_dir), "--format", "vtk"]) == 0
+    return small_run_dir / "export" / "vtk"
 
 
 def test_vtk_collections_hold_every_snapshot_at_the_axial_strain(vtk_dir, run):
@@ -223,9 +217,9 @@ def test_vtk_contacts_are_the_disk_disk_contacts(vtk_dir, run):
 
 
 # -- lammps ------------------------------------------------------------------------------
-def test_lammps_dump_has_the_chosen_snapshots(run_dir, run, tmp_path):
+def test_lammps_dump_has_the_chosen_snapshots(small_run_dir, run, tmp_path):
     out = tmp_path / "dump"
-    assert mpdem(["export", str(run_dir), "--format", "lammps", "--snapshots", "0:5:2",
+    assert mpdem(["export", str(small_run_dir), "--format", "lammps", "--snapshots", "0:5:2",
                   "--out", str(out)]) == 0
     frames = read_dump(out / "particles.dump")
     assert [f["step"] for f in frames] == run.history["step"].iloc[[0, 2, 4]].tolist()
@@ -260,8 +254,8 @@ def test_lammps_dump_has_the_chosen_snapshots(run_dir, run, tmp_path):
 
 
 # -- csv ---------------------------------------------------------------------------------
-def test_csv_frames_are_the_snapshots_as_they_are(run_dir, run):
-    dem_dir = run_dir / "dem"          # a dem run directory itself; default --out under it
+def test_csv_frames_are_the_snapshots_as_they_are(small_run_dir, run):
+    dem_dir = small_run_dir / "dem"          # a dem run directory itself; default --out under it
     assert mpdem(["export", str(dem_dir), "--format", "csv", "--snapshots", "0,-1,4"]) == 0
     out = dem_dir / "export" / "csv"
     assert sorted(p.name for p in out.iterdir()) == [
@@ -297,10 +291,10 @@ def test_parse_snapshots_is_pythons_slices_sorted_once():
     ("7:9", r"'7:9' selects none of the run's 5 snapshots$"),
     ("1.5", r"'1.5' is neither an index"),
 ])
-def test_bad_snapshots_exit_2_with_one_line_and_write_nothing(run_dir, tmp_path, capsys, spec,
+def test_bad_snapshots_exit_2_with_one_line_and_write_nothing(small_run_dir, tmp_path, capsys, spec,
                                                              message):
     out = tmp_path / "out"
-    assert mpdem(["export", str(run_dir), "--format", "csv", f"--snapshots={spec}",
+    assert mpdem(["export", str(small_run_dir), "--format", "csv", f"--snapshots={spec}",
                   "--out", str(out)]) == 2
     line = one_line(capsys.readouterr().err)
     assert re.search(rf"^mpdem export: --snapshots {re.escape(repr(spec))}: {message}", line), line
@@ -315,7 +309,7 @@ def test_help_shows_examples_and_run_times(capsys):
     assert "--format {vtk,lammps,csv}" in text
 
 
-def test_missing_foreign_or_empty_run_exits_2_with_one_line(run_dir, tmp_path, capsys):
+def test_missing_foreign_or_empty_run_exits_2_with_one_line(small_run_dir, tmp_path, capsys):
     missing = tmp_path / "nope"
     assert mpdem(["export", str(missing), "--format", "lammps"]) == 2
     assert one_line(capsys.readouterr().err) == f"mpdem export: {missing}: run directory not found"
@@ -326,19 +320,19 @@ def test_missing_foreign_or_empty_run_exits_2_with_one_line(run_dir, tmp_path, c
     line = one_line(capsys.readouterr().err)
     assert line.startswith(f"mpdem export: {other}: neither an mpdem run directory"), line
     assert list(other.iterdir()) == []
-    (other / "config.json").write_text((run_dir / "dem" / "config.json").read_text())
+    (other / "config.json").write_text((small_run_dir / "dem" / "config.json").read_text())
     assert mpdem(["export", str(other), "--format", "csv"]) == 2      # a run before snapshot 0
     assert one_line(capsys.readouterr().err) == (
         f"mpdem export: {other}: the run has no snapshots yet")
     assert [p.name for p in other.iterdir()] == ["config.json"]
 
 
-def test_vtk_without_pyevtk_names_the_extra(run_dir, tmp_path, capsys, monkeypatch):
+def test_vtk_without_pyevtk_names_the_extra(small_run_dir, tmp_path, capsys, monkeypatch):
     for name in [m for m in sys.modules if m == "pyevtk" or m.startswith("pyevtk.")]:
         monkeypatch.delitem(sys.modules, name)
     monkeypatch.setitem(sys.modules, "pyevtk", None)     # import pyevtk raises ImportError
     out = tmp_path / "out"
-    assert mpdem(["export", str(run_dir), "--format", "vtk", "--out", str(out)]) == 2
+    assert mpdem(["export", str(small_run_dir), "--format", "vtk", "--out", str(out)]) == 2
     assert one_line(capsys.readouterr().err) == (
         "mpdem export: --format vtk needs pyevtk: pip install 'micropolar-dem[export]'")
     assert not out.exists()

@@ -16,6 +16,7 @@ import pytest
 import dem
 from compare.workbench._cli import main as mpdem
 from compare.workbench._scenario import SCENARIO_DIR
+from compare_helpers import small_scenario
 
 #: the hexagonal void fraction, where (2.16) gives N = 6 and the model's
 #: tangent is K = √3 kn/2, G = √3 (kn + kt)/4 (compare.pairing._moduli)
@@ -23,20 +24,8 @@ NU_HEX = 1 - math.pi / (2 * math.sqrt(3))
 
 
 def tiny_like_for_like(tmp_path):
-    """like-for-like with 200 disks to 0.3 % a coarse model and
-    the report's figures as PNG files only."""
-    text = (SCENARIO_DIR / "like-for-like.toml").read_text()
-    for old, new in (("n_particles = 2000", "n_particles = 200\nhold_steps = 200"),
-                     ("axial_strain_max = 0.10", "axial_strain_max = 0.003"),
-                     ("output_every = 0.0025", "output_every = 0.001"),
-                     ("max_band_shear = 0.8", "max_band_shear = 0.02"),
-                     ("d_eps22 = -2.5e-4", "d_eps22 = -1.0e-3\nangle_step_deg = 0.5"),
-                     ("[compare]\n", "[compare]\nfigure_files = [\"png\"]\n")):
-        assert old in text
-        text = text.replace(old, new)
-    f = tmp_path / "tiny-lfl.toml"
-    f.write_text(text)
-    return f
+    """like-for-like with 200 disks to 0.3 % (:func:`compare_helpers.small_scenario`)."""
+    return small_scenario(tmp_path, "like-for-like", "0.003", "0.001")
 
 
 @pytest.fixture(scope="module")
