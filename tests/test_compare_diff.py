@@ -11,7 +11,6 @@ import shutil
 
 import numpy as np
 import pandas as pd
-import pytest
 
 import compare
 from compare.workbench._cli import main

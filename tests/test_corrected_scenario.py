@@ -16,7 +16,6 @@ import compare
 import continuum
 import dem
 from compare.workbench._cli import main as mpdem
-from compare.workbench._scenario import SCENARIO_DIR
 from compare_helpers import small_scenario
 
 

@@ -15,7 +15,6 @@ import pytest
 
 import dem
 from compare.workbench._cli import main as mpdem
-from compare.workbench._scenario import SCENARIO_DIR
 from compare_helpers import small_scenario
 
 #: the hexagonal void fraction, where (2.16) gives N = 6 and the model's
