@@ -44,7 +44,9 @@ Writes:
   α_n, α_t, the law), bifurcation found, its −ε22 and angle (deg from x1),
   the end of the homogeneous stage (−ε22) and why it ended, the model's
   largest q/p there, its ν and q/p at the DEM's peak; the DEM's peak (q/p, −ε22),
-  its smallest ν_true and where, and its onset of localisation (from the
+  its smallest ν_true and where; the volumetric strain ε11 + ε22 (the
+  boundary's for the DEM, the model's own at the same −ε22) at the DEM's
+  peak, and the DEM's smallest and where; and its onset of localisation (from the
   run's compare/band.json, NaN where the run found none);
 * DIR/corrected_model.png — q/p, Z and ν_true against −ε22 of the first
   run: the DEM (± 1 SE) and the four models (solid: same test; dashed:
@@ -141,9 +143,16 @@ def _bifurcation(run_name: str, d: Path, models: dict, paths: dict, peak: int) -
     ax = -side["eps22_boundary"].to_numpy(dtype=float)
     nu_dem = side["nu_true_dem"].to_numpy(dtype=float)
     kmin = int(np.nanargmin(nu_dem))
+    vol_dem = (side["eps11_boundary"] + side["eps22_boundary"]).to_numpy(dtype=float)
+    vmin = int(np.nanargmin(vol_dem))
     rows = []
     for name, (p, res) in models.items():
         b, h = res.bifurcation, res.history
+        e22 = h["eps22"].to_numpy(dtype=float)
+        order = np.argsort(e22)
+        vol_model = np.interp(-ax[peak], e22[order],
+                              (h["eps11"] + h["eps22"]).to_numpy(dtype=float)[order],
+                              left=math.nan, right=math.nan)
         rows.append({"run": run_name, "variant": name, "coordination": p.coordination,
                      "nu0": p.nu0, "alpha_n": p.alpha_n, "alpha_t": p.alpha_t,
                      "found": bool(b["found"]),
@@ -159,6 +168,9 @@ def _bifurcation(run_name: str, d: Path, models: dict, paths: dict, peak: int) -
                      "dem_peak_q_over_p": float(side["q_over_p_dem"].iloc[peak]),
                      "dem_nu_true_at_peak": nu_dem[peak],
                      "dem_nu_true_min": nu_dem[kmin], "dem_nu_true_min_strain": ax[kmin],
+                     "model_eps_vol_at_dem_peak": float(vol_model),
+                     "dem_eps_vol_at_peak": vol_dem[peak],
+                     "dem_eps_vol_min": vol_dem[vmin], "dem_eps_vol_min_strain": ax[vmin],
                      "dem_onset_strain": _dem_onset(d)})
     return pd.DataFrame(rows)
 
