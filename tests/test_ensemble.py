@@ -211,6 +211,21 @@ def test_verdict_words_on_planted_seed_scores(ens_dir, tmp_path):
     assert seed_verdict(2, 2) == "robust: passes in every seed"
 
 
+def test_the_mean_scores_fn_mean_only_where_each_seed_does(ens_dir):
+    """fn_mean of the ensemble mean follows the seeds' rule (compare.score_path,
+    forces_paired): the tiny scenario's f_initial is the paper's, so no seed
+    scores it and neither does the mean; with the forces paired (f_initial
+    calibrated, as in quick) the mean is scored like every other measure."""
+    ens = pd.read_csv(ens_dir / "ensemble" / "path.csv")
+    fn = "measure == 'fn_mean' and model == 'test' and part == 'pre-peak'"
+    apart = ensemble_scores(ens, {}).query(fn).iloc[0]
+    assert np.isnan(apart["rms_error"]) and apart["status"].startswith("not scored: the model's")
+    paired = ensemble_scores(ens, {}, forces_paired=True).query(fn).iloc[0]
+    q = "measure == 'q_over_p' and model == 'test' and part == 'pre-peak'"
+    assert paired["status"] == "scored" and paired["n"] == ensemble_scores(ens, {}).query(q).iloc[0]["n"]
+    assert np.isfinite(paired["rms_error"])
+
+
 def test_resume_redoes_only_the_missing_seed(ens_dir, scenario, tmp_path, capsys):
     """A copy of the ensemble without seed_1: the rerun leaves seeds 0 and 2
     untouched (mtimes), redoes seed 1 (the same DEM history: deterministic

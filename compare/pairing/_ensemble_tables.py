@@ -183,14 +183,15 @@ def _passed(x):
 
 
 def ensemble_scores(path: pd.DataFrame, seed_scores: dict,
-                    tolerances: dict | None = None) -> pd.DataFrame:
+                    tolerances: dict | None = None, forces_paired: bool = False) -> pd.DataFrame:
     """Scores of the ensemble mean (``path``, :func:`ensemble_path`) and the
     agreement of the seeds (``seed_scores`` {seed: the seed's
     :func:`compare.score_path` table, its ``compare/path_scores.csv``}).
 
     :func:`compare.score_path` of the mean (σ = ``m_dem_se``) against the
     mean model curves, pre-peak the snapshots up to the ensemble mean's peak
-    of q/p; then per measure, model curve and part ``seeds_scored`` (seeds
+    of q/p, ``forces_paired`` as for each seed's own scores (fn_mean is
+    scored only when the model's f_initial is calibrated on the DEM); then per measure, model curve and part ``seeds_scored`` (seeds
     whose own score has a verdict), ``seeds_passed``, ``pass_fraction`` (of
     those scored; NaN when none) and ``verdict`` (:func:`seed_verdict`).
     Columns :data:`ENSEMBLE_SCORE_COLUMNS`."""
@@ -202,7 +203,7 @@ def ensemble_scores(path: pd.DataFrame, seed_scores: dict,
         as_path[f"{m}_dem_se"] = path[f"{m}_dem_se"]
         for c in _CURVES:
             as_path[f"{m}_model_{c}"] = path[f"{m}_model_{c}"]
-    scores = score_path(pd.DataFrame(as_path), peak, tolerances)
+    scores = score_path(pd.DataFrame(as_path), peak, tolerances, forces_paired)
     keys = ["measure", "model", "part"]
     counts = ["seeds_scored", "seeds_passed"]
     if seed_scores:

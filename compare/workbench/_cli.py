@@ -137,11 +137,13 @@ _HELP = {
               "  mpdem sweep quick --set dem.seed=0,1,2,3 --dask tcp://scheduler:8786\n"
               "                                  workers must see --out at the same path\n"),
     "ensemble": ("K paired runs differing in the DEM's seed: mean, spread, confidence intervals",
-                 "  mpdem ensemble quick --seeds 5 --jobs 2\n"
-                 "                                  5 seeds of 1000 disks, two at a time\n"
-                 "  mpdem ensemble quick --seeds 5 --jobs 2\n"
+                 "  mpdem ensemble quick --seeds 3 --jobs 1\n"
+                 "                                  3 seeds of 1000 disks, one at a time: about 8 min\n"
+                 "  mpdem ensemble quick --seeds 3 --jobs 1\n"
                  "                                  again: the completed seeds are kept, the\n"
-                 "                                  others resumed (seconds if all are completed)\n"
+                 "                                  others resumed (about 6 s if all are completed)\n"
+                 "  mpdem ensemble quick --seeds 5 --jobs 2\n"
+                 "                                  5 seeds, two at a time\n"
                  "  mpdem ensemble like-for-like --seeds 3 --jobs 2\n"
                  "                                  2000 disks, calibrated: each seed its own model\n"
                  "  mpdem ensemble quick --seeds 8 --dask tcp://scheduler:8786\n"

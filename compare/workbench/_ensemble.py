@@ -198,7 +198,8 @@ def _tables(res: Ensemble, sc: Scenario, prov: dict, log) -> Ensemble:
     comp = {k: seed_dir(res.out, k) / "compare" for k in res.completed}
     path = ensemble_path({k: pd.read_csv(c / "path.csv") for k, c in comp.items()})
     scores = ensemble_scores(path, {k: pd.read_csv(c / "path_scores.csv")
-                                    for k, c in comp.items()}, sc.tolerances)
+                                    for k, c in comp.items()}, sc.tolerances,
+                             forces_paired="f_initial" in sc.calibrate)
     band = ensemble_band({k: json.loads((c / "band.json").read_text())
                           for k, c in comp.items()})
     d.mkdir(parents=True, exist_ok=True)
