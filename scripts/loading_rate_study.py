@@ -31,6 +31,9 @@ inclination and thickness) the same with one value per seed.  The shipped
 inertial number is the largest I whose every measure stays within the
 spread, before and after the peak.
 
+With one seed per rate (``--seeds 0``, as for the N = 8000 set) the
+differences are printed without a spread (``within`` empty).
+
 This is a statement about means of three seeds: with n = 3 the pooled
 spread is itself uncertain (its 95 % range is about 0.4–2 times the true
 one for 4 degrees of freedom), so a measure at the border says "cannot tell
@@ -123,19 +126,22 @@ def summary(dirs: list[Path], out: Path | None = None) -> pd.DataFrame:
             if rate == ref_rate:
                 continue
             for part, sel in (("pre-peak", np.arange(k) <= peak), ("post-peak", np.arange(k) > peak)):
-                ok = sel & np.isfinite(delta) & np.isfinite(pooled)
+                # one seed per rate (the N = 8000 set): the differences, no spread
+                ok = sel & np.isfinite(delta)
+                ok = ok & np.isfinite(pooled) if (ok & np.isfinite(pooled)).any() else ok
                 rms_d = float(np.sqrt(np.mean(delta[ok] ** 2))) if ok.any() else np.nan
                 rms_s = float(np.sqrt(np.mean(pooled[ok] ** 2))) if ok.any() else np.nan
                 verdict.append({"rate": rate, "measure": m, "part": part, "n_snapshots": int(ok.sum()),
                                 "rms_delta": rms_d, "rms_spread": rms_s,
-                                "within": bool(rms_d <= rms_s) if ok.any() else None})
+                                "within": bool(rms_d <= rms_s) if np.isfinite(rms_s) else None})
         if rate == ref_rate:
             continue
         b, br = bands[rate].set_index("seed"), bands[ref_rate].set_index("seed")
         for m in BAND:
             x = b.loc[[s for s in b.index if isinstance(s, (int, np.integer))], m].astype(float)
             xr = br.loc[[s for s in br.index if isinstance(s, (int, np.integer))], m].astype(float)
-            pooled = float(np.sqrt(0.5 * (np.nanvar(x, ddof=1) + np.nanvar(xr, ddof=1))))
+            pooled = (float(np.sqrt(0.5 * (np.nanvar(x, ddof=1) + np.nanvar(xr, ddof=1))))
+                      if min(x.notna().sum(), xr.notna().sum()) > 1 else np.nan)
             d = float(np.nanmean(x) - np.nanmean(xr))
             verdict.append({"rate": rate, "measure": m, "part": "band",
                             "n_snapshots": int(min(x.notna().sum(), xr.notna().sum())),
