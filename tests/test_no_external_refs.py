@@ -65,3 +65,50 @@ def test_packages_import_one_way(package, others):
     bad = {str(p.relative_to(ROOT)): sorted(_imported_packages(p) & others)
            for p in sorted((ROOT / package).rglob("*.py"))}
     assert not {k: v for k, v in bad.items() if v}
+
+
+def _private_uses(source: str, own: str | None) -> list[tuple[int, str]]:
+    """(line, name) of every use in ``source`` of a private module (a
+    ``_``-prefixed part of the name) of one of the three packages other than
+    ``own``: ``import pkg._x``, ``from pkg._x import …``, ``from pkg import
+    _x`` and attribute chains ``pkg._x``."""
+    hits = []
+    for node in ast.walk(ast.parse(source)):
+        names = []
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names = ([node.module] if "._" in node.module
+                     else [f"{node.module}.{a.name}" for a in node.names])
+        elif isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name):
+            names = [f"{node.value.id}.{node.attr}"]
+        for name in names:
+            parts = name.split(".")
+            if (parts[0] in PACKAGES and parts[0] != own and len(parts) > 1
+                    and parts[1].startswith("_") and not parts[1].startswith("__")):
+                hits.append((node.lineno, name))
+    return hits
+
+
+PACKAGES = ("continuum", "dem", "compare")
+
+
+@pytest.mark.parametrize("folder", PACKAGES + ("scripts", "examples"))
+def test_no_private_module_of_another_package_is_used(folder):
+    """Each package reaches the others through their public names only, and
+    so do the scripts and examples (benchmarks/ time internals on purpose)."""
+    own = folder if folder in PACKAGES else None
+    hits = [f"{p.relative_to(ROOT)}:{line}: {name}"
+            for p in sorted((ROOT / folder).rglob("*.py"))
+            for line, name in _private_uses(p.read_text(encoding="utf-8"), own)]
+    assert not hits, "\n".join(hits)
+
+
+def test_the_private_use_check_sees_each_form():
+    """A planted source with the four forms is caught four times, public names never."""
+    source = ("import continuum._tensors\nfrom dem._probe import x\nfrom compare import _angles\n"
+              "import continuum\ny = continuum._regions.mode_regions\n"
+              "from continuum import stress\nz = continuum.EPS\n")
+    assert _private_uses(source, None) == [(1, "continuum._tensors"), (2, "dem._probe"),
+                                          (3, "compare._angles"), (5, "continuum._regions")]
+    assert _private_uses(source, "continuum") == [(2, "dem._probe"), (3, "compare._angles")]
