@@ -46,73 +46,16 @@ q/p is ``q_over_p`` = (σ11 − σ22)/(−σ11 − σ22) on both sides.
 
 import continuum as _continuum
 
+from . import measures, pairing, report, sources, workbench
 from ._angles import wrap_axial
-from .measures import (BAND_STRIP_WIDTH, FWHM_PER_SIGMA, LOCALISATION_ONSET, PERSIST_ANGLE,
-                       PERSIST_SHIFT, PLATEN_EXCLUSION, STRIP_WIDTH, BandAnalysis, BandScan,
-                       DirectionDensity, Fabric, ForceAnisotropy, LocalStrain, NEIGHBOUR_RADIUS,
-                       PowerCells, ShearBand, SnapshotStress, StrainWindow, VoidFraction,
-                       analyse_band, love_weber,
-                       away_from_platens, band_scan, direction_density, displacement_width,
-                       fabric, force_anisotropy, local_strain, localisation_onset,
-                       mode_fractions, power_tessellation, q_over_p_from_anisotropy,
-                       relative_rotation, shear_strain, shuffled_contrast, snapshot_strain,
-                       strip_profile, void_fraction, homogeneous_strain, region_strain,
-                       KINEMATICS_COLUMNS, ContactKinematics, contact_kinematics, SHUFFLES,
-                       shuffled_scan, band_profiles, cosserat_comparison, cosserat_modulus,
-                       model_band_profiles, plot_band_profiles, cosserat_summary_line)
-from .pairing import (ALONE_STEPS, ATTRIBUTION_COLUMNS, ATTRIBUTION_MEASURES, ATTRIBUTION_STEPS,
-                      SHARE_FLOOR, Attribution, attribute, CALIBRATION_COLUMNS, CALIBRATION_KEYS, Calibration, calibrate_model,
-                      COMPARISON_FORMAT, DEFAULT_TOLERANCES, PATH_CURVES, PATH_MEASURES,
-                      PATH_SCORE_COLUMNS, FORCES_UNPAIRED, SCORE_COLUMNS, STAGE_COLUMNS, STRAIN_FACTOR,
-                      Comparison, band_particles, compare_runs, model_band_shear, path_measures,
-                      path_table, dem_path_table, model_path_curves, score_path, score_stages, stage_row,
-                      stage_snapshots,
-                      ModuliComparison, compare_moduli, model_moduli, ENSEMBLE_BAND_COLUMNS,
-                      ENSEMBLE_SCORE_COLUMNS, ENSEMBLE_STATS, VERDICTS, ci95_half_width,
-                      ensemble_band, ensemble_path, ensemble_scores, seed_statistics,
-                      seed_verdict)
-from .report import ANIMATE_FIELDS, REPORT_FIGURES, animate, format_scores, write_report
-from .sources import (DEFAULT_EXCLUDE, HISTORY_COLUMNS, Sample, density_sample, dem_history,
-                      dem_sample, model_history, model_sample, model_stage_sample, q_over_p,
-                      region_mask)
-from .workbench import (SWEEP_COLUMNS, Ensemble, Scenario, compare_dir, dump_scenario, ensemble,
-                        load_scenario, run_scenario, scenario_from_dict, shipped_scenarios,
-                        sweep)
+from .measures import *  # noqa: F401,F403 (the names of measures.__all__)
+from .pairing import *  # noqa: F401,F403
+from .report import *  # noqa: F401,F403
+from .sources import *  # noqa: F401,F403
+from .workbench import *  # noqa: F401,F403
 
 __citation__ = _continuum.__citation__
 
-__all__ = [
-    "Sample", "dem_sample", "model_sample", "model_stage_sample", "density_sample",
-    "HISTORY_COLUMNS", "dem_history", "model_history", "q_over_p",
-    "region_mask", "DEFAULT_EXCLUDE",
-    "Fabric", "fabric", "DirectionDensity", "direction_density", "mode_fractions",
-    "ForceAnisotropy", "force_anisotropy", "q_over_p_from_anisotropy",
-    "PowerCells", "power_tessellation", "VoidFraction", "void_fraction",
-    "SnapshotStress", "love_weber",
-    "STAGE_COLUMNS", "stage_row",
-    "DEFAULT_TOLERANCES", "SCORE_COLUMNS", "score_stages", "wrap_axial",
-    "NEIGHBOUR_RADIUS", "LocalStrain", "local_strain", "shear_strain", "relative_rotation",
-    "snapshot_strain", "homogeneous_strain", "region_strain",
-    "KINEMATICS_COLUMNS", "ContactKinematics", "contact_kinematics",
-    "PATH_MEASURES", "PATH_CURVES", "PATH_SCORE_COLUMNS", "FORCES_UNPAIRED", "path_measures", "path_table",
-    "dem_path_table", "model_path_curves", "score_path", "COMPARISON_FORMAT", "STRAIN_FACTOR",
-    "LOCALISATION_ONSET", "PERSIST_ANGLE", "PERSIST_SHIFT", "STRIP_WIDTH", "BAND_STRIP_WIDTH",
-    "PLATEN_EXCLUSION", "FWHM_PER_SIGMA", "BandScan", "StrainWindow", "ShearBand",
-    "BandAnalysis", "strip_profile", "band_scan", "shuffled_contrast", "displacement_width",
-    "SHUFFLES", "shuffled_scan",
-    "away_from_platens", "localisation_onset", "analyse_band",
-    "band_particles", "model_band_shear", "stage_snapshots",
-    "Comparison", "compare_runs", "Scenario", "load_scenario", "shipped_scenarios",
-    "scenario_from_dict", "dump_scenario", "run_scenario", "compare_dir", "sweep",
-    "SWEEP_COLUMNS",
-    "write_report", "format_scores", "REPORT_FIGURES", "animate", "ANIMATE_FIELDS",
-    "band_profiles", "cosserat_comparison", "cosserat_modulus", "model_band_profiles",
-    "plot_band_profiles", "cosserat_summary_line",
-    "ModuliComparison", "compare_moduli", "model_moduli",
-    "CALIBRATION_KEYS", "CALIBRATION_COLUMNS", "Calibration", "calibrate_model",
-    "ATTRIBUTION_STEPS", "ALONE_STEPS", "ATTRIBUTION_MEASURES", "ATTRIBUTION_COLUMNS",
-    "SHARE_FLOOR", "Attribution", "attribute",
-    "Ensemble", "ensemble", "ENSEMBLE_STATS", "ENSEMBLE_SCORE_COLUMNS", "ENSEMBLE_BAND_COLUMNS",
-    "VERDICTS", "ci95_half_width", "seed_statistics", "ensemble_path", "ensemble_scores",
-    "seed_verdict", "ensemble_band",
-]
+#: the public names: each layer's own ``__all__`` (none defined twice), and wrap_axial
+__all__ = ["wrap_axial", *sources.__all__, *measures.__all__, *pairing.__all__,
+           *report.__all__, *workbench.__all__]
