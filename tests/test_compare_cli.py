@@ -74,6 +74,10 @@ def test_list_names_the_shipped_scenarios(capsys):
     assert main(["list"]) == 0
     out = capsys.readouterr().out
     assert "paper" in out and "quick" in out and "N = 4000" in out
+    # one line per scenario, the descriptions in one column after the longest name
+    lines = out.splitlines()
+    assert [ln.split()[0] for ln in lines] == [p.stem for p in compare.shipped_scenarios()]
+    assert len({ln.index(" model") for ln in lines}) == 1
 
 
 def test_every_file_of_a_run_has_the_mode_of_the_umask(tiny_run_modes, tiny_scenario, tmp_path):

@@ -182,11 +182,13 @@ def _signal_name(exc: KeyboardInterrupt) -> signal.Signals:
 
 
 def _list(_args) -> int:
-    for path in shipped_scenarios():
+    paths = shipped_scenarios()
+    width = max(len(p.stem) for p in paths)
+    for path in paths:
         s = load_scenario(path)
         sides = "model + DEM" if s.dem is not None else "model only"
         dem_n = f", N = {s.dem.n_particles}" if s.dem is not None else ""
-        print(f"{s.name:16s} {sides}{dem_n}: {s.description}")
+        print(f"{s.name:{width}s}  {sides}{dem_n}: {s.description}")
     return 0
 
 
