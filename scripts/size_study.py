@@ -73,6 +73,7 @@ def figure(table: pd.DataFrame, file: Path) -> None:
         ax.errorbar(mean.index, mean, yerr=ci.reindex(mean.index), fmt="s-", color="k",
                     capsize=3, label="mean ± 95 % interval")
         ax.set_xscale("log")
+        ax.minorticks_off()
         ax.set_xticks(sorted(table["n_particles"].unique()))
         ax.set_xticklabels([str(n) for n in sorted(table["n_particles"].unique())])
         ax.set_xlabel("N (disks)")
