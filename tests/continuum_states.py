@@ -30,3 +30,27 @@ def random_states(p, n, seed, symmetric=False, curvature=True):
         eps = 0.5 * (eps + np.swapaxes(eps, -1, -2))
     kappa = rng.normal(size=(n, 2)) * scale[:, 0] / p.R if curvature else np.zeros((n, 2))
     return eps, kappa
+
+
+def closed_and_quadrature(p, parts):
+    """The states ``parts`` (a list of :func:`random_states` results) joined,
+    and the stress of each by the closed form and by the quadrature:
+    (eps, kappa, closed, quadrature)."""
+    eps = np.concatenate([e for e, _ in parts])
+    kappa = np.concatenate([c for _, c in parts])
+    return (eps, kappa, continuum.stress(p, eps, kappa, method="closed"),
+            continuum.stress(p, eps, kappa, method="quadrature"))
+
+
+def state_levels(p, ref):
+    """Each state's own level of σ and of μ (the stress ``ref``), with floors
+    where they vanish: no contact (σ = 0), and κ = 0 (μ = 0 exactly; the
+    quadrature sums terms of size |σ|R, so its rounding is ~1e-14 |σ|R): μ is
+    measured against at least 1e-4 R|σ|."""
+    s_level = np.maximum(np.abs(ref.sigma).max(axis=(-1, -2)), 1e-6 * abs(p.f_initial) / p.R)
+    return s_level, np.maximum(np.abs(ref.couple).max(-1), 1e-4 * p.R * s_level)
+
+
+def agreement(a, b, scale):
+    """max |a − b| of each state over its components, relative to ``scale``."""
+    return np.abs(a - b).max(axis=tuple(range(1, a.ndim))) / scale

@@ -17,7 +17,8 @@ import pytest
 
 import continuum
 from compare.workbench import scenario_from_dict
-from continuum_states import PARAM_SETS, random_states
+from continuum_states import (PARAM_SETS, agreement, closed_and_quadrature, random_states,
+                              state_levels)
 from test_tangent import assert_tangent_matches_differences
 
 ALPHAS = [(0.94, 0.85), (1.3, 0.6), (0.5, 1.7)]
@@ -40,31 +41,23 @@ def test_affinity_defaults_to_one():
     assert (q.kn_eff, q.kt_eff) == (0.94 * p.kn, 0.85 * p.kt)
 
 
-def _agreement(a, b, scale):
-    return np.abs(a - b).max(axis=tuple(range(1, a.ndim))) / scale
-
-
 @pytest.mark.parametrize("alpha", ALPHAS)
 @pytest.mark.parametrize("k", [0, 1, 2, 3])
 def test_closed_form_equals_quadrature_with_affinities(k, alpha):
     p = PARAM_SETS[k].replace(alpha_n=alpha[0], alpha_t=alpha[1])
     parts = [random_states(p, 150, seed=700 + k, symmetric=True, curvature=False),
              random_states(p, 150, seed=800 + k)]
-    eps = np.concatenate([e for e, _ in parts])
-    kappa = np.concatenate([c for _, c in parts])
-    closed = continuum.stress(p, eps, kappa, method="closed")
-    ref = continuum.stress(p, eps, kappa, method="quadrature")
+    eps, kappa, closed, ref = closed_and_quadrature(p, parts)
     assert set(np.unique(ref.regions.modes)) == {0, 1, 2, 3}
     # as test_stress: Gauss–Legendre (48 nodes) on each mode interval integrates the
     # trigonometric polynomials of degree ≤ 6 in θ to rounding (~1e-14 of the level), so
     # the two agree to 1e-10 of each state's own level (floors where σ or μ vanish)
-    s_level = np.maximum(np.abs(ref.sigma).max(axis=(-1, -2)), 1e-6 * abs(p.f_initial) / p.R)
-    m_level = np.maximum(np.abs(ref.couple).max(-1), 1e-4 * p.R * s_level)
-    assert _agreement(closed.sigma, ref.sigma, s_level).max() < 1e-10
-    assert _agreement(closed.couple, ref.couple, m_level).max() < 1e-10
+    s_level, m_level = state_levels(p, ref)
+    assert agreement(closed.sigma, ref.sigma, s_level).max() < 1e-10
+    assert agreement(closed.couple, ref.couple, m_level).max() < 1e-10
     # and the closure changes the answer: the same states at α = 1 differ at O(1 − α)
     plain = continuum.stress(PARAM_SETS[k], eps, kappa, method="closed")
-    assert _agreement(closed.sigma, plain.sigma, s_level).max() > 1e-2
+    assert agreement(closed.sigma, plain.sigma, s_level).max() > 1e-2
 
 
 @pytest.mark.parametrize("method", ["closed", "quadrature"])
@@ -143,11 +136,11 @@ def test_common_alpha_is_a_scaled_strain_except_for_the_rolling_moments(k):
     # the two routes round differently (α·2R·ε against 2R·(αε)): 1e-11 of the level
     s_level = np.maximum(np.abs(ref.sigma).max(axis=(-1, -2)), 1e-6 * abs(p1.f_initial) / p1.R)
     m_level = np.maximum(np.abs(s.couple).max(-1), 1e-4 * p1.R * s_level)
-    assert _agreement(s.sigma, ref.sigma, s_level).max() < 1e-11
+    assert agreement(s.sigma, ref.sigma, s_level).max() < 1e-11
     expected = bare.couple + (ref.couple - bare.couple) / alpha
-    assert _agreement(s.couple, expected, m_level).max() < 1e-11
+    assert agreement(s.couple, expected, m_level).max() < 1e-11
     # not the scaled strain: the rolling moments differ at O(1 − α)
-    assert _agreement(s.couple, ref.couple, m_level).max() > 1e-2
+    assert agreement(s.couple, ref.couple, m_level).max() > 1e-2
     ta, t1 = continuum.tangent(pa, eps, kappa), continuum.tangent(p1, alpha * eps, alpha * kappa)
     L_level = continuum.a_factor(p1.nu0, p1.R) * 2 * p1.R * max(p1.kn, p1.kt)
     np.testing.assert_allclose(ta.L, alpha * t1.L, rtol=0, atol=1e-11 * L_level)

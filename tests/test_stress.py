@@ -8,7 +8,8 @@ import pytest
 from scipy.integrate import quad
 
 import continuum
-from continuum_states import PARAM_SETS, random_states
+from continuum_states import (PARAM_SETS, agreement, closed_and_quadrature, random_states,
+                              state_levels)
 
 
 def test_isotropic_limit_paper_values():
@@ -23,30 +24,20 @@ def test_isotropic_limit_paper_values():
         np.testing.assert_allclose(s.n_active, continuum.coordination_number(0.2), rtol=1e-14)
 
 
-def _agreement(a, b, scale):
-    return np.abs(a - b).max(axis=tuple(range(1, a.ndim))) / scale
-
-
 @pytest.mark.parametrize("k", range(len(PARAM_SETS)))
 def test_closed_form_equals_quadrature_on_random_states(k):
     p = PARAM_SETS[k]
     parts = [random_states(p, 300, seed=100 + k, symmetric=True, curvature=False),
              random_states(p, 300, seed=200 + k, curvature=False),
              random_states(p, 300, seed=300 + k)]
-    eps = np.concatenate([e for e, _ in parts])
-    kappa = np.concatenate([c for _, c in parts])
-    closed = continuum.stress(p, eps, kappa, method="closed")
-    ref = continuum.stress(p, eps, kappa, method="quadrature")
+    eps, kappa, closed, ref = closed_and_quadrature(p, parts)
     # the sample exercises every mode and the loss of contact
     assert set(np.unique(ref.regions.modes)) == {0, 1, 2, 3}
     assert (ref.n_active < continuum.coordination_number(p.nu0) * 0.99).sum() > 50
-    # each relative to its own level in the state, with floors where it vanishes: no contact
-    # (σ = 0), and κ = 0 (μ = 0 exactly; the quadrature sums terms of size |σ|R, so its
-    # rounding is ~1e-14 |σ|R): μ is measured against at least 1e-4 R|σ|
-    s_level = np.maximum(np.abs(ref.sigma).max(axis=(-1, -2)), 1e-6 * abs(p.f_initial) / p.R)
-    m_level = np.maximum(np.abs(ref.couple).max(-1), 1e-4 * p.R * s_level)
-    assert _agreement(closed.sigma, ref.sigma, s_level).max() < 1e-10
-    assert _agreement(closed.couple, ref.couple, m_level).max() < 1e-10
+    # each relative to its own level in the state, with floors where it vanishes (state_levels)
+    s_level, m_level = state_levels(p, ref)
+    assert agreement(closed.sigma, ref.sigma, s_level).max() < 1e-10
+    assert agreement(closed.couple, ref.couple, m_level).max() < 1e-10
 
 
 @pytest.mark.parametrize("k", [1, 2, 3])
