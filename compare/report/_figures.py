@@ -66,8 +66,9 @@ def save_figure(fig, directory, name: str, dpi: int, formats=FIGURE_FORMATS) -> 
     SVG only when asked for."""
     files = render(fig, dpi, ("png",) + tuple(f for f in formats if f != "png"))
     directory = Path(directory)
-    for fmt in formats:
+    if formats:
         directory.mkdir(parents=True, exist_ok=True)
+    for fmt in formats:
         (directory / f"{name}.{fmt}").write_bytes(files[fmt])
     return files["png"]
 
