@@ -30,6 +30,7 @@ from ._band import (BandCoefficients, Characteristic, a_coefficients, a_coeffici
                     band_direction, band_normal, band_thickness, characteristic, eigenmode,
                     geometric_matrix, isotropic_cosserat_tangent, symbol_matrix)
 from ._void_ratio import void_ratio, void_ratio_gradient
+from ._band_state import BandState, band_state
 from ._biaxial import BiaxialResult, BiaxialSettings, CoreMaterial, biaxial
 from ._scenario import (SCENARIO_DIR, SCENARIO_TABLES, biaxial_from_scenario, check_output_dir,
                         check_table_types, load_model_scenario, model_scenario_from_dict,
@@ -54,4 +55,4 @@ __all__ = ["ModelParams", "paper_params", "coordination_number", "a_factor", "da
            "SCENARIO_DIR", "SCENARIO_TABLES", "scenario_path", "shipped_scenarios",
            "check_table_types", "check_output_dir", "MATERIAL_KEYS", "material_table",
            "merge_material", "located_error",
-           "coefficients", "mode_regions", "EPS"]
+           "coefficients", "mode_regions", "EPS", "BandState", "band_state"]

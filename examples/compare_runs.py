@@ -41,7 +41,7 @@ def main(out: Path) -> None:
     c = compare.compare_runs(run, model, sc.tolerances)
     page = compare.write_report(out / "report.html", c, run, model)
     p = c.path
-    print(f"DEM snapshots compared: {len(p)}; stages not reached: {c.pairing['unreached']}")
+    print(f"DEM snapshots compared: {len(p)}; stages not reached: {list(c.pairing.unreached)}")
     for _, row in p.iterrows():
         print(f"-eps22 = {-row['eps22_boundary'] + 0.0:.4f}: q/p DEM {row['q_over_p_dem']:.4f} "
               f"± {row['q_over_p_dem_se']:.4f}, model (same test) "

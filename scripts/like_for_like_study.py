@@ -208,8 +208,8 @@ def _model_run(run, params, out: Path):
                                  "eps_vol": float(h["eps11"].iloc[-1] + h["eps22"].iloc[-1]),
                                  "sigma11_0": float(h["sigma11"].iloc[0]),
                                  "why": model.bifurcation.get("homogeneous_stop")},
-             "path_scores": c.path_scores.to_dict("records"), "pairing": c.pairing,
-             "attribution": _attribution_at(c.attribution.table, int(c.pairing["peak_snapshot"]))}
+             "path_scores": c.path_scores.to_dict("records"), "pairing": c.pairing.to_dict(),
+             "attribution": _attribution_at(c.attribution.table, c.pairing.peak_snapshot)}
     if c.cosserat.get("found"):
         entry["couple_stress"] = c.cosserat["summary"]["couple_stress"]
     return entry, c
@@ -241,12 +241,12 @@ def model_side(out_dir: str, names: list[str]) -> None:
         z_entry.pop("couple_stress", None)   # the calibrated model's is the one reported
         z_entry["what_it_isolates"] = NU0_FROM_Z
         z_entry["ratio_check"] = _ratio_check(c.path, cz.path)
-        peak = int(c.pairing["peak_snapshot"])
+        peak = c.pairing.peak_snapshot
         dem_peak = _instant(c.path, peak)
-        assert dem_peak["q_over_p"] == c.band["peak_q_over_p"], "the band analysis's peak"
+        assert dem_peak["q_over_p"] == c.band.peak_q_over_p, "the band analysis's peak"
         kin = {"peak": dict(_kinematic(run.snapshot(max(peak - 1, 0)), run.snapshot(max(peak, 1))),
                             snapshot=max(peak, 1))}
-        band = compare.ShearBand(**c.band["band"])
+        band = c.band.band
         kb = run.n_snapshots - 2
         if band.k1 > band.k0:
             sb = run.snapshot(kb)
@@ -256,7 +256,7 @@ def model_side(out_dir: str, names: list[str]) -> None:
         kin["path"] = [dict(_kinematic(run.snapshot(k - 1), run.snapshot(k)), snapshot=k,
                             axial_strain=float(-h["eps22"].iloc[k]))
                        for k in range(1, run.n_snapshots)]
-        band_dict = {k: v for k, v in c.band.items() if k != "windows"}
+        band_dict = {k: v for k, v in c.band.to_dict().items() if k != "windows"}
         out = {"case": name, "dem_config": CASES[name], "calibrated": MODEL_KEYS,
                "calibration": measured.to_dict("records"),
                "dem_start": {**_instant(c.path, 0), "Z": sf.Z, "Z_mech": sf.Z_mech,

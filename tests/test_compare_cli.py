@@ -115,7 +115,7 @@ def test_run_writes_the_three_parts(tiny_run):
     assert (out / "compare" / "report.html").stat().st_size > 10_000
     c = compare.Comparison.load(out / "compare")
     # 0.3 % of strain does not localise: only stage 1 is paired
-    assert c.pairing["unreached"] == [2, 3]
+    assert c.pairing.unreached == (2, 3)
     assert set(c.scores.loc[c.scores["status"] == "scored", "stage"]) == {1}
     # the path comparison: one row per snapshot, its scores, both saved
     assert len(c.path) == 4 and list(c.path["snapshot"]) == [0, 1, 2, 3]

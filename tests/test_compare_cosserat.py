@@ -18,11 +18,11 @@ import continuum
 import dem
 from compare import region_mask
 from compare_helpers import strict_loads
-from compare.measures._cosserat import (CURVATURE_HALF_WINDOW, PROFILE_COLUMNS,
-                               band_profiles, cosserat_comparison, cosserat_modulus,
-                               dem_rolling_law, model_band_profiles, model_cosserat_modulus,
-                               model_rolling_law, model_rolling_modulus, plot_band_profiles,
-                               replay_rolling_moments, same_rolling_law, summary_line)
+from compare import (CURVATURE_HALF_WINDOW, PROFILE_COLUMNS, band_profiles, cosserat_comparison,
+                     cosserat_modulus, cosserat_summary_line, dem_rolling_law,
+                     model_band_profiles, model_cosserat_modulus, model_rolling_law,
+                     model_rolling_modulus, replay_rolling_moments, same_rolling_law)
+from compare.report._fig_band import plot_band_profiles
 from compare.measures._contact_sums import contact_sums
 from compare.pairing._comparison import _cosserat
 
@@ -319,7 +319,7 @@ def test_comparison_frame_and_figure(model_result, tmp_path):
     # replayed springs of the planted curvature: M = k_r Δθ, B = √3 k_r
     assert summary["dem"]["modulus_roll"] == pytest.approx(math.sqrt(3) * 100.0, rel=1e-9)
     assert summary["model"]["modulus_2_14"] > 0
-    line = summary_line(summary)
+    line = cosserat_summary_line(summary)
     c = summary["couple_stress"]
     assert f"{c['dem']['modulus_roll_over_p_d2']:.3g}" in line
     # DEM springs of 100 N·m (cap η = 1e9) against the model's 1700 N·m: labelled
@@ -422,8 +422,10 @@ def test_comparison_against_a_model_without_band_stage_writes_both_moduli(tmp_pa
     ba = SimpleNamespace(band=SimpleNamespace(beta_deg=BETA, xi0=0.0, k0=0, k1=1))
     profiles, cos = _cosserat(run, model, ba, {1: 0, 2: None, 3: None})
     empty = pd.DataFrame()
-    out = compare.Comparison(stages=empty, scores=empty, path=empty, path_scores=empty, pairing={},
-                             band={}, band_profiles=profiles, cosserat=cos).save(tmp_path)
+    pairing = compare.Pairing.from_dict({})
+    out = compare.Comparison(stages=empty, scores=empty, path=empty, path_scores=empty,
+                             pairing=pairing, band=None, band_profiles=profiles,
+                             cosserat=cos).save(tmp_path)
     rows = pd.read_csv(out / "band_profiles.csv")
     assert set(rows["source"]) == {"dem"} and len(rows) == len(profiles) > 0
     back = strict_loads((out / "cosserat.json").read_text())

@@ -181,7 +181,7 @@ def test_recorded_rolling_moments_balance_and_the_replay_approximates_them(run):
     recorded ones: correlation > 0.9 and a slope within 10 % of 1 (measured
     0.95–0.98 and 0.93–0.97), imbalance < 30 % (measured 15–27 %)."""
     from compare.measures._contact_sums import contact_sums
-    from compare.measures._cosserat import replay_rolling_moments
+    from compare import replay_rolling_moments
     from compare.sources._region import region_mask
 
     def imbalance(s, m):
@@ -207,7 +207,7 @@ def test_band_profiles_use_the_recorded_moments_else_the_replay(run):
     as in runs written before the column) it falls back to the replay, and
     the rolling couple stress of the strips agrees within 2 standard errors
     (measured at most 0.9)."""
-    from compare.measures._cosserat import band_profiles
+    from compare import band_profiles
 
     band = compare.analyse_band(run).band
     rec = band_profiles(run, band, 1, run.n_snapshots - 1)

@@ -142,30 +142,36 @@ def _synthetic(run, model):
     onset = next(w for w in ba.windows if w.k0 == 2)
     pairs = {1: 0, 2: 2, 3: 4}
     h = run.history
-    rows = []
+    rows, samples = [], {}
     for stage, k in pairs.items():
         s = run.snapshot(k)
         region = (compare.band_particles(s, ba.band, run.snapshot(ba.band.k0))
                   if stage == 3 else None)
-        row = compare.stage_row(compare.dem_sample(s, region), stage)
+        samples[stage, "dem"] = compare.dem_sample(s, region)
+        row = compare.stage_row(samples[stage, "dem"], stage)
         rows.append({**row, "snapshot": k, "axial_strain": float(-h["eps22"][k])})
     d = pd.DataFrame(rows)
-    m = pd.DataFrame([compare.stage_row(compare.model_stage_sample(model, k), k)
-                      for k in (1, 2, 3)])
-    band = ba.to_dict()
-    band["onset"] = onset.to_dict()
-    pairing = {"snapshots": {str(k): v for k, v in pairs.items()},
-               "model_band_shear": compare.model_band_shear(model.band),
-               "band_shear": [(2, 0.0), (3, 0.03), (4, 0.06)], "unreached": [],
-               "peak_snapshot": 3}
+    for k in (1, 2, 3):
+        samples[k, "model"] = compare.model_stage_sample(model, k)
+    m = pd.DataFrame([compare.stage_row(samples[k, "model"], k) for k in (1, 2, 3)])
+    band = dataclasses.replace(ba, onset=onset)
+    pairing = compare.Pairing(snapshots=pairs, model_band_shear=compare.model_band_shear(model.band),
+                              band_shear=((2, 0.0), (3, 0.03), (4, 0.06)), unreached=(),
+                              peak_snapshot=3)
     path = compare.path_table(run, model)
     # the run's band scan has no strain (peak at the end): plant one from snapshot 2
     planted = dataclasses.replace(ba, band=dataclasses.replace(ba.band, k0=2))
     profiles, cosserat = _cosserat(run, model, planted, pairs)
+    d_mean = 2.0 * float(run.config.radius_mean)
     return compare.Comparison(stages=pd.concat([d, m], ignore_index=True),
                               scores=compare.score_stages(d, m), path=path,
                               path_scores=compare.score_path(path, 3), pairing=pairing,
-                              band=band, band_profiles=profiles, cosserat=cosserat)
+                              band=band, band_profiles=profiles, cosserat=cosserat,
+                              directions=compare.stage_directions(samples),
+                              kinematics=compare.kinematic_tests(run, model, path, 3, ba.band, 4),
+                              rotation=compare.rotation_profile(
+                                  run.snapshot(2), run.snapshot(4), d_mean, ba.band,
+                                  run.snapshot(ba.band.k0), 2, 4))
 
 
 @pytest.fixture(scope="module")
@@ -237,7 +243,7 @@ def test_report_of_a_run_that_does_not_localise(real, runs):
     run, _ = runs
     page, c = real["page"], real["comparison"]
     assert real["path"].is_file() and real["path"].name == "report.html"
-    assert c.pairing["unreached"] == [2, 3]
+    assert c.pairing.unreached == (2, 3)
     p = _check_page(page)
     _check_scores(p, c.scores)
     assert set(c.scores.loc[c.scores["status"] == "scored", "stage"]) == {1}
@@ -327,12 +333,12 @@ def test_force_chains_at_every_paired_stage(synthetic, real, runs):
     panels of stages 2 and 3 say so."""
     from matplotlib.collections import LineCollection
 
-    from compare.report import _figures as figs
+    from compare.report import _fig_band, _fig_path, _fig_stages
     from compare.report._data import gather
     from compare.report._snapshot_plot import MEAN_WIDTH, force_chains
 
     run, model = runs
-    fig, cap = figs.fig_force_chains(gather(synthetic["comparison"], run, model))
+    fig, cap = _fig_stages.fig_force_chains(gather(synthetic["comparison"], run, model))
     axes = fig.axes
     assert len(axes) == 3 and "stages 1–3" in cap
     for ax, (stage, k) in zip(axes, ((1, 0), (2, 2), (3, 4))):
@@ -342,7 +348,7 @@ def test_force_chains_at_every_paired_stage(synthetic, real, runs):
         fn = np.abs(run.snapshot(k).contacts.query("kind == 'particle' and fn < 0")["fn"])
         np.testing.assert_allclose(lc.get_linewidths(), MEAN_WIDTH * fn / fn.mean(), rtol=1e-12)
         assert ax.get_title().startswith(f"DEM stage {stage}: snapshot {k},")
-    fig, _ = figs.fig_force_chains(gather(real["comparison"], run, model))
+    fig, _ = _fig_stages.fig_force_chains(gather(real["comparison"], run, model))
     assert [ax.axison for ax in fig.axes] == [True, False, False]
     assert "stage 2 not reached by the DEM" in fig.axes[1].texts[0].get_text()
 
@@ -357,8 +363,20 @@ def test_comparison_round_trip_with_band_profiles(synthetic, real, tmp_path):
     back = compare.Comparison.load(out)
     pd.testing.assert_frame_equal(back.band_profiles, c.band_profiles, check_dtype=False)
     assert back.cosserat == json.loads(json.dumps(c.cosserat))
+    # what the report draws: the direction tables, the kinematic test, the rotations
+    pd.testing.assert_frame_equal(back.directions, c.directions, check_dtype=False)
+    assert len(back.kinematics.tests) == len(c.kinematics.tests) == 2
+    for a, b in zip(back.kinematics.tests, c.kinematics.tests):
+        pd.testing.assert_frame_equal(a.table, b.table, check_dtype=False)
+        da, db = a.to_dict(), b.to_dict()
+        assert da.keys() == db.keys() and all(
+            da[k] == db[k] or (isinstance(db[k], float) and math.isnan(db[k]) and math.isnan(da[k]))
+            for k in db), (da, db)
+    pd.testing.assert_frame_equal(back.rotation.strips, c.rotation.strips, check_dtype=False)
+    pd.testing.assert_frame_equal(back.rotation.disks, c.rotation.disks, check_dtype=False)
     real["comparison"].save(out)
     assert not (out / "band_profiles.csv").exists()
+    assert not (out / "rotation.json").exists()  # the real run reaches stage 1 only
     back = compare.Comparison.load(out)
     assert not back.cosserat["found"]
     # the attribution ladder of the real run: one row per snapshot and step
@@ -369,7 +387,7 @@ def test_comparison_round_trip_with_band_profiles(synthetic, real, tmp_path):
     # /4 had no attribution ladder
     (out / "comparison.json").write_text(json.dumps({"format": "compare.comparison/4"}))
     with pytest.raises(ValueError, match=r"format 'compare.comparison/4', expected "
-                       r"'compare.comparison/6'; recompute it with `mpdem report"):
+                       rf"'{compare.COMPARISON_FORMAT}'; recompute it with `mpdem report"):
         compare.Comparison.load(out)
 
 
@@ -449,7 +467,7 @@ def test_summary_is_generated_from_the_path_scores(runs):
          "passed": False}])
     c = compare.Comparison(stages=pd.DataFrame(), scores=pd.DataFrame(columns=["status"]),
                            path=pd.DataFrame(), path_scores=ps,
-                           pairing={"peak_snapshot": 2}, band={})
+                           pairing=compare.Pairing.from_dict({"peak_snapshot": 2}), band=None)
     text = " ".join(compare.report.summary(c, run, model))
     assert "agrees within tolerance (RMS z ≤ 1) for stress ratio q/p (pre-peak)" in text
     assert "disagrees (RMS error) for coordination Z (post-peak 0.5)" in text
@@ -471,11 +489,11 @@ def test_figures_name_each_rotation_once_and_show_no_code_names(synthetic, runs)
     """θ_p is the particle rotation and ω the continuum rotation in figures 9
     and 11 (the model's rotation of figure 9 was labelled ω); the legends
     show symbols and words, not column names."""
-    from compare.report import _figures as figs
+    from compare.report import _fig_band, _fig_path, _fig_stages
     from compare.report._data import gather
     run, model = runs
     data = gather(synthetic["comparison"], run, model)
-    fig, cap = figs.fig_rotation(data)
+    fig, cap = _fig_band.fig_rotation(data)
     texts = _texts(fig)
     assert "particle rotation θ_p (the paper's Cosserat ω)" in texts
     assert "particle rotation since the bifurcation θ_p (rad, ccw > 0)" in texts
@@ -485,7 +503,7 @@ def test_figures_name_each_rotation_once_and_show_no_code_names(synthetic, runs)
     assert not any("rotation ω" in t and "continuum" not in t and "Cosserat" not in t
                    for t in texts), texts
     assert "the model's particle rotation θ_p" in cap
-    fig, _ = figs.fig_band_profiles(data)
+    fig, _ = _fig_band.fig_band_profiles(data)
     legends = [t.get_text() for ax in fig.axes if ax.get_legend()
                for t in ax.get_legend().get_texts()]
     for label in ("θ_p (particle rotation)", "ω (continuum rotation)", "θ_p − ω", "σ11",
@@ -510,11 +528,11 @@ def test_strain_panels_share_the_x_range_and_keep_stage_labels_inside(synthetic,
     was drawn over the top of the frame); the two ν named as the glossary
     names them."""
     from matplotlib.text import Annotation
-    from compare.report import _figures as figs
+    from compare.report import _fig_band, _fig_path, _fig_stages
     from compare.report._data import gather
     run, model = runs
     data = gather(synthetic["comparison"], run, model)
-    for make in (figs.fig_q_over_p, figs.fig_void_ratio):
+    for make in (_fig_stages.fig_q_over_p, _fig_stages.fig_void_ratio):
         fig, _ = make(data)
         ax_d, ax_m = fig.axes[:2]
         assert ax_d.get_xlim() == ax_m.get_xlim() and ax_d.get_ylim() == ax_m.get_ylim()
@@ -524,10 +542,10 @@ def test_strain_panels_share_the_x_range_and_keep_stage_labels_inside(synthetic,
             marks = [t for t in ax.texts if isinstance(t, Annotation)]
             assert marks
             _inside(fig, ax, marks)
-    texts = _texts(figs.fig_void_ratio(data)[0])
+    texts = _texts(_fig_stages.fig_void_ratio(data)[0])
     assert "ν of the specimen (history: 1 − Σπr²/specimen area)" in texts
     assert any(t.startswith("ν (nominal, 1 − Σπr²/ΣA_cell;") for t in texts)
-    path_texts = _texts(figs.fig_path(data)[0])
+    path_texts = _texts(_fig_path.fig_path(data)[0])
     assert "ν_true (outside the union of the disks)" in path_texts
     assert "DEM Z_mech (no rattlers); DEM ν (nominal, 1 − Σπr²/ΣA_cell)" in path_texts
 

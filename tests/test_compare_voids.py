@@ -312,7 +312,7 @@ def test_band_profiles_true_void_fraction_per_strip():
     cells): every strip's nu_true is the lattice's closed form, nu the
     nominal one (1e-12), and the SE over segments 0."""
     from types import SimpleNamespace
-    from compare.measures._cosserat import band_profiles
+    from compare import band_profiles
     a = 1.9 * R
     xy = hex_lattice_spacing(a, rows=40, cols=40)
     s = disk_snapshot(xy, R, box_of(xy, R))

@@ -64,23 +64,24 @@ def test_a_comparison_with_nan_loads_back_with_nan(tmp_path):
     ba = _band_analysis()
     one = pd.DataFrame({"stage": [1], "nu": [NAN]})
     c = compare.Comparison(stages=one, scores=one, path=one, path_scores=one,
-                           pairing={"snapshots": {"1": 0, "2": None, "3": None},
-                                    "model_band_shear": NAN, "band_shear": [(0, NAN), (1, 0.02)],
-                                    "unreached": [2, 3], "peak_snapshot": 0},
-                           band=ba.to_dict(), cosserat={"found": False, "why": "planted"})
+                           pairing=compare.Pairing.from_dict(
+                               {"snapshots": {"1": 0, "2": None, "3": None},
+                                "model_band_shear": NAN, "band_shear": [(0, NAN), (1, 0.02)],
+                                "unreached": [2, 3], "peak_snapshot": 0}),
+                           band=ba, cosserat={"found": False, "why": "planted"})
     out = c.save(tmp_path / "compare")
     for f in out.glob("*.json"):
         strict_loads(f.read_text())
     back = compare.Comparison.load(out)
     b = back.band
-    assert math.isnan(b["peak_q_over_p"]) and b["peak_axial_strain"] == 0.01
-    assert all(math.isnan(b["band"][k]) for k in ("thickness_d", "thickness_erf_d",
-                                                  "thickness_windows_median_d"))
-    assert math.isnan(b["windows"][0]["thickness_d"]) and b["onset"] is None
-    assert compare.BandAnalysis.from_dict(b).band.k1 == 1
+    assert math.isnan(b.peak_q_over_p) and b.peak_axial_strain == 0.01
+    assert all(math.isnan(getattr(b.band, k)) for k in ("thickness_d", "thickness_erf_d",
+                                                         "thickness_windows_median_d"))
+    assert math.isnan(b.windows[0].thickness_d) and b.onset is None
+    assert b.band.k1 == 1
     p = back.pairing
-    assert math.isnan(p["model_band_shear"]) and math.isnan(p["band_shear"][0][1])
-    assert p["band_shear"][1] == [1, 0.02] and p["snapshots"] == {"1": 0, "2": None, "3": None}
+    assert math.isnan(p.model_band_shear) and math.isnan(p.band_shear[0][1])
+    assert p.band_shear[1] == (1, 0.02) and p.snapshots == {1: 0, 2: None, 3: None}
     assert math.isnan(back.stages.loc[0, "nu"])
 
 

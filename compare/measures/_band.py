@@ -51,6 +51,7 @@ from scipy.optimize import curve_fit
 from scipy.special import erf
 
 from ._strain import NEIGHBOUR_RADIUS, _aligned, local_strain
+from ._strips import band_strips
 from ._stress import run_q_over_p
 
 __all__ = ["LOCALISATION_ONSET", "PERSIST_ANGLE", "PERSIST_SHIFT", "STRIP_WIDTH",
@@ -278,7 +279,8 @@ class BandAnalysis:
 
 def strip_profile(xi, value, d: float, width: int) -> tuple[np.ndarray, np.ndarray]:
     """Mean of ``value`` (N,) in strips ``width`` mean diameters wide across
-    coordinates ``xi`` (N,) m: a moving sum of 1 d bins starting at min ξ.
+    coordinates ``xi`` (N,) m: moving windows of ``width`` whole 1 d bins
+    starting at min ξ (:func:`compare.band_strips`).
 
     Returns (centres (K,) m, means (K,)) of the strips whose disks number at
     least 5 per bin on average (5 · width); others are left out.
@@ -288,31 +290,25 @@ def strip_profile(xi, value, d: float, width: int) -> tuple[np.ndarray, np.ndarr
     ([1.0, 2.0, 3.0], [1.0, 1.0, 1.0])
     """
     xi = np.asarray(xi, dtype=float)
-    v = np.asarray(value, dtype=float)
-    k = np.floor((xi - xi.min()) / d).astype(int)
-    cnt = np.bincount(k)
-    s = np.bincount(k, weights=v)
-    ker = np.ones(width)
-    cs = np.convolve(s, ker, "valid")
-    cc = np.convolve(cnt, ker, "valid")
-    m = cc >= _MIN_PER_BIN * width
-    centre = xi.min() + (np.arange(cs.shape[0]) + 0.5 * width) * d
-    return centre[m], cs[m] / cc[m]
+    lo = float(xi.min())
+    n_bins = int(np.floor((xi.max() - lo) / d)) + 1
+    if n_bins < width:
+        return np.empty(0), np.empty(0)
+    s = band_strips(xi, value, origin=lo, bin_width=d, n_bins=n_bins, window=width,
+                    min_count=_MIN_PER_BIN * width)
+    m = s.count >= _MIN_PER_BIN * width
+    return s.centre[m], s.value[m]
 
 
 def _gaussian_fwhm(xi: np.ndarray, v: np.ndarray, xi0: float, d: float) -> float:
     """FWHM (mean diameters) of c₀ + a exp(−½((ξ − z₀)/σ)²) fitted to the
     0.5 d profile of v over ξ₀ ± 10 d; nan unless a > 0, |z₀ − ξ₀| < 5 d and
     0.3 < FWHM < 15 d."""
-    sel = np.abs(xi - xi0) < _PROFILE_HALF * d
     h = _PROFILE_BIN * d
-    lo = xi0 - _PROFILE_HALF * d
-    k = np.floor((xi[sel] - lo) / h).astype(int)
-    cnt = np.bincount(k)
-    sm = np.bincount(k, weights=v[sel])
-    m = cnt >= _PROFILE_MIN
-    xc = lo + (np.nonzero(m)[0] + 0.5) * h
-    prof = sm[m] / cnt[m]
+    s = band_strips(xi, v, origin=xi0 - _PROFILE_HALF * d, bin_width=h,
+                    n_bins=int(round(2 * _PROFILE_HALF / _PROFILE_BIN)), min_count=_PROFILE_MIN)
+    m = s.count >= _PROFILE_MIN
+    xc, prof = s.centre[m], s.value[m]
     try:
         p0 = (prof.min(), prof.max() - prof.min(), xi0, _GAUSS_SIGMA0 * d)
         with warnings.catch_warnings():  # covariance not needed

@@ -171,6 +171,10 @@ class DirectionDensity:
     se : (B,) ndarray or None
         Poisson standard error of ``density`` (√count / (N Δ); the two sides
         of a contact fall in different bins).
+    fn_mean : (B,) ndarray or None
+        Mean |f_n| of the bin's contacts, Σ w |f_n| / Σ w (N per unit
+        thickness; the DEM's mean over the contact sides, the model's
+        Φ-weighted mean over its grid nodes); NaN where the bin is empty.
     """
 
     theta: np.ndarray
@@ -181,6 +185,7 @@ class DirectionDensity:
     n_particles: int
     counts: np.ndarray | None = None
     se: np.ndarray | None = None
+    fn_mean: np.ndarray | None = None
 
     @property
     def mode_fraction(self) -> dict:
@@ -203,7 +208,8 @@ def direction_density(sample, bins: int = 36, *, by_mode: bool = False) -> Direc
     so ∫ density dθ = Z (comparable to the model's Φ, ∫Φ dθ = contacts per
     particle).  Bins [θ_k − Δ/2, θ_k + Δ/2) with θ_k = 2πk/B.  With
     ``by_mode`` the weights are split by the contact mode (MS, GS+, GS−), for
-    the mode fractions by direction.  For the model (the grid of
+    the mode fractions by direction; ``fn_mean`` the bin's mean |f_n|
+    (weighted by w).  For the model (the grid of
     :func:`compare.density_sample`, whose nodes never fall on a bin edge for
     B dividing the grid size) a bin holds the midpoint rule of ∫_bin Φ dθ.
 
@@ -221,7 +227,11 @@ def direction_density(sample, bins: int = 36, *, by_mode: bool = False) -> Direc
     nb = centres.size
     k = np.floor((sample.theta + 0.5 * width) / width).astype(np.int64) % nb
     norm = sample.n_particles * width
-    density = np.bincount(k, weights=sample.weight, minlength=nb) / norm
+    total = np.bincount(k, weights=sample.weight, minlength=nb)
+    density = total / norm
+    force = np.bincount(k, weights=sample.weight * np.abs(sample.fn), minlength=nb)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        fn_mean = np.where(total > 0, force / total, np.nan)
     modes = {}
     if by_mode:
         modes = {m: np.bincount(k[sample.mode == m], weights=sample.weight[sample.mode == m],
@@ -233,7 +243,7 @@ def direction_density(sample, bins: int = 36, *, by_mode: bool = False) -> Direc
     n_part = sample.n_particles if sample.source == "dem" else 0
     return DirectionDensity(theta=centres, density=density, by_mode=modes, bin_width=width,
                             Z=sample.total / sample.n_particles, n_particles=n_part,
-                            counts=counts, se=se)
+                            counts=counts, se=se, fn_mean=fn_mean)
 
 
 def mode_fractions(sample) -> dict:

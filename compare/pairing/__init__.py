@@ -10,16 +10,18 @@ from ._comparison import COMPARISON_FORMAT, STRAIN_FACTOR, Comparison, compare_r
 from ._ensemble_tables import (ENSEMBLE_BAND_COLUMNS, ENSEMBLE_SCORE_COLUMNS, ENSEMBLE_STATS,
                               VERDICTS, ci95_half_width, ensemble_band, ensemble_path,
                               ensemble_scores, seed_statistics, seed_verdict)
+from ._cosserat import cosserat_comparison, couple_stress_line, like_for_like_label, cosserat_summary_line
+from ._kinematic_tests import KinematicTest, KinematicTests, kinematic_tests, no_contact_sectors
 from ._moduli import ModuliComparison, compare_moduli, model_moduli
-from ._pairing import band_particles, model_band_shear, stage_snapshots
+from ._pairing import Pairing, band_particles, model_band_shear, stage_snapshots
 from ._path import (EMPTY_BINS, FORCES_UNPAIRED, PATH_CURVES, PATH_MEASURES, PATH_SCORE_COLUMNS, path_measures,
                     path_table, dem_path_table, model_path_curves, score_path)
 from ._scores import DEFAULT_TOLERANCES, SCORE_COLUMNS, score_stages
-from ._stages import STAGE_COLUMNS, stage_row
+from ._stages import DENSITY_COLUMNS, DIRECTION_BINS, DIRECTION_COLUMNS, STAGE_COLUMNS, stage_directions, stage_row
 
 __all__ = ["ATTRIBUTION_STEPS", "ALONE_STEPS", "ATTRIBUTION_MEASURES", "ATTRIBUTION_COLUMNS",
            "SHARE_FLOOR", "Attribution", "attribute", "CALIBRATION_COLUMNS", "CALIBRATION_KEYS", "Calibration", "calibrate_model",
-           "COMPARISON_FORMAT", "STRAIN_FACTOR", "Comparison", "compare_runs", "band_particles",
+           "COMPARISON_FORMAT", "STRAIN_FACTOR", "Comparison", "compare_runs", "Pairing", "band_particles",
            "model_band_shear", "stage_snapshots", "EMPTY_BINS", "PATH_CURVES", "PATH_MEASURES",
            "PATH_SCORE_COLUMNS", "FORCES_UNPAIRED", "path_measures", "path_table", "dem_path_table",
            "model_path_curves", "score_path",
@@ -27,4 +29,6 @@ __all__ = ["ATTRIBUTION_STEPS", "ALONE_STEPS", "ATTRIBUTION_MEASURES", "ATTRIBUT
            "ModuliComparison", "compare_moduli", "model_moduli",
            "ENSEMBLE_STATS", "ENSEMBLE_SCORE_COLUMNS", "ENSEMBLE_BAND_COLUMNS", "VERDICTS",
            "ci95_half_width", "seed_statistics", "ensemble_path", "ensemble_scores",
-           "seed_verdict", "ensemble_band"]
+           "seed_verdict", "ensemble_band", "KinematicTest", "KinematicTests", "kinematic_tests",
+           "no_contact_sectors", "cosserat_comparison", "couple_stress_line", "like_for_like_label",
+           "cosserat_summary_line", "DENSITY_COLUMNS", "DIRECTION_BINS", "DIRECTION_COLUMNS", "stage_directions"]

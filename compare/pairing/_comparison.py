@@ -26,26 +26,30 @@ import pandas as pd
 import dem
 
 from ..measures._band import BandAnalysis, analyse_band
-from ..measures._cosserat import cosserat_comparison, summary_line
+from ..measures._rotation import RotationProfile, rotation_profile
+from ..sources import cached_run
 from ..sources._samples import dem_sample, model_stage_sample
 from ._attribution import Attribution, attribute
-from ._pairing import band_particles, model_band_shear, stage_snapshots
+from ._cosserat import cosserat_comparison, cosserat_summary_line
+from ._kinematic_tests import KinematicTests, kinematic_tests
+from ._pairing import Pairing, band_particles, model_band_shear, stage_snapshots
 from ._path import path_table, score_path
 from ._scores import score_stages
-from ._stages import stage_row
+from ._stages import DIRECTION_COLUMNS, stage_directions, stage_row
 
 __all__ = ["Comparison", "compare_runs", "COMPARISON_FORMAT", "STRAIN_FACTOR"]
 
 #: format of a saved comparison; :meth:`Comparison.load` refuses any other
-COMPARISON_FORMAT = "compare.comparison/6"  # /4: the DEM's q/p at the snapshot instants;
+COMPARISON_FORMAT = "compare.comparison/7"  # /4: the DEM's q/p at the snapshot instants;
 # /5: the attribution ladder (attribution.csv, attribution_alone.csv); /6: path_scores' status
-# (fn_mean scored only when the force scales are paired)
+# (fn_mean scored only when the force scales are paired); /7: what the report draws
+# (directions.csv, kinematics.json/.csv, rotation*.csv)
 #: a stage whose DEM and model axial strains differ by more than this factor
 #: is reported as not comparable (not scored)
 STRAIN_FACTOR = 10.0
 _FILES = ("comparison.json", "stages.csv", "scores.csv", "path.csv", "path_scores.csv",
           "pairing.json", "band.json", "cosserat.json", "attribution.csv",
-          "attribution_alone.csv")
+          "attribution_alone.csv", "directions.csv", "kinematics.json", "kinematics.csv")
 
 
 @dataclass(frozen=True)
@@ -65,14 +69,11 @@ class Comparison:
         :func:`compare.path_table`, one row per DEM snapshot.
     path_scores : DataFrame
         :func:`compare.score_path` of ``path`` (pre- and post-peak).
-    pairing : dict
-        ``snapshots`` {stage: DEM snapshot or None}, ``model_band_shear``,
-        ``band_shear`` [(snapshot, γ̄ since the onset)], ``unreached`` stages,
-        ``peak_snapshot`` (the DEM's peak of q/p at the snapshot instants,
-        the interior Love–Weber q/p of :func:`compare.love_weber`; the
-        band analysis's ``band.k0``).
-    band : dict
-        The DEM band analysis (:meth:`compare.BandAnalysis.to_dict`).
+    pairing : Pairing
+        The DEM snapshots of the stages (:class:`compare.Pairing`).
+    band : BandAnalysis or None
+        The DEM band analysis (:func:`compare.analyse_band`; None only when
+        read back from a comparison saved without one).
     band_profiles : DataFrame
         :func:`compare.cosserat_comparison`'s profiles, DEM and model rows
         (column ``source``; model rows only when the model has a band stage);
@@ -84,26 +85,46 @@ class Comparison:
         (:func:`compare.cosserat_summary_line`).
     attribution : Attribution
         :func:`compare.attribute` along the path (empty without the path).
+    directions : DataFrame
+        :func:`compare.stage_directions` of the stage samples (both sides,
+        stage 3 the DEM's band particles).
+    kinematics : KinematicTests
+        :func:`compare.kinematic_tests` (none without the path).
+    rotation : RotationProfile or None
+        :func:`compare.rotation_profile` from the DEM's stage 2 to stage 3
+        (None unless both are reached).
     """
 
     stages: pd.DataFrame
     scores: pd.DataFrame
     path: pd.DataFrame
     path_scores: pd.DataFrame
-    pairing: dict
-    band: dict
+    pairing: Pairing
+    band: BandAnalysis | None
     band_profiles: pd.DataFrame = field(default_factory=pd.DataFrame)
     cosserat: dict = field(default_factory=lambda: {"found": False, "why": "not computed"})
     attribution: Attribution = field(default_factory=Attribution.empty)
+    directions: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(
+        columns=list(DIRECTION_COLUMNS)))
+    kinematics: KinematicTests = field(default_factory=lambda: KinematicTests(
+        why="not computed"))
+    rotation: RotationProfile | None = None
 
     def save(self, out_dir) -> Path:
         """Write the files of the module docstring to ``out_dir`` (created); return it."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        for name in ("stages", "scores", "path", "path_scores"):
+        for name in ("stages", "scores", "path", "path_scores", "directions"):
             getattr(self, name).to_csv(out / f"{name}.csv", index=False)
-        for name in ("pairing", "band", "cosserat"):  # strict JSON: a NaN is written null
-            (out / f"{name}.json").write_text(dem.strict_json(getattr(self, name), indent=2))
+        self.kinematics.save(out)
+        if self.rotation is None:
+            RotationProfile.remove(out)
+        else:
+            self.rotation.save(out)
+        band = {} if self.band is None else self.band.to_dict()
+        for name, d in (("pairing", self.pairing.to_dict()), ("band", band),
+                        ("cosserat", self.cosserat)):  # strict JSON: a NaN is written null
+            (out / f"{name}.json").write_text(dem.strict_json(d, indent=2))
         self.attribution.save(out)
         profiles = out / "band_profiles.csv"
         if len(self.band_profiles):
@@ -137,38 +158,24 @@ class Comparison:
                                  f"{again}")
             return cls(**{n: pd.read_csv(out / f"{n}.csv")
                           for n in ("stages", "scores", "path", "path_scores")},
-                       pairing=_pairing(json.loads((out / "pairing.json").read_text())),
-                       band=_band(json.loads((out / "band.json").read_text())),
+                       pairing=Pairing.from_dict(json.loads((out / "pairing.json").read_text())),
+                       band=_band(out / "band.json"),
                        band_profiles=(pd.read_csv(out / "band_profiles.csv")
                                       if (out / "band_profiles.csv").is_file() else pd.DataFrame()),
                        cosserat=json.loads((out / "cosserat.json").read_text()),
-                       attribution=Attribution.load(out))
+                       attribution=Attribution.load(out),
+                       directions=pd.read_csv(out / "directions.csv"),
+                       kinematics=KinematicTests.load(out), rotation=RotationProfile.load(out))
         except (ValueError, KeyError, TypeError, pd.errors.ParserError) as err:
             if str(err).startswith(str(fmt)):
                 raise
             raise ValueError(f"{out}: unreadable comparison file: {err}; {again}") from None
 
 
-def _nan(x):
-    """None (how strict JSON writes a NaN) → NaN."""
-    return math.nan if x is None else x
-
-
-def _pairing(d: dict) -> dict:
-    """pairing.json read back: ``model_band_shear`` and the γ̄ of
-    ``band_shear`` are floats (NaN where null)."""
-    out = dict(d)
-    if "model_band_shear" in d:
-        out["model_band_shear"] = _nan(d["model_band_shear"])
-    if "band_shear" in d:
-        out["band_shear"] = [[k, _nan(g)] for k, g in d["band_shear"]]
-    return out
-
-
-def _band(d: dict) -> dict:
-    """band.json read back through :meth:`compare.BandAnalysis.from_dict`
-    (its float fields NaN where null); an empty one stays empty."""
-    return BandAnalysis.from_dict(d).to_dict() if d else d
+def _band(path: Path) -> BandAnalysis | None:
+    """band.json read back (:meth:`compare.BandAnalysis.from_dict`); None if empty."""
+    d = json.loads(path.read_text())
+    return BandAnalysis.from_dict(d) if d else None
 
 
 def _stage_status(stages: pd.DataFrame, unreached: list) -> dict:
@@ -235,7 +242,7 @@ def _cosserat(dem_run, model, ba, pairs) -> tuple[pd.DataFrame, dict]:
         k0, k1, rule = int(b.k0), int(b.k1), "the band's snapshots, peak → end (stages 2–3 not paired)"
     df, summ = cosserat_comparison(dem_run, model, b, k0, k1)
     return df, {"found": True, "k0": k0, "k1": k1, "interval": rule, "summary": summ,
-                "line": summary_line(summ)}
+                "line": cosserat_summary_line(summ)}
 
 
 def compare_runs(dem_run, model, tolerances: dict | None = None, seed: int = 0,
@@ -260,6 +267,7 @@ def compare_runs(dem_run, model, tolerances: dict | None = None, seed: int = 0,
     The Cosserat fields across the DEM band (``band_profiles``,
     ``cosserat``): see :class:`Comparison`.
     """
+    dem_run = cached_run(dem_run)  # one read of each snapshot file
     # the path's DEM q/p is q/p at each snapshot's instant: the band analysis
     # takes its peak from it (computed there when the path is not wanted)
     pt = path_table(dem_run, model) if path else pd.DataFrame()
@@ -268,32 +276,44 @@ def compare_runs(dem_run, model, tolerances: dict | None = None, seed: int = 0,
     target = model_band_shear(model.band)
     pairs = stage_snapshots(dem_run, ba, target)
     h = dem_run.history
-    rows = []
+    rows, samples = [], {}
     for stage in (1, 2, 3):
         k = pairs[stage]
         if k is None:
             continue
         s = dem_run.snapshot(k)
         region = band_particles(s, ba.band, dem_run.snapshot(ba.band.k0)) if stage == 3 else None
-        row = stage_row(dem_sample(s, region), stage)
+        samples[stage, "dem"] = dem_sample(s, region)
+        row = stage_row(samples[stage, "dem"], stage)
         rows.append({**row, "snapshot": k, "axial_strain": float(-h["eps22"][k])})
     d = pd.DataFrame(rows)
     states = model.stages["states"].set_index("stage")
     onset = float(states.loc[2, "eps22"]) if 2 in states.index else math.nan
-    m = pd.DataFrame([{**stage_row(model_stage_sample(model, k), k),
-                       # the band centre (stage 3) sits at the onset strain outside the band
-                       "axial_strain": -(float(states.loc[k, "eps22"]) if k < 3 else onset)}
-                      for k in sorted(states.index)])
+    model_rows = []
+    for k in sorted(states.index):
+        samples[k, "model"] = model_stage_sample(model, k)
+        model_rows.append({**stage_row(samples[k, "model"], k),
+                           # the band centre (stage 3) sits at the onset strain outside the band
+                           "axial_strain": -(float(states.loc[k, "eps22"]) if k < 3 else onset)})
+    m = pd.DataFrame(model_rows)
     stages = pd.concat([d, m], ignore_index=True)
     unreached = [k for k in (1, 2, 3) if pairs[k] is None]
     scores = stage_scores(stages, tolerances, unreached)
     peak = int(ba.band.k0)  # the snapshot of the peak of q/p at the snapshot instants
     ps = score_path(pt, peak, tolerances, forces_paired) if path else pd.DataFrame()
     attribution = attribute(dem_run, model) if path else Attribution.empty()
-    pairing = {"snapshots": {str(k): pairs[k] for k in (1, 2, 3)}, "model_band_shear": target,
-               "band_shear": pairs["band_shear"], "unreached": unreached,
-               "peak_snapshot": peak}
+    pairing = Pairing(snapshots={k: pairs[k] for k in (1, 2, 3)}, model_band_shear=target,
+                      band_shear=tuple(pairs["band_shear"]), unreached=tuple(unreached),
+                      peak_snapshot=peak)
     profiles, cosserat = _cosserat(dem_run, model, ba, pairs)
+    kinematics = (kinematic_tests(dem_run, model, pt, peak, ba.band, pairs[3]) if path
+                  else KinematicTests(why="no path comparison"))
+    rotation = None
+    if pairs[2] is not None and pairs[3] is not None:
+        rotation = rotation_profile(dem_run.snapshot(pairs[2]), dem_run.snapshot(pairs[3]),
+                                    2.0 * float(dem_run.config.radius_mean), ba.band,
+                                    dem_run.snapshot(ba.band.k0), pairs[2], pairs[3])
     return Comparison(stages=stages, scores=scores, path=pt, path_scores=ps, pairing=pairing,
-                      band=ba.to_dict(), band_profiles=profiles, cosserat=cosserat,
-                      attribution=attribution)
+                      band=ba, band_profiles=profiles, cosserat=cosserat,
+                      attribution=attribution, directions=stage_directions(samples),
+                      kinematics=kinematics, rotation=rotation)

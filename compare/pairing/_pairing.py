@@ -18,11 +18,61 @@
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..measures._strain import shear_strain, snapshot_strain
 
-__all__ = ["band_particles", "model_band_shear", "stage_snapshots"]
+__all__ = ["Pairing", "band_particles", "model_band_shear", "stage_snapshots"]
+
+
+def _nan(x) -> float:
+    """None (how strict JSON writes a NaN) → NaN."""
+    return math.nan if x is None else float(x)
+
+
+@dataclass(frozen=True)
+class Pairing:
+    """Which DEM snapshots stand for the model's stages (module text).
+
+    snapshots : dict
+        {stage 1, 2, 3: DEM snapshot index or None (not reached)}.
+    model_band_shear : float
+        The model's band-centre γ since its bifurcation (:func:`model_band_shear`).
+    band_shear : tuple of (snapshot, γ̄)
+        The band particles' mean γ since the onset at each snapshot scanned
+        for stage 3.
+    unreached : tuple of int
+        The stages the DEM does not reach.
+    peak_snapshot : int
+        The DEM's peak of q/p at the snapshot instants (the interior
+        Love–Weber q/p of :func:`compare.love_weber`; the band analysis's ``band.k0``).
+    """
+
+    snapshots: dict
+    model_band_shear: float
+    band_shear: tuple
+    unreached: tuple
+    peak_snapshot: int
+
+    def to_dict(self) -> dict:
+        """pairing.json's content (stage keys as text)."""
+        return {"snapshots": {str(k): self.snapshots[k] for k in (1, 2, 3)},
+                "model_band_shear": self.model_band_shear,
+                "band_shear": [[int(k), g] for k, g in self.band_shear],
+                "unreached": list(self.unreached), "peak_snapshot": self.peak_snapshot}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Pairing":
+        """Inverse of :meth:`to_dict` (of its strict-JSON text: null → NaN)."""
+        raw = d.get("snapshots", {})
+        snaps = {k: (None if raw.get(str(k)) is None else int(raw[str(k)])) for k in (1, 2, 3)}
+        return cls(snapshots=snaps, model_band_shear=_nan(d.get("model_band_shear")),
+                   band_shear=tuple((int(k), _nan(g)) for k, g in d.get("band_shear", [])),
+                   unreached=tuple(int(k) for k in d.get("unreached", [])),
+                   peak_snapshot=int(d.get("peak_snapshot", 0)))
 
 
 def band_particles(snapshot, band, reference) -> np.ndarray:

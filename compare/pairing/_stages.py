@@ -15,16 +15,29 @@ thickness), f0 < 0 in compression.
 
 from __future__ import annotations
 
-from ..measures._fabric import fabric, mode_fractions
+import math
+
+import numpy as np
+import pandas as pd
+
+from ..measures._fabric import direction_density, fabric, mode_fractions
 from ..measures._forces import force_anisotropy
 from ..measures._stress import sample_q_over_p
 from ..measures._voids import void_fraction
 
-__all__ = ["STAGE_COLUMNS", "stage_row"]
+__all__ = ["STAGE_COLUMNS", "DIRECTION_COLUMNS", "DIRECTION_BINS", "DENSITY_COLUMNS", "stage_row",
+           "stage_directions"]
 
 #: measures of a stage (and ``se_`` columns for a_c .. theta_t)
 STAGE_COLUMNS = ("stage", "source", "Z", "a_c", "theta_c", "a_n", "theta_n", "a_t", "theta_t",
                  "f0", "frac_MS", "frac_GS", "nu", "nu_true", "q_over_p")
+#: columns of :func:`stage_directions` (densities in contacts per particle per rad)
+DIRECTION_COLUMNS = ("stage", "source", "theta_deg", "bin_width_deg", "density", "density_MS",
+                     "density_GS_plus", "density_GS_minus", "fn_mean", "Z")
+#: direction bins of :func:`stage_directions` over [0°, 360°)
+DIRECTION_BINS = 36
+#: the density column of each contact mode in :func:`stage_directions`
+DENSITY_COLUMNS = {"MS": "density_MS", "GS+": "density_GS_plus", "GS-": "density_GS_minus"}
 _SE = ("a_c", "theta_c", "a_n", "theta_n", "a_t", "theta_t")
 _FORCES = ("a_n", "theta_n", "a_t", "theta_t", "f0")
 
@@ -60,3 +73,23 @@ def stage_row(sample, stage: int) -> dict:
             "nu_true": float(voids.nu_true),
             "q_over_p": sample_q_over_p(sample)[0], "se_a_c": float(fab.se_a_c),
             "se_theta_c": float(fab.se_theta_c), **{f"se_{k}": force(f"se_{k}") for k in _SE[2:]}}
+
+
+def stage_directions(samples: dict, bins: int = DIRECTION_BINS) -> pd.DataFrame:
+    """The contact density by direction and mode and the mean |f_n| by
+    direction of every stage sample, both sides on the same bins
+    (:func:`compare.direction_density`: bins [θ_k − Δ/2, θ_k + Δ/2),
+    θ_k = 360° k/B; Φ with ∫Φ dθ = Z; the DEM's sides and the model's grid
+    nodes alike, the model's f_n Φ-weighted).  ``samples`` {(stage, source):
+    :class:`compare.Sample`}; one row per (stage, source, bin),
+    :data:`DIRECTION_COLUMNS`."""
+    frames = []
+    for (stage, source), sample in sorted(samples.items()):
+        dd = direction_density(sample, bins, by_mode=True)
+        frames.append(pd.DataFrame({
+            "stage": int(stage), "source": source, "theta_deg": np.degrees(dd.theta),
+            "bin_width_deg": math.degrees(dd.bin_width), "density": dd.density,
+            **{c: dd.by_mode[m] for m, c in DENSITY_COLUMNS.items()}, "fn_mean": dd.fn_mean,
+            "Z": float(dd.Z)}))
+    return (pd.concat(frames, ignore_index=True)[list(DIRECTION_COLUMNS)] if frames
+            else pd.DataFrame(columns=list(DIRECTION_COLUMNS)))

@@ -10,11 +10,7 @@ from dataclasses import dataclass
 
 import continuum
 
-
-from ..measures._band import ShearBand
-from ..pairing._pairing import band_particles
-from ..sources._samples import CONTACT_MODES
-from ..sources._samples import model_stage_sample
+from ..sources import CONTACT_MODES, cached_run
 
 __all__ = ["MODES", "MODE_COLOURS", "DEM_COLOUR", "MODEL_COLOUR", "STAGE_RULES", "DASH",
            "MEASURE_LABELS", "Data", "gather", "esc", "finite", "num", "pct", "stage_list", "reason",
@@ -40,34 +36,26 @@ MEASURE_LABELS = {"q_over_p": "stress ratio q/p", "Z": "coordination Z",
 
 
 # ----------------------------------------------------------------------------
-# data gathered once
+# what the page draws from
 @dataclass
 class Data:
+    """The comparison with its two runs: the report draws what ``comparison``
+    holds; ``run`` (a :class:`compare.CachedRun`) only for pictures of particles."""
+
     run: object
     model: object
     comparison: object
     snaps: dict          # stage -> DEM snapshot index or None
     unreached: list
-    band: ShearBand | None
+    band: object         # the DEM's compare.ShearBand, or None
     d: float             # DEM mean diameter (m)
-    cache: dict
 
     def snapshot(self, k: int):
-        if k not in self.cache:
-            self.cache[k] = self.run.snapshot(k)
-        return self.cache[k]
+        return self.run.snapshot(k)
 
     def eps(self, k: int) -> float:
         """−ε22 of DEM snapshot k (compression > 0)."""
         return float(-self.run.history["eps22"].iloc[k]) + 0.0
-
-    def region(self, stage: int):
-        """The particles compare measures stage ``stage`` over (None: the
-        default region; stage 3: the band particles)."""
-        k = self.snaps[stage]
-        if stage != 3 or self.band is None:
-            return None
-        return band_particles(self.snapshot(k), self.band, self.snapshot(self.band.k0))
 
     def model_state(self, stage: int):
         st = self.model.stages.get("states")
@@ -75,31 +63,14 @@ class Data:
             return None
         return st[st["stage"] == stage].iloc[0]
 
-    def model_sample(self, stage: int):
-        """The model's :class:`compare.Sample` at stage ``stage`` (None
-        without that stage)."""
-        if self.model_state(stage) is None:
-            return None
-        key = ("model", stage)
-        if key not in self.cache:
-            self.cache[key] = model_stage_sample(self.model, stage)
-        return self.cache[key]
-
 
 def gather(comparison, dem_run, model) -> Data:
-    pairing = comparison.pairing or {}
-    raw = pairing.get("snapshots", {}) or {}
-    snaps = {}
-    for k in (1, 2, 3):
-        v = raw.get(str(k), raw.get(k))
-        snaps[k] = None if v is None else int(v)
-    unreached = sorted(int(k) for k in pairing.get("unreached", [k for k in (1, 2, 3)
-                                                                 if snaps[k] is None]))
-    bd = (comparison.band or {}).get("band")
-    band = ShearBand(**bd) if isinstance(bd, dict) else None
-    return Data(run=dem_run, model=model, comparison=comparison, snaps=snaps,
-                 unreached=unreached, band=band, d=2.0 * float(dem_run.config.radius_mean),
-                 cache={})
+    pairing = comparison.pairing
+    ba = comparison.band
+    return Data(run=cached_run(dem_run), model=model, comparison=comparison,
+                snaps=dict(pairing.snapshots), unreached=sorted(pairing.unreached),
+                band=ba.band if ba is not None else None,
+                d=2.0 * float(dem_run.config.radius_mean))
 
 
 def esc(x) -> str:
@@ -155,9 +126,9 @@ def reason(data: Data, stage: int) -> str:
         return f"no localisation onset detected\n(the run ends at −ε22 = {pct(top)})"
     if data.snaps.get(2) is None:
         return "no localisation onset (stage 2)"
-    path = (data.comparison.pairing or {}).get("band_shear") or []
+    path = data.comparison.pairing.band_shear
     g = max((float(p[1]) for p in path), default=float("nan"))
-    tgt = (data.comparison.pairing or {}).get("model_band_shear", float("nan"))
+    tgt = data.comparison.pairing.model_band_shear
     return (f"the band shear since the onset reaches γ̄ = {num(g, '.3f')}\nbelow the "
             f"model's {num(tgt, '.3f')} by the end of the run")
 

@@ -19,7 +19,8 @@ import dem
 
 from ..pairing._ensemble_tables import VERDICTS
 from ._data import DASH, DEM_COLOUR, MODEL_COLOUR, esc, finite, num
-from ._figures import _AMPLITUDE_OF, PATH_PANELS, _figure, png
+from ._fig_path import _AMPLITUDE_OF, PATH_PANELS
+from ._figures import _figure, png
 from ._page import _CSS, _provenance_html, format_path_scores
 
 __all__ = ["fig_ensemble_path", "format_ensemble_scores", "write_ensemble_report"]

@@ -38,13 +38,9 @@ import pandas as pd
 
 import dem
 
-from ..measures._cosserat import like_for_like_label
-from ..measures._kinematics import contact_kinematics
-from ..pairing._comparison import STRAIN_FACTOR
-from ..pairing._pairing import band_particles
-from ..pairing._path import PATH_MEASURES
-from ..sources._samples import model_params, model_sample
-from . import _figures as figs
+from ..pairing import PATH_MEASURES, STRAIN_FACTOR, like_for_like_label
+from . import _fig_band, _fig_path, _fig_stages
+from ._figures import FIGURE_FORMATS, save_figure
 from ._data import (DASH, MEASURE_LABELS, STAGE_RULES, Data, esc, finite, gather, num, pct,
                     reason, stage_list)
 from ._attribution import attribution_text, fig_attribution
@@ -256,9 +252,9 @@ def _header(data: Data, prov: dict | None = None) -> str:
         model_rows.append(("band stage stopped", f"at band shear Γ = "
                            f"{num(b.get('band_shear_final'), '.3f')}: {b['band_stop_reason']}"))
 
-    pairing = data.comparison.pairing or {}
-    path = {int(p[0]): float(p[1]) for p in (pairing.get("band_shear") or [])}
-    tgt = pairing.get("model_band_shear")
+    pairing = data.comparison.pairing
+    path = {int(k): float(g) for k, g in pairing.band_shear}
+    tgt = pairing.model_band_shear
     rows = []
     for s in (1, 2, 3):
         k = data.snaps[s]
@@ -330,57 +326,6 @@ def _score_html(scores: pd.DataFrame) -> str:
             f'<p class="small" id="score-legend">{esc(legend)}</p>')
 
 
-def _no_contact_sectors(sample, grid: int) -> list:
-    """Axial direction intervals (deg, [0, 180)) in which a model sample has no
-    contact: runs of grid nodes absent from the sample."""
-    h = 360.0 / grid
-    present = np.zeros(grid, dtype=bool)
-    present[np.round(np.degrees(sample.theta) / h - 0.5).astype(int) % grid] = True
-    half = ~(present[: grid // 2] & present[grid // 2:])  # θ and θ + 180° carry the same
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], half.astype(int), [0]])))
-    return [(lo * h, hi * h) for lo, hi in zip(edges[::2], edges[1::2])]
-
-
-def _kinematic_tests(data: Data, grid: int = 720) -> dict:
-    """{label: (ContactKinematics, model no-contact sectors) or why not}: the
-    increment into the DEM's peak of q/p, over the interior, and one in the
-    band (band particles, the increment after stage 3 or, without it, the
-    last one)."""
-    n = data.run.n_snapshots
-    if n < 2:
-        return {"kinematic test": "the run has fewer than two snapshots"}
-    path = data.comparison.path
-    p = model_params(data.model.params)
-
-    def model_sectors(k):
-        r = path[path["snapshot"] == k]
-        if not len(r):
-            return []
-        e = np.array([[r["eps11"].iloc[0], r["eps12"].iloc[0]],
-                      [r["eps12"].iloc[0], r["eps22"].iloc[0]]])
-        return _no_contact_sectors(model_sample(p, e, grid=grid), grid)
-
-    out = {}
-    peak = int((data.comparison.pairing or {}).get("peak_snapshot", 1))
-    k0, k1 = (peak - 1, peak) if peak > 0 else (0, 1)
-    out[f"DEM peak: snapshots {k0} → {k1}, interior"] = (
-        contact_kinematics(data.snapshot(k0), data.snapshot(k1)), model_sectors(k1))
-    if data.band is None:
-        out["band"] = "no DEM band analysis"
-    else:
-        kb = data.snaps[3] if data.snaps[3] is not None else n - 2
-        kb = min(kb, n - 2)
-        s0 = data.snapshot(kb)
-        inside = band_particles(s0, data.band, data.snapshot(data.band.k0))
-        label = f"band: snapshots {kb} → {kb + 1}, band particles"
-        try:
-            out[label] = (contact_kinematics(s0, data.snapshot(kb + 1), particles=inside),
-                          model_sectors(kb + 1))
-        except ValueError as err:
-            out[label] = str(err)
-    return out
-
-
 def _parts(path_scores: pd.DataFrame, curve: str, passed: bool) -> list[str]:
     """"measure (part[, RMS error]; ...)" of the path scores of one model
     curve that pass (or fail)."""
@@ -406,7 +351,7 @@ def cosserat_text(cos: dict) -> str:
     DEM's measured rolling modulus B_roll = m_n/κ against the model's (2.14)
     rolling modulus at the DEM's state (both over one p d², the DEM
     interior's; the summary's ``couple_stress``), labelled like for like or
-    not (:func:`compare.measures._cosserat.like_for_like_label`): "not
+    not (:func:`compare.like_for_like_label`): "not
     distinguishable from zero" when |B| < 2 SE, a rotation "not resolved"
     when |θ_p(0)| < 2 SE."""
     if not cos.get("found"):
@@ -465,8 +410,9 @@ def summary(comparison, dem_run, model) -> list[str]:
     out = []
     if len(ps):
         top = float(-h["eps22"].min())
-        band = comparison.band or {}
-        qpk, epk = band.get("peak_q_over_p"), band.get("peak_axial_strain")
+        band = comparison.band
+        qpk, epk = ((band.peak_q_over_p, band.peak_axial_strain) if band is not None
+                    else (None, None))
         pk = (f", peak q/p = {float(qpk):.3f} (interior, at the snapshot) at −ε22 = {pct(epk)}"
               if finite(qpk) and finite(epk) else "")
         for curve, what in (("kinematic", "The model driven by the DEM's kinematics (the "
@@ -551,16 +497,19 @@ def _path_score_html(scores: pd.DataFrame) -> str:
             f'<p class="small">{esc(legend)}</p>')
 
 
-def write_report(path, comparison, dem_run, model, *, bins: int = 36, dpi: int = 90,
+def write_report(path, comparison, dem_run, model, *, dpi: int = 90,
                  inputs: pd.DataFrame | None = None, moduli: dict | None = None,
                  provenance: dict | None = None,
-                 figure_files: tuple = figs.FIGURE_FORMATS) -> Path:
+                 figure_files: tuple = FIGURE_FORMATS) -> Path:
     """Write the comparison report, one self-contained HTML file; return its path.
 
     ``comparison``: a :class:`compare.Comparison` of ``dem_run`` (a
-    :class:`dem.Run`) against ``model`` (a :class:`continuum.BiaxialResult`).
-    ``bins``: direction bins of the polar plots (those of
-    :func:`compare.direction_density`); ``dpi`` of the embedded PNGs;
+    :class:`dem.Run`, or the :class:`compare.CachedRun` the comparison
+    read, so that no snapshot is read twice) against ``model`` (a
+    :class:`continuum.BiaxialResult`).  The page draws and states what the
+    comparison holds and computes nothing new; the run is read only for
+    pictures of particles (force chains, the rotation map).  ``dpi`` of the
+    embedded PNGs;
     ``inputs`` the model's inputs with their sources (a run's
     ``compare/model_inputs.csv``) and ``moduli`` the content of its
     ``compare/moduli.json``, both optional (:mod:`compare.report._inputs`);
@@ -582,23 +531,23 @@ def write_report(path, comparison, dem_run, model, *, bins: int = 36, dpi: int =
     """
     data = gather(comparison, dem_run, model)
     has_path = len(comparison.path) > 0
-    makers = {"path": ("3. The path comparison", lambda: figs.fig_path(data)),
+    makers = {"path": ("3. The path comparison", lambda: _fig_path.fig_path(data)),
               "attribution": ("3b. Why the model differs: the attribution ladder",
                               lambda: fig_attribution(comparison.attribution.table)),
               "kinematics": ("4. The kinematic test",
-                             lambda: figs.fig_kinematics(data, _kinematic_tests(data))),
-              "q_over_p": ("5. Stress ratio", lambda: figs.fig_q_over_p(data)),
+                             lambda: _fig_path.fig_kinematics(data)),
+              "q_over_p": ("5. Stress ratio", lambda: _fig_stages.fig_q_over_p(data)),
               "contact_density": ("6a. Contact density by mode at the three stages",
-                                  lambda: figs.fig_contact_density(data, bins)),
+                                  lambda: _fig_stages.fig_contact_density(data)),
               "normal_force": ("6b. Mean normal contact force at the three stages",
-                               lambda: figs.fig_normal_force(data, bins)),
-              "void_ratio": ("7. Void ratio", lambda: figs.fig_void_ratio(data)),
-              "band_thickness": ("8. Band thickness", lambda: figs.fig_band_thickness(data)),
-              "rotation": ("9. Rotations", lambda: figs.fig_rotation(data)),
+                               lambda: _fig_stages.fig_normal_force(data)),
+              "void_ratio": ("7. Void ratio", lambda: _fig_stages.fig_void_ratio(data)),
+              "band_thickness": ("8. Band thickness", lambda: _fig_band.fig_band_thickness(data)),
+              "rotation": ("9. Rotations", lambda: _fig_band.fig_rotation(data)),
               "force_chains": ("10. DEM force chains at the three stages",
-                               lambda: figs.fig_force_chains(data)),
+                               lambda: _fig_stages.fig_force_chains(data)),
               "band_profiles": ("11. Cosserat fields across the band",
-                                lambda: figs.fig_band_profiles(data))}
+                                lambda: _fig_band.fig_band_profiles(data))}
     out = Path(path)
     fig_dir = out.parent / "figures"
     parts = []
@@ -611,13 +560,13 @@ def write_report(path, comparison, dem_run, model, *, bins: int = 36, dpi: int =
             why = "no path comparison"
         if why is not None:
             parts.append(f'<h2 id="{name}">{esc(title)}</h2><p>Not computed ({why}).</p>')
-            for fmt in figs.FIGURE_FORMATS:  # no stale picture of an earlier report
+            for fmt in FIGURE_FORMATS:  # no stale picture of an earlier report
                 (fig_dir / f"{name}.{fmt}").unlink(missing_ok=True)
             continue
         fig, cap = make()
-        for fmt in set(figs.FIGURE_FORMATS) - set(figure_files):
+        for fmt in set(FIGURE_FORMATS) - set(figure_files):
             (fig_dir / f"{name}.{fmt}").unlink(missing_ok=True)
-        uri = base64.b64encode(figs.save_figure(fig, fig_dir, name, dpi, figure_files)
+        uri = base64.b64encode(save_figure(fig, fig_dir, name, dpi, figure_files)
                                ).decode("ascii")
         parts.append(f'<h2 id="{name}">{esc(title)}</h2><figure><img alt="{esc(title)}" '
                      f'src="data:image/png;base64,{uri}"><figcaption>{esc(cap)}</figcaption>'

@@ -32,7 +32,7 @@ import dem
 
 from ..report import FIGURE_FORMATS, sweep_figure, write_report
 from ..pairing import Comparison, calibrate_model, compare_moduli, compare_runs
-from ..sources import model_params, q_over_p
+from ..sources import cached_run, model_params, q_over_p
 from ._provenance import provenance, run_log, tables_sha256, utc_now
 from ._scenario import Scenario, dump_scenario, load_scenario, model_inputs, scenario_from_dict
 from ._tasks import executor, failure
@@ -223,8 +223,8 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
 
     def run_dem():
         start("dem")
-        res["dem"] = dem.run_biaxial(sc.dem, d, progress=progress, resume=resume,
-                                     overwrite=overwrite, packing=packing)
+        res["dem"] = cached_run(dem.run_biaxial(sc.dem, d, progress=progress, resume=resume,
+                                                overwrite=overwrite, packing=packing))
         log(f"DEM: wrote {d} ({res['dem'].n_snapshots} snapshots)")
         if sc.moduli:
             start("moduli")
@@ -243,7 +243,7 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
                 run_dem()
             if only in (None, "model"):
                 start("calibrate")
-                run = res["dem"] if res["dem"] is not None else dem.load_run(d)
+                run = res["dem"] if res["dem"] is not None else cached_run(dem.load_run(d))
                 params = _calibrate(out, sc, run)
                 log(f"calibration: wrote {out / 'compare' / 'calibration.csv'}")
                 run_model(params)
@@ -304,6 +304,7 @@ def _compare(out: Path, model, run, sc: Scenario | None, progress: bool = False,
     ``model_inputs.csv`` (the inputs and their sources); the calibration
     and moduli files of the run directory, if present, enter the report,
     and ``prov`` (:func:`compare.workbench._provenance.provenance`) its header."""
+    run = cached_run(run)  # each snapshot read once by the comparison and the report
     with _phase_bar(progress, ["measures and scores", "report"], "comparison") as done:
         c = compare_runs(run, model, sc.tolerances if sc else {},
                          forces_paired=sc is not None and "f_initial" in sc.calibrate)
