@@ -408,7 +408,7 @@ def _cosserat_summary(theta, theta_se, omega, b_roll, b_se):
 
 
 def test_cosserat_sentence_says_what_is_resolved():
-    text = compare.report._page.cosserat_text(_cosserat_summary(0.01, 0.02, -0.02, 0.05, 0.1))
+    text = compare.cosserat_text(_cosserat_summary(0.01, 0.02, -0.02, 0.05, 0.1))
     assert "by an amount not resolved from the noise (θ_p(0) = 0.01 ± 0.02 rad) in the DEM" in text
     assert "B_roll/(p d²) = 0.05 ± 0.1 is not distinguishable from zero" in text
     assert "the FWHM of the rotation profile is not resolved (DEM) and 3 d (model)" in text
@@ -422,14 +422,14 @@ def test_cosserat_sentence_says_what_is_resolved():
     del cos["summary"]["model"]
     couple = cos["summary"]["couple_stress"]
     couple["like_for_like"], couple["dem"]["rolling_law"] = True, couple["model"]["rolling_law"]
-    text = compare.report._page.cosserat_text(cos)
+    text = compare.cosserat_text(cos)
     assert "in the DEM (the model has no band stage); the FWHM of the rotation profile is 3 d, " in text
     assert "of 1.21 with N = Z" in text
     assert text.endswith("; like for like (both rolling ms_gs (k = 250 N·m, uncapped)).")
-    text = compare.report._page.cosserat_text(_cosserat_summary(-0.02, 0.005, -0.04, 0.8, 0.1))
+    text = compare.cosserat_text(_cosserat_summary(-0.02, 0.005, -0.04, 0.8, 0.1))
     assert "rotate in the sense of the continuum rotation, θ_p/ω = 0.5 in the DEM" in text
     assert "the DEM's rolling modulus is B_roll/(p d²) = 0.8 ± 0.1" in text
-    assert "rotate against the continuum rotation" in compare.report._page.cosserat_text(
+    assert "rotate against the continuum rotation" in compare.cosserat_text(
         _cosserat_summary(0.02, 0.005, -0.04, 0.8, 0.1))
 
 

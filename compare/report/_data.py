@@ -10,10 +10,11 @@ from dataclasses import dataclass
 
 import continuum
 
+from ..pairing import STRAIN_FACTOR
 from ..sources import CONTACT_MODES, cached_run
 
 __all__ = ["MODES", "MODE_COLOURS", "DEM_COLOUR", "MODEL_COLOUR", "STAGE_RULES", "DASH",
-           "MEASURE_LABELS", "Data", "gather", "esc", "finite", "num", "pct", "stage_list", "reason",
+           "MEASURE_LABELS", "ANGLE_MEASURES", "Data", "gather", "verdict", "why_not", "esc", "finite", "num", "pct", "stage_list", "reason",
            "not_reached"]
 
 MODES = CONTACT_MODES
@@ -26,6 +27,8 @@ STAGE_RULES = {
        "same band shear since the onset",
 }
 DASH = "—"
+#: the path and stage measures that are angles (radians in the data, degrees on the page)
+ANGLE_MEASURES = ("theta_c", "theta_n")
 #: the path measures in words with their symbols, for sentences and legends
 MEASURE_LABELS = {"q_over_p": "stress ratio q/p", "Z": "coordination Z",
                   "a_c": "fabric anisotropy a_c", "theta_c": "fabric direction θ_c",
@@ -137,3 +140,20 @@ def not_reached(data: Data, stage: int) -> str:
     return f"stage {stage} not reached by the DEM:\n{reason(data, stage)}"
 
 
+def verdict(p) -> str:
+    """"pass", "fail" or "—" of a ``passed`` cell (bool, None/NaN, or the
+    strings a CSV round trip gives)."""
+    if p is None or (isinstance(p, float) and math.isnan(p)):
+        return DASH
+    return "pass" if str(p).lower() in ("true", "1", "1.0") else "fail"
+
+
+def why_not(data: Data, stage: int, status: str) -> str:
+    """A stage's status with its reason, said once: for one the DEM did not
+    reach, why; for one not comparable ("not comparable: axial strain …"),
+    the rule it breaks."""
+    if status.startswith("not reached by the DEM"):
+        return f"{status}: " + reason(data, stage).replace("\n", " ")
+    if status.startswith("not comparable"):
+        return f"{status}, more than {STRAIN_FACTOR:g} times apart"
+    return status

@@ -38,22 +38,21 @@ import pandas as pd
 
 import dem
 
-from ..pairing import PATH_MEASURES, STRAIN_FACTOR, like_for_like_label
+from ..pairing import STRAIN_FACTOR
 from . import _fig_band, _fig_path, _fig_stages
 from ._figures import FIGURE_FORMATS, save_figure
-from ._data import (DASH, MEASURE_LABELS, STAGE_RULES, Data, esc, finite, gather, num, pct,
-                    reason, stage_list)
+from ._data import (ANGLE_MEASURES, DASH, STAGE_RULES, Data, esc, finite, gather, num, pct,
+                    reason, stage_list, verdict, why_not)
 from ._attribution import attribution_text, fig_attribution
 from ._inputs import SYMBOLS, inputs_html
+from ._summary import summary
 
-__all__ = ["write_report", "format_scores", "format_path_scores", "summary", "cosserat_text",
-           "REPORT_FIGURES"]
+__all__ = ["write_report", "format_scores", "format_path_scores", "REPORT_FIGURES"]
 
 #: the figures of the page, in order (one embedded PNG each; each also written as
 #: figures/<name>.png and .svg beside the page)
 REPORT_FIGURES = ("path", "attribution", "kinematics", "q_over_p", "contact_density", "normal_force",
                   "void_ratio", "band_thickness", "rotation", "force_chains", "band_profiles")
-_ANGLES = ("theta_c", "theta_n")
 
 
 def format_scores(scores: pd.DataFrame) -> pd.DataFrame:
@@ -93,7 +92,7 @@ def format_scores(scores: pd.DataFrame) -> pd.DataFrame:
         if p is None or (isinstance(p, float) and math.isnan(p)):
             out["passed"] = DASH
         else:
-            out["passed"] = _verdict(p)
+            out["passed"] = verdict(p)
         st = r.get("status")
         st = st if isinstance(st, str) else "scored"
         out["status"] = "not scored" if st == "scored" and out["passed"] == DASH else st
@@ -101,14 +100,6 @@ def format_scores(scores: pd.DataFrame) -> pd.DataFrame:
     cols = ["stage", "measure", "unit", "dem", "model", "error", "tolerance", "sigma", "z",
             "score", "passed", "status"]
     return pd.DataFrame(rows, columns=cols)
-
-
-def _verdict(p) -> str:
-    """"pass", "fail" or "—" of a ``passed`` cell (bool, None/NaN, or the
-    strings a CSV round trip gives)."""
-    if p is None or (isinstance(p, float) and math.isnan(p)):
-        return DASH
-    return "pass" if str(p).lower() in ("true", "1", "1.0") else "fail"
 
 
 def format_path_scores(scores: pd.DataFrame) -> pd.DataFrame:
@@ -128,7 +119,7 @@ def format_path_scores(scores: pd.DataFrame) -> pd.DataFrame:
     """
     rows = []
     for _, r in scores.iterrows():
-        ang = r["measure"] in _ANGLES
+        ang = r["measure"] in ANGLE_MEASURES
         conv, fmt = (math.degrees, ".1f") if ang else (float, ".3g")
         rows.append({"measure": r["measure"], "model": r["model"], "part": r["part"],
                      "strain": f"{num(100 * r['strain_from'], '.2f')}–"
@@ -137,7 +128,7 @@ def format_path_scores(scores: pd.DataFrame) -> pd.DataFrame:
                      "unit": "deg" if ang else ("relative" if r["measure"] == "fn_mean" else "-"),
                      "rms_error": num(conv(r["rms_error"]), fmt) if finite(r["rms_error"])
                      else DASH, "tolerance": num(conv(r["tolerance"]), fmt),
-                     "rms_z": num(r["rms_z"], ".2f"), "passed": _verdict(r["passed"]),
+                     "rms_z": num(r["rms_z"], ".2f"), "passed": verdict(r["passed"]),
                      "status": str(r.get("status", "scored"))})
     return pd.DataFrame(rows, columns=["measure", "model", "part", "strain", "n", "unit",
                                        "rms_error", "tolerance", "rms_z", "passed", "status"])
@@ -296,7 +287,7 @@ def _header(data: Data, prov: dict | None = None) -> str:
         far = sc[sc["status"].astype(str).str.startswith("not comparable")].drop_duplicates("stage")
         for _, r in far.iterrows():  # a stage each at most
             unreached += (f'<p class="warn">Stage {int(r["stage"])} is not scored, '
-                          f'{esc(_why_not(data, int(r["stage"]), r["status"]))}; its values are '
+                          f'{esc(why_not(data, int(r["stage"]), r["status"]))}; its values are '
                           "shown.</p>")
     return (f'<h2 id="compared">2. What was compared</h2><div class="cols"><div><h3>DEM</h3>'
             f"{_kv_table(dem_rows)}</div><div><h3>model</h3>{_kv_table(model_rows)}</div></div>"
@@ -324,156 +315,6 @@ def _score_html(scores: pd.DataFrame) -> str:
               "amplitude (an isotropic state) is arbitrary.")
     return (f'<table id="scores"><tr>{head}</tr>{"".join(body)}</table>'
             f'<p class="small" id="score-legend">{esc(legend)}</p>')
-
-
-def _parts(path_scores: pd.DataFrame, curve: str, passed: bool) -> list[str]:
-    """"measure (part[, RMS error]; ...)" of the path scores of one model
-    curve that pass (or fail)."""
-    rows = path_scores[(path_scores["model"] == curve) & (path_scores["n"] > 0)]
-    rows = rows[rows["passed"].map(_verdict) == ("pass" if passed else "fail")]
-    out = []
-    for m in PATH_MEASURES:
-        bits = []
-        for _, x in rows[rows["measure"] == m].iterrows():  # two parts at most
-            err = math.degrees(x["rms_error"]) if m in _ANGLES else x["rms_error"]
-            unit = "°" if m in _ANGLES else (" relative" if m == "fn_mean" else "")
-            bits.append(x["part"] if passed else f"{x['part']} {err:.2g}{unit}")
-        if bits:
-            out.append(f"{MEASURE_LABELS.get(m, m)} ({', '.join(bits)})")
-    return out
-
-
-def cosserat_text(cos: dict) -> str:
-    """The summary's sentence on the Cosserat fields across the band (from a
-    :class:`compare.Comparison`'s ``cosserat``): the sense of the disk
-    rotation at the band centre against the continuum rotation's, the widths
-    of the rotation profiles (the model's only with a band stage), and the
-    DEM's measured rolling modulus B_roll = m_n/κ against the model's (2.14)
-    rolling modulus at the DEM's state (both over one p d², the DEM
-    interior's; the summary's ``couple_stress``), labelled like for like or
-    not (:func:`compare.like_for_like_label`): "not
-    distinguishable from zero" when |B| < 2 SE, a rotation "not resolved"
-    when |θ_p(0)| < 2 SE."""
-    if not cos.get("found"):
-        return f"Cosserat fields across the band: none ({cos.get('why', 'not computed')})."
-    d, m = cos["summary"]["dem"], cos["summary"].get("model")
-
-    def resolved(s):
-        se, th = s.get("theta_p_centre_se"), s["theta_p_centre"]
-        return not (finite(se) and finite(th) and abs(th) < 2.0 * float(se))
-
-    def width(s):
-        return num(s["theta_p_fwhm_d"], ".2g") + " d" if resolved(s) else "not resolved"
-
-    def sense(s):
-        if not (finite(s["theta_p_centre"]) and finite(s["omega_centre"])):
-            return "undetermined"
-        se = s.get("theta_p_centre_se")
-        if not resolved(s):
-            return (f"by an amount not resolved from the noise (θ_p(0) = {s['theta_p_centre']:.2g} "
-                    f"± {float(se):.1g} rad)")
-        same = np.sign(s["theta_p_centre"]) == np.sign(s["omega_centre"])
-        return ("in the sense of the continuum rotation" if same else
-                "against the continuum rotation") + (
-            f", θ_p/ω = {s['theta_p_centre'] / s['omega_centre']:.2g}" if s["omega_centre"] else "")
-    c = cos["summary"]["couple_stress"]
-    b, se_n = c["dem"]["modulus_roll_over_p_d2"], c["dem"]["modulus_roll_over_p_d2_se"]
-    if not finite(b):
-        mod = "the DEM's rolling modulus is not available"
-    elif finite(se_n) and abs(b) < 2.0 * abs(se_n):
-        mod = (f"the DEM's couple stress across the band does not follow its curvature: its rolling "
-               f"modulus B_roll/(p d²) = {b:.2g} ± {abs(se_n):.1g} is not distinguishable from zero")
-    else:
-        mod = f"the DEM's rolling modulus is B_roll/(p d²) = {b:.3g} ± {abs(se_n):.1g}"
-    mm = c["model"]
-    own = (f", {num(mm['modulus_roll_band_over_p_d2'], '.3g')} at its own band centre"
-           if "modulus_roll_band" in mm else "")
-    model_side = (f" and {sense(m)} in the model" if m else " (the model has no band stage)")
-    widths = (f"{width(d)} (DEM) and {width(m)} (model), of the shear strain "
-              f"{num(d['gamma_fwhm_d'], '.2g')} d and {num(m['gamma_fwhm_d'], '.2g')} d" if m else
-              f"{width(d)}, of the shear strain {num(d['gamma_fwhm_d'], '.2g')} d")
-    return (f"Cosserat fields across the band (DEM snapshots {cos['k0']} → {cos['k1']}, "
-            f"{cos['interval']}; rolling moments {d['rolling']}): at the band centre the disks "
-            f"rotate {sense(d)} in the DEM{model_side}; the FWHM of the rotation "
-            f"profile is {widths}; {mod} (p the DEM interior's at snapshot {c['k1']}, "
-            f"{num(c['p'], '.3g')} N/m), against the model's (2.14) rolling modulus (without R²k^t) "
-            f"at the DEM's strain and ν of {num(mm['modulus_roll_at_z_over_p_d2'], '.3g')} with "
-            f"N = Z = {num(c['Z'], '.3g')} ({num(mm['modulus_roll_at_n_over_p_d2'], '.3g')} with "
-            f"N(ν) = {num(c['N_nu'], '.3g')}){own}; {like_for_like_label(c)}.")
-
-
-def summary(comparison, dem_run, model) -> list[str]:
-    """The summary paragraphs of the report, generated from the path scores
-    and the two sides' materials (plain text)."""
-    ps = comparison.path_scores
-    h, cfg, prm = dem_run.history, dem_run.config, model.params or {}
-    out = []
-    if len(ps):
-        top = float(-h["eps22"].min())
-        band = comparison.band
-        qpk, epk = ((band.peak_q_over_p, band.peak_axial_strain) if band is not None
-                    else (None, None))
-        pk = (f", peak q/p = {float(qpk):.3f} (interior, at the snapshot) at −ε22 = {pct(epk)}"
-              if finite(qpk) and finite(epk) else "")
-        for curve, what in (("kinematic", "The model driven by the DEM's kinematics (the "
-                             "region's best-fit strain, κ = 0)"),
-                            ("test", "The model's own test (its stress-controlled path at the "
-                             "same boundary axial strain)")):
-            good = _parts(ps, curve, True)
-            bad = _parts(ps, curve, False)
-            text = (f"{what}, along the DEM's path (−ε22 from 0 to {pct(top)}{pk}): agrees "
-                    "within tolerance (RMS z ≤ 1) for " + (", ".join(good) if good else "no "
-                    "measure") + "; disagrees (RMS error) for " + (", ".join(bad) if bad else
-                                                                  "no measure") + ".")
-            out.append(text)
-        att = comparison.attribution.table
-        if len(att):
-            out.append("Why, measured by the attribution ladder (section 3b): "
-                       + " ".join(attribution_text(att, strains=(0.01,))))
-    else:
-        out.append("No path comparison (the comparison was computed without it).")
-    diffs = []
-    mu = prm.get("mu")
-    if finite(mu) and abs(float(mu) - cfg.friction) > 1e-12:
-        diffs.append(f"friction μ = {cfg.friction:g} (DEM) vs {float(mu):g} (model): the "
-                     "sliding fraction and the stress ratio at which contacts slide differ by "
-                     "construction")
-    s11 = float(model.history["sigma11"].iloc[0]) if len(model.history) else math.nan
-    if finite(s11):
-        diffs.append(f"confining stress {cfg.confining_pressure:.4g} N/m (DEM) vs "
-                     f"{-s11:.4g} N/m (model, −σ11 at the start): the mean normal contact "
-                     "forces are set independently (f_initial on the model side), so fn_mean "
-                     "is scored as a relative error")
-    law = getattr(cfg, "contact_law", "rigid")
-    if finite(prm.get("kn")) and finite(prm.get("f_initial")) and finite(prm.get("R")):
-        scale = abs(float(prm["f_initial"])) / (float(prm["kn"]) * 2 * float(prm["R"]))
-        diffs.append(f"contacts {law} (DEM) vs linear springs kn = {float(prm['kn']):.3g} N/m, "
-                     f"kt = {float(prm.get('kt', math.nan)):.3g} N/m (model): the model's "
-                     f"contact strain scale |f_initial|/(2R kn) = {100 * scale:.2f} % sets the "
-                     "strain at which its contacts open, independently of the DEM's")
-    if diffs:
-        out.append("Differences of the two sides: " + "; ".join(diffs) + ".")
-    out.append(cosserat_text(comparison.cosserat or {}))
-    st = comparison.scores
-    if "status" in st:
-        off = st[~st["status"].isin(["scored", "not scored"])].drop_duplicates("stage")
-        if len(off):
-            data = gather(comparison, dem_run, model)
-            out.append("Stages not scored: " + "; ".join(
-                f"stage {int(r['stage'])}, {_why_not(data, int(r['stage']), r['status'])}"
-                for _, r in off.iterrows()) + ".")
-    return out
-
-
-def _why_not(data: Data, stage: int, status: str) -> str:
-    """A stage's status with its reason, said once: for one the DEM did not
-    reach, why; for one not comparable ("not comparable: axial strain …"),
-    the rule it breaks."""
-    if status.startswith("not reached by the DEM"):
-        return f"{status}: " + reason(data, stage).replace("\n", " ")
-    if status.startswith("not comparable"):
-        return f"{status}, more than {STRAIN_FACTOR:g} times apart"
-    return status
 
 
 def _path_score_html(scores: pd.DataFrame) -> str:
