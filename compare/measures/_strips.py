@@ -16,8 +16,9 @@ band-coordinate profile of compare is one call of it:
 The rule.  Points are binned by k = ⌊(ξ − origin)/h⌋ into ``n_bins`` bins of
 width h; a strip is ``window`` consecutive bins (strip j holds bins
 j … j + window − 1, its centre origin + (j + window/2) h).  A strip's value
-is Σ w v / Σ w over its points (w = 1 unless weights are given: a mean; with
-cell areas, an area average).  With segment labels g ∈ [0, G) (e.g.
+is Σ v / Σ w over its points: with w = 1 (no weights) the mean of v; with
+extensive values v = q A and their measure w = A (cell areas) the area
+average of q.  With segment labels g ∈ [0, G) (e.g.
 ⌊(ζ − ζ_min)/ℓ⌋), the same ratio is formed in each segment that holds at
 least :data:`MIN_PER_SEGMENT` of the strip's points, and the standard error
 is the standard deviation (ddof 1) of those segment values over √(their
@@ -45,7 +46,7 @@ class Strips:
     """The strips of :func:`band_strips`.
 
     centre : (K,) strip centres (the unit of ξ)
-    value : (K, ...) Σ w v / Σ w over each strip (NaN below ``min_count`` points)
+    value : (K, ...) Σ v / Σ w over each strip (NaN below ``min_count`` points)
     se : (K, ...) standard error over the segments (NaN below two segments)
     count : (K,) points in each strip
     segment_value : (K, G, ...) the ratio in each segment (NaN where a
@@ -97,7 +98,8 @@ def band_strips(xi, values, *, origin: float, bin_width: float, n_bins: int, win
     """Strip means of ``values`` across a band (module text).
 
     ``xi`` (N,): the coordinate across the band (any length unit; NaN points
-    are left out); ``values`` (N,) or (N, F...): the fields; ``origin``,
+    are left out); ``values`` (N,) or (N, F...): the fields (extensive when
+    ``weights`` are given: the strip value is Σ v / Σ w); ``origin``,
     ``bin_width`` (the unit of ξ) and ``n_bins``: the bins; ``window``: bins
     per strip (strips overlap when > 1); ``weights`` (N,) (None: 1);
     ``segment`` (N,) int in [0, ``n_segments``) (None: one segment);
