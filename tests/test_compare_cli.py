@@ -99,7 +99,9 @@ def test_every_json_of_a_run_is_strict(tiny_run):
     """No NaN or Infinity in any *.json of a run, nor in the JSON metadata of
     its NPZ files (a NaN is written null)."""
     files = sorted(tiny_run.rglob("*.json"))
-    assert len(files) == 8  # status; model/result; dem/config, status; compare/ four
+    # status; model/result; dem/config, status; compare/ comparison, pairing, band, cosserat,
+    # kinematics (and rotation when stage 3 is reached)
+    assert len(files) == 9 + (tiny_run / "compare" / "rotation.json").is_file()
     for f in files:
         strict_loads(f.read_text())
     for name in ("packing.npz", "snapshots/snapshot_00000.npz"):

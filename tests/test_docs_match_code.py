@@ -45,7 +45,8 @@ def test_the_states_are_those_the_code_writes():
 
 def test_every_file_of_a_run_is_in_the_layout():
     for name in (*COMPARISON_FILES, "band_profiles.csv", "report.html", "model_inputs.csv",
-                 "calibration.csv", "moduli.json"):
+                 "calibration.csv", "moduli.json", "rotation.json", "rotation_disks.csv",
+                 "rotation_strips.csv"):
         assert f"\n    {name} " in _part("compare"), name
     for name in (*(f"{t}.csv" for t in continuum.BiaxialResult._TABLES), "result.json"):
         assert f"\n    {name} " in _part("model"), name

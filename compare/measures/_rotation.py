@@ -22,6 +22,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+import dem
+
 from ..sources._region import DEFAULT_EXCLUDE, ids_to_index, region_mask
 from ._strain import snapshot_strain
 from ._strips import SEGMENT_LENGTH, band_strips
@@ -68,7 +70,7 @@ class RotationProfile:
     def save(self, out: Path) -> None:
         """``rotation.json`` (k0, k1 and the strip rule), ``rotation_disks.csv`` and
         ``rotation_strips.csv``."""
-        (out / "rotation.json").write_text(json.dumps(
+        (out / "rotation.json").write_text(dem.strict_json(
             {"k0": self.k0, "k1": self.k1, "strip_d": self.strip_d, "min_disks": self.min_disks,
              "segment_d": self.segment_d}))
         self.disks.to_csv(out / "rotation_disks.csv", index=False)
