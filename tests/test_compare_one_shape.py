@@ -214,3 +214,25 @@ def test_no_module_of_the_three_packages_is_over_600_lines():
             for f in (ROOT / pkg).rglob("*.py")
             if (n := len(f.read_text().splitlines())) > 600}
     assert not long, long
+
+
+def test_the_comparison_summary_and_mpdem_show_read_its_files(tiny_run, capsys):
+    """Comparison.summary (sweep.csv's dem_ columns) holds the values of
+    band.json and kinematics.json, read here as plain JSON; ``mpdem show``
+    prints the kinematic test and the Cosserat line."""
+    import json
+
+    from compare.workbench._cli import main
+
+    c = compare.Comparison.load(tiny_run / "compare")
+    s = c.summary()
+    assert tuple(s) == compare.COMPARISON_SUMMARY_KEYS
+    band = json.loads((tiny_run / "compare" / "band.json").read_text())
+    kin = json.loads((tiny_run / "compare" / "kinematics.json").read_text())["tests"]
+    assert s["peak_q_over_p"] == band["peak_q_over_p"]
+    assert s["band_angle_deg"] == band["band"]["angle_to_x1_deg"]
+    assert kin[0]["label"].startswith("DEM peak") and s["affinity_t_peak"] == kin[0]["affinity_t"]
+    assert main(["show", str(tiny_run)]) == 0
+    out = capsys.readouterr().out
+    assert f"Δu_t {kin[0]['affinity_t']:.2f}" in out
+    assert "Cosserat fields across the band (compare/cosserat.json): " in out

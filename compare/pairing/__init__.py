@@ -6,7 +6,7 @@ and measures)."""
 from ._attribution import (ALONE_STEPS, ATTRIBUTION_COLUMNS, ATTRIBUTION_MEASURES,
                            ATTRIBUTION_STEPS, SHARE_FLOOR, Attribution, attribute)
 from ._calibrate import CALIBRATION_COLUMNS, CALIBRATION_KEYS, Calibration, calibrate_model
-from ._comparison import COMPARISON_FORMAT, STRAIN_FACTOR, Comparison, compare_runs
+from ._comparison import COMPARISON_FORMAT, COMPARISON_SUMMARY_KEYS, STRAIN_FACTOR, Comparison, compare_runs
 from ._ensemble_tables import (ENSEMBLE_BAND_COLUMNS, ENSEMBLE_SCORE_COLUMNS, ENSEMBLE_STATS,
                               VERDICTS, ci95_half_width, ensemble_band, ensemble_path,
                               ensemble_scores, seed_statistics, seed_verdict)
@@ -21,7 +21,7 @@ from ._stages import DENSITY_COLUMNS, DIRECTION_BINS, DIRECTION_COLUMNS, STAGE_C
 
 __all__ = ["ATTRIBUTION_STEPS", "ALONE_STEPS", "ATTRIBUTION_MEASURES", "ATTRIBUTION_COLUMNS",
            "SHARE_FLOOR", "Attribution", "attribute", "CALIBRATION_COLUMNS", "CALIBRATION_KEYS", "Calibration", "calibrate_model",
-           "COMPARISON_FORMAT", "STRAIN_FACTOR", "Comparison", "compare_runs", "Pairing", "band_particles",
+           "COMPARISON_FORMAT", "COMPARISON_SUMMARY_KEYS", "STRAIN_FACTOR", "Comparison", "compare_runs", "Pairing", "band_particles",
            "model_band_shear", "stage_snapshots", "EMPTY_BINS", "PATH_CURVES", "PATH_MEASURES",
            "PATH_SCORE_COLUMNS", "FORCES_UNPAIRED", "path_measures", "path_table", "dem_path_table",
            "model_path_curves", "score_path",

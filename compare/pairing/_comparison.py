@@ -37,7 +37,8 @@ from ._path import path_table, score_path
 from ._scores import score_stages
 from ._stages import DIRECTION_COLUMNS, stage_directions, stage_row
 
-__all__ = ["Comparison", "compare_runs", "COMPARISON_FORMAT", "STRAIN_FACTOR"]
+__all__ = ["Comparison", "compare_runs", "COMPARISON_FORMAT", "STRAIN_FACTOR",
+           "COMPARISON_SUMMARY_KEYS"]
 
 #: format of a saved comparison; :meth:`Comparison.load` refuses any other
 COMPARISON_FORMAT = "compare.comparison/7"  # /4: the DEM's q/p at the snapshot instants;
@@ -47,6 +48,11 @@ COMPARISON_FORMAT = "compare.comparison/7"  # /4: the DEM's q/p at the snapshot 
 #: a stage whose DEM and model axial strains differ by more than this factor
 #: is reported as not comparable (not scored)
 STRAIN_FACTOR = 10.0
+#: the DEM's results of a comparison in one row (:meth:`Comparison.summary`;
+#: sweep.csv's ``dem_<key>`` columns)
+COMPARISON_SUMMARY_KEYS = ("peak_q_over_p", "peak_axial_strain", "onset_axial_strain",
+                           "band_angle_deg", "band_thickness_d", "affinity_n_peak",
+                           "affinity_t_peak", "affinity_n_band", "affinity_t_band")
 _FILES = ("comparison.json", "stages.csv", "scores.csv", "path.csv", "path_scores.csv",
           "pairing.json", "band.json", "cosserat.json", "attribution.csv",
           "attribution_alone.csv", "directions.csv", "kinematics.json", "kinematics.csv")
@@ -109,6 +115,28 @@ class Comparison:
     kinematics: KinematicTests = field(default_factory=lambda: KinematicTests(
         why="not computed"))
     rotation: RotationProfile | None = None
+
+    def summary(self) -> dict:
+        """The DEM's results in one row, :data:`COMPARISON_SUMMARY_KEYS`: the
+        peak of q/p at the snapshot instants and its −ε22, the −ε22 at the
+        start of the onset window (NaN without one), the band's angle to x1
+        (deg) and FWHM thickness (mean diameters), and the kinematic test's
+        slopes measured/affine of Δu_n and Δu_t into the peak and in the band
+        (NaN where not measured)."""
+        nan = math.nan
+        b = self.band
+        tests = {t.label.split(":")[0]: t for t in self.kinematics.tests}
+        peak, band = tests.get("DEM peak"), tests.get("band")
+        out = {"peak_q_over_p": b.peak_q_over_p if b else nan,
+               "peak_axial_strain": b.peak_axial_strain if b else nan,
+               "onset_axial_strain": b.onset.eps_from if b and b.onset else nan,
+               "band_angle_deg": b.band.angle_to_x1_deg if b else nan,
+               "band_thickness_d": b.band.thickness_d if b else nan,
+               "affinity_n_peak": peak.affinity_n if peak else nan,
+               "affinity_t_peak": peak.affinity_t if peak else nan,
+               "affinity_n_band": band.affinity_n if band else nan,
+               "affinity_t_band": band.affinity_t if band else nan}
+        return {k: float(out[k]) for k in COMPARISON_SUMMARY_KEYS}
 
     def save(self, out_dir) -> Path:
         """Write the files of the module docstring to ``out_dir`` (created); return it."""

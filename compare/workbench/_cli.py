@@ -221,6 +221,20 @@ def _print_scores(c: Comparison, out=print) -> None:
         out("why (attribution ladder, compare/attribution.csv): "
             + " ".join(attribution_text(c.attribution.table, strains=(0.01,),
                                         alone=c.attribution.alone)))
+    out(kinematics_line(c))
+    out("Cosserat fields across the band (compare/cosserat.json): "
+        + str(c.cosserat.get("line") or c.cosserat.get("why", "not computed")))
+
+
+def kinematics_line(c: Comparison) -> str:
+    """The kinematic test of a comparison in one line (compare/kinematics.json)."""
+    k = c.kinematics
+    if not k.tests:
+        return f"kinematic test (compare/kinematics.json): none ({k.why})"
+    parts = [f"{t.label}: {t.why}" if t.why else
+             f"{t.label}: slope measured/affine Δu_n {t.affinity_n:.2f} ± {t.affinity_n_se:.2f}, "
+             f"Δu_t {t.affinity_t:.2f} ± {t.affinity_t_se:.2f}" for t in k.tests]
+    return "kinematic test (compare/kinematics.json): " + "; ".join(parts)
 
 
 def verdict_line(c: Comparison) -> str:

@@ -448,8 +448,9 @@ def _sweep_one(tables: dict, name: str, out: str, only, packing_path) -> tuple[p
     res = run_scenario(sc, out, only=only, overwrite=True, progress=False, packing=packing,
                        log=_quiet)
     c, model = res["comparison"], res.get("model")
+    dem_summary = {f"dem_{k}": v for k, v in c.summary().items()} if c is not None else {}
     return (c.scores if c is not None else pd.DataFrame(),
-            model_summary(model) if model is not None else {})
+            {**(model_summary(model) if model is not None else {}), **dem_summary})
 
 
 def _make_packing(config, path: str) -> str:
