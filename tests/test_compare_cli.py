@@ -100,8 +100,8 @@ def test_every_json_of_a_run_is_strict(tiny_run):
     its NPZ files (a NaN is written null)."""
     files = sorted(tiny_run.rglob("*.json"))
     # status; model/result; dem/config, status; compare/ comparison, pairing, band, cosserat,
-    # kinematics (and rotation when stage 3 is reached)
-    assert len(files) == 9 + (tiny_run / "compare" / "rotation.json").is_file()
+    # kinematics, coordination (and rotation when stage 3 is reached)
+    assert len(files) == 10 + (tiny_run / "compare" / "rotation.json").is_file()
     for f in files:
         strict_loads(f.read_text())
     for name in ("packing.npz", "snapshots/snapshot_00000.npz"):

@@ -236,3 +236,18 @@ def test_the_comparison_summary_and_mpdem_show_read_its_files(tiny_run, capsys):
     out = capsys.readouterr().out
     assert f"Δu_t {kin[0]['affinity_t']:.2f}" in out
     assert "Cosserat fields across the band (compare/cosserat.json): " in out
+
+
+def test_the_coordination_check_of_a_planted_path():
+    """(2.16) at ν = 0.2: N = [36 − 4π√3 − π²/(1 − ν)]/(6 − π√3);
+    the DEM's values are the path's snapshot-0 row, planted."""
+    import continuum
+    model = SimpleNamespace(params=continuum.paper_params(nu0=0.2))
+    path = pd.DataFrame({"snapshot": [0, 1], "nu_dem": [0.19, 0.0], "nu_true_dem": [0.2, 0.0],
+                         "Z_dem": [4.0, 0.0], "Z_mech_dem": [4.5, 0.0]})
+    c = compare.coordination_check(model, path, pd.DataFrame())
+    n = (36 - 4 * math.pi * math.sqrt(3) - math.pi ** 2 / 0.8) / (6 - math.pi * math.sqrt(3))
+    assert c["N_model"] == pytest.approx(n, rel=1e-12)
+    assert c["N_at_nu_true"] == pytest.approx(n, rel=1e-12)
+    assert c["dem"] == {"nu": 0.19, "nu_true": 0.2, "Z": 4.0, "Z_mech": 4.5}
+    assert c["law"] == "paper" and math.isnan(c["z_c"])

@@ -1,5 +1,6 @@
-"""The report's coordination check names the model's coordination law and
-evaluates it: (2.16) by default, the jamming law when the model uses it."""
+"""The comparison's coordination check (compare.coordination_check) evaluates
+the model's coordination law and the report names it: (2.16) by default,
+the jamming law when the model uses it."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from types import SimpleNamespace
 
 import pandas as pd
 
+import compare
 import continuum
 from compare.report._inputs import _coordination
 
@@ -16,8 +18,9 @@ from compare.report._inputs import _coordination
 def _data(params):
     path = pd.DataFrame([{"snapshot": 0, "nu_dem": 0.116, "nu_true_dem": 0.122, "Z_dem": 4.7,
                           "Z_mech_dem": 4.8}])
-    return SimpleNamespace(model=SimpleNamespace(params=dataclasses.asdict(params)),
-                           comparison=SimpleNamespace(path=path))
+    model = SimpleNamespace(params=dataclasses.asdict(params))
+    check = compare.coordination_check(model, path, pd.DataFrame())
+    return SimpleNamespace(model=model, comparison=SimpleNamespace(path=path, coordination=check))
 
 
 def test_jamming_law_is_the_one_shown():

@@ -10,6 +10,7 @@ from ._comparison import COMPARISON_FORMAT, COMPARISON_SUMMARY_KEYS, STRAIN_FACT
 from ._ensemble_tables import (ENSEMBLE_BAND_COLUMNS, ENSEMBLE_SCORE_COLUMNS, ENSEMBLE_STATS,
                               VERDICTS, ci95_half_width, ensemble_band, ensemble_path,
                               ensemble_scores, seed_statistics, seed_verdict)
+from ._coordination_check import coordination_check
 from ._cosserat import cosserat_comparison, couple_stress_line, like_for_like_label, cosserat_summary_line
 from ._kinematic_tests import KinematicTest, KinematicTests, kinematic_tests, no_contact_sectors
 from ._moduli import ModuliComparison, compare_moduli, model_moduli
@@ -30,5 +31,5 @@ __all__ = ["ATTRIBUTION_STEPS", "ALONE_STEPS", "ATTRIBUTION_MEASURES", "ATTRIBUT
            "ENSEMBLE_STATS", "ENSEMBLE_SCORE_COLUMNS", "ENSEMBLE_BAND_COLUMNS", "VERDICTS",
            "ci95_half_width", "seed_statistics", "ensemble_path", "ensemble_scores",
            "seed_verdict", "ensemble_band", "KinematicTest", "KinematicTests", "kinematic_tests",
-           "no_contact_sectors", "cosserat_comparison", "couple_stress_line", "like_for_like_label",
+           "no_contact_sectors", "coordination_check", "cosserat_comparison", "couple_stress_line", "like_for_like_label",
            "cosserat_summary_line", "DENSITY_COLUMNS", "DIRECTION_BINS", "DIRECTION_COLUMNS", "stage_directions"]

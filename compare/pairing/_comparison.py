@@ -30,6 +30,7 @@ from ..measures._rotation import RotationProfile, rotation_profile
 from ..sources import cached_run
 from ..sources._samples import dem_sample, model_stage_sample
 from ._attribution import Attribution, attribute
+from ._coordination_check import coordination_check
 from ._cosserat import cosserat_comparison, cosserat_summary_line
 from ._kinematic_tests import KinematicTests, kinematic_tests
 from ._pairing import Pairing, band_particles, model_band_shear, stage_snapshots
@@ -55,7 +56,8 @@ COMPARISON_SUMMARY_KEYS = ("peak_q_over_p", "peak_axial_strain", "onset_axial_st
                            "affinity_t_peak", "affinity_n_band", "affinity_t_band")
 _FILES = ("comparison.json", "stages.csv", "scores.csv", "path.csv", "path_scores.csv",
           "pairing.json", "band.json", "cosserat.json", "attribution.csv",
-          "attribution_alone.csv", "directions.csv", "kinematics.json", "kinematics.csv")
+          "attribution_alone.csv", "directions.csv", "kinematics.json", "kinematics.csv",
+          "coordination.json")
 
 
 @dataclass(frozen=True)
@@ -99,6 +101,9 @@ class Comparison:
     rotation : RotationProfile or None
         :func:`compare.rotation_profile` from the DEM's stage 2 to stage 3
         (None unless both are reached).
+    coordination : dict
+        :func:`compare.coordination_check`: the model's N(ν) beside the DEM's
+        Z at its first snapshot.
     """
 
     stages: pd.DataFrame
@@ -115,6 +120,7 @@ class Comparison:
     kinematics: KinematicTests = field(default_factory=lambda: KinematicTests(
         why="not computed"))
     rotation: RotationProfile | None = None
+    coordination: dict = field(default_factory=dict)
 
     def summary(self) -> dict:
         """The DEM's results in one row, :data:`COMPARISON_SUMMARY_KEYS`: the
@@ -151,7 +157,7 @@ class Comparison:
             self.rotation.save(out)
         band = {} if self.band is None else self.band.to_dict()
         for name, d in (("pairing", self.pairing.to_dict()), ("band", band),
-                        ("cosserat", self.cosserat)):  # strict JSON: a NaN is written null
+                        ("cosserat", self.cosserat), ("coordination", self.coordination)):  # strict JSON: a NaN is written null
             (out / f"{name}.json").write_text(dem.strict_json(d, indent=2))
         self.attribution.save(out)
         profiles = out / "band_profiles.csv"
@@ -193,11 +199,18 @@ class Comparison:
                        cosserat=json.loads((out / "cosserat.json").read_text()),
                        attribution=Attribution.load(out),
                        directions=pd.read_csv(out / "directions.csv"),
-                       kinematics=KinematicTests.load(out), rotation=RotationProfile.load(out))
+                       kinematics=KinematicTests.load(out), rotation=RotationProfile.load(out),
+                       coordination=_nan_floats(json.loads((out / "coordination.json").read_text())))
         except (ValueError, KeyError, TypeError, pd.errors.ParserError) as err:
             if str(err).startswith(str(fmt)):
                 raise
             raise ValueError(f"{out}: unreadable comparison file: {err}; {again}") from None
+
+
+def _nan_floats(d):
+    """A strict-JSON dict read back: null → NaN (nested dicts too)."""
+    return {k: (math.nan if v is None else _nan_floats(v) if isinstance(v, dict) else v)
+            for k, v in d.items()}
 
 
 def _band(path: Path) -> BandAnalysis | None:
@@ -344,4 +357,5 @@ def compare_runs(dem_run, model, tolerances: dict | None = None, seed: int = 0,
     return Comparison(stages=stages, scores=scores, path=pt, path_scores=ps, pairing=pairing,
                       band=ba, band_profiles=profiles, cosserat=cosserat,
                       attribution=attribution, directions=stage_directions(samples),
-                      kinematics=kinematics, rotation=rotation)
+                      kinematics=kinematics, rotation=rotation,
+                      coordination=coordination_check(model, pt, h))

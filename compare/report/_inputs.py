@@ -26,9 +26,6 @@ import math
 import numpy as np
 import pandas as pd
 
-import continuum
-
-from ..sources._samples import model_params
 from ._data import DASH, Data, esc, finite, num
 
 __all__ = ["inputs_html", "material_differences", "SYMBOLS"]
@@ -89,55 +86,36 @@ def _inputs_table(inputs: pd.DataFrame) -> str:
     return f'<table id="inputs-table">{head}{"".join(body)}</table>'
 
 
-def _first_snapshot(data: Data) -> tuple[dict, str]:
-    """The DEM's ν, Z, Z_mech at its first snapshot and where they were measured."""
-    path = data.comparison.path
-    if len(path) and (path["snapshot"] == 0).any():
-        r = path[path["snapshot"] == 0].iloc[0]
-        return ({"nu": r.get("nu_dem"), "nu_true": r.get("nu_true_dem", np.nan),
-                 "Z": r.get("Z_dem"), "Z_mech": r.get("Z_mech_dem")},
-                "the interior region of the path comparison")
-    h = data.run.history
-    if not len(h):
-        return {"nu": np.nan, "nu_true": np.nan, "Z": np.nan, "Z_mech": np.nan}, "no DEM snapshot"
-    return ({"nu": h["void_fraction"].iloc[0], "nu_true": np.nan, "Z": h["Z"].iloc[0],
-             "Z_mech": h["Z_mech"].iloc[0]}, "the whole specimen (history)")
-
-
 def _coordination(data: Data) -> str:
-    params = model_params(data.model.params)
-    law = continuum.coordination_law(params)
-    name = ("N(ν) of (2.16)" if params.coordination == "paper" else
-            "N(ν) of the jamming law Z_c + z0 (φ − φ_c)^β")
-    who = ("of (2.16) (Hinrichsen et al.)" if params.coordination == "paper" else
-           f"of the jamming law (Z_c = {params.z_c:g}, z0 = {params.z0:g}, φ_c = {params.phi_c:g}, "
-           f"β = {params.beta:g}; φ = 1 − ν)")
-    nu0 = float(params.nu0)
-
-    def n_of(nu):
-        return float(law.n(nu)) if finite(nu) else np.nan
-
-    n_model = n_of(nu0)
-    d, where = _first_snapshot(data)
-    rows = [("ν true (void area outside the union of the disks / total area)", num(nu0, ".4f"),
-             num(d["nu_true"], ".4f")),
+    """The comparison's coordination check (:func:`compare.coordination_check`) as a table."""
+    c = data.comparison.coordination
+    if not c:
+        return ""
+    paper = c["law"] == "paper"
+    name = "N(ν) of (2.16)" if paper else "N(ν) of the jamming law Z_c + z0 (φ − φ_c)^β"
+    who = ("of (2.16) (Hinrichsen et al.)" if paper else
+           f"of the jamming law (Z_c = {c['z_c']:g}, z0 = {c['z0']:g}, φ_c = {c['phi_c']:g}, "
+           f"β = {c['beta']:g}; φ = 1 − ν)")
+    d, n_model = c["dem"], c["N_model"]
+    rows = [("ν true (void area outside the union of the disks / total area)",
+             num(c["nu0"], ".4f"), num(d["nu_true"], ".4f")),
             ("ν nominal (1 − Σπr²/ΣA_cell, overlaps counted twice)", DASH, num(d["nu"], ".4f")),
-            (f"{name}, true ν", num(n_model, ".3f"), num(n_of(d["nu_true"]), ".3f")),
-            (f"{name}, nominal ν", DASH, num(n_of(d["nu"]), ".3f")),
+            (f"{name}, true ν", num(n_model, ".3f"), num(c["N_at_nu_true"], ".3f")),
+            (f"{name}, nominal ν", DASH, num(c["N_at_nu"], ".3f")),
             ("Z (contacts per particle)", DASH, num(d["Z"], ".3f")),
             ("Z_mech (rattlers removed)", DASH, num(d["Z_mech"], ".3f"))]
     body = "".join(f'<tr><th>{esc(a)}</th><td class="num">{esc(b)}</td>'
-                   f'<td class="num">{esc(c)}</td></tr>' for a, b, c in rows)
+                   f'<td class="num">{esc(x)}</td></tr>' for a, b, x in rows)
     ratio = (f"N(ν0)/Z = {n_model / float(d['Z']):.3f}, N(ν0)/Z_mech = "
              f"{n_model / float(d['Z_mech']):.3f}" if finite(d["Z"]) and finite(d["Z_mech"])
              and finite(n_model) and float(d["Z"]) > 0 and float(d["Z_mech"]) > 0
              else "no ratio (a value is missing)")
     text = (f"The model's contacts per particle N(ν0) {who} at its ν0 "
-            f"beside the DEM's coordination numbers at its first biaxial snapshot, over {where}: "
-            f"{ratio}. A ratio of 1 is what the law claims for this assembly. Both laws read "
-            "the true void fraction, which the calibration gives the model as ν0; the nominal "
-            "one counts every overlap twice.")
-    law_name = "(2.16)" if params.coordination == "paper" else "the jamming law"
+            f"beside the DEM's coordination numbers at its first biaxial snapshot, over "
+            f"{c['where']}: {ratio}. A ratio of 1 is what the law claims for this assembly. "
+            "Both laws read the true void fraction, which the calibration gives the model as "
+            "ν0; the nominal one counts every overlap twice.")
+    law_name = "(2.16)" if paper else "the jamming law"
     return (f'<h3 id="coordination">N(ν0) of {esc(law_name)} against the DEM\'s coordination</h3>'
             f'<table id="coordination-table"><tr><th></th><th>model</th><th>DEM</th></tr>'
             f'{body}</table><p class="small">{esc(text)}</p>')
