@@ -15,7 +15,7 @@ __citation__ = _citation.CITATION
 
 from ._contact import (GS_MINUS, GS_PLUS, MODE_NAMES, MS, NC, contact_density, contact_forces,
                        contact_law, directions, initial_normal_force)
-from ._params import (COORDINATION_LAWS, NU_RANGE, ModelParams, a_factor, coordination_number,
+from ._params import (CLOSURES_OFF, COORDINATION_LAWS, NU_RANGE, ModelParams, a_factor, coordination_number,
                       da_factor_dnu, dcoordination_number_dnu, paper_params)
 from ._jamming import (JAMMING_FIT, jamming_coordination, jamming_dcoordination_dnu,
                        jamming_nu_range)
@@ -39,7 +39,7 @@ from ._scenario import (SCENARIO_DIR, SCENARIO_TABLES, biaxial_from_scenario, ch
 from ._figures import (MODE_COLOURS, fig5_thickness, fig6_contact_modes, fig7_normal_force, fig8_void_ratio,
                        fig9_rotation, paper_figures)
 
-__all__ = ["ModelParams", "paper_params", "coordination_number", "a_factor", "da_factor_dnu",
+__all__ = ["ModelParams", "CLOSURES_OFF", "paper_params", "coordination_number", "a_factor", "da_factor_dnu",
            "dcoordination_number_dnu", "NU_RANGE", "COORDINATION_LAWS", "JAMMING_FIT",
            "jamming_coordination", "jamming_dcoordination_dnu", "jamming_nu_range",
            "Coordination", "coordination_law", "contact_density", "contact_forces", "contact_law", "initial_normal_force", "directions", "regions", "Regions", "transition_angles",

@@ -243,6 +243,21 @@ class ModelParams:
         """A copy with some fields changed (validated again)."""
         return replace(self, **changes)
 
+    @property
+    def closures(self) -> tuple[str, ...]:
+        """The DEM-informed closures in use: the fields of :data:`CLOSURES_OFF`
+        whose value differs from the paper's (empty: the paper's model)."""
+        return tuple(k for k, off in CLOSURES_OFF.items() if getattr(self, k) != off)
+
+    def without_closures(self) -> "ModelParams":
+        """The paper's model with the same inputs: every closure switched off
+        (:data:`CLOSURES_OFF`), the other fields kept."""
+        return replace(self, **CLOSURES_OFF)
+
+
+#: the closures of ModelParams and the value that switches each off (the paper's model)
+CLOSURES_OFF = {"alpha_n": 1.0, "alpha_t": 1.0, "coordination": "paper"}
+
 
 def _check(name, value, ok, allowed):
     if not ok:

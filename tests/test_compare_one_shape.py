@@ -251,3 +251,46 @@ def test_the_coordination_check_of_a_planted_path():
     assert c["N_at_nu_true"] == pytest.approx(n, rel=1e-12)
     assert c["dem"] == {"nu": 0.19, "nu_true": 0.2, "Z": 4.0, "Z_mech": 4.5}
     assert c["law"] == "paper" and math.isnan(c["z_c"])
+
+
+@pytest.fixture(scope="module")
+def closure_pair():
+    """The paper's model (coarse) and the same with the tangential affinity
+    closure α_t = 0.85."""
+    import continuum
+    opts = {"max_band_shear": 0.02, "d_eps22": -1e-3, "angle_step_deg": 0.5}
+    paper = continuum.biaxial(continuum.paper_params(), **opts)
+    closed = continuum.biaxial(continuum.paper_params(alpha_t=0.85), **opts)
+    return paper, closed
+
+
+def test_the_paper_model_beside_a_model_with_closures(small_run_dir, closure_pair, tmp_path):
+    """compare_runs with a reference: the paper model's path curves are those
+    of its own path table on the same DEM rows, its scores those of
+    score_path, and each ratio the quotient of the two RMS errors; the
+    reference compared with itself gives ratio 1 wherever it is scored."""
+    paper, closed = closure_pair
+    run = compare.cached_run(dem.load_run(small_run_dir / "dem"))
+    c = compare.compare_runs(run, closed, reference=paper)
+    ref = c.reference
+    assert ref.closures == ("alpha_t",)
+    own = compare.path_table(run, paper)
+    pd.testing.assert_frame_equal(ref.path, own)
+    scores = compare.score_path(own, c.pairing.peak_snapshot)
+    pd.testing.assert_frame_equal(ref.path_scores, scores)
+    r = ref.ratios.merge(c.path_scores, on=["measure", "model", "part"], suffixes=("", "_own"))
+    np.testing.assert_array_equal(r["rms_error"], r["rms_error_own"])
+    ok = r["rms_error_reference"].notna() & (r["rms_error_reference"] > 0)
+    assert ok.any()
+    np.testing.assert_allclose(r.loc[ok, "error_ratio"],
+                               r.loc[ok, "rms_error"] / r.loc[ok, "rms_error_reference"], rtol=1e-15)
+    back = compare.Comparison.load(c.save(tmp_path / "compare")).reference
+    assert back.closures == ("alpha_t",)
+    pd.testing.assert_frame_equal(back.ratios, ref.ratios, check_dtype=False)
+    text = " ".join(compare.summary(c, run, closed))
+    q = ref.ratios.query("measure == 'q_over_p' and model == 'kinematic' and part == 'pre-peak'")
+    assert f"q/p {float(q['error_ratio'].iloc[0]):.2f}" in text
+    same = compare.reference_comparison(ref.path, ref.path_scores, paper, (),
+                                        c.pairing.peak_snapshot)
+    finite = same.ratios["error_ratio"].dropna()
+    assert len(finite) and (finite == 1.0).all()

@@ -13,6 +13,7 @@ from ._ensemble_tables import (ENSEMBLE_BAND_COLUMNS, ENSEMBLE_SCORE_COLUMNS, EN
 from ._coordination_check import coordination_check
 from ._cosserat import cosserat_comparison, couple_stress_line, like_for_like_label, cosserat_summary_line
 from ._kinematic_tests import KinematicTest, KinematicTests, kinematic_tests, no_contact_sectors
+from ._reference import REFERENCE_COLUMNS, ReferenceModel, reference_comparison
 from ._moduli import ModuliComparison, compare_moduli, model_moduli
 from ._pairing import Pairing, band_particles, model_band_shear, stage_snapshots
 from ._path import (EMPTY_BINS, FORCES_UNPAIRED, PATH_CURVES, PATH_MEASURES, PATH_SCORE_COLUMNS, path_measures,
@@ -31,5 +32,6 @@ __all__ = ["ATTRIBUTION_STEPS", "ALONE_STEPS", "ATTRIBUTION_MEASURES", "ATTRIBUT
            "ENSEMBLE_STATS", "ENSEMBLE_SCORE_COLUMNS", "ENSEMBLE_BAND_COLUMNS", "VERDICTS",
            "ci95_half_width", "seed_statistics", "ensemble_path", "ensemble_scores",
            "seed_verdict", "ensemble_band", "KinematicTest", "KinematicTests", "kinematic_tests",
-           "no_contact_sectors", "coordination_check", "cosserat_comparison", "couple_stress_line", "like_for_like_label",
+           "no_contact_sectors", "coordination_check", "REFERENCE_COLUMNS", "ReferenceModel",
+           "reference_comparison", "cosserat_comparison", "couple_stress_line", "like_for_like_label",
            "cosserat_summary_line", "DENSITY_COLUMNS", "DIRECTION_BINS", "DIRECTION_COLUMNS", "stage_directions"]

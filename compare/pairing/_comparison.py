@@ -28,13 +28,14 @@ import dem
 from ..measures._band import BandAnalysis, analyse_band
 from ..measures._rotation import RotationProfile, rotation_profile
 from ..sources import cached_run
-from ..sources._samples import dem_sample, model_stage_sample
+from ..sources._samples import dem_sample, model_params, model_stage_sample
 from ._attribution import Attribution, attribute
 from ._coordination_check import coordination_check
 from ._cosserat import cosserat_comparison, cosserat_summary_line
 from ._kinematic_tests import KinematicTests, kinematic_tests
+from ._reference import ReferenceModel, reference_comparison
 from ._pairing import Pairing, band_particles, model_band_shear, stage_snapshots
-from ._path import path_table, score_path
+from ._path import dem_path_table, model_path_curves, score_path
 from ._scores import score_stages
 from ._stages import DIRECTION_COLUMNS, stage_directions, stage_row
 
@@ -104,6 +105,9 @@ class Comparison:
     coordination : dict
         :func:`compare.coordination_check`: the model's N(ν) beside the DEM's
         Z at its first snapshot.
+    reference : ReferenceModel or None
+        The paper's model (every closure off) on the same DEM path, for a
+        model with closures (:func:`compare.reference_comparison`); None otherwise.
     """
 
     stages: pd.DataFrame
@@ -121,6 +125,7 @@ class Comparison:
         why="not computed"))
     rotation: RotationProfile | None = None
     coordination: dict = field(default_factory=dict)
+    reference: ReferenceModel | None = None
 
     def summary(self) -> dict:
         """The DEM's results in one row, :data:`COMPARISON_SUMMARY_KEYS`: the
@@ -151,6 +156,10 @@ class Comparison:
         for name in ("stages", "scores", "path", "path_scores", "directions"):
             getattr(self, name).to_csv(out / f"{name}.csv", index=False)
         self.kinematics.save(out)
+        if self.reference is None:
+            ReferenceModel.remove(out)
+        else:
+            self.reference.save(out)
         if self.rotation is None:
             RotationProfile.remove(out)
         else:
@@ -200,7 +209,8 @@ class Comparison:
                        attribution=Attribution.load(out),
                        directions=pd.read_csv(out / "directions.csv"),
                        kinematics=KinematicTests.load(out), rotation=RotationProfile.load(out),
-                       coordination=_nan_floats(json.loads((out / "coordination.json").read_text())))
+                       coordination=_nan_floats(json.loads((out / "coordination.json").read_text())),
+                       reference=ReferenceModel.load(out))
         except (ValueError, KeyError, TypeError, pd.errors.ParserError) as err:
             if str(err).startswith(str(fmt)):
                 raise
@@ -287,7 +297,8 @@ def _cosserat(dem_run, model, ba, pairs) -> tuple[pd.DataFrame, dict]:
 
 
 def compare_runs(dem_run, model, tolerances: dict | None = None, seed: int = 0,
-                 path: bool = True, forces_paired: bool = False) -> Comparison:
+                 path: bool = True, forces_paired: bool = False,
+                 reference=None) -> Comparison:
     """Pair, measure and score a DEM run (:class:`dem.Run`) against a model
     run (:class:`continuum.BiaxialResult`).
 
@@ -306,12 +317,15 @@ def compare_runs(dem_run, model, tolerances: dict | None = None, seed: int = 0,
     scored along the path (:func:`compare.score_path`); otherwise it is shown,
     not scored.
     The Cosserat fields across the DEM band (``band_profiles``,
-    ``cosserat``): see :class:`Comparison`.
+    ``cosserat``): see :class:`Comparison`.  ``reference``: the paper's
+    model (a :class:`continuum.BiaxialResult` with every closure off) when
+    ``model`` uses closures: scored on the same DEM path
+    (:func:`compare.reference_comparison`).
     """
     dem_run = cached_run(dem_run)  # one read of each snapshot file
     # the path's DEM q/p is q/p at each snapshot's instant: the band analysis
     # takes its peak from it (computed there when the path is not wanted)
-    pt = path_table(dem_run, model) if path else pd.DataFrame()
+    pt = model_path_curves(dem_path_table(dem_run), model) if path else pd.DataFrame()
     ba = analyse_band(dem_run, seed=seed,
                       q_over_p=pt["q_over_p_dem"].to_numpy(dtype=float) if path else None)
     target = model_band_shear(model.band)
@@ -343,6 +357,8 @@ def compare_runs(dem_run, model, tolerances: dict | None = None, seed: int = 0,
     peak = int(ba.band.k0)  # the snapshot of the peak of q/p at the snapshot instants
     ps = score_path(pt, peak, tolerances, forces_paired) if path else pd.DataFrame()
     attribution = attribute(dem_run, model) if path else Attribution.empty()
+    ref = (reference_comparison(pt, ps, reference, model_params(model.params).closures, peak, tolerances,
+                                forces_paired) if path and reference is not None else None)
     pairing = Pairing(snapshots={k: pairs[k] for k in (1, 2, 3)}, model_band_shear=target,
                       band_shear=tuple(pairs["band_shear"]), unreached=tuple(unreached),
                       peak_snapshot=peak)
@@ -358,4 +374,4 @@ def compare_runs(dem_run, model, tolerances: dict | None = None, seed: int = 0,
                       band=ba, band_profiles=profiles, cosserat=cosserat,
                       attribution=attribution, directions=stage_directions(samples),
                       kinematics=kinematics, rotation=rotation,
-                      coordination=coordination_check(model, pt, h))
+                      coordination=coordination_check(model, pt, h), reference=ref)

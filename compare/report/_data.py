@@ -13,13 +13,15 @@ import continuum
 from ..pairing import STRAIN_FACTOR
 from ..sources import CONTACT_MODES, cached_run
 
-__all__ = ["MODES", "MODE_COLOURS", "DEM_COLOUR", "MODEL_COLOUR", "STAGE_RULES", "DASH",
+__all__ = ["MODES", "MODE_COLOURS", "DEM_COLOUR", "MODEL_COLOUR", "REFERENCE_COLOUR", "STAGE_RULES", "DASH",
            "MEASURE_LABELS", "ANGLE_MEASURES", "Data", "gather", "verdict", "why_not", "esc", "finite", "num", "pct", "stage_list", "reason",
            "not_reached"]
 
 MODES = CONTACT_MODES
 MODE_COLOURS = continuum.MODE_COLOURS
 DEM_COLOUR, MODEL_COLOUR = "k", "#c0392b"
+#: the paper's model beside a model with closures
+REFERENCE_COLOUR = "#e67e22"
 STAGE_RULES = {
     1: "start of the biaxial stage (isotropic state)",
     2: "model: bifurcation (onset of the band followed); DEM: onset of localisation",

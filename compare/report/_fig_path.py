@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from ._data import DEM_COLOUR, MODEL_COLOUR, Data, finite, num, pct
+from ._data import DEM_COLOUR, MODEL_COLOUR, REFERENCE_COLOUR, Data, finite, num, pct
 from ._figures import _figure, _note
 
 __all__ = ["PATH_PANELS", "fig_path", "fig_kinematics"]
@@ -40,6 +40,8 @@ def fig_path(data: Data):
     """Every path measure, both sides on the same axes, against the boundary
     axial strain −ε22 (%)."""
     path = data.comparison.path
+    reference = data.comparison.reference
+    ref = reference.path if reference is not None and len(reference.path) else None
     fig = _figure(13, 13.5)
     axes = fig.subplots(4, 3).ravel()
     x = 100 * -path["eps22_boundary"].to_numpy(dtype=float) + 0.0
@@ -68,6 +70,11 @@ def fig_path(data: Data):
             if m in _AMPLITUDE_OF:  # no direction without an amplitude (isotropic model)
                 v = np.where(path[f"{_AMPLITUDE_OF[m]}_model_{curve}"] > 1e-6, v, np.nan)
             ax.plot(x, v, style, color=colour, lw=lw)
+        if ref is not None:  # the paper's model, closures off, on the DEM's kinematics
+            v = shown(ref[f"{m}_model_kinematic"].to_numpy(dtype=float))
+            if m in _AMPLITUDE_OF:
+                v = np.where(ref[f"{_AMPLITUDE_OF[m]}_model_kinematic"] > 1e-6, v, np.nan)
+            ax.plot(x, v, "-.", color=REFERENCE_COLOUR, lw=1.2)
         if m == "Z":
             ax.plot(x, path["Z_mech_dem"], "-", color="0.55", lw=0.9)
         if m == "nu_true":  # the nominal one counts every overlap twice
@@ -99,6 +106,9 @@ def fig_path(data: Data):
               "DEM Z_mech (no rattlers); DEM ν (nominal, 1 − Σπr²/ΣA_cell)",
               "model, DEM's kinematics (region's best-fit strain)",
               "model, same test (its own path at the same −ε22)"]
+    if ref is not None:
+        handles.append(Line2D([], [], color=REFERENCE_COLOUR, ls="-.", lw=1.2))
+        labels.append("the paper's model (closures off), DEM's kinematics")
     for name, (_, style) in lines.items():
         handles.append(Line2D([], [], **style))
         labels.append(name)
@@ -114,7 +124,10 @@ def fig_path(data: Data):
            "where there is one), the model at the region's best-fit strain with κ = 0 and ν of "
            "the exact form dashed, the model's own stress-controlled path at the same boundary "
            "axial strain dotted (absent beyond its homogeneous stage). Angles in degrees from "
-           "x1; the model's θ_n and a_n are undefined (not drawn) where a_c ≥ 1." + out)
+           "x1; the model's θ_n and a_n are undefined (not drawn) where a_c ≥ 1."
+           + (f" Dash-dot: the paper's model with the same inputs and its closures "
+              f"({', '.join(reference.closures)}) off, on the DEM's kinematics."
+              if ref is not None else "") + out)
     return fig, cap
 
 

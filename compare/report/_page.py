@@ -41,7 +41,8 @@ import dem
 from ..pairing import STRAIN_FACTOR
 from . import _fig_band, _fig_path, _fig_stages
 from ._figures import FIGURE_FORMATS, save_figure
-from ._data import (ANGLE_MEASURES, DASH, STAGE_RULES, Data, esc, finite, gather, num, pct,
+from ._data import (ANGLE_MEASURES, DASH, MEASURE_LABELS, STAGE_RULES, Data, esc, finite,
+                    gather, num, pct,
                     reason, stage_list, verdict, why_not)
 from ._attribution import attribution_text, fig_attribution
 from ._inputs import SYMBOLS, inputs_html
@@ -338,6 +339,28 @@ def _path_score_html(scores: pd.DataFrame) -> str:
             f'<p class="small">{esc(legend)}</p>')
 
 
+def _reference_html(ref) -> str:
+    """The model with closures against the paper's model: the ratio of their
+    RMS errors against the DEM per measure and part (the DEM's kinematics)."""
+    if ref is None:
+        return ""
+    r = ref.ratios[ref.ratios["model"] == "kinematic"]
+    rows = "".join(
+        f"<tr><td>{esc(MEASURE_LABELS.get(x['measure'], x['measure']))}</td><td>{esc(x['part'])}</td>"
+        f'<td class="num">{esc(num(x["rms_error"], ".3g"))}</td>'
+        f'<td class="num">{esc(num(x["rms_error_reference"], ".3g"))}</td>'
+        f'<td class="num">{esc(num(x["error_ratio"], ".2f"))}</td></tr>' for _, x in r.iterrows())
+    text = (f"The model with its closures ({', '.join(ref.closures)}) beside the paper's model "
+            "with the same inputs and every closure off, both driven by the DEM's kinematics: "
+            "the RMS error of each against the DEM over the same snapshots, and their ratio "
+            "(below 1: the closures bring the model nearer the DEM). Angles in rad; fn_mean "
+            "relative. Every value: compare/reference_ratios.csv.")
+    return ('<h3 id="reference">The paper\'s model beside the model with closures</h3>'
+            '<table id="reference-ratios"><tr><th>measure</th><th>part</th>'
+            "<th>RMS error, with closures</th><th>RMS error, paper's model</th>"
+            f"<th>ratio</th></tr>{rows}</table><p class=\"small\">{esc(text)}</p>")
+
+
 def write_report(path, comparison, dem_run, model, *, dpi: int = 90,
                  inputs: pd.DataFrame | None = None, moduli: dict | None = None,
                  provenance: dict | None = None,
@@ -414,6 +437,7 @@ def write_report(path, comparison, dem_run, model, *, dpi: int = 90,
                      "</figure>")
         if name == "path":
             parts.append(_path_score_html(comparison.path_scores))
+            parts.append(_reference_html(comparison.reference))
         if name == "attribution":
             parts.append('<div id="attribution-text">' + "".join(
                 f"<p>{esc(t)}</p>" for t in attribution_text(comparison.attribution.table,

@@ -118,6 +118,8 @@ def summary(comparison, dem_run, model) -> list[str]:
                     "measure") + "; disagrees (RMS error) for " + (", ".join(bad) if bad else
                                                                   "no measure") + ".")
             out.append(text)
+        if comparison.reference is not None:
+            out.append(_reference_text(comparison.reference))
         att = comparison.attribution.table
         if len(att):
             out.append("Why, measured by the attribution ladder (section 3b): "
@@ -155,3 +157,14 @@ def summary(comparison, dem_run, model) -> list[str]:
                 f"stage {int(r['stage'])}, {why_not(data, int(r['stage']), r['status'])}"
                 for _, r in off.iterrows()) + ".")
     return out
+
+
+def _reference_text(ref) -> str:
+    """One sentence: the RMS error against the DEM of the model with closures
+    over the paper model's, before the peak, on the DEM's kinematics."""
+    r = ref.ratios[(ref.ratios["model"] == "kinematic") & (ref.ratios["part"] == "pre-peak")]
+    parts = [f"{MEASURE_LABELS.get(x['measure'], x['measure'])} "
+             f"{num(x['error_ratio'], '.2f')}" for _, x in r.iterrows() if finite(x["error_ratio"])]
+    return (f"With its closures ({', '.join(ref.closures)}), the model's RMS error against the "
+            "DEM before the peak (on the DEM's kinematics) is, as a fraction of the paper "
+            "model's with the same inputs: " + (", ".join(parts) or "not scored") + " (section 3).")

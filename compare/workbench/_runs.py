@@ -163,8 +163,11 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
     (:data:`RUN_STATES`) and the phase (model, dem, calibrate, moduli,
     compare): "interrupted" on KeyboardInterrupt (and SIGTERM raised as
     one), "failed" with the message on an error, "completed" at the end.
+    A model with DEM-informed closures (``ModelParams.closures``) is run a
+    second time with every closure off (the paper's model, same inputs) into
+    ``out/reference``, and the comparison scores both on the DEM's path.
     Returns {"model": BiaxialResult or None, "dem": Run or None,
-    "comparison": Comparison or None}.
+    "comparison": Comparison or None, "reference": BiaxialResult or None}.
     """
     if only not in (None, "model", "dem"):
         raise ValueError(f"only = {only!r}; expected None, 'model' or 'dem'")
@@ -187,7 +190,7 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
         target.write_text(dump_scenario(sc.tables))
     elif sc.path.resolve() != target.resolve():
         shutil.copyfile(sc.path, target)
-    res = {"model": None, "dem": None, "comparison": None}
+    res = {"model": None, "dem": None, "comparison": None, "reference": None}
     phase = "model"
     base = {"only": only, "model_sha256": previous.get("model_sha256"),
             **provenance(target, argv)}
@@ -199,6 +202,21 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
         phase = name
         _write_status(out, "running", phase=phase, **base)
 
+    def run_reference(params):
+        """The paper's model with the same inputs, for a model with closures."""
+        ref = out / "reference"
+        if not params.closures:
+            shutil.rmtree(ref, ignore_errors=True)  # not a stale one of an earlier scenario
+            return
+        if resume and (ref / "result.json").is_file() and base["model_sha256"] == model_sha256(sc):
+            res["reference"] = continuum.BiaxialResult.load(ref)
+            return
+        start("reference")
+        res["reference"] = continuum.biaxial_from_scenario(params.without_closures(), sc.biaxial,
+                                                           progress=progress)
+        res["reference"].save(ref)
+        log(f"reference: wrote {ref} (the paper's model: {', '.join(params.closures)} off)")
+
     def run_model(params):
         if (resume and (out / "model" / "result.json").is_file()
                 and base["model_sha256"] == model_sha256(sc)):
@@ -206,6 +224,7 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
             res["model"] = continuum.BiaxialResult.load(out / "model")
             log(f"model: reused {out / 'model'} (complete, and the scenario's model tables "
                 "are unchanged)")
+            run_reference(params)
             return
         base["model_sha256"] = None  # until the new result is saved
         start("model")
@@ -214,10 +233,12 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
             res["model"] = continuum.BiaxialResult.load(out / "model")
             base["model_sha256"] = model_sha256(sc)
             log(f"model: copied {Path(model_from) / 'model'} (the same model tables)")
+            run_reference(params)
             return
         res["model"] = continuum.biaxial_from_scenario(params, sc.biaxial, progress=progress)
         res["model"].save(out / "model")
         continuum.paper_figures(res["model"], out / "model" / "figures")
+        run_reference(params)
         base["model_sha256"] = model_sha256(sc)
         log(f"model: wrote {out / 'model'}")
 
@@ -249,7 +270,8 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
                 run_model(params)
         if res["model"] is not None and res["dem"] is not None:
             start("compare")
-            res["comparison"] = _compare(out, res["model"], res["dem"], sc, progress, prov=base)
+            res["comparison"] = _compare(out, res["model"], res["dem"], sc, progress, prov=base,
+                                         reference=res["reference"])
             log(f"comparison: wrote {out / 'compare'}")
     except KeyboardInterrupt as exc:
         _write_status(out, "interrupted", phase=phase, message=repr(exc), **base,
@@ -299,15 +321,18 @@ def _moduli(out: Path, config, d: Path) -> None:
 
 
 def _compare(out: Path, model, run, sc: Scenario | None, progress: bool = False,
-             partial: str | None = None, prov: dict | None = None) -> Comparison:
+             partial: str | None = None, prov: dict | None = None,
+             reference=None) -> Comparison:
     """compare_runs into ``out/compare`` and the report; with the scenario,
     ``model_inputs.csv`` (the inputs and their sources); the calibration
     and moduli files of the run directory, if present, enter the report,
-    and ``prov`` (:func:`compare.workbench._provenance.provenance`) its header."""
+    and ``prov`` (:func:`compare.workbench._provenance.provenance`) its header;
+    ``reference`` the paper's model beside a model with closures."""
     run = cached_run(run)  # each snapshot read once by the comparison and the report
     with _phase_bar(progress, ["measures and scores", "report"], "comparison") as done:
         c = compare_runs(run, model, sc.tolerances if sc else {},
-                         forces_paired=sc is not None and "f_initial" in sc.calibrate)
+                         forces_paired=sc is not None and "f_initial" in sc.calibrate,
+                         reference=reference)
         c.save(out / "compare")
         inputs = None
         if sc is not None:
@@ -361,11 +386,13 @@ def compare_dir(out, partial: bool = False, progress: bool = False,
         raise ValueError(not_completed(out, state))
     sc = load_scenario(out / "scenario.toml") if (out / "scenario.toml").is_file() else None
     model = continuum.BiaxialResult.load(out / "model")
+    ref = out / "reference"
+    reference = continuum.BiaxialResult.load(ref) if (ref / "result.json").is_file() else None
     run = dem.load_run(out / "dem")
     scenario = out / "scenario.toml"
     prov = provenance(scenario if scenario.is_file() else None, argv)
     c = _compare(out, model, run, sc, progress, partial=None if dem_done else partial_text(state),
-                 prov=prov)
+                 prov=prov, reference=reference)
     if dem_done and state["state"] != "completed":
         kept = {k: v for k, v in _read_status(out / "status.json").items()
                 if k not in ("state", "phase", "message", "ended_utc")}
