@@ -65,6 +65,18 @@ def _dem_q_over_p(ax, data: Data) -> None:
                  [f"stage {int(k)}" for k in dem_rows.get("stage", [])], DEM_COLOUR)
 
 
+def _finish_strain_panels(fig, ax_d, ax_m, legend_loc: str) -> None:
+    """The model's panel of a DEM | model pair against −ε22: title, labels,
+    legend, grid; then the stage labels of both settled and the layout."""
+    ax_m.set_title("model", fontsize=10)
+    ax_m.set_xlabel("axial strain −ε22 (%)")
+    ax_m.legend(fontsize=8, loc=legend_loc)
+    ax_m.grid(alpha=0.3)
+    ax_m.tick_params(labelleft=True)
+    _settle_marks(ax_d, ax_m)
+    fig.tight_layout()
+
+
 def fig_q_over_p(data: Data):
     fig = _figure(11, 4.2)
     ax_d, ax_m = fig.subplots(1, 2, sharex=True, sharey=True)  # one strain range, one scale
@@ -89,13 +101,7 @@ def fig_q_over_p(data: Data):
     if finite(b.get("eps22")) and abs(float(b["eps22"]) - float(b.get("onset_eps22", np.nan))) > 1e-9:
         ax_m.axvline(-100 * float(b["eps22"]), color="0.5", ls=":", lw=1,
                      label=f"first bifurcation (θ = {float(b.get('theta_deg', np.nan)):.1f}°)")
-    ax_m.set_title("model", fontsize=10)
-    ax_m.set_xlabel("axial strain −ε22 (%)")
-    ax_m.legend(fontsize=8, loc="lower right")
-    ax_m.grid(alpha=0.3)
-    ax_m.tick_params(labelleft=True)
-    _settle_marks(ax_d, ax_m)
-    fig.tight_layout()
+    _finish_strain_panels(fig, ax_d, ax_m, "lower right")
     cap = ("Stress ratio q/p against the axial strain: DEM left (black: the interior's "
            "Love–Weber stress of each snapshot's own contacts, at its instant, ± SE, as the "
            "path and the stages use it; grey: the engineering stresses from the boundaries "
@@ -160,10 +166,15 @@ def _bins(data: Data) -> int:
     return int(round(360.0 / float(t["bin_width_deg"].iloc[0]))) if len(t) else 0
 
 
-def fig_contact_density(data: Data):
+def _polar_grid():
+    """A figure of 3 × 2 polar panels: a row per stage, DEM left, model right."""
     fig = _figure(8.5, 12.5)
-    axes = np.array([[fig.add_subplot(3, 2, 2 * r + c + 1, projection="polar") for c in (0, 1)]
-                     for r in range(3)])
+    return fig, np.array([[fig.add_subplot(3, 2, 2 * r + c + 1, projection="polar")
+                           for c in (0, 1)] for r in range(3)])
+
+
+def fig_contact_density(data: Data):
+    fig, axes = _polar_grid()
     for r, stage in enumerate((1, 2, 3)):
         ax_d, ax_m = axes[r]
         top = 0.0
@@ -216,9 +227,7 @@ def _force_panel(ax, rows, colour, title: str) -> None:
 
 
 def fig_normal_force(data: Data):
-    fig = _figure(8.5, 12.5)
-    axes = np.array([[fig.add_subplot(3, 2, 2 * r + c + 1, projection="polar") for c in (0, 1)]
-                     for r in range(3)])
+    fig, axes = _polar_grid()
     for r, stage in enumerate((1, 2, 3)):
         ax_d, ax_m = axes[r]
         rows = _rows(data, stage, "dem")
@@ -272,13 +281,7 @@ def fig_void_ratio(data: Data):
     ax_m.plot(100 * -mh["eps22"], mh["nu"], "-", color=MODEL_COLOUR, lw=1.2,
               label="model, homogeneous stage")
     _model_stage_marks(ax_m, data, lambda r: r["nu"], "")
-    ax_m.set_title("model", fontsize=10)
-    ax_m.set_xlabel("axial strain −ε22 (%)")
-    ax_m.legend(fontsize=8, loc="upper right")
-    ax_m.grid(alpha=0.3)
-    ax_m.tick_params(labelleft=True)
-    _settle_marks(ax_d, ax_m)
-    fig.tight_layout()
+    _finish_strain_panels(fig, ax_d, ax_m, "upper right")
     cap = ("Void ratio ν (the paper's: void area over total area, a porosity, not e = "
            "V_v/V_s) against the axial strain: DEM left (the history's specimen value, which "
            "includes the looser boundary layer; squares: the interior tessellation value "
