@@ -14,9 +14,10 @@ from . import _citation
 __citation__ = _citation.CITATION
 
 from ._contact import (GS_MINUS, GS_PLUS, MODE_NAMES, MS, NC, contact_density, contact_forces,
-                       contact_law, directions, initial_normal_force)
+                       contact_force_levels, contact_law, directions, initial_normal_force)
 from ._params import (COORDINATION_LAWS, NU_RANGE, ModelParams, a_factor, coordination_number,
                       da_factor_dnu, dcoordination_number_dnu, paper_params)
+from ._force_distribution import FORCE_DISTRIBUTIONS, force_levels
 from ._jamming import (JAMMING_FIT, jamming_coordination, jamming_dcoordination_dnu,
                        jamming_nu_range)
 from ._coordination import Coordination, coordination_law
@@ -40,6 +41,7 @@ from ._figures import (MODE_COLOURS, fig5_thickness, fig6_contact_modes, fig7_no
 
 __all__ = ["ModelParams", "paper_params", "coordination_number", "a_factor", "da_factor_dnu",
            "dcoordination_number_dnu", "NU_RANGE", "COORDINATION_LAWS", "JAMMING_FIT",
+           "FORCE_DISTRIBUTIONS", "force_levels", "contact_force_levels",
            "jamming_coordination", "jamming_dcoordination_dnu", "jamming_nu_range",
            "Coordination", "coordination_law", "contact_density", "contact_forces", "contact_law", "initial_normal_force", "directions", "regions", "Regions", "transition_angles",
            "stress", "StressState", "tangent", "Tangent", "NC", "MS", "GS_PLUS", "GS_MINUS", "MODE_NAMES",

@@ -12,12 +12,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._force_distribution import force_levels, level_states, level_sum, uniform_params
 from ._params import ModelParams
 from ._state import as_strain
 from ._tensors import rotation
 
 __all__ = ["NC", "MS", "GS_PLUS", "GS_MINUS", "MODE_NAMES", "contact_density", "directions",
-           "contact_forces", "contact_law", "initial_normal_force", "normal_force_harmonics",
+           "contact_forces", "contact_force_levels", "contact_law", "initial_normal_force",
+           "normal_force_harmonics",
            "tangential_displacement_harmonics", "eval_harmonics"]
 
 #: Mode codes: no contact, microslip (sticking), gross slip with Δu^t > 0 / < 0.
@@ -58,6 +60,11 @@ def contact_forces(p: ModelParams, theta_m, eps, kappa):
     (2.11)–(2.12): M = 2 k R κ_ψ n_ψ with k = k_GS or k_MS, 0 without contact
     (not scaled by the closure).
     The law itself (per contact, given Δu^n, Δu^t): :func:`contact_law`.
+    With a force distribution (ModelParams ``force_distribution``): the
+    means over the direction's contacts of fn, ft and M, weighted as
+    :func:`continuum.force_levels` (the contacts of each level:
+    :func:`contact_force_levels`), and the mode of the largest share of
+    them.
 
     Returns fn (N), ft (N), M (N·m), mode (int codes NC, MS, GS_PLUS, GS_MINUS),
     each of shape theta_m.shape.
@@ -66,7 +73,42 @@ def contact_forces(p: ModelParams, theta_m, eps, kappa):
     if not np.all(np.isfinite(theta_m)):
         raise ValueError("theta_m contains non-finite values")
     eps, kappa = as_strain(p, eps, kappa)
-    return contact_laws(p, theta_m, eps, kappa)
+    if p.force_distribution == "uniform":
+        return contact_laws(p, theta_m, eps, kappa)
+    fn, ft, M, mode = _level_laws(p, theta_m, eps, kappa)
+    _, w = force_levels(p)
+    share = np.stack([level_sum(w, mode == k, 0) for k in range(len(MODE_NAMES))], -1)
+    return (level_sum(w, fn, 0), level_sum(w, ft, 0), level_sum(w, M, 0),
+            np.argmax(share, axis=-1))
+
+
+def contact_force_levels(p: ModelParams, theta_m, eps, kappa):
+    """The contacts of each force level of direction θ (rad from m):
+    fn (N), ft (N), M (N·m), mode of the contacts of initial normal force
+    x_j f_initial(1 + χ* cos(2θ + φ)) at the state (ε, κ), each of shape
+    theta_m.shape + (J,), J the levels of :func:`continuum.force_levels`
+    (their weights: its w); for ``force_distribution = "uniform"``, J = 1 and
+    :func:`contact_forces` itself.  By the homogeneity of the law, x_j times
+    the paper's contact at (ε/x_j, κ/x_j) (:mod:`continuum._force_distribution`).
+    """
+    theta_m = np.asarray(theta_m, dtype=float)
+    if not np.all(np.isfinite(theta_m)):
+        raise ValueError("theta_m contains non-finite values")
+    eps, kappa = as_strain(p, eps, kappa)
+    if p.force_distribution == "uniform":
+        return tuple(a[..., None] for a in contact_laws(p, theta_m, eps, kappa))
+    return _level_laws(p, theta_m, eps, kappa)
+
+
+def _level_laws(p: ModelParams, theta_m, eps, kappa):
+    """contact_force_levels of a force distribution, validated inputs."""
+    x, _ = force_levels(p)
+    shape = np.broadcast_shapes(eps.shape[:-2], kappa.shape[:-1])
+    e, k, _ = level_states(x, np.broadcast_to(eps, shape + (2, 2)),
+                           np.broadcast_to(kappa, shape + (2,)), np.zeros(shape))
+    fn, ft, M, mode = contact_laws(uniform_params(p), theta_m[..., None, :], e, k)
+    scale = x[:, None]                                   # (J, 1) against (..., J, K)
+    return tuple(np.moveaxis(a, -2, -1) for a in (scale * fn, scale * ft, scale * M, mode))
 
 
 def contact_law(fn_initial, du_n, du_t, kn, kt, mu):

@@ -64,18 +64,26 @@ def fig5_thickness(result, ax=None):
 
 
 def fig6_contact_modes(result, ax=None):
-    """Fig. 6: contact modes of stages 1–3 as rings (inner = stage 1), θ from x1."""
+    """Fig. 6: contact modes of stages 1–3 as rings (inner = stage 1), θ from x1;
+    with a force distribution each ring is split radially into its levels,
+    weakest innermost, each as thick as its share of the contacts."""
     ax = _new(ax, polar=True)
     reg = result.stages.get("regions")
     if reg is None or not len(reg):
         return ax
     for k, (stage, df) in enumerate(reg.groupby("stage")):
         r0 = 1.0 + k
+        if "weight" in df:   # the levels' shares, stacked from the weakest
+            share = df.drop_duplicates("level").set_index("level")["weight"]
+            below = share.cumsum() - share
         for _, row in df.iterrows():
             start = np.radians(row["start_deg"])
             width = np.radians(row["end_deg"] - row["start_deg"])
-            ax.bar(start, 0.8, width=width, bottom=r0, align="edge",
-                   color=MODE_COLOURS.get(row["mode"], "0.5"), edgecolor="0.3", linewidth=0.3)
+            height, bottom = ((0.8 * row["weight"], r0 + 0.8 * below[row["level"]])
+                              if "weight" in df else (0.8, r0))
+            ax.bar(start, height, width=width, bottom=bottom, align="edge",
+                   color=MODE_COLOURS.get(row["mode"], "0.5"), edgecolor="0.3",
+                   linewidth=0.3 if "weight" not in df else 0.0)
     handles = [_plt().Rectangle((0, 0), 1, 1, facecolor=c, edgecolor="0.3") for c in MODE_COLOURS.values()]
     ax.legend(handles, list(MODE_COLOURS), loc="lower left", bbox_to_anchor=(-0.15, -0.12), fontsize=8)
     ax.set_yticks([])

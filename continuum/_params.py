@@ -17,10 +17,11 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
+from ._force_distribution import FORCE_DISTRIBUTIONS
 from ._jamming import JAMMING_FIT, jamming_nu_range
 
 __all__ = ["ModelParams", "paper_params", "coordination_number", "a_factor", "da_factor_dnu",
-           "dcoordination_number_dnu", "NU_RANGE", "COORDINATION_LAWS"]
+           "dcoordination_number_dnu", "NU_RANGE", "COORDINATION_LAWS", "FORCE_DISTRIBUTIONS"]
 
 _SQ3PI = math.pi * math.sqrt(3.0)
 _DEN = 6.0 - _SQ3PI          # 6 − π√3
@@ -73,6 +74,8 @@ NU_RANGE = (1.0 - math.pi**2 / (_C36 - 6.0 * _DEN), 1.0 - math.pi**2 / _C36)
 #: the values of ModelParams ``coordination``: N(ν) of (2.16), or the
 #: jamming law Z_c + z0 (1 − ν − φ_c)^β (:mod:`continuum._jamming`)
 COORDINATION_LAWS = ("paper", "jamming")
+#: the ModelParams fields that are not real numbers
+_NOT_REAL = ("coordination", "force_distribution", "force_levels", "force_table")
 
 
 @dataclass(frozen=True)
@@ -139,6 +142,21 @@ class ModelParams:
     beta : float
         Exponent β of the jamming law, 0 < beta ≤ 3 (1/2 for frictionless
         disks; default: the fit to the DEM).
+    force_distribution : {"uniform", "exponential", "table"}
+        Distribution of the initial normal forces among the contacts of one
+        direction, x = f_n⁰/⟨f_n⁰⟩ with mean 1: ``uniform``, every contact
+        x = 1 (the paper's model exactly); ``exponential``, density e^(−x)
+        (Radjai et al. 1996); ``table``, the quantile function force_table.
+        Each contact obeys (2.2)–(2.7), (2.11)–(2.12) with its own force,
+        so the weak ones slide first (:mod:`continuum._force_distribution`).
+    force_levels : int
+        Cells J of the quadrature over x of a force distribution, 2 ≤ J ≤
+        256 (not used by ``uniform``).
+    force_table : tuple of float
+        For force_distribution ``table`` (and only then): the quantile
+        function of x = f_n/⟨f_n⟩ at u_i = i/(n − 1), i = 0 … n − 1, linear
+        between; n ≥ 2 values, 0 ≤ first, strictly increasing (normalised
+        to mean 1).
     """
 
     R: float
@@ -160,13 +178,17 @@ class ModelParams:
     z0: float = JAMMING_FIT["z0"]
     phi_c: float = JAMMING_FIT["phi_c"]
     beta: float = JAMMING_FIT["beta"]
+    force_distribution: str = "uniform"
+    force_levels: int = 32
+    force_table: tuple = ()
 
     def __post_init__(self):
         if self.coordination not in COORDINATION_LAWS:
             raise ValueError(f"coordination = {self.coordination!r}; expected one of "
                              f"{list(COORDINATION_LAWS)}")
+        self._check_force_distribution()
         for f in fields(self):
-            if f.name == "coordination":
+            if f.name in _NOT_REAL:
                 continue
             v = getattr(self, f.name)
             if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
@@ -199,6 +221,32 @@ class ModelParams:
                    f"nu0 ≥ {lo:.6f} (N(nu0) ≤ 6, the jamming law)")
             _check("nu0", self.nu0, self.nu0 < hi,
                    f"nu0 < {hi:.6f} = 1 − phi_c (jammed, the jamming law)")
+
+    def _check_force_distribution(self):
+        """Validate force_distribution, force_levels, force_table; the table a tuple of floats."""
+        if self.force_distribution not in FORCE_DISTRIBUTIONS:
+            raise ValueError(f"force_distribution = {self.force_distribution!r}; expected one of "
+                             f"{list(FORCE_DISTRIBUTIONS)}")
+        n = self.force_levels
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 2 <= n <= 256:
+            raise ValueError(f"force_levels = {n!r}; expected an integer, 2 ≤ force_levels ≤ 256")
+        object.__setattr__(self, "force_levels", int(n))
+        t = self.force_table
+        if isinstance(t, (str, bytes)) or not isinstance(t, (tuple, list, np.ndarray)) or any(
+                isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer))
+                for v in t):
+            raise ValueError(f"force_table = {t!r}; expected a list of numbers")
+        t = tuple(float(v) for v in t)
+        object.__setattr__(self, "force_table", t)
+        if self.force_distribution != "table":
+            if t:
+                raise ValueError(f"force_table = {list(t)!r} is given with force_distribution = "
+                                 f"{self.force_distribution!r}; it is read only with 'table'")
+            return
+        q = np.asarray(t)
+        if q.size < 2 or not np.all(np.isfinite(q)) or q[0] < 0 or np.any(np.diff(q) <= 0):
+            raise ValueError(f"force_table = {list(t)!r}; expected at least 2 finite values, "
+                             "0 ≤ the first, strictly increasing (the quantiles of f_n/<f_n>)")
 
     @property
     def nu_range(self) -> tuple[float, float]:
@@ -256,7 +304,8 @@ def paper_params(**overrides) -> ModelParams:
     f_initial = −R kn/20, kn = kt = 4e7 N/m, R = 0.005 m, and the affine
     kinematics of (2.4), (2.6): alpha_n = alpha_t = 1, and the coordination
     number of (2.16): coordination = "paper" (the jamming law's z_c, z0,
-    phi_c, beta at their defaults, unused).
+    phi_c, beta at their defaults, unused), and one initial force per
+    direction: force_distribution = "uniform".
 
     The paper does not state μ, k_GS or k_MS. Defaults here: μ = 0.5,
     k_gs = k_ms = R² kt / 4 (= 250 N·m), chosen as a moderate rolling stiffness
@@ -274,7 +323,7 @@ def paper_params(**overrides) -> ModelParams:
     base = dict(R=R, nu0=0.2, chi=0.0, chi_star=0.0, phi=0.0, f_initial=-R * kn / 20.0,
                 kn=kn, kt=kt, mu=0.5, k_gs=R**2 * kt / 4.0, k_ms=R**2 * kt / 4.0,
                 m_angle=math.pi / 2, alpha_n=1.0, alpha_t=1.0, coordination="paper",
-                **JAMMING_FIT)
+                **JAMMING_FIT, force_distribution="uniform", force_levels=32, force_table=())
     unknown = set(overrides) - set(base)
     if unknown:
         raise ValueError(f"unknown parameter(s) {sorted(unknown)}; allowed: {sorted(base)}")

@@ -24,6 +24,7 @@ import pandas as pd
 
 from ._contact import (MODE_NAMES, contact_laws, eval_harmonics,
                        normal_force_harmonics, tangential_displacement_harmonics)
+from ._force_distribution import force_levels, level_states, level_sum, uniform_params
 from ._params import ModelParams
 from ._state import as_strain
 
@@ -43,11 +44,17 @@ class Regions:
     each interval [bounds[k], bounds[k+1]] (NC, MS, GS_PLUS, GS_MINUS).
     harmonics (..., 4, 5), when built by :func:`regions`: the transition
     conditions whose roots are the bounds (see :func:`transition_harmonics`).
+    levels, weights (J,): for a force distribution (ModelParams
+    ``force_distribution``, :func:`continuum.force_levels`), the levels x_j
+    and their weights; the regions of level j are axis −2 of bounds
+    (..., J, K+1) and modes (..., J, K). None: the paper's one level.
     """
 
     bounds: np.ndarray
     modes: np.ndarray
     harmonics: np.ndarray | None = None
+    levels: np.ndarray | None = None
+    weights: np.ndarray | None = None
 
     @property
     def lower(self) -> np.ndarray:
@@ -58,17 +65,28 @@ class Regions:
         return self.bounds[..., 1:]
 
     def mode_widths(self) -> np.ndarray:
-        """Total angular width of each mode (..., 4), rad, in the order of MODE_NAMES."""
+        """Total angular width of each mode (..., 4), rad, in the order of
+        MODE_NAMES; for a force distribution the weighted mean over its levels."""
         w = self.upper - self.lower
-        return np.stack([np.where(self.modes == k, w, 0.0).sum(-1) for k in range(4)], -1)
+        widths = np.stack([np.where(self.modes == k, w, 0.0).sum(-1) for k in range(4)], -1)
+        return widths if self.weights is None else level_sum(self.weights, widths, 1)
 
     def to_frame(self, index=()) -> pd.DataFrame:
         """The regions of one state as a table: start, end (rad and deg), mode.
 
         Adjacent intervals of the same mode are merged and empty ones dropped;
-        the split at θ = 0 is kept (the paper's a_1 = 0).
+        the split at θ = 0 is kept (the paper's a_1 = 0).  For a force
+        distribution, the regions of each level (columns ``level`` j,
+        ``x`` x_j and ``weight`` w_j first), weakest first.
         """
         b, m = self.bounds[index], self.modes[index]
+        if self.weights is not None and b.ndim == 2:
+            frames = [Regions(b[j], m[j]).to_frame() for j in range(len(self.weights))]
+            for j, df in enumerate(frames):
+                df.insert(0, "weight", float(self.weights[j]))
+                df.insert(0, "x", float(self.levels[j]))
+                df.insert(0, "level", j)
+            return pd.concat(frames, ignore_index=True)
         if b.ndim != 1:
             raise ValueError(f"to_frame needs one state; bounds.shape = {b.shape}, pass index=")
         rows = []
@@ -169,14 +187,26 @@ def regions(p: ModelParams, eps, kappa) -> Regions:
     """Ordered contact-mode regions covering [0, 2π) for states (eps, kappa).
 
     eps (..., 2, 2), kappa (..., 2). Returns Regions with bounds (..., 18)
-    and modes (..., 17) (fixed size: 16 possible roots plus 0 and 2π).
+    and modes (..., 17) (fixed size: 16 possible roots plus 0 and 2π); for a
+    force distribution (ModelParams ``force_distribution``) those of each
+    level x_j, the paper's at (ε/x_j, κ/x_j) (:mod:`continuum._force_distribution`):
+    bounds (..., J, 18), with the levels and weights.
     """
     eps, kappa = as_strain(p, eps, kappa)
-    return mode_regions(p, eps, kappa)
+    if p.force_distribution == "uniform":
+        return mode_regions(p, eps, kappa)
+    x, w = force_levels(p)
+    shape = np.broadcast_shapes(eps.shape[:-2], kappa.shape[:-1])
+    e, k, _ = level_states(x, np.broadcast_to(eps, shape + (2, 2)),
+                           np.broadcast_to(kappa, shape + (2,)), np.zeros(shape))
+    r = mode_regions(uniform_params(p), e, k)
+    return Regions(r.bounds, r.modes, r.harmonics, x, w)
 
 
 def mode_regions(p: ModelParams, eps, kappa) -> Regions:
-    """regions() without the input checks, for callers that validated already."""
+    """regions() without the input checks, for callers that validated
+    already; the paper's single force level (the uniform law, whatever
+    ``p.force_distribution``: f_initial(1 + χ* cos(2θ + φ)) of (2.3))."""
     shape = np.broadcast_shapes(eps.shape[:-2], kappa.shape[:-1])
     eps = np.broadcast_to(eps, shape + (2, 2))
     kappa = np.broadcast_to(kappa, shape + (2,))

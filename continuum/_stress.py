@@ -6,7 +6,10 @@
 Appendix coefficients (appendix.py), corrected as in docs/ERRATA.md.
 Both follow the non-affine closure of ModelParams (alpha_n, alpha_t): the
 quadrature through the scaled displacements of the contact laws, the closed
-form through α_n kn, α_t kt in its coefficients.
+form through α_n kn, α_t kt in its coefficients.  With a force distribution
+(ModelParams ``force_distribution``) both are the weighted sums over its
+levels x_j of the paper's at (ε/x_j, κ/x_j), σ = Σ w_j x_j σ₁ and μ likewise
+(:mod:`continuum._force_distribution`).
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ import numpy as np
 from ._appendix import coefficients
 from ._contact import NC, contact_density, contact_laws, directions
 from ._coordination import coordination_law
+from ._force_distribution import force_levels, level_states, level_sum, uniform_params
 from ._params import ModelParams
 from ._regions import Regions, mode_regions
 from ._state import as_state
@@ -34,7 +38,9 @@ class StressState:
 
     sigma (..., 2, 2) N/m, σ_αβ in global axes (not symmetric in general);
     couple (..., 2) N, μ_α; n_active (...) contacts per particle in contact
-    (∫Φ dθ over the contact regions); nu (...); regions (Regions).
+    (∫Φ dθ over the contact regions; with a force distribution the weighted
+    mean over its levels); nu (...); regions (Regions; one set per level
+    with a force distribution).
     """
 
     sigma: np.ndarray
@@ -54,6 +60,8 @@ def stress(params: ModelParams, eps, kappa, nu=None, method: str = "closed",
     number (or array broadcast with ν): that N instead, in Φ and in
     a = (1 − ν) N/(2πR) (a scalar factor: σ, μ and n_active scale with it,
     no ratio changes); ν then needs only 0 ≤ ν < 1, not the range of (2.16).
+    A force distribution of ``params`` (``force_distribution``): σ, μ and
+    n_active are the weighted sums over its levels (module docstring).
 
     >>> import numpy as np, continuum
     >>> s = continuum.stress(continuum.paper_params(), np.zeros((2, 2)), np.zeros(2))
@@ -62,6 +70,14 @@ def stress(params: ModelParams, eps, kappa, nu=None, method: str = "closed",
     """
     p = params
     eps, kappa, nu = as_state(p, eps, kappa, nu, n_given=coordination is not None)
+    if p.force_distribution != "uniform":
+        x, w = force_levels(p)
+        e, k, v = level_states(x, eps, kappa, nu)
+        c = None if coordination is None else np.asarray(coordination, dtype=float)[..., None]
+        s = stress(uniform_params(p), e, k, v, method, c)
+        return StressState(level_sum(w * x, s.sigma, 2), level_sum(w * x, s.couple, 1),
+                           level_sum(w, s.n_active, 0), nu,
+                           Regions(s.regions.bounds, s.regions.modes, s.regions.harmonics, x, w))
     reg = mode_regions(p, eps, kappa)
     if coordination is None:
         a = coordination_law(p).a(nu)
@@ -79,11 +95,15 @@ def stress(params: ModelParams, eps, kappa, nu=None, method: str = "closed",
 
 def active_contacts(p: ModelParams, reg: Regions, nu, coordination=None):
     """∫Φ dθ over the contact regions, N/(2π) Σ [(y − x) + χ/2 (sin 2y − sin 2x)],
-    N = N(ν) of the law of ``p`` (:func:`continuum.coordination_law`) or ``coordination``."""
+    N = N(ν) of the law of ``p`` (:func:`continuum.coordination_law`) or ``coordination``;
+    for the regions of a force distribution, the weighted mean over its levels."""
     lo, hi = reg.lower, reg.upper
     part = (hi - lo) + 0.5 * p.chi * (np.sin(2 * hi) - np.sin(2 * lo))
     n = coordination_law(p).n(nu) if coordination is None else coordination
-    return n / (2 * np.pi) * np.where(reg.modes != NC, part, 0.0).sum(-1)
+    active = np.where(reg.modes != NC, part, 0.0).sum(-1)
+    if reg.weights is not None:
+        active = level_sum(reg.weights, active, 0)
+    return n / (2 * np.pi) * active
 
 
 def closed_form(c, eps, kappa, a):

@@ -10,7 +10,10 @@ term, but the rolling moment M of (2.11)–(2.12) jumps where contact is lost
 term is  Σ_b [F(θb−) − F(θb+)] ∂θb/∂p  with  ∂θb/∂p = −(∂g/∂p)/(∂g/∂θ),
 g the transition condition that defines θb (f^n = 0 or k^tΔu^t ± μ f^n = 0).
 With the non-affine closure (ModelParams alpha_n, alpha_t) both the interior
-part (the coefficients) and ∂g/∂p carry α_n kn and α_t kt.
+part (the coefficients) and ∂g/∂p carry α_n kn and α_t kt.  With a force
+distribution (ModelParams ``force_distribution``) the moduli are the weighted
+sums over its levels of the paper's at (ε/x_j, κ/x_j): L = Σ w_j L₁, also
+K, G, H, and ∂/∂ν = Σ w_j x_j ∂/∂ν₁ (:mod:`continuum._force_distribution`).
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ import numpy as np
 from ._appendix import coefficients
 from ._contact import GS_PLUS, NC, directions, eval_harmonics
 from ._coordination import coordination_law
+from ._force_distribution import force_levels, level_states, level_sum, uniform_params
 from ._params import ModelParams
 from ._regions import Regions, mode_regions
 from ._state import as_state
@@ -64,6 +68,8 @@ def tangent(params: ModelParams, eps, kappa, nu=None) -> Tangent:
     """
     p = params
     eps, kappa, nu = as_state(p, eps, kappa, nu)
+    if p.force_distribution != "uniform":
+        return _level_tangent(p, eps, kappa, nu)
     reg = mode_regions(p, eps, kappa)
     law = coordination_law(p)    # (2.16) or the jamming law: N(ν) and a(ν) of (2.15)
     a = law.a(nu)
@@ -77,6 +83,18 @@ def tangent(params: ModelParams, eps, kappa, nu=None) -> Tangent:
                    dsigma_dnu=ratio[..., None, None] * sigma,
                    dcouple_dnu=ratio[..., None] * couple, sigma=sigma, couple=couple,
                    regions=reg)
+
+
+def _level_tangent(p: ModelParams, eps, kappa, nu) -> Tangent:
+    """tangent() of a force distribution: the weighted sums over its levels."""
+    x, w = force_levels(p)
+    t = tangent(uniform_params(p), *level_states(x, eps, kappa, nu))
+    wx = w * x
+    return Tangent(L=level_sum(w, t.L, 4), K=level_sum(w, t.K, 3), G=level_sum(w, t.G, 3),
+                   H=level_sum(w, t.H, 2), dsigma_dnu=level_sum(wx, t.dsigma_dnu, 2),
+                   dcouple_dnu=level_sum(wx, t.dcouple_dnu, 1), sigma=level_sum(wx, t.sigma, 2),
+                   couple=level_sum(wx, t.couple, 1),
+                   regions=Regions(t.regions.bounds, t.regions.modes, t.regions.harmonics, x, w))
 
 
 def _boundary_terms(p: ModelParams, eps, kappa, reg: Regions):

@@ -202,13 +202,16 @@ def contact_sides(snapshot, mask) -> ContactSides:
 
 
 def density_sample(phi, fn=None, ft=None, mode=None, *, nu: float = float("nan"),
-                   q_over_p: float = float("nan")) -> Sample:
+                   q_over_p: float = float("nan"), level_weights=None) -> Sample:
     """A sample of a continuous contact density on the uniform grid
     θ_k = (k + ½) 2π/K, k = 0 … K−1 (rad from x1): ``phi`` (K,) contacts per
     particle per radian at θ_k (∫Φ dθ = Z), or a function of θ; ``fn``,
     ``ft`` (K,) N or functions (None: 0); ``mode`` (K,) labels (None: all
     ``MS``).  Weights Φ(θ_k) 2π/K; nodes with Φ = 0 or mode ``NC`` are left
-    out (no contacts).
+    out (no contacts).  ``level_weights`` (J,): the direction's contacts in
+    J levels of these shares (a force distribution of the model,
+    :func:`continuum.force_levels`); ``fn``, ``ft``, ``mode`` are then
+    (K, J), one entry per direction and level, of weight Φ(θ_k) 2π/K w_j.
 
     >>> s = density_sample(lambda t: 4 / (2 * np.pi) * (1 + 0.3 * np.cos(2 * t)), nu=0.2)
     >>> round(s.total, 12), s.n_sides
@@ -223,22 +226,26 @@ def density_sample(phi, fn=None, ft=None, mode=None, *, nu: float = float("nan")
     k = phi.size
     th = (np.arange(k) + 0.5) * TWO_PI / k
 
+    share = np.ones(1) if level_weights is None else np.asarray(level_weights, dtype=float)
+    shape = (k,) if level_weights is None else (k, share.size)
+
     def values(v, default):
-        if v is None:
-            return np.full(k, default)
-        v = np.asarray(v(th) if callable(v) else v)
-        if v.shape != (k,):
-            raise ValueError(f"values.shape = {v.shape}; expected ({k},) like phi")
-        return v
+        v = np.full(shape, default) if v is None else np.asarray(v(th) if callable(v) else v)
+        if v.shape != shape:
+            raise ValueError(f"values.shape = {v.shape}; expected {shape} like phi"
+                             + ("" if level_weights is None else " and level_weights"))
+        return v.reshape(k, -1)
 
     fn, ft = values(fn, 0.0).astype(float), values(ft, 0.0).astype(float)
     mode = values(mode, "MS").astype(str)
     if np.any(phi < 0):
         raise ValueError(f"phi has negative values (min {phi.min()!r}); expected a density >= 0")
-    use = (phi > 0) & (mode != "NC")
+    weight = (phi * TWO_PI / k)[:, None] * share
+    use = (weight > 0) & (mode != "NC")
     if not np.any(use):
         raise ValueError("phi has no active direction; expected a density with ∫Φ dθ > 0")
-    return Sample(theta=th[use], weight=phi[use] * TWO_PI / k, fn=fn[use], ft=ft[use],
+    th = np.broadcast_to(th[:, None], use.shape)
+    return Sample(theta=th[use], weight=weight[use], fn=fn[use], ft=ft[use],
                   mode=mode[use], n_particles=1, n_independent=float("inf"), degree=None,
                   source="model", nu=float(nu), q_over_p=float(q_over_p))
 
@@ -254,7 +261,9 @@ def model_params(params) -> "continuum.ModelParams":
 def model_sample(params, eps, kappa=(0.0, 0.0), nu: float | None = None,
                  grid: int = MODEL_GRID, coordination: float | None = None) -> Sample:
     """The model's contacts at the state (ε, κ, ν): continuum's contact laws
-    (eqs (2.3)–(2.7), :func:`continuum.contact_forces`) and density (1.3)
+    (eqs (2.3)–(2.7), :func:`continuum.contact_force_levels`: with a force
+    distribution of the parameters, each direction's contacts in its levels,
+    weighted as :func:`continuum.force_levels`) and density (1.3)
     (:func:`continuum.contact_density` with N(ν) of the parameters' law,
     (2.16) or the jamming law: :func:`continuum.coordination_law`) on the grid of
     :func:`density_sample` (``grid`` directions), its q/p from
@@ -274,13 +283,14 @@ def model_sample(params, eps, kappa=(0.0, 0.0), nu: float | None = None,
     eps = np.asarray(eps, dtype=float)
     kappa = np.asarray(kappa, dtype=float)
     th = (np.arange(grid) + 0.5) * TWO_PI / grid
-    fn, ft, _, mode = continuum.contact_forces(p, th - p.m_angle, eps, kappa)
+    fn, ft, _, mode = continuum.contact_force_levels(p, th - p.m_angle, eps, kappa)
     n = continuum.coordination_law(p).n(nu) if coordination is None else float(coordination)
     phi = continuum.contact_density(p, th - p.m_angle, n)
     sig = continuum.stress(p, eps, kappa, nu, coordination=coordination).sigma
     names = np.asarray(continuum.MODE_NAMES)[np.asarray(mode, dtype=int)]
     return density_sample(phi, fn, ft, names, nu=nu,
-                          q_over_p=float(q_over_p(sig[0, 0], sig[1, 1])) + 0.0)
+                          q_over_p=float(q_over_p(sig[0, 0], sig[1, 1])) + 0.0,
+                          level_weights=continuum.force_levels(p)[1])
 
 
 def dem_history(run) -> pd.DataFrame:

@@ -297,8 +297,9 @@ def model_inputs(sc: Scenario, params: continuum.ModelParams,
     """Every model input of a run of ``sc`` with its source (columns
     :data:`INPUT_COLUMNS`, one row per numeric ModelParams field the model
     uses, SI, angles in rad: the jamming law's ``z_c``, ``z0``, ``phi_c``,
-    ``beta`` only when ``params.coordination`` is ``"jamming"``; the law
-    itself, a string, is in the result's parameters).
+    ``beta`` only when ``params.coordination`` is ``"jamming"``, and
+    ``force_levels`` only with a force distribution; the law, the
+    distribution and its table are in the result's parameters).
 
     ``params``: the inputs the model ran with; ``calibration``: the table of
     :func:`compare.calibrate_model` (parameter, value, se, measure).
@@ -328,8 +329,10 @@ def model_inputs(sc: Scenario, params: continuum.ModelParams,
             measured[CALIBRATION_FIELDS.get(r["parameter"], r["parameter"])] = r
     defaulted = {f.name for f in dataclasses.fields(continuum.ModelParams)
                  if f.default is not dataclasses.MISSING} - set(sc.tables.get("model", {}))
-    used = [f.name for f in dataclasses.fields(continuum.ModelParams) if f.name != "coordination"
-            and (params.coordination == "jamming" or f.name not in continuum.JAMMING_FIT)]
+    used = [f.name for f in dataclasses.fields(continuum.ModelParams)
+            if f.name not in ("coordination", "force_distribution", "force_table")
+            and (params.coordination == "jamming" or f.name not in continuum.JAMMING_FIT)
+            and (params.force_distribution != "uniform" or f.name != "force_levels")]
     rows = []
     for name in used:
         key, dem_field = by_field.get(name, (None, None))
