@@ -1,11 +1,12 @@
-"""The corrected model against the DEM (issue #16, item 4): the paper's
-model, with the affinity closure, with the jamming coordination law, and
-with both, each calibrated on the DEM run it is scored against.
+"""The corrected model against the DEM (issue #16, items 3 and 4): the
+paper's model, with the affinity closure, with the jamming coordination
+law, with both, and with a distribution of the initial normal forces, each
+calibrated on the DEM run it is scored against.
 
     python scripts/corrected_model.py RUN_DIR [RUN_DIR ...] --out DIR
 
 Each RUN_DIR is a completed ``mpdem run`` directory (scenario.toml, dem/,
-compare/); nothing is written into it.  For every run, four models:
+compare/); nothing is written into it.  For every run, eight models:
 
 * ``paper`` — the run's scenario with its own ``[compare] calibrate`` (as
   ``mpdem run`` calibrated it), the paper's (2.16) and affine contacts;
@@ -18,7 +19,19 @@ compare/); nothing is written into it.  For every run, four models:
   not depend on the law (ν0 is measured, f_initial uses χ, χ*, φ only), so
   it is the one ``mpdem run`` makes of a scenario with the jamming law;
 * ``+both`` — the ``+alpha`` calibration with the jamming law
-  (scenarios/like-for-like-corrected.toml).
+  (scenarios/like-for-like-corrected.toml);
+* ``+exponential`` — the ``paper`` model whose contacts of a direction
+  carry initial forces x f_initial with x ~ e^(−x) (ModelParams
+  ``force_distribution = "exponential"``, fixed a priori: the weak–strong
+  distribution of 2D packings), so that the weak ones slide first;
+* ``+table`` — the same with the DEM's own distribution of x = f_n/⟨f_n⟩:
+  its quantiles at :data:`TABLE_KNOTS` equally spaced probabilities over
+  the interior contacts of the first biaxial snapshot (the snapshot the
+  calibration reads; the scores do not use its forces), ``force_table``;
+* ``+both+exponential``, ``+both+table`` — ``+both`` with the same two.
+
+The calibration does not depend on the distribution (its mean is 1, so
+f_initial is the mean normal force either way).
 
 Each model is :func:`continuum.biaxial_from_scenario` with the scenario's
 ``[biaxial]`` options; its two path curves (:func:`compare.model_path_curves`)
@@ -37,20 +50,24 @@ Writes:
   model driven by the DEM's fitted strain), the pre-peak part: ``n``,
   ``strain_to`` (the last scored −ε22), ``rms_error`` and ``ratio`` =
   rms_error / the paper model's; and the same over the snapshots where
-  all four variants' curve is defined (``n_common``, ``rms_error_common``,
+  all eight variants' curve is defined (``n_common``, ``rms_error_common``,
   ``ratio_common``), since a model whose homogeneous stage ends earlier is
-  scored over fewer snapshots;
+  scored over fewer snapshots; ``ratio_to_base`` = rms_error_common / that
+  of the variant without the force distribution (``paper`` for
+  ``+exponential``, ``+table``; ``+both`` for ``+both+…``; 1 for the
+  others);
 * DIR/corrected_bifurcation.csv — per run and variant: the inputs (ν0,
-  α_n, α_t, the law), bifurcation found, its −ε22 and angle (deg from x1),
+  α_n, α_t, the law, the force distribution), bifurcation found, its −ε22 and angle (deg from x1),
   the end of the homogeneous stage (−ε22) and why it ended, the model's
   largest q/p there, its ν and q/p at the DEM's peak; the DEM's peak (q/p, −ε22),
   its smallest ν_true and where; the volumetric strain ε11 + ε22 (the
   boundary's for the DEM, the model's own at the same −ε22) at the DEM's
   peak, and the DEM's smallest and where; and its onset of localisation (from the
   run's compare/band.json, NaN where the run found none);
-* DIR/corrected_model.png — q/p, Z and ν_true against −ε22 of the first
-  run: the DEM (± 1 SE) and the four models (solid: same test; dashed:
-  on the DEM's kinematics), the other runs' DEM as thin grey lines;
+* DIR/corrected_model.png — q/p, the sliding fraction, Z and ν_true
+  against −ε22 of the first run: the DEM (± 1 SE) and the eight models
+  (solid: same test; dashed: on the DEM's kinematics), the other runs' DEM
+  as thin grey lines;
 
 and prints the two tables.  A RUN_DIR that is not a completed run is an
 error (exit 2).
@@ -71,17 +88,25 @@ import compare
 import continuum
 import dem
 
-#: the four models: (calibrate α_n, α_t; jamming law)
-VARIANTS = {"paper": (False, False), "+alpha": (True, False), "+jamming": (False, True),
-            "+both": (True, True)}
+#: the eight models: (calibrate α_n, α_t; jamming law; force distribution)
+VARIANTS = {"paper": (False, False, "uniform"), "+alpha": (True, False, "uniform"),
+            "+jamming": (False, True, "uniform"), "+both": (True, True, "uniform"),
+            "+exponential": (False, False, "exponential"), "+table": (False, False, "table"),
+            "+both+exponential": (True, True, "exponential"), "+both+table": (True, True, "table")}
+#: the variant each one adds its force distribution to
+BASE = {"+exponential": "paper", "+table": "paper", "+both+exponential": "+both",
+        "+both+table": "+both"}
+#: knots of the measured quantile table of f_n/<f_n> (u = i/(TABLE_KNOTS − 1))
+TABLE_KNOTS = 33
 AFFINITY = ("alpha_n", "alpha_t")
 #: the scored path measures (compare.PATH_MEASURES names)
 MEASURES = ("q_over_p", "a_n", "sliding_fraction", "Z", "nu_true")
 CURVES = ("test", "kinematic")
 SCORE_COLUMNS = ("run", "variant", "measure", "model", "part", "n", "strain_to", "rms_error",
-                 "ratio", "n_common", "rms_error_common", "ratio_common")
+                 "ratio", "n_common", "rms_error_common", "ratio_common", "ratio_to_base")
 COLOURS = {"paper": "tab:blue", "+alpha": "tab:green", "+jamming": "tab:orange",
-           "+both": "tab:red"}
+           "+both": "tab:red", "+exponential": "tab:purple", "+table": "tab:brown",
+           "+both+exponential": "tab:pink", "+both+table": "tab:olive"}
 
 
 def _completed(d: Path) -> None:
@@ -93,16 +118,30 @@ def _completed(d: Path) -> None:
         raise ValueError(f"{st}: state {state!r}; expected 'completed'")
 
 
+def force_table(snapshot, knots: int = TABLE_KNOTS) -> tuple:
+    """The quantiles of x = f_n/⟨f_n⟩ over the interior contacts of a DEM
+    snapshot (:func:`compare.dem_sample`, the calibration's region) at
+    u = i/(knots − 1): a ModelParams ``force_table``."""
+    fn = compare.dem_sample(snapshot, exclude=2.0).fn
+    x = fn / fn.mean()
+    return tuple(float(v) for v in np.quantile(x, np.linspace(0.0, 1.0, knots)))
+
+
 def variant_models(sc, s0, s1) -> dict:
     """{variant: (continuum.ModelParams, continuum.BiaxialResult)} of
     :data:`VARIANTS` for scenario ``sc`` calibrated on DEM snapshots ``s0``
-    (the first biaxial snapshot) and ``s1`` (the end of the first increment)."""
-    base = sc.params.replace(alpha_n=1.0, alpha_t=1.0, coordination="paper")
+    (the first biaxial snapshot; also the one of the ``table``
+    distribution) and ``s1`` (the end of the first increment)."""
+    base = sc.params.replace(alpha_n=1.0, alpha_t=1.0, coordination="paper",
+                             force_distribution="uniform", force_table=())
     keys = [k for k in sc.calibrate if k not in AFFINITY]
+    table = force_table(s0)
     out = {}
-    for name, (alpha, jamming) in VARIANTS.items():
+    for name, (alpha, jamming, dist) in VARIANTS.items():
         cal = compare.calibrate_model(base, s0, keys + (list(AFFINITY) if alpha else []), next_snapshot=s1)
         p = cal.params.replace(coordination="jamming") if jamming else cal.params
+        if dist != "uniform":
+            p = p.replace(force_distribution=dist, force_table=table if dist == "table" else ())
         out[name] = (p, continuum.biaxial_from_scenario(p, sc.biaxial))
     return out
 
@@ -120,13 +159,15 @@ def _scores(run_name: str, paths: dict, peak: int, sc, forces_paired: bool) -> p
                           part.set_index(["measure", "model", "part"]).loc[(m, curve, "pre-peak")])
                          for m in MEASURES]
         for name in paths:
-            for m, (f, c), (f0, c0) in zip(MEASURES, per[name], per["paper"]):
+            base = per[BASE.get(name, name)]
+            for m, (f, c), (f0, c0), (_, cb) in zip(MEASURES, per[name], per["paper"], base):
                 rows.append({"run": run_name, "variant": name, "measure": m, "model": curve,
                              "part": "pre-peak", "n": int(f["n"]), "strain_to": f["strain_to"],
                              "rms_error": f["rms_error"],
                              "ratio": f["rms_error"] / f0["rms_error"],
                              "n_common": int(c["n"]), "rms_error_common": c["rms_error"],
-                             "ratio_common": c["rms_error"] / c0["rms_error"]})
+                             "ratio_common": c["rms_error"] / c0["rms_error"],
+                             "ratio_to_base": c["rms_error"] / cb["rms_error"]})
     return pd.DataFrame(rows, columns=list(SCORE_COLUMNS))
 
 
@@ -154,6 +195,7 @@ def _bifurcation(run_name: str, d: Path, models: dict, paths: dict, peak: int) -
                               (h["eps11"] + h["eps22"]).to_numpy(dtype=float)[order],
                               left=math.nan, right=math.nan)
         rows.append({"run": run_name, "variant": name, "coordination": p.coordination,
+                     "force_distribution": p.force_distribution,
                      "nu0": p.nu0, "alpha_n": p.alpha_n, "alpha_t": p.alpha_t,
                      "found": bool(b["found"]),
                      "strain": -b["eps22"] if b["found"] else math.nan,
@@ -180,11 +222,11 @@ def _figure(out: Path, first: tuple, others: list) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     name, paths, peak = first
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), constrained_layout=True)
+    fig, axes = plt.subplots(1, 4, figsize=(18, 4.2), constrained_layout=True)
     side = next(iter(paths.values()))
     ax = -side["eps22_boundary"].to_numpy(dtype=float)
-    for a, (m, label) in zip(axes, (("q_over_p", "q/p"), ("Z", "Z"),
-                                    ("nu_true", "ν_true (DEM), ν (model)"))):
+    for a, (m, label) in zip(axes, (("q_over_p", "q/p"), ("sliding_fraction", "sliding fraction"),
+                                    ("Z", "Z"), ("nu_true", "ν_true (DEM), ν (model)"))):
         for other_name, other in others:
             a.plot(-other["eps22_boundary"], other[f"{m}_dem"], color="0.6", lw=0.8,
                    label=f"DEM {other_name}" if m == "q_over_p" else None)
@@ -199,7 +241,7 @@ def _figure(out: Path, first: tuple, others: list) -> None:
         a.set_ylabel(label)
     axes[0].legend(fontsize=7, loc="lower right")
     axes[0].set_title("solid: model, same test; dashed: model, DEM's kinematics", fontsize=8)
-    axes[2].set_title("dotted: the DEM's peak of q/p", fontsize=8)
+    axes[3].set_title("dotted: the DEM's peak of q/p", fontsize=8)
     fig.savefig(out, dpi=130)
     plt.close(fig)
 
@@ -244,7 +286,8 @@ def main(argv=None) -> int:
     with pd.option_context("display.width", 200, "display.max_columns", 30,
                            "display.float_format", "{:.4g}".format):
         print("pre-peak RMS errors (ratio: to the paper model's; _common: over the snapshots "
-              "where all four are defined); p is not a path measure, not scored")
+              "where all eight are defined; ratio_to_base: to the same model without the force "
+              "distribution); p is not a path measure, not scored")
         print(scores.drop(columns="part").to_string(index=False))
         print()
         print(bif.drop(columns="homogeneous_stop").to_string(index=False))

@@ -146,11 +146,15 @@ def test_model_inputs_record_every_source():
                        columns=["parameter", "value", "se", "measure"])
     ran = s.params.replace(nu0=0.12, chi=0.05, m_angle=1.4, f_initial=-9000.0)
     t = model_inputs(s, ran, cal).set_index("parameter")
-    numeric = [f.name for f in dataclasses.fields(continuum.ModelParams) if f.name != "coordination"]
+    numeric = [f.name for f in dataclasses.fields(continuum.ModelParams)
+               if f.name not in ("coordination", "force_distribution", "force_table")]
     jam = ["z_c", "z0", "phi_c", "beta"]
-    assert list(t.index) == [n for n in numeric if n not in jam]   # (2.16): no jamming inputs
-    tj = model_inputs(s, ran.replace(coordination="jamming", z0=3.0)).set_index("parameter")
+    # (2.16), one force per direction: no jamming inputs, no force levels
+    assert list(t.index) == [n for n in numeric if n not in jam + ["force_levels"]]
+    tj = model_inputs(s, ran.replace(coordination="jamming", z0=3.0,
+                                     force_distribution="exponential")).set_index("parameter")
     assert list(tj.index) == numeric and set(tj.loc[jam, "source"]) == {"default"}
+    assert tj.loc["force_levels", ["value", "source"]].tolist() == [32, "default"]
     assert tj.loc["z0", "value"] == 3.0 and tj.loc["z0", "scenario_value"] == s.params.z0
     src = t["source"].to_dict()
     assert {k for k, v in src.items() if v == "calibrated"} == {"nu0", "chi", "m_angle", "f_initial"}

@@ -34,27 +34,30 @@ def _fd(p, eps, kappa, h, nu=None):
     return L, K, G, H
 
 
-def assert_tangent_matches_differences(p, eps, kappa, smooth_share: float) -> None:
+def assert_tangent_matches_differences(p, eps, kappa, smooth_share: float,
+                                       step: float = 1e-7) -> None:
     """continuum.tangent against Richardson-extrapolated central differences of
     the stress at the states (eps, kappa) whose regions are all wider than
-    0.02 rad (at least ``smooth_share`` of them).
+    0.02 rad (at least ``smooth_share`` of them; with a force distribution,
+    the regions of every level).
 
     Near a tangent root a region of width w appears or vanishes; σ is then C¹
     but its second derivative grows like 1/w, so a finite difference of step h
     is not accurate unless h ≪ w². Such states are left to
     test_boundary_term_is_needed-style checks.  Differences: truncation O(h⁴),
-    rounding ~1e-9.  The natural size of each block (its value for full
+    rounding ~1e-9; steps h = ``step`` and step/2 (a force level x_j sees the
+    step h/x_j, so a distribution needs step ∝ its smallest level).  The natural size of each block (its value for full
     microslip contact, with the closure's α kn, α kt) is a floor where a block
     is small: 1e-3 of it for L and H; 5e-2 for K and G, which vanish by
     symmetry at κ = 0, where the differences are rounding noise of ~2e-9 of
     that size (an absolute error bound of 5e-9 of the natural size there)."""
     reg = continuum.regions(p, eps, kappa)
-    width = reg.upper - reg.lower
-    smooth = np.where(width > 0, width, np.inf).min(-1) > 0.02
+    width = reg.upper - reg.lower                       # (n, K), or (n, J, K) with J levels
+    smooth = np.where(width > 0, width, np.inf).reshape(len(eps), -1).min(-1) > 0.02
     assert smooth.mean() > smooth_share
     eps, kappa = eps[smooth], kappa[smooth]
     t = continuum.tangent(p, eps, kappa)
-    coarse, fine = _fd(p, eps, kappa, 1e-7), _fd(p, eps, kappa, 5e-8)
+    coarse, fine = _fd(p, eps, kappa, step), _fd(p, eps, kappa, step / 2)
     a = continuum.a_factor(p.nu0, p.R)
     kn, kt = p.kn_eff, p.kt_eff
     natural = {"L": a * 2 * p.R * max(kn, kt), "K": a * 2 * p.R**2 * kt,
