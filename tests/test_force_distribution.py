@@ -375,3 +375,19 @@ def test_biaxial_weak_contacts_slide_first(biaxial_pair, tmp_path):
     from continuum._figures import fig6_contact_modes
     ax = fig6_contact_modes(expo)
     assert len(ax.patches) == len(reg)    # one bar per level's region
+
+
+def test_rolling_modulus_of_a_distribution_is_the_levels_sum():
+    # T of (2.14) depends on the regions only (no f_initial): level x_j contributes
+    # T(regions of x_j f_initial at ε), weighted, to the band's rolling modulus
+    from compare.measures._cosserat import model_rolling_modulus
+    p = _exp_params(1, levels=6)
+    x, w = continuum.force_levels(p)
+    eps = np.array([[0.004, 0.001], [0.0005, -0.012]])
+    normal = np.array([-math.sin(0.9), math.cos(0.9)])
+    got = model_rolling_modulus(p, eps, p.nu0, normal)
+    ref = sum(wj * model_rolling_modulus(PARAM_SETS[1].replace(f_initial=xj * p.f_initial), eps,
+                                         p.nu0, normal) for xj, wj in zip(x, w))
+    assert math.isclose(got, ref, rel_tol=1e-12)
+    assert not math.isclose(got, model_rolling_modulus(PARAM_SETS[1], eps, p.nu0, normal),
+                            rel_tol=1e-3)

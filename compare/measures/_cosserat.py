@@ -84,7 +84,7 @@ import pandas as pd
 
 import continuum
 import dem
-from continuum import EPS, coefficients, mode_regions
+from continuum import EPS, coefficients
 
 from ..sources._region import DEFAULT_EXCLUDE, ids_to_index, region_mask
 from ..sources._samples import dem_sample
@@ -349,9 +349,21 @@ def _model_states(result, increment):
 
 def _t_roll(params, reg):
     """The rolling part of the Appendix's T on regions ``reg``: T less its
-    R²k^t term (T is linear in k_GS, k_MS and R²k^t on given regions)."""
+    R²k^t term (T is linear in k_GS, k_MS and R²k^t on given regions); for
+    the regions of a force distribution (:func:`continuum.regions`) the
+    weighted sum over its levels (level x_j's rolling moments are those of
+    the paper's model at κ/x_j, times x_j: its T itself)."""
     full = coefficients(params, reg.bounds, reg.modes).T
-    return full - coefficients(replace(params, k_gs=0.0, k_ms=0.0), reg.bounds, reg.modes).T
+    return _over_levels(full - coefficients(replace(params, k_gs=0.0, k_ms=0.0), reg.bounds,
+                                            reg.modes).T, reg)
+
+
+def _over_levels(T, reg):
+    """A coefficient T (..., 2, 2) of regions ``reg``; for the regions of a
+    force distribution (..., J, 2, 2), their weighted sum over the levels."""
+    if reg.weights is None:
+        return T
+    return np.tensordot(np.moveaxis(T, -3, -1), reg.weights, axes=([-1], [0]))
 
 
 def model_band_profiles(result, increment: int | None = None) -> pd.DataFrame:
@@ -370,7 +382,7 @@ def model_band_profiles(result, increment: int | None = None) -> pd.DataFrame:
     """
     params, p, eps, kap, nu, dH, sn = _model_states(result, increment)
     st = continuum.stress(params, eps, kap, nu)
-    reg = mode_regions(params, eps, kap)
+    reg = st.regions
     t_roll = _t_roll(params, reg)
     a = continuum.coordination_law(params).a(nu)
     m_roll = a[:, None] * np.einsum("yap,yp->ya", t_roll, kap)
@@ -401,9 +413,9 @@ def model_cosserat_modulus(result, increment: int | None = None) -> dict:
     its rolling part (k_MS, k_GS only, without the R²k^t term of T)."""
     params, p, eps, kap, nu, _, sn = _model_states(result, increment)
     c = int(np.argmin(np.abs(p["y"].to_numpy())))
-    reg = mode_regions(params, eps[c], kap[c])
+    reg = continuum.regions(params, eps[c], kap[c])
     a = float(continuum.coordination_law(params).a(nu[c]))
-    full = coefficients(params, reg.bounds, reg.modes).T
+    full = _over_levels(coefficients(params, reg.bounds, reg.modes).T, reg)
     roll = _t_roll(params, reg)
     return {"modulus": a * float(sn @ full @ sn), "modulus_roll": a * float(sn @ roll @ sn),
             "nu": float(nu[c]), "increment": int(p["increment"].iloc[0])}
