@@ -64,6 +64,10 @@ Writes:
   boundary's for the DEM, the model's own at the same −ε22) at the DEM's
   peak, and the DEM's smallest and where; and its onset of localisation (from the
   run's compare/band.json, NaN where the run found none);
+* DIR/corrected_path.csv — per run, variant and DEM snapshot: −ε22 of the
+  boundaries (``axial_strain``) and, for q/p and the sliding fraction, the
+  DEM's value at the snapshot and the model's two curves
+  (``<m>_dem``, ``<m>_model_kinematic``, ``<m>_model_test``);
 * DIR/corrected_model.png — q/p, the sliding fraction, Z and ν_true
   against −ε22 of the first run: the DEM (± 1 SE) and the eight models
   (solid: same test; dashed: on the DEM's kinematics), the other runs' DEM
@@ -171,6 +175,22 @@ def _scores(run_name: str, paths: dict, peak: int, sc, forces_paired: bool) -> p
     return pd.DataFrame(rows, columns=list(SCORE_COLUMNS))
 
 
+#: the measures of DIR/corrected_path.csv
+PATH_TABLE_MEASURES = ("q_over_p", "sliding_fraction")
+
+
+def _path_rows(run_name: str, paths: dict) -> pd.DataFrame:
+    """DIR/corrected_path.csv's rows of one run (module docstring)."""
+    frames = []
+    for name, path in paths.items():
+        cols = {f"{m}_{side}": path[f"{m}_{side}"] for m in PATH_TABLE_MEASURES
+                for side in ("dem", "model_kinematic", "model_test")}
+        frames.append(pd.DataFrame({"run": run_name, "variant": name,
+                                    "snapshot": path["snapshot"],
+                                    "axial_strain": -path["eps22_boundary"], **cols}))
+    return pd.concat(frames, ignore_index=True)
+
+
 def _dem_onset(d: Path) -> float:
     """The run's onset of localisation (−ε22 at the start of its onset
     window, compare/band.json), NaN where it has none."""
@@ -252,7 +272,7 @@ def corrected(run_dirs, out: Path) -> tuple[pd.DataFrame, pd.DataFrame]:
     for d in run_dirs:
         _completed(d)
     out.mkdir(parents=True, exist_ok=True)
-    scores, bif, figure_runs = [], [], []
+    scores, bif, path_rows, figure_runs = [], [], [], []
     for d in run_dirs:
         sc = compare.load_scenario(d / "scenario.toml")
         run = dem.load_run(d / "dem")
@@ -264,10 +284,12 @@ def corrected(run_dirs, out: Path) -> tuple[pd.DataFrame, pd.DataFrame]:
         name = d.name if d.name != "run" else d.parent.name
         scores.append(_scores(name, paths, peak, sc, paired))
         bif.append(_bifurcation(name, d, models, paths, peak))
+        path_rows.append(_path_rows(name, paths))
         figure_runs.append((name, paths, peak))
     scores, bif = pd.concat(scores, ignore_index=True), pd.concat(bif, ignore_index=True)
     scores.to_csv(out / "corrected_scores.csv", index=False)
     bif.to_csv(out / "corrected_bifurcation.csv", index=False)
+    pd.concat(path_rows, ignore_index=True).to_csv(out / "corrected_path.csv", index=False)
     _figure(out / "corrected_model.png", figure_runs[0],
             [(n, next(iter(p.values()))) for n, p, _ in figure_runs[1:]])
     return scores, bif
@@ -295,7 +317,7 @@ def main(argv=None) -> int:
             print(f"{r.run} {r.variant}: homogeneous stage ended at {r.homogeneous_end:.4g}: "
                   f"{r.homogeneous_stop}")
     print(f"wrote {a.out / 'corrected_scores.csv'}, {a.out / 'corrected_bifurcation.csv'}, "
-          f"{a.out / 'corrected_model.png'}")
+          f"{a.out / 'corrected_path.csv'}, {a.out / 'corrected_model.png'}")
     return 0
 
 

@@ -59,3 +59,29 @@ def test_two_variants_of_one_size_and_seed_are_refused(tmp_path):
     a = _sweep(tmp_path / "a", [(2000, 0, "ok", 40.0, 5.0), (2000, 0, "ok", 50.0, 7.0)])
     with pytest.raises(SystemExit, match="a second variant with N = 2000 and seed 0"):
         size_study.band_by_size([a])
+
+
+def test_corrected_model_force_table_is_the_first_snapshots_quantiles(small_run_dir):
+    # scripts/corrected_model.py's +table distribution: the quantiles of f_n/<f_n> of the
+    # interior contacts of the first biaxial snapshot, at u = i/32 (planted: the ends are
+    # the smallest and largest contact, the middle knot the median), a valid model table
+    import numpy as np
+
+    import compare
+    import continuum
+    import dem
+
+    spec = importlib.util.spec_from_file_location("corrected_model",
+                                                  REPO / "scripts" / "corrected_model.py")
+    corrected = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(corrected)
+    snap = dem.load_run(small_run_dir / "dem").snapshot(0)
+    fn = compare.dem_sample(snap, exclude=2.0).fn
+    x = fn / fn.mean()
+    table = corrected.force_table(snap)
+    assert len(table) == corrected.TABLE_KNOTS == 33
+    assert table[0] == x.min() and table[-1] == x.max()
+    assert abs(table[16] - np.median(x)) <= 1e-14 * abs(np.median(x))
+    p = continuum.paper_params(force_distribution="table", force_table=table)
+    lv, w = continuum.force_levels(p)
+    assert abs(w @ lv - 1) < 1e-14 and lv[0] > x.min() and lv[-1] < x.max()
