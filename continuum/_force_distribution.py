@@ -23,15 +23,19 @@ and separate first.  The distributions:
 
 **The x-average** is a quadrature over J = ``force_levels`` cells of the
 quantile u = F(x) ∈ [0, 1]: the cells end at the cumulative Gauss–Legendre
-weights U_j on [0, 1] (finest at both ends, ~π²/(4J²) wide: the weakest
-contacts, which slide first, are resolved), and cell j is represented by
+weights U_j on [0, 1] (finest at both ends, ≈ 3.6/J² of the contacts:
+0.0035 at J = 32, so the weakest contacts, which slide first, are
+resolved), and cell j is represented by
 its probability w_j = U_j − U_{j−1} and its conditional mean
 x_j = ∫ Q(u) du / w_j over the cell (:func:`force_levels`).  So Σ w_j = 1,
 Σ w_j x_j = 1 exactly (the mean force is f_initial), and the average of any
 function linear in x on each cell is exact.  A contact's force is piecewise
 linear in x, with breaks where contact is lost and where the Coulomb cap
 begins: only the (at most two) cells holding a break err, each by at most
-w_j (Q(U_j) − Q(U_{j−1})) times the slope (N per unit x) of the force.
+w_j (Q(U_j) − Q(U_{j−1})) times the slope (N per unit x) of the force; the
+rolling moment and the shares of the modes jump there, by at most w_j
+times the jump (tests/test_force_distribution.py checks both against the
+closed forms of the exponential).
 
 **Homogeneity.**  The law (2.2)–(2.7) is homogeneous of degree one in
 (f_initial, Δu^n, Δu^t), and M = 2kRκ·n of (2.11)–(2.12) is linear in κ
