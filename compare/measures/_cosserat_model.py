@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 import continuum
-from continuum import coefficients, mode_regions
+from continuum import coefficients
 
 from ._cosserat import PROFILE_COLUMNS
 from ._strain import shear_strain
@@ -30,9 +30,21 @@ __all__ = ["model_band_profiles", "model_cosserat_modulus", "model_rolling_modul
 
 def _t_roll(params, reg):
     """The rolling part of the Appendix's T on regions ``reg``: T less its
-    R²k^t term (T is linear in k_GS, k_MS and R²k^t on given regions)."""
+    R²k^t term (T is linear in k_GS, k_MS and R²k^t on given regions); for
+    the regions of a force distribution (:func:`continuum.regions`) the
+    weighted sum over its levels (level x_j's rolling moments are those of
+    the paper's model at κ/x_j, times x_j: its T itself)."""
     full = coefficients(params, reg.bounds, reg.modes).T
-    return full - coefficients(replace(params, k_gs=0.0, k_ms=0.0), reg.bounds, reg.modes).T
+    return _over_levels(full - coefficients(replace(params, k_gs=0.0, k_ms=0.0), reg.bounds,
+                                            reg.modes).T, reg)
+
+
+def _over_levels(T, reg):
+    """A coefficient T (..., 2, 2) of regions ``reg``; for the regions of a
+    force distribution (..., J, 2, 2), their weighted sum over the levels."""
+    if reg.weights is None:
+        return T
+    return np.tensordot(np.moveaxis(T, -3, -1), reg.weights, axes=([-1], [0]))
 
 
 def model_band_profiles(result, increment: int | None = None) -> pd.DataFrame:
@@ -53,7 +65,7 @@ def model_band_profiles(result, increment: int | None = None) -> pd.DataFrame:
     params, p, eps, kap, nu, dH, sn = (bs.params, bs.rows, bs.eps, bs.kappa, bs.nu, bs.dH,
                                        bs.normal)
     st = continuum.stress(params, eps, kap, nu)
-    reg = mode_regions(params, eps, kap)
+    reg = st.regions
     t_roll = _t_roll(params, reg)
     a = continuum.coordination_law(params).a(nu)
     m_roll = a[:, None] * np.einsum("yap,yp->ya", t_roll, kap)
@@ -85,9 +97,9 @@ def model_cosserat_modulus(result, increment: int | None = None) -> dict:
     bs = continuum.band_state(result, increment)
     params, p, eps, kap, nu, sn = bs.params, bs.rows, bs.eps, bs.kappa, bs.nu, bs.normal
     c = int(np.argmin(np.abs(p["y"].to_numpy())))
-    reg = mode_regions(params, eps[c], kap[c])
+    reg = continuum.regions(params, eps[c], kap[c])
     a = float(continuum.coordination_law(params).a(nu[c]))
-    full = coefficients(params, reg.bounds, reg.modes).T
+    full = _over_levels(coefficients(params, reg.bounds, reg.modes).T, reg)
     roll = _t_roll(params, reg)
     return {"modulus": a * float(sn @ full @ sn), "modulus_roll": a * float(sn @ roll @ sn),
             "nu": float(nu[c]), "increment": int(p["increment"].iloc[0])}
