@@ -380,7 +380,7 @@ def test_biaxial_weak_contacts_slide_first(biaxial_pair, tmp_path):
 def test_rolling_modulus_of_a_distribution_is_the_levels_sum():
     # T of (2.14) depends on the regions only (no f_initial): level x_j contributes
     # T(regions of x_j f_initial at ε), weighted, to the band's rolling modulus
-    from compare.measures._cosserat import model_rolling_modulus
+    from compare import model_rolling_modulus
     p = _exp_params(1, levels=6)
     x, w = continuum.force_levels(p)
     eps = np.array([[0.004, 0.001], [0.0005, -0.012]])
