@@ -60,34 +60,44 @@ class CoreMaterial:
     """Adapter from the constitutive core (``continuum.tangent``) to the biaxial driver.
 
     ``evaluate(eps, kappa, nu)`` returns the core's ``Tangent`` (sigma,
-    couple, L, K, G, H, dsigma_dnu, dcouple_dnu, regions); the number of
-    calls is counted in ``n_tangent``.  Any object with the
-    same ``evaluate`` (and, for the homogeneous history, ``mode_widths``,
-    ``n_active`` and ``coordination_number``; for the stage data,
-    ``forces``/``regions_frame``) can be passed to :func:`biaxial` as ``material=`` (tests use toy laws).
+    couple, L, K, G, H, dsigma_dnu, dcouple_dnu, regions) of one state or of
+    a stack of states (leading axes); the calls are counted in ``n_tangent``
+    and the states they evaluate in ``n_states``.  Any object with the
+    same ``evaluate`` (and, for the homogeneous stage, ``admissible``,
+    ``mode_widths``, ``n_active`` and ``coordination_number``, all over a
+    stack of states; for the stage data, ``forces``/``regions_frame``) can be
+    passed to :func:`biaxial` as ``material=`` (tests use toy laws).
     """
 
     def __init__(self, params):
         self.params = params
         self.law = coordination_law(params)
         self.n_tangent = 0
+        self.n_states = 0
 
     def evaluate(self, eps, kappa, nu):
         self.n_tangent += 1
+        self.n_states += int(np.prod(np.shape(eps)[:-2], dtype=int))
         return tangent(self.params, eps, kappa, nu=nu)
 
+    def admissible(self, eps, nu):
+        """Where ``evaluate`` accepts the states (bool array): ε and ν finite and
+        ν in the range of the coordination law (its ValueError elsewhere)."""
+        eps, nu = np.asarray(eps, dtype=float), np.asarray(nu, dtype=float)
+        finite = np.isfinite(eps).all(axis=(-2, -1)) & np.isfinite(nu)
+        return finite & ~self.law.out_of_range(np.where(finite, nu, self.params.nu0))
+
     def mode_widths(self, state):
-        """Widths (rad) of NC, MS, GS+, GS− and N_active of an evaluated state."""
-        w = state.regions.mode_widths()
-        return w
+        """Widths (rad) of NC, MS, GS+, GS− of evaluated states, shape (..., 4)."""
+        return state.regions.mode_widths()
 
     def coordination_number(self, nu):
         """N(ν) of the coordination law of the parameters (2.16 or the jamming law)."""
         return self.law.n(nu)
 
     def n_active(self, state, nu):
-        """Active contacts per particle ∫Φ over the contact regions."""
-        return float(active_contacts(self.params, state.regions, np.asarray(nu, dtype=float)))
+        """Active contacts per particle ∫Φ over the contact regions, shape (...)."""
+        return active_contacts(self.params, state.regions, np.asarray(nu, dtype=float))
 
     def forces(self, theta_x1, eps, kappa):
         """fn, ft, M, mode at directions measured from x1 (rad)."""
@@ -255,6 +265,7 @@ def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, progr
 
     info = {"timing_s": timing,
             "n_tangent": getattr(mat, "n_tangent", None),
+            "n_tangent_states": getattr(mat, "n_states", None),
             "newton_iterations": hom.newton_iterations,
             "n_increments": int(len(history) - 1),
             "n_band_increments": int(len(band)),
@@ -278,30 +289,33 @@ def _band_summary(band, final) -> dict:
 
 
 def _stages(mat, stage_states, n_theta=721):
+    """The stage tables: the states (one batched evaluation), and for each stage its
+    regions and the contact forces on ``n_theta`` directions."""
     theta = np.linspace(0.0, 2 * np.pi, n_theta)
-    st_rows, reg_frames, force_frames = [], [], []
-    for k, eps, kap, nu in stage_states:
-        eps = np.asarray(eps, dtype=float)
-        kap = np.asarray(kap, dtype=float)
-        st = mat.evaluate(eps, kap, nu)
-        w = np.degrees(np.asarray(mat.mode_widths(st), dtype=float))
-        st_rows.append({"stage": k, "eps11": eps[0, 0], "eps12": eps[0, 1], "eps21": eps[1, 0],
-                        "eps22": eps[1, 1], "kappa1": kap[0], "kappa2": kap[1], "nu": nu,
-                        "sigma11": st.sigma[0, 0], "sigma22": st.sigma[1, 1],
-                        "sigma12": st.sigma[0, 1], "sigma21": st.sigma[1, 0],
-                        "width_NC_deg": w[0], "width_MS_deg": w[1], "width_GSp_deg": w[2],
-                        "width_GSm_deg": w[3], "N_active": mat.n_active(st, nu)})
+    eps = np.array([e for _, e, _, _ in stage_states], dtype=float)
+    kap = np.array([c for _, _, c, _ in stage_states], dtype=float)
+    nu = np.array([v for _, _, _, v in stage_states], dtype=float)
+    st = mat.evaluate(eps, kap, nu)
+    w = np.degrees(np.asarray(mat.mode_widths(st), dtype=float))
+    states = pd.DataFrame({
+        "stage": [k for k, _, _, _ in stage_states], "eps11": eps[:, 0, 0], "eps12": eps[:, 0, 1],
+        "eps21": eps[:, 1, 0], "eps22": eps[:, 1, 1], "kappa1": kap[:, 0], "kappa2": kap[:, 1],
+        "nu": nu, "sigma11": st.sigma[:, 0, 0], "sigma22": st.sigma[:, 1, 1],
+        "sigma12": st.sigma[:, 0, 1], "sigma21": st.sigma[:, 1, 0],
+        "width_NC_deg": w[:, 0], "width_MS_deg": w[:, 1], "width_GSp_deg": w[:, 2],
+        "width_GSm_deg": w[:, 3], "N_active": np.asarray(mat.n_active(st, nu), dtype=float)})
+    reg_frames, force_frames = [], []
+    for (k, _, _, _), e, c in zip(stage_states, eps, kap):
         if hasattr(mat, "regions_frame"):
-            rf = mat.regions_frame(eps, kap)
+            rf = mat.regions_frame(e, c)
             rf.insert(0, "stage", k)
             reg_frames.append(rf)
         if hasattr(mat, "forces"):
-            fn, ft, M, mode = mat.forces(theta, eps, kap)
-            ff = pd.DataFrame({
+            fn, ft, M, mode = mat.forces(theta, e, c)
+            force_frames.append(pd.DataFrame({
                 "stage": k, "theta": theta, "theta_deg": np.degrees(theta), "fn": fn, "ft": ft,
-                "M": M, "mode": np.asarray(MODE_NAMES)[np.asarray(mode, dtype=int)]})
-            force_frames.append(ff)
-    out = {"states": pd.DataFrame(st_rows)}
+                "M": M, "mode": np.asarray(MODE_NAMES)[np.asarray(mode, dtype=int)]}))
+    out = {"states": states}
     if reg_frames:
         out["regions"] = pd.concat(reg_frames, ignore_index=True)
     if force_frames:

@@ -10,10 +10,22 @@ refinement around the minimum; the Cosserat localisation condition
 ``disc < 0`` of the characteristic polynomial is tested
 (:mod:`continuum._band`).  The first crossing is refined by bisection in ε22
 (:func:`locate_bifurcation`).
+
+Batched evaluation.  The model's σ, μ and tangent are functions of the
+state (ε, κ, ν) alone, with no history variable, so the increments are
+independent problems; only the Newton start of each (extrapolated from the
+three previous ε11) links them.  The increments are solved in blocks of
+:data:`BLOCK`, every Newton iteration one tangent call for the whole block,
+and the block is re-solved from the starts its own solution gives until
+every start is the one of the increment-by-increment chain
+(:func:`_solve_block`): the ε11 are that chain's to rounding, not merely
+within the Newton tolerance of them.  The band-angle scans (:func:`_scan`)
+and the history rows of a block are batched the same way.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -24,8 +36,30 @@ import pandas as pd
 from . import _band
 from ._void_ratio import void_ratio, void_ratio_gradient
 
-__all__ = ["Homogeneous", "HomogeneousPath", "effective_blocks", "homogeneous_path",
+__all__ = ["BLOCK", "Homogeneous", "HomogeneousPath", "effective_blocks", "homogeneous_path",
            "homogeneous_increments", "locate_bifurcation"]
+
+#: Increments of the homogeneous stage solved together (one tangent call per
+#: Newton iteration for all of them); past the onset of the band the rest of
+#: the last block is discarded.
+BLOCK = 64
+
+#: Five band angles (rad) at which the coefficients (3.5) are evaluated for a
+#: scan: each is a trigonometric polynomial of degree 2 in θb (s = (−sin θb,
+#: cos θb) enters at most twice), fixed by its values at five angles.
+_SAMPLES = 2.0 * np.pi * np.arange(5) / 5.0
+
+#: Grid values of a scan within this many times their terms of the least are
+#: evaluated again directly (:func:`_scan`).
+_NEAR_LEAST = 1e-8
+
+#: Most evaluations of one mixed-control Newton solve.
+_NEWTON_ITERATIONS = 60
+
+#: Two Newton starts closer than this many roundings of σ11(0), divided by
+#: ∂σ11/∂ε11, lead after a Newton step to the same ε11 to rounding
+#: (:func:`_solve_block`).
+_START_ROUNDINGS = 1e4
 
 
 def effective_blocks(state, dnu_deps, include: bool):
@@ -37,37 +71,99 @@ def effective_blocks(state, dnu_deps, include: bool):
     return L, state.K, G, state.H
 
 
-def _scan(L, K, G, H, sigma, theta):
-    """Indicator disc/a2² (1/m²) on the angle grid, with parabolic refinement.
-
-    Returns (indicator_min, theta_min, char_at_min).  Vectorised over theta.
-    """
-    ch = _band.characteristic(_band.a_coefficients(L, K, G, H, sigma, theta))
-    with np.errstate(divide="ignore", invalid="ignore"):
+def _indicator(coef):
+    """The localisation indicator disc/a2² (1/m²) of the coefficients (3.5), +inf where
+    it is not finite, and the size of its terms (a1² + 4|a2 a0|)/a2²."""
+    ch = _band.characteristic(coef)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         ind = ch.disc / ch.a2**2
-    ind = np.where(np.isfinite(ind), ind, np.inf)
-    j = int(np.argmin(ind))
+        terms = (ch.a1**2 + 4 * np.abs(ch.a2 * ch.a0)) / ch.a2**2
+    return np.where(np.isfinite(ind), ind, np.inf), terms
+
+
+def _trig_basis(theta):
+    """1, cos θ, sin θ, cos 2θ, sin 2θ at the angles ``theta`` (rad), shape (..., 5)."""
+    return np.stack([np.ones_like(theta), np.cos(theta), np.sin(theta), np.cos(2 * theta),
+                     np.sin(2 * theta)], -1)
+
+
+def synthesis(theta):
+    """W (m, 5): the values at the angles ``theta`` (rad, m of them) of the
+    trigonometric polynomial of degree 2 whose values at :data:`_SAMPLES` are
+    given: ``f(theta) = W @ f(_SAMPLES)`` for every such f."""
+    return _trig_basis(np.asarray(theta, dtype=float)) @ np.linalg.inv(_trig_basis(_SAMPLES))
+
+
+def grid_coefficients(L, K, G, H, sigma, W) -> _band.BandCoefficients:
+    """The coefficients (3.5) of a stack of n states (leading axis of the blocks
+    and σ) at the m band angles of ``W`` (:func:`synthesis`), shape (n, m, ...):
+    :func:`continuum._band.a_coefficients` at the five sample angles, then
+    ``W`` (exact up to rounding, see :data:`_SAMPLES`)."""
+    at = _band.a_coefficients(L[:, None], K[:, None], G[:, None], H[:, None], sigma[:, None],
+                              _SAMPLES)
+    parts = {f.name: getattr(at, f.name) for f in dataclasses.fields(at)}
+    n = len(L)
+    grid = W @ np.concatenate([v.reshape(n, 5, -1) for v in parts.values()], -1)
+    out, k = {}, 0
+    for name, v in parts.items():
+        size = math.prod(v.shape[2:])
+        out[name] = grid[..., k:k + size].reshape((n, len(W)) + v.shape[2:])
+        k += size
+    return _band.BandCoefficients(**out)
+
+
+def _scan(L, K, G, H, sigma, theta, W):
+    """The least indicator disc/a2² (1/m²) over the band-angle grid ``theta`` (rad,
+    evenly spaced; ``W`` its :func:`synthesis`), refined by a parabola through the
+    least grid value and its neighbours, for a stack of n states.
+
+    The grid values come from :func:`grid_coefficients`; those within
+    :data:`_NEAR_LEAST` of the least (in units of their terms, see
+    :func:`_indicator`) and their neighbours are evaluated again directly
+    (:func:`continuum._band.a_coefficients` at those angles), and the least
+    (the first of equal ones), its neighbours and the parabola are taken from
+    these: the result is the direct evaluation's on the whole grid, as long as
+    the synthesis' rounding stays below _NEAR_LEAST there (it is ~1e-12).
+    Returns (indicator_min (n,), theta_min (n,), rad).
+    """
+    ind, terms = _indicator(grid_coefficients(L, K, G, H, sigma, W))
+    rows = np.arange(len(ind))
+    j = np.argmin(ind, -1)
+    with np.errstate(invalid="ignore"):
+        near = ind <= (ind[rows, j] + _NEAR_LEAST * terms[rows, j])[:, None] + _NEAR_LEAST * terms
+    s_idx, a_idx = np.nonzero(near | np.roll(near, 1, -1) | np.roll(near, -1, -1))
+    direct = np.full(ind.shape, np.inf)
+    direct[s_idx, a_idx] = _indicator(_band.a_coefficients(
+        L[s_idx], K[s_idx], G[s_idx], H[s_idx], sigma[s_idx], theta[a_idx]))[0]
     n = theta.size
     h = theta[1] - theta[0]
-    fm, f0, fp = ind[(j - 1) % n], ind[j], ind[(j + 1) % n]
+    j = np.argmin(np.where(near, direct, np.inf), -1)
+    fm, f0, fp = (direct[rows, (j + d) % n] for d in (-1, 0, 1))
     den = fp - 2 * f0 + fm
-    shift = 0.0
-    if np.isfinite(den) and den > 0:
-        shift = float(np.clip(-0.5 * h * (fp - fm) / den, -h, h))
-    th = theta[j] + shift
-    ch1 = _band.characteristic(_band.a_coefficients(L, K, G, H, sigma, th))
     with np.errstate(divide="ignore", invalid="ignore"):
-        ind1 = float(ch1.disc / ch1.a2**2)
-    if not (np.isfinite(ind1) and ind1 <= f0):
-        th, ind1 = float(theta[j]), float(f0)
-    return ind1, float(th), ind
+        shift = np.where(np.isfinite(den) & (den > 0),
+                         np.clip(-0.5 * h * (fp - fm) / den, -h, h), 0.0)
+    th = theta[j] + shift
+    ind1 = _indicator(_band.a_coefficients(L, K, G, H, sigma, th))[0]
+    keep = np.isfinite(ind1) & (ind1 <= f0)
+    return np.where(keep, ind1, f0), np.where(keep, th, theta[j])
 
 
 def _at_angle(L, K, G, H, sigma, theta_b):
-    ch = _band.characteristic(_band.a_coefficients(L, K, G, H, sigma, theta_b))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return float(ch.disc / ch.a2**2), ch
+    """The indicator disc/a2² (1/m²) of a stack of states at the band angle θb (rad)."""
+    return _indicator(_band.a_coefficients(L, K, G, H, sigma, theta_b))[0]
 
+
+def _gradient(e11, e22):
+    """H = diag(ε11, ε22), shape (n, 2, 2)."""
+    H = np.zeros(np.shape(e11) + (2, 2))
+    H[..., 0, 0], H[..., 1, 1] = e11, e22
+    return H
+
+
+def _dsigma11(st, dnu):
+    """dσ11/dε11 at fixed ε22 (N/m): ∂σ11/∂ε11 + ∂σ11/∂ν ∂ν/∂ε11, of states (n,)."""
+    return st.L[:, 0, 0, 0, 0] + st.dsigma_dnu[:, 0, 0] * dnu[:, 0, 0]
 
 
 class Homogeneous:
@@ -75,28 +171,126 @@ class Homogeneous:
 
     def __init__(self, mat, nu0, settings):
         self.mat, self.nu0, self.s = mat, nu0, settings
-        st = mat.evaluate(np.zeros((2, 2)), np.zeros(2), nu0)
-        self.sigma11_0 = float(st.sigma[0, 0])
+        st = mat.evaluate(np.zeros((1, 2, 2)), np.zeros((1, 2)), np.full(1, nu0))
+        self.sigma11_0 = float(st.sigma[0, 0, 0])
         self.state0 = st
         self.newton_iterations = 0
 
-    def solve(self, e22, e11_guess):
+    def newton(self, e22, guess, admissible=None):
+        """Newton on ε11 from ``guess`` at each ε22 (arrays (n,)), all at once.
+
+        Each state's iterates are those of the one-state Newton: stop where
+        |σ11 − σ11(0)| ≤ newton_rtol |σ11(0)|, else ε11 −= residual/(∂σ11/∂ε11
+        + ∂σ11/∂ν ∂ν/∂ε11), at most 60 evaluations.  ``admissible(eps, nu)``
+        (bool (n,)): where the material accepts the states; an iterate outside
+        it stops its state (not converged); None: the material's own error
+        is raised.  Returns (e11, nu, state, dnu, steps, ok, residual): the
+        last iterates, the material's state there (the states not converged
+        evaluated at ε = 0, ν0), Newton steps per state, which converged.
+        """
         s = self.s
-        e11 = e11_guess
-        target = self.sigma11_0
-        for _ in range(60):
-            H = np.diag([e11, e22])
-            nu = float(void_ratio(self.nu0, H, s.nu_form))
-            st = self.mat.evaluate(H, np.zeros(2), nu)
-            res = float(st.sigma[0, 0]) - target
+        e22 = np.asarray(e22, dtype=float)
+        e11 = np.array(guess, dtype=float)
+        tol = s.newton_rtol * abs(self.sigma11_0)
+        done = np.zeros(e11.shape, bool)
+        failed = np.zeros(e11.shape, bool)
+        steps = np.zeros(e11.shape, int)
+        for _ in range(_NEWTON_ITERATIONS):
+            H = _gradient(e11, e22)
+            with np.errstate(invalid="ignore", over="ignore"):
+                nu = void_ratio(self.nu0, H, s.nu_form)
+            if admissible is not None:
+                failed |= ~done & ~admissible(H, nu)
+            st = self.mat.evaluate(np.where(failed[:, None, None], 0.0, H), np.zeros(e11.shape + (2,)),
+                                   np.where(failed, self.nu0, nu))
+            res = st.sigma[:, 0, 0] - self.sigma11_0
             dnu = void_ratio_gradient(self.nu0, H, s.nu_form)
-            if abs(res) <= s.newton_rtol * abs(target):
-                return e11, nu, st, dnu
-            self.newton_iterations += 1
-            deriv = float(st.L[0, 0, 0, 0] + st.dsigma_dnu[0, 0] * dnu[0, 0])
-            e11 = e11 - res / deriv
-        raise RuntimeError(f"mixed control did not converge at eps22 = {e22:.6g} "
-                           f"(residual {res:.3g} N/m)")
+            done |= ~failed & (np.abs(res) <= tol)
+            active = ~done & ~failed
+            if not active.any():
+                break
+            steps += active
+            deriv = _dsigma11(st, dnu)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                e11 = np.where(active, e11 - res / deriv, e11)
+        return e11, nu, st, dnu, steps, done, res
+
+    def solve(self, e22, guess):
+        """ε11 at one ε22 from ``guess``: (e11, nu, state, dnu), the state and
+        ∂ν/∂H with a leading axis of one.  The material's ValueError (ν out of
+        the range of the coordination law) passes through; RuntimeError if
+        Newton does not converge."""
+        e11, nu, st, dnu, steps, ok, res = self.newton(np.full(1, e22), np.full(1, guess))
+        self.newton_iterations += int(steps[0])
+        if not ok[0]:
+            raise RuntimeError(f"mixed control did not converge at eps22 = {e22:.6g} "
+                               f"(residual {res[0]:.3g} N/m)")
+        return float(e11[0]), float(nu[0]), st, dnu
+
+
+def _guesses(tail, values, first):
+    """The Newton starts of increments first, first + 1, … given ε11 ``values``
+    (n,) of those increments and ``tail``, the ε11 of the (up to three)
+    increments before ``first`` (increment 0 is ε = 0): the quadratic
+    extrapolation 3e₋₁ − 3e₋₂ + e₋₃ of the three increments before, 2e₋₁ − e₋₂
+    at the second, e₋₁ at the first."""
+    seq = np.concatenate([tail, values[:-1]])
+    k = len(tail) + np.arange(values.size)          # seq[k - 1]: the increment before
+    i = first + np.arange(values.size)
+    e1, e2, e3 = seq[k - 1], seq[np.maximum(k - 2, 0)], seq[np.maximum(k - 3, 0)]
+    return np.where(i >= 3, 3 * e1 - 3 * e2 + e3, np.where(i == 2, 2 * e1 - e2, e1))
+
+
+def _predict(tail, n):
+    """A first ε11 for the next n increments: the parabola through the last three
+    (constant while fewer are known)."""
+    if len(tail) < 3:
+        return np.full(n, tail[-1])
+    e1, e2, e3 = tail[-1], tail[-2], tail[-3]
+    t = np.arange(1, n + 1)
+    return e1 + t * (e1 - e2) + 0.5 * t * (t + 1) * (e1 - 2 * e2 + e3)
+
+
+def _solve_block(hom, first, e22, tail):
+    """ε11 of increments first … first + n − 1 (at ``e22``, (n,)) as the increment-by-
+    increment chain gives them: Newton on each from :func:`_guesses` of the ε11
+    before it (``tail``: the last three before ``first``).
+
+    Sweeps: all increments not yet final are solved at once from the starts
+    built on the previous sweep's ε11 (:func:`_predict` at first).  A result
+    depends on its start alone, after a Newton step only at second order
+    (ε11 − root ∝ (start − root)²) and through the rounding of σ11, which
+    fixes the root only to ~ε|σ11|/(dσ11/dε11); so an increment is final once
+    its start agrees with the one built on this sweep's results for the
+    increments before it, to :data:`_START_ROUNDINGS` such roundings if
+    Newton stepped, exactly if it kept its start.  The first increment not
+    final always is, so every sweep fixes at least one.  Returns (e11 (m,),
+    steps (m,), start): the first m increments and their Newton steps, and
+    the start of increment first + m if the material refuses an iterate of
+    it or its Newton does not converge (None if m = n).
+    """
+    n = e22.size
+    v = _predict(tail, n)
+    steps = np.zeros(n, int)
+    done = 0
+    rounding = _START_ROUNDINGS * np.finfo(float).eps * abs(hom.sigma11_0)
+    while done < n:
+        g = _guesses(tail, v, first)[done:]
+        e11, _, st, dnu, st_steps, ok, _ = hom.newton(e22[done:], g, hom.mat.admissible)
+        v = v.copy()
+        v[done:] = np.where(ok, e11, v[done:])
+        start = _guesses(tail, v, first)[done:]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            near = np.abs(start - g) * np.abs(_dsigma11(st, dnu)) <= rounding
+        final = np.where(st_steps > 0, near, start == g)
+        final[0] = True      # its start is built on final values alone
+        m = int(np.argmin(final)) if not final.all() else final.size
+        steps[done:done + m] = st_steps[:m]
+        if not ok[:m].all():
+            bad = int(np.argmin(ok[:m]))
+            return v[:done + bad], steps[:done + bad], float(g[bad])
+        done += m
+    return v, steps, None
 
 
 @dataclass
@@ -131,60 +325,68 @@ def homogeneous_path(mat, hom: Homogeneous, s, theta, user_th, progress=None) ->
     ``progress("homogeneous", done, total, eps22=...)`` after every
     increment, ``total`` the increments to ``s.eps22_limit``
     (:func:`homogeneous_increments`), and once more with ``total = done``
-    when the stage ends.
+    when the stage ends.  The increments are solved and scanned in blocks of
+    :data:`BLOCK` (module docstring).
     """
     total = homogeneous_increments(s)
-    rows = []
+    W = synthesis(theta)
+    blocks = [_history_columns(mat, np.zeros(1), np.zeros(1), np.full(1, hom.nu0), hom.state0,
+                               np.full(1, np.nan), np.full(1, np.nan), np.full(1, np.nan))]
     stop_reason = "eps22_limit"
     t_scan = 0.0
     bif = None       # (e22_prev, e22_cur) bracketing the first crossing (critical angle)
     onset = None     # bracketing the crossing at the band angle actually used
-    e11 = 0.0
-    hist_e11 = []
+    known = [0.0]    # ε11 of the increments so far (increment 0: ε = 0)
     e22_prev = 0.0
-    i = 0
-    rows.append(_history_row(mat, 0.0, 0.0, hom.nu0, hom.state0, s, None, None, None))
-    while True:
-        i += 1
-        e22 = i * s.d_eps22
-        if e22 < s.eps22_limit:
+    first = 1
+    while onset is None:
+        e22 = np.arange(first, first + BLOCK) * s.d_eps22
+        e22 = e22[:int(np.argmax(e22 < s.eps22_limit))] if (e22 < s.eps22_limit).any() else e22
+        if e22.size == 0:
             break
-        # quadratic extrapolation of ε11(ε22) from the last three increments
-        hist_e11.append(e11)
-        if len(hist_e11) >= 3:
-            guess = 3 * hist_e11[-1] - 3 * hist_e11[-2] + hist_e11[-3]
-        elif len(hist_e11) == 2:
-            guess = 2 * hist_e11[-1] - hist_e11[-2]
-        else:
-            guess = e11
-        try:
-            e11_new, nu, st, dnu = hom.solve(e22, guess)
-        except ValueError as exc:   # ν left the range of the coordination law
-            stop_reason = f"void ratio out of range at eps22 = {e22:.4g}: {exc}"
-            break
-        e11 = e11_new
-        ts = time.perf_counter()
-        L, K, G, H = effective_blocks(st, dnu, s.nu_in_tangent)
-        ind, thm, _ = _scan(L, K, G, H, st.sigma, theta)
-        ind_u = _at_angle(L, K, G, H, st.sigma, user_th)[0] if user_th is not None else None
-        t_scan += time.perf_counter() - ts
-        rows.append(_history_row(mat, e11, e22, nu, st, s, ind, thm, ind_u))
-        if progress is not None:
-            progress("homogeneous", i, total, eps22=e22)
-        if bif is None and ind < 0:
-            bif = (e22_prev, e22)
-        if user_th is None and bif is not None:
-            onset = bif
-            break
-        if user_th is not None and ind_u is not None and ind_u < 0:
-            onset = (e22_prev, e22)
-            if bif is None:      # the band angle lies between grid angles
-                bif = onset
-            break
-        e22_prev = e22
+        e11, steps, refused = _solve_block(hom, first, e22, np.array(known[-3:]))
+        m = e11.size
+        if m:
+            H = _gradient(e11, e22[:m])
+            nu = void_ratio(hom.nu0, H, s.nu_form)
+            st = mat.evaluate(H, np.zeros((m, 2)), nu)
+            ts = time.perf_counter()
+            L, K, G, Hh = effective_blocks(st, void_ratio_gradient(hom.nu0, H, s.nu_form),
+                                           s.nu_in_tangent)
+            ind, thm = _scan(L, K, G, Hh, st.sigma, theta, W)
+            ind_u = (np.full(m, np.nan) if user_th is None
+                     else _at_angle(L, K, G, Hh, st.sigma, user_th))
+            t_scan += time.perf_counter() - ts
+            before = np.concatenate([[e22_prev], e22[:m - 1]])
+            cross = np.flatnonzero(ind < 0)
+            stop = cross if user_th is None else np.flatnonzero(ind_u < 0)
+            keep = m if stop.size == 0 else int(stop[0]) + 1
+            if bif is None and cross.size and cross[0] < keep:
+                bif = (float(before[cross[0]]), float(e22[cross[0]]))
+            if stop.size:
+                onset = (float(before[stop[0]]), float(e22[stop[0]]))
+                bif = onset if bif is None else bif    # the band angle lies between grid angles
+            hom.newton_iterations += int(steps[:keep].sum())
+            blocks.append(_history_columns(mat, e11, e22[:m], nu, st, ind, thm, ind_u, keep))
+            known.extend(e11[:keep].tolist())
+            if progress is not None:
+                for k in range(keep):
+                    progress("homogeneous", first + k, total, eps22=float(e22[k]))
+            e22_prev = float(e22[keep - 1])
+            first += keep
+        if onset is None and refused is not None:
+            try:   # the increment alone: the material's own error, as in the chain
+                hom.solve(float(e22[m]), refused)
+            except ValueError as exc:   # ν left the range of the coordination law
+                stop_reason = f"void ratio out of range at eps22 = {e22[m]:.4g}: {exc}"
+                break
+            raise RuntimeError(f"{type(mat).__name__}.admissible refused eps22 = {e22[m]:.6g}, "
+                               "which evaluate accepts")
+    history = pd.concat([pd.DataFrame(b) for b in blocks], ignore_index=True)
     if progress is not None:
-        progress("homogeneous", len(rows) - 1, len(rows) - 1, eps22=rows[-1]["eps22"])
-    return HomogeneousPath(history=pd.DataFrame(rows), bifurcation_bracket=bif,
+        progress("homogeneous", len(history) - 1, len(history) - 1,
+                 eps22=float(history["eps22"].iloc[-1]))
+    return HomogeneousPath(history=history, bifurcation_bracket=bif,
                            onset_bracket=onset, stop_reason=stop_reason, scan_time=t_scan)
 
 
@@ -227,18 +429,20 @@ def locate_bifurcation(hom: Homogeneous, path: HomogeneousPath, theta, user_th, 
     return bifurcation, crit, onset_info
 
 
-def _history_row(mat, e11, e22, nu, st, s, ind, thm, ind_u):
+def _history_columns(mat, e11, e22, nu, st, ind, thm, ind_u, keep=None) -> dict:
+    """The history rows of a stack of states (the first ``keep``; all if None) as columns."""
+    nu = np.asarray(nu, dtype=float)
     w = np.degrees(np.asarray(mat.mode_widths(st), dtype=float))
-    sig = st.sigma
-    row = {"eps11": e11, "eps22": e22, "sigma11": float(sig[0, 0]), "sigma22": float(sig[1, 1]),
-           "sigma22_over_sigma11": float(sig[1, 1] / sig[0, 0]),
-           "q_over_p": float((sig[0, 0] - sig[1, 1]) / (-sig[0, 0] - sig[1, 1])),
-           "nu": nu, "N": float(mat.coordination_number(nu)), "N_active": float(mat.n_active(st, nu)),
-           "width_NC_deg": w[0], "width_MS_deg": w[1], "width_GSp_deg": w[2], "width_GSm_deg": w[3],
-           "indicator": np.nan if ind is None else ind,
-           "theta_min_deg": np.nan if thm is None else math.degrees(thm),
-           "indicator_band_angle": np.nan if ind_u is None else ind_u}
-    return row
+    s11, s22 = st.sigma[:, 0, 0], st.sigma[:, 1, 1]
+    cols = {"eps11": np.asarray(e11, dtype=float), "eps22": np.asarray(e22, dtype=float),
+            "sigma11": s11, "sigma22": s22, "sigma22_over_sigma11": s22 / s11,
+            "q_over_p": (s11 - s22) / (-s11 - s22), "nu": nu,
+            "N": np.asarray(mat.coordination_number(nu), dtype=float),
+            "N_active": np.asarray(mat.n_active(st, nu), dtype=float),
+            "width_NC_deg": w[:, 0], "width_MS_deg": w[:, 1], "width_GSp_deg": w[:, 2],
+            "width_GSm_deg": w[:, 3], "indicator": ind, "theta_min_deg": np.degrees(thm),
+            "indicator_band_angle": ind_u}
+    return {k: v[:keep] for k, v in cols.items()}
 
 
 def _refine(hom, history, bracket, theta, user_th, s):
@@ -247,14 +451,15 @@ def _refine(hom, history, bracket, theta, user_th, s):
     h = history.set_index("eps22")
     e11_lo = float(h.loc[lo, "eps11"]) if lo in h.index else 0.0
     e11_hi = float(h.loc[hi, "eps11"])
+    W = synthesis(theta) if user_th is None else None
 
     def evaluate(e22, guess):
         e11, nu, st, dnu = hom.solve(e22, guess)
         L, K, G, H = effective_blocks(st, dnu, s.nu_in_tangent)
         if user_th is None:
-            ind, th, _ = _scan(L, K, G, H, st.sigma, theta)
+            ind, th = (float(x[0]) for x in _scan(L, K, G, H, st.sigma, theta, W))
         else:
-            ind, th = _at_angle(L, K, G, H, st.sigma, user_th)[0], user_th
+            ind, th = float(_at_angle(L, K, G, H, st.sigma, user_th)[0]), user_th
         return (e22, e11, nu, st, th, ind)
 
     best = None
@@ -268,7 +473,7 @@ def _refine(hom, history, bracket, theta, user_th, s):
     if best is None:  # keep the bracket's upper end
         best = evaluate(hi, e11_hi)
     e22, e11, nu, st, th, ind = best
-    sig = st.sigma
+    sig = st.sigma[0]
     return {"eps11": float(e11), "eps22": float(e22), "nu": float(nu),
             "delta_nu": float(nu - hom.nu0), "theta_deg": float(math.degrees(th)),
             "conjugate_theta_deg": float(180.0 - math.degrees(th)),
