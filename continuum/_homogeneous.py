@@ -98,17 +98,21 @@ def grid_coefficients(L, K, G, H, sigma, W) -> _band.BandCoefficients:
     """The coefficients (3.5) of a stack of n states (leading axis of the blocks
     and σ) at the m band angles of ``W`` (:func:`synthesis`), shape (n, m, ...):
     :func:`continuum._band.a_coefficients` at the five sample angles, then
-    ``W`` (exact up to rounding, see :data:`_SAMPLES`)."""
+    ``W`` (exact up to rounding, see :data:`_SAMPLES`).  Each component is
+    stored contiguously over (n, m) (the elementwise reduction of
+    :func:`continuum._band.characteristic` runs over such arrays)."""
     at = _band.a_coefficients(L[:, None], K[:, None], G[:, None], H[:, None], sigma[:, None],
                               _SAMPLES)
     parts = {f.name: getattr(at, f.name) for f in dataclasses.fields(at)}
     n = len(L)
-    grid = W @ np.concatenate([v.reshape(n, 5, -1) for v in parts.values()], -1)
+    samples = np.concatenate([np.moveaxis(v.reshape(n, 5, -1), -1, 0) for v in parts.values()])
+    grid = (samples.reshape(-1, 5) @ W.T).reshape(len(samples), n, len(W))   # (component, n, m)
     out, k = {}, 0
     for name, v in parts.items():
-        size = math.prod(v.shape[2:])
-        out[name] = grid[..., k:k + size].reshape((n, len(W)) + v.shape[2:])
-        k += size
+        tail = v.shape[2:]
+        comp = grid[k:k + math.prod(tail)].reshape(tail + (n, len(W)))
+        out[name] = np.moveaxis(comp, tuple(range(len(tail))), tuple(range(-len(tail), 0)))
+        k += math.prod(tail)
     return _band.BandCoefficients(**out)
 
 

@@ -3,6 +3,7 @@
 Tolerances on the paper's statements are justified in docs/paper-reproduction.md.
 """
 
+import json
 import math
 from pathlib import Path
 
@@ -320,3 +321,231 @@ def test_save_load_roundtrip_without_a_band(tmp_path):
     assert back.band.empty and back.profiles.empty
     pd.testing.assert_frame_equal(r.history, back.history, check_dtype=False, rtol=1e-12)
     assert back.bifurcation == r.bifurcation
+
+
+# --- the batched driver against the increment-by-increment one -------------------------
+
+REFERENCE = ROOT / "tests" / "validation" / "biaxial_ee8565f"
+#: Agreement with the reference, relative to each column's largest |value|.  The
+#: homogeneous chain is fixed only to the rounding of σ11 (ε11 to ~1e-17); today's
+#: blocked solution differs from the sequential one by at most 7e-14 of any column's
+#: scale in these three runs (the mode widths of paper_alpha), most columns by < 1e-14.
+RTOL_SCALE = 1e-12
+
+
+def _reference_models():
+    """The models of tests/validation/biaxial_ee8565f/README.md: (params, biaxial options)."""
+    p, opts = paper_scenario()
+    q, opts_q = continuum.load_model_scenario(ROOT / "scenarios" / "like-for-like-corrected.toml")
+    return {"paper_alpha": (p.replace(alpha_n=0.93, alpha_t=0.82), opts),
+            "corrected": (q.replace(alpha_n=0.93, alpha_t=0.82), opts_q)}
+
+
+def _run(params, opts):
+    opts = dict(opts)
+    return biaxial(params, band_angle=opts.pop("band_angle_deg", None),
+                   max_band_shear=opts.pop("max_band_shear", 0.8), **opts)
+
+
+def _assert_columns_agree(new: pd.DataFrame, ref: pd.DataFrame, name: str, skip=()) -> None:
+    assert list(new.columns) == list(ref.columns), name
+    assert len(new) == len(ref), name
+    for col in ref.columns:
+        if col in skip:
+            continue
+        a, b = new[col].to_numpy(), ref[col].to_numpy()
+        if not np.issubdtype(b.dtype, np.number):
+            np.testing.assert_array_equal(a, b, err_msg=f"{name}.{col}")
+            continue
+        a, b = a.astype(float), b.astype(float)
+        np.testing.assert_array_equal(np.isfinite(a), np.isfinite(b), err_msg=f"{name}.{col}")
+        fin = np.isfinite(b)
+        np.testing.assert_array_equal(a[~fin], b[~fin], err_msg=f"{name}.{col}")
+        scale = np.abs(b[fin]).max() if fin.any() else 0.0
+        np.testing.assert_allclose(a[fin], b[fin], rtol=0, atol=RTOL_SCALE * scale,
+                                   err_msg=f"{name}.{col}")
+
+
+def _indicator_at(params, history, theta_deg, nu_form):
+    """disc/a2² of (3.5) (with the ν feedback) at the states of ``history`` (ε11, ε22, ν)
+    and the band angles ``theta_deg``."""
+    from continuum._homogeneous import effective_blocks
+
+    n = len(history)
+    H = np.zeros((n, 2, 2))
+    H[:, 0, 0], H[:, 1, 1] = history.eps11, history.eps22
+    t = continuum.tangent(params, H, np.zeros((n, 2)), history.nu.to_numpy())
+    L, K, G, Hh = effective_blocks(t, void_ratio_gradient(params.nu0, H, nu_form), True)
+    ch = _band.characteristic(_band.a_coefficients(L, K, G, Hh, t.sigma,
+                                                   np.radians(theta_deg)))
+    return ch.disc / ch.a2**2
+
+
+def _number_free(text: str):
+    """A message split into its text and its numbers."""
+    import re
+
+    pattern = r"[-+]?\d+\.?\d*(?:e[-+]?\d+)?"
+    return re.sub(pattern, "#", text), [float(x) for x in re.findall(pattern, text)]
+
+
+def assert_matches_reference(r, params, name: str) -> None:
+    """Every table of ``r`` agrees with tests/validation/biaxial_ee8565f/``name`` to
+    RTOL_SCALE of each column's largest magnitude.
+
+    Except the history's ``theta_min_deg``, the band angle of the least indicator:
+    these models are mirror-symmetric (m along x2, χ = χ* = 0, ε diagonal), so θ and
+    180° − θ give the same indicator and which one the grid search returns is decided
+    by rounding (the reference returns θ > 90° at 152 of its 1089 increments); and
+    where the least is flat the refined angle moves by up to 1e-9 of 180° for an ε11
+    one ulp away.  So it is required to be a least of the same indicator: the
+    reference state's indicator at the new angle equals the reference's least to
+    RTOL_SCALE of the indicator's scale.  The bifurcation's indicator (≈ 0 at the
+    refined crossing by construction) is measured against the same scale, its
+    other numbers against themselves; the stop message's text must be the same and
+    its numbers agree to RTOL_SCALE.
+    """
+    d = REFERENCE / name
+    ref_h = pd.read_csv(d / "history.csv.gz")
+    _assert_columns_agree(r.history, ref_h, "history", skip=("theta_min_deg",))
+    th = r.history["theta_min_deg"].to_numpy()
+    fin = np.isfinite(ref_h["theta_min_deg"].to_numpy())
+    np.testing.assert_array_equal(np.isfinite(th), fin)
+    scale = np.abs(ref_h["indicator"][fin]).max()
+    at_new = _indicator_at(params, ref_h[fin], th[fin], r.settings["nu_form"])
+    np.testing.assert_allclose(at_new, ref_h["indicator"][fin], rtol=0, atol=RTOL_SCALE * scale)
+    if (d / "band.csv.gz").exists():
+        _assert_columns_agree(r.band, pd.read_csv(d / "band.csv.gz"), "band")
+    else:
+        assert r.band.empty
+    _assert_columns_agree(r.stages["states"], pd.read_csv(d / "stage_states.csv"), "stages")
+    ref_b = json.loads((d / "bifurcation.json").read_text())
+    assert sorted(r.bifurcation) == sorted(ref_b)
+    for key, want in ref_b.items():
+        got = r.bifurcation[key]
+        if isinstance(want, str):
+            (text, nums), (want_text, want_nums) = _number_free(got), _number_free(want)
+            assert text == want_text, key
+            np.testing.assert_allclose(nums, want_nums, rtol=RTOL_SCALE, atol=0, err_msg=key)
+        elif isinstance(want, float):
+            tol = RTOL_SCALE * (scale if key == "indicator" else abs(want))
+            np.testing.assert_allclose(got, want, rtol=0, atol=tol, err_msg=key)
+        else:
+            assert got == want, key
+
+
+def test_paper_run_matches_the_sequential_reference(paper_run):
+    params, r = paper_run
+    assert_matches_reference(r, params, "paper")
+
+
+@pytest.mark.parametrize("name", ["paper_alpha", "corrected"])
+def test_closures_match_the_sequential_reference(name):
+    """The affinity closure through the bifurcation and the band; the jamming law
+    with it to the end of its range (the stop message names the same ν)."""
+    params, opts = _reference_models()[name]
+    assert_matches_reference(_run(params, opts), params, name)
+
+
+def test_blocked_homogeneous_stage_is_the_sequential_chain():
+    """The homogeneous stage in blocks (continuum._homogeneous._solve_block) gives
+    the ε11 of the increment-by-increment chain, written out here: every Newton
+    from 3e₋₁ − 3e₋₂ + e₋₃ of the ε11 before it (2e₋₁ − e₋₂, e₋₁ at the first
+    two), one Homogeneous.solve at a time.  The chain is fixed only to the
+    rounding of σ11 (Newton tolerance 1e-11 of σ11, a one-ulp change of a
+    start moves the ε11 it reaches by ~1e-17): agreement to 1e-14 of the
+    largest ε11, the same Newton steps and the same end (the jamming law's
+    range left at the same increment, with the same message)."""
+    from continuum._homogeneous import Homogeneous, homogeneous_path
+
+    params, opts = _reference_models()["corrected"]
+    s = BiaxialSettings(**{k: v for k, v in opts.items() if k != "band_angle_deg"})
+    theta = np.radians(np.arange(0.25, 180.0, 0.5))
+    hom = Homogeneous(continuum.CoreMaterial(params), params.nu0, s)
+    path = homogeneous_path(hom.mat, hom, s, theta, None)
+    seq = Homogeneous(continuum.CoreMaterial(params), params.nu0, s)
+    e11, i = [0.0], 1
+    while True:
+        guess = (3 * e11[-1] - 3 * e11[-2] + e11[-3] if i >= 3
+                 else 2 * e11[-1] - e11[-2] if i == 2 else e11[-1])
+        try:
+            e11.append(seq.solve(i * s.d_eps22, guess)[0])
+        except ValueError as exc:
+            stop = f"void ratio out of range at eps22 = {i * s.d_eps22:.4g}: {exc}"
+            break
+        i += 1
+    assert path.stop_reason == stop
+    assert path.bifurcation_bracket is None
+    h = path.history
+    np.testing.assert_array_equal(h.eps22, np.arange(len(e11)) * s.d_eps22)
+    np.testing.assert_allclose(h.eps11, e11, rtol=0, atol=1e-14 * max(np.abs(e11)))
+    assert hom.newton_iterations == seq.newton_iterations
+    assert hom.mat.n_tangent < seq.mat.n_tangent / 4
+
+
+def test_synthesis_is_exact_for_trigonometric_polynomials_of_degree_two():
+    """W of continuum._homogeneous.synthesis carries the values at five angles of
+    c0 + a1 cos θ + b1 sin θ + a2 cos 2θ + b2 sin 2θ to any angle; so the
+    coefficients (3.5), quadratic in s = (−sin θ, cos θ), are those of
+    a_coefficients on the grid."""
+    from continuum._homogeneous import _SAMPLES, effective_blocks, grid_coefficients, synthesis
+
+    rng = np.random.default_rng(4)
+    theta = np.radians(np.arange(0.05, 180.0, 0.1))
+    c = rng.normal(size=(3, 5))
+
+    def f(t):
+        return (c[:, :1] + c[:, 1:2] * np.cos(t) + c[:, 2:3] * np.sin(t)
+                + c[:, 3:4] * np.cos(2 * t) + c[:, 4:5] * np.sin(2 * t))
+
+    np.testing.assert_allclose(f(_SAMPLES) @ synthesis(theta).T, f(theta), rtol=0,
+                               atol=1e-14 * np.abs(c).sum())
+    p, _ = paper_scenario()
+    eps, kappa = np.diag([0.05, -0.1]) + 0.01 * rng.normal(size=(6, 2, 2)), rng.normal(size=(6, 2))
+    t = continuum.tangent(p, eps, kappa)
+    blocks = effective_blocks(t, void_ratio_gradient(p.nu0, eps), True) + (t.sigma,)
+    got = grid_coefficients(*blocks, synthesis(theta))
+    want = _band.a_coefficients(*(b[:, None] for b in blocks), theta)
+    for name in ("P", "A32", "A31", "r1", "r2", "A331", "A332", "A333"):
+        g, w = getattr(got, name), np.broadcast_to(getattr(want, name), getattr(got, name).shape)
+        scale = np.abs(w).max(axis=tuple(range(1, w.ndim)), keepdims=True)   # per state
+        assert (np.abs(g - w) / scale).max() < 1e-13, name
+
+
+def test_scan_is_the_direct_grid_search(paper_run):
+    """_scan (grid synthesised, the least re-evaluated directly) returns what the
+    search on the directly evaluated grid does: the least of disc/a2² over the
+    1800 angles (the first of equal ones), the parabola through it and its
+    neighbours, kept if it is lower — written out here — at every 20th state of
+    the paper run."""
+    from continuum._homogeneous import _scan, effective_blocks, synthesis
+
+    p, r = paper_run
+    h = r.history.iloc[1::20]
+    n = len(h)
+    H = np.zeros((n, 2, 2))
+    H[:, 0, 0], H[:, 1, 1] = h.eps11, h.eps22
+    t = continuum.tangent(p, H, np.zeros((n, 2)), h.nu.to_numpy())
+    blocks = effective_blocks(t, void_ratio_gradient(p.nu0, H), True) + (t.sigma,)
+    theta = np.radians(np.arange(0.05, 180.0, 0.1))
+    ind_min, th_min = _scan(*blocks, theta, synthesis(theta))
+
+    def indicator(bl, th):
+        ch = _band.characteristic(_band.a_coefficients(*bl, th))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            v = ch.disc / ch.a2**2
+        return np.where(np.isfinite(v), v, np.inf)
+
+    step = theta[1] - theta[0]
+    for k in range(n):
+        bl = tuple(b[k] for b in blocks)
+        grid = indicator(bl, theta)
+        j = int(np.argmin(grid))
+        fm, f0, fp = grid[j - 1], grid[j], grid[(j + 1) % theta.size]
+        den = fp - 2 * f0 + fm
+        th = theta[j] + (float(np.clip(-0.5 * step * (fp - fm) / den, -step, step))
+                         if den > 0 else 0.0)
+        f1 = float(indicator(bl, th))
+        want_ind, want_th = (f1, th) if f1 <= f0 else (f0, theta[j])
+        assert ind_min[k] == pytest.approx(want_ind, rel=1e-14, abs=1e-14 * np.abs(grid[np.isfinite(grid)]).max())
+        assert th_min[k] == pytest.approx(want_th, rel=0, abs=1e-13)

@@ -120,3 +120,33 @@ def test_isotropic_elastic_moduli_closed_form():
     # H = a (2R/π)(k_MS + R² kt) π δ ;  K = G = 0
     np.testing.assert_allclose(t.H, a * 2 * p.R * (p.k_ms + p.R**2 * p.kt) * d, rtol=1e-13)
     np.testing.assert_allclose([abs(t.K).max(), abs(t.G).max()], 0, atol=1e-8)
+
+
+BATCH_PARAMS = PARAM_SETS + [
+    PARAM_SETS[1].replace(alpha_n=0.93, alpha_t=0.82),                    # affinity closure
+    continuum.paper_params(nu0=0.12, coordination="jamming", mu=0.5, k_gs=250.0, k_ms=250.0,
+                           alpha_n=0.9, alpha_t=0.7),                     # + jamming law
+]
+
+
+@pytest.mark.parametrize("k", range(len(BATCH_PARAMS)))
+def test_batched_tangent_equals_the_one_state_tangent(k):
+    """continuum.tangent over a stack of states (leading axes (4, 10)) is, state
+    by state, the tangent of that state alone: every block, σ, μ, ∂/∂ν and the
+    regions (to 1e-14 of each block's size at that state; the mode codes equal)."""
+    p = BATCH_PARAMS[k]
+    eps, kappa = random_states(p, 40, seed=800 + k)
+    nu = p.nu0 + np.random.default_rng(900 + k).uniform(-0.01, 0.01, 40)
+    batch = continuum.tangent(p, eps.reshape(4, 10, 2, 2), kappa.reshape(4, 10, 2),
+                              nu.reshape(4, 10))
+    fields = ("L", "K", "G", "H", "dsigma_dnu", "dcouple_dnu", "sigma", "couple")
+    for i in range(40):
+        one = continuum.tangent(p, eps[i], kappa[i], nu[i])
+        at = np.unravel_index(i, (4, 10))
+        for name in fields:
+            got, want = getattr(batch, name)[at], getattr(one, name)
+            scale = max(np.abs(want).max(), 1e-300)
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-14 * scale, err_msg=name)
+        np.testing.assert_allclose(batch.regions.bounds[at], one.regions.bounds, rtol=0,
+                                   atol=1e-14 * 2 * np.pi)
+        np.testing.assert_array_equal(batch.regions.modes[at], one.regions.modes)
