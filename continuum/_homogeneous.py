@@ -17,15 +17,16 @@ independent problems; only the Newton start of each (extrapolated from the
 three previous ε11) links them.  The increments are solved in blocks of
 :data:`BLOCK`, every Newton iteration one tangent call for the whole block,
 and the block is re-solved from the starts its own solution gives until
-every start is the one of the increment-by-increment chain
+every start agrees with the one of the increment-by-increment chain
 (:func:`_solve_block`): the ε11 are that chain's to rounding, not merely
-within the Newton tolerance of them.  The band-angle scans (:func:`_scan`)
-and the history rows of a block are batched the same way.
+within the Newton tolerance of them.  The band-angle scans of a block are
+one batched screening of the grid (the characteristic's numerators are
+trigonometric polynomials in θb, fixed by 13 angles) with the least
+re-evaluated directly (:func:`_scan`); its history rows are batched too.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -44,10 +45,16 @@ __all__ = ["BLOCK", "Homogeneous", "HomogeneousPath", "effective_blocks", "homog
 #: the last block is discarded.
 BLOCK = 64
 
-#: Five band angles (rad) at which the coefficients (3.5) are evaluated for a
-#: scan: each is a trigonometric polynomial of degree 2 in θb (s = (−sin θb,
-#: cos θb) enters at most twice), fixed by its values at five angles.
-_SAMPLES = 2.0 * np.pi * np.arange(5) / 5.0
+#: Degree of the numerators a_k det P (k = 2, 1, 0) of the characteristic
+#: polynomial of (3.5) as trigonometric polynomials in the band angle θb: s =
+#: (−sin θb, cos θb) enters P, A_α31, A_3η1 and A331 twice, A_α32, A_3η2 and
+#: A332 once, so det P has degree 4, adj P degree 2, and a2 det P = A331 det P −
+#: A_3η1·adj(P) A_α31 degree 6 (a1 det P 5, a0 det P 4).
+_DEGREE = 6
+
+#: 2 _DEGREE + 1 band angles (rad) that fix them (turned off the axes, where
+#: symmetric states have their extremes).
+_SAMPLES = 0.1234 + 2.0 * np.pi * np.arange(2 * _DEGREE + 1) / (2 * _DEGREE + 1)
 
 #: Grid values of a scan within this many times their terms of the least are
 #: evaluated again directly (:func:`_scan`).
@@ -73,47 +80,42 @@ def effective_blocks(state, dnu_deps, include: bool):
 
 def _indicator(coef):
     """The localisation indicator disc/a2² (1/m²) of the coefficients (3.5), +inf where
-    it is not finite, and the size of its terms (a1² + 4|a2 a0|)/a2²."""
+    it is not finite."""
     ch = _band.characteristic(coef)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore"):
         ind = ch.disc / ch.a2**2
-        terms = (ch.a1**2 + 4 * np.abs(ch.a2 * ch.a0)) / ch.a2**2
-    return np.where(np.isfinite(ind), ind, np.inf), terms
+    return np.where(np.isfinite(ind), ind, np.inf)
 
 
 def _trig_basis(theta):
-    """1, cos θ, sin θ, cos 2θ, sin 2θ at the angles ``theta`` (rad), shape (..., 5)."""
-    return np.stack([np.ones_like(theta), np.cos(theta), np.sin(theta), np.cos(2 * theta),
-                     np.sin(2 * theta)], -1)
+    """1, cos kθ, sin kθ (k = 1 … :data:`_DEGREE`) at the angles ``theta`` (rad),
+    shape (..., 2 _DEGREE + 1)."""
+    k = np.arange(1, _DEGREE + 1)
+    kt = np.asarray(theta, dtype=float)[..., None] * k
+    return np.concatenate([np.ones(kt.shape[:-1] + (1,)), np.cos(kt), np.sin(kt)], -1)
 
 
 def synthesis(theta):
-    """W (m, 5): the values at the angles ``theta`` (rad, m of them) of the
-    trigonometric polynomial of degree 2 whose values at :data:`_SAMPLES` are
-    given: ``f(theta) = W @ f(_SAMPLES)`` for every such f."""
-    return _trig_basis(np.asarray(theta, dtype=float)) @ np.linalg.inv(_trig_basis(_SAMPLES))
+    """W (m, 2 _DEGREE + 1): the values at the angles ``theta`` (rad, m of them)
+    of the trigonometric polynomial of degree :data:`_DEGREE` whose values at
+    :data:`_SAMPLES` are given: ``f(theta) = W @ f(_SAMPLES)`` for every such f."""
+    return _trig_basis(theta) @ np.linalg.inv(_trig_basis(_SAMPLES))
 
 
-def grid_coefficients(L, K, G, H, sigma, W) -> _band.BandCoefficients:
-    """The coefficients (3.5) of a stack of n states (leading axis of the blocks
-    and σ) at the m band angles of ``W`` (:func:`synthesis`), shape (n, m, ...):
-    :func:`continuum._band.a_coefficients` at the five sample angles, then
-    ``W`` (exact up to rounding, see :data:`_SAMPLES`).  Each component is
-    stored contiguously over (n, m) (the elementwise reduction of
-    :func:`continuum._band.characteristic` runs over such arrays)."""
-    at = _band.a_coefficients(L[:, None], K[:, None], G[:, None], H[:, None], sigma[:, None],
-                              _SAMPLES)
-    parts = {f.name: getattr(at, f.name) for f in dataclasses.fields(at)}
-    n = len(L)
-    samples = np.concatenate([np.moveaxis(v.reshape(n, 5, -1), -1, 0) for v in parts.values()])
-    grid = (samples.reshape(-1, 5) @ W.T).reshape(len(samples), n, len(W))   # (component, n, m)
-    out, k = {}, 0
-    for name, v in parts.items():
-        tail = v.shape[2:]
-        comp = grid[k:k + math.prod(tail)].reshape(tail + (n, len(W)))
-        out[name] = np.moveaxis(comp, tuple(range(len(tail))), tuple(range(-len(tail), 0)))
-        k += math.prod(tail)
-    return _band.BandCoefficients(**out)
+def _screen(L, K, G, H, sigma, W):
+    """disc/a2² (1/m²) of (3.5) on the band angles of ``W`` (:func:`synthesis`) for a
+    stack of n states, and the size of its terms (a1² + 4|a2 a0|)/a2², shape (n, m):
+    from the numerators a_k det P of the characteristic at :data:`_SAMPLES`,
+    synthesised (exact up to rounding), disc/a2² = (N1² − 4 N2 N0)/N2² with
+    N_k = a_k det P."""
+    ch = _band.characteristic(_band.a_coefficients(L[:, None], K[:, None], G[:, None],
+                                                   H[:, None], sigma[:, None], _SAMPLES))
+    num = np.stack([ch.a2 * ch.detP, ch.a1 * ch.detP, ch.a0 * ch.detP])    # (3, n, samples)
+    n2, n1, n0 = (num.reshape(-1, _SAMPLES.size) @ W.T).reshape(3, len(L), len(W))
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        ind = (n1 * n1 - 4 * n2 * n0) / (n2 * n2)
+        terms = (n1 * n1 + 4 * np.abs(n2 * n0)) / (n2 * n2)
+    return np.where(np.isfinite(ind), ind, np.inf), terms
 
 
 def _scan(L, K, G, H, sigma, theta, W):
@@ -121,16 +123,16 @@ def _scan(L, K, G, H, sigma, theta, W):
     evenly spaced; ``W`` its :func:`synthesis`), refined by a parabola through the
     least grid value and its neighbours, for a stack of n states.
 
-    The grid values come from :func:`grid_coefficients`; those within
-    :data:`_NEAR_LEAST` of the least (in units of their terms, see
-    :func:`_indicator`) and their neighbours are evaluated again directly
-    (:func:`continuum._band.a_coefficients` at those angles), and the least
-    (the first of equal ones), its neighbours and the parabola are taken from
-    these: the result is the direct evaluation's on the whole grid, as long as
-    the synthesis' rounding stays below _NEAR_LEAST there (it is ~1e-12).
-    Returns (indicator_min (n,), theta_min (n,), rad).
+    The grid is screened with :func:`_screen`; the grid values within
+    :data:`_NEAR_LEAST` of the least (in units of their terms) and their
+    neighbours are evaluated directly (:func:`continuum._band.a_coefficients`
+    at those angles), and the least (the first of equal ones), its neighbours
+    and the parabola are taken from these: the result is the direct
+    evaluation's on the whole grid, as long as the screening's rounding stays
+    below _NEAR_LEAST there (it is ~1e-11).  Returns (indicator_min (n,),
+    theta_min (n,), rad).
     """
-    ind, terms = _indicator(grid_coefficients(L, K, G, H, sigma, W))
+    ind, terms = _screen(L, K, G, H, sigma, W)
     rows = np.arange(len(ind))
     j = np.argmin(ind, -1)
     with np.errstate(invalid="ignore"):
@@ -138,7 +140,7 @@ def _scan(L, K, G, H, sigma, theta, W):
     s_idx, a_idx = np.nonzero(near | np.roll(near, 1, -1) | np.roll(near, -1, -1))
     direct = np.full(ind.shape, np.inf)
     direct[s_idx, a_idx] = _indicator(_band.a_coefficients(
-        L[s_idx], K[s_idx], G[s_idx], H[s_idx], sigma[s_idx], theta[a_idx]))[0]
+        L[s_idx], K[s_idx], G[s_idx], H[s_idx], sigma[s_idx], theta[a_idx]))
     n = theta.size
     h = theta[1] - theta[0]
     j = np.argmin(np.where(near, direct, np.inf), -1)
@@ -148,14 +150,14 @@ def _scan(L, K, G, H, sigma, theta, W):
         shift = np.where(np.isfinite(den) & (den > 0),
                          np.clip(-0.5 * h * (fp - fm) / den, -h, h), 0.0)
     th = theta[j] + shift
-    ind1 = _indicator(_band.a_coefficients(L, K, G, H, sigma, th))[0]
+    ind1 = _indicator(_band.a_coefficients(L, K, G, H, sigma, th))
     keep = np.isfinite(ind1) & (ind1 <= f0)
     return np.where(keep, ind1, f0), np.where(keep, th, theta[j])
 
 
 def _at_angle(L, K, G, H, sigma, theta_b):
     """The indicator disc/a2² (1/m²) of a stack of states at the band angle θb (rad)."""
-    return _indicator(_band.a_coefficients(L, K, G, H, sigma, theta_b))[0]
+    return _indicator(_band.a_coefficients(L, K, G, H, sigma, theta_b))
 
 
 def _gradient(e11, e22):

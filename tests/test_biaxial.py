@@ -483,37 +483,47 @@ def test_blocked_homogeneous_stage_is_the_sequential_chain():
     assert hom.mat.n_tangent < seq.mat.n_tangent / 4
 
 
-def test_synthesis_is_exact_for_trigonometric_polynomials_of_degree_two():
-    """W of continuum._homogeneous.synthesis carries the values at five angles of
-    c0 + a1 cos θ + b1 sin θ + a2 cos 2θ + b2 sin 2θ to any angle; so the
-    coefficients (3.5), quadratic in s = (−sin θ, cos θ), are those of
-    a_coefficients on the grid."""
-    from continuum._homogeneous import _SAMPLES, effective_blocks, grid_coefficients, synthesis
+def test_screen_is_exact_for_the_numerators_of_the_characteristic(paper_run):
+    """W of continuum._homogeneous.synthesis carries the values at the 13 sample
+    angles of a trigonometric polynomial of degree 6 to any angle; the numerators
+    a_k det P of the characteristic are such polynomials in θb, so the screened
+    indicator is disc/a2² on the grid to rounding: checked at every 10th state of
+    the paper run against a_coefficients on the grid, where the scan uses it,
+    within 1e-6 of the least (in units of the terms (a1² + 4|a2 a0|)/a2²), to
+    1e-10 of the terms (the rounding there is < 1e-12).  (Away from the least it
+    is of no use; there the direct evaluation, which divides by det P, loses
+    up to 5e-8 of the terms where P is nearly singular.)"""
+    from continuum._homogeneous import _DEGREE, _SAMPLES, _screen, effective_blocks, synthesis
 
     rng = np.random.default_rng(4)
     theta = np.radians(np.arange(0.05, 180.0, 0.1))
-    c = rng.normal(size=(3, 5))
+    c = rng.normal(size=(3, 2 * _DEGREE + 1))
+    k = np.arange(1, _DEGREE + 1)
 
     def f(t):
-        return (c[:, :1] + c[:, 1:2] * np.cos(t) + c[:, 2:3] * np.sin(t)
-                + c[:, 3:4] * np.cos(2 * t) + c[:, 4:5] * np.sin(2 * t))
+        kt = t[:, None] * k
+        return c[:, :1] + (np.cos(kt) @ c[:, 1:_DEGREE + 1].T + np.sin(kt) @ c[:, _DEGREE + 1:].T).T
 
     np.testing.assert_allclose(f(_SAMPLES) @ synthesis(theta).T, f(theta), rtol=0,
-                               atol=1e-14 * np.abs(c).sum())
-    p, _ = paper_scenario()
-    eps, kappa = np.diag([0.05, -0.1]) + 0.01 * rng.normal(size=(6, 2, 2)), rng.normal(size=(6, 2))
-    t = continuum.tangent(p, eps, kappa)
-    blocks = effective_blocks(t, void_ratio_gradient(p.nu0, eps), True) + (t.sigma,)
-    got = grid_coefficients(*blocks, synthesis(theta))
-    want = _band.a_coefficients(*(b[:, None] for b in blocks), theta)
-    for name in ("P", "A32", "A31", "r1", "r2", "A331", "A332", "A333"):
-        g, w = getattr(got, name), np.broadcast_to(getattr(want, name), getattr(got, name).shape)
-        scale = np.abs(w).max(axis=tuple(range(1, w.ndim)), keepdims=True)   # per state
-        assert (np.abs(g - w) / scale).max() < 1e-13, name
+                               atol=1e-13 * np.abs(c).sum())
+    p, r = paper_run
+    h = r.history.iloc[1::10]
+    n = len(h)
+    H = np.zeros((n, 2, 2))
+    H[:, 0, 0], H[:, 1, 1] = h.eps11, h.eps22
+    t = continuum.tangent(p, H, np.zeros((n, 2)), h.nu.to_numpy())
+    blocks = effective_blocks(t, void_ratio_gradient(p.nu0, H), True) + (t.sigma,)
+    screened, terms = _screen(*blocks, synthesis(theta))
+    ch = _band.characteristic(_band.a_coefficients(*(b[:, None] for b in blocks), theta))
+    direct = ch.disc / ch.a2**2
+    least = direct.min(-1, keepdims=True)
+    near = direct <= least + 1e-6 * terms[np.arange(n), direct.argmin(-1)][:, None]
+    assert near.sum() >= n
+    assert (np.abs(screened - direct)[near] / terms[near]).max() < 1e-10
 
 
 def test_scan_is_the_direct_grid_search(paper_run):
-    """_scan (grid synthesised, the least re-evaluated directly) returns what the
+    """_scan (the grid screened, the least re-evaluated directly) returns what the
     search on the directly evaluated grid does: the least of disc/a2² over the
     1800 angles (the first of equal ones), the parabola through it and its
     neighbours, kept if it is lower — written out here — at every 20th state of
