@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -257,46 +258,55 @@ def _predict(tail, n):
     return e1 + t * (e1 - e2) + 0.5 * t * (t + 1) * (e1 - 2 * e2 + e3)
 
 
-def _solve_block(hom, first, e22, tail):
+class _Block(NamedTuple):
+    """Increments first … first + n − 1 of the homogeneous stage, solved
+    (:func:`_solve_block`): the first ``final`` are the chain's."""
+
+    e11: np.ndarray       # (n,)
+    nu: np.ndarray        # (n,) void ratio
+    state: object         # the material's states there (a stack of n)
+    dnu: np.ndarray       # (n, 2, 2) ∂ν/∂H
+    steps: np.ndarray     # (n,) Newton steps
+    final: int
+    refused: float | None  # the start of increment first + final if the material
+    #                        refuses an iterate of it or its Newton does not converge
+
+
+def _solve_block(hom, first, e22, tail) -> _Block:
     """ε11 of increments first … first + n − 1 (at ``e22``, (n,)) as the increment-by-
     increment chain gives them: Newton on each from :func:`_guesses` of the ε11
     before it (``tail``: the last three before ``first``).
 
-    Sweeps: all increments not yet final are solved at once from the starts
-    built on the previous sweep's ε11 (:func:`_predict` at first).  A result
-    depends on its start alone, after a Newton step only at second order
-    (ε11 − root ∝ (start − root)²) and through the rounding of σ11, which
-    fixes the root only to ~ε|σ11|/(dσ11/dε11); so an increment is final once
-    its start agrees with the one built on this sweep's results for the
-    increments before it, to :data:`_START_ROUNDINGS` such roundings if
-    Newton stepped, exactly if it kept its start.  The first increment not
-    final always is, so every sweep fixes at least one.  Returns (e11 (m,),
-    steps (m,), start): the first m increments and their Newton steps, and
-    the start of increment first + m if the material refuses an iterate of
-    it or its Newton does not converge (None if m = n).
+    Sweeps: every increment is solved at once from the starts built on the
+    previous sweep's ε11 (:func:`_predict` at first).  A result depends on its
+    start alone, after a Newton step only at second order (ε11 − root ∝
+    (start − root)²) and through the rounding of σ11, which fixes the root
+    only to ~ε|σ11|/(dσ11/dε11); so an increment is final once its start
+    agrees with the one built on this sweep's results for the increments
+    before it, to :data:`_START_ROUNDINGS` such roundings if Newton stepped,
+    exactly if it kept its start.  The first increment not final always is,
+    so every sweep fixes at least one; the final ones are solved again from
+    the same starts, so the last sweep's states are those of every increment.
     """
     n = e22.size
     v = _predict(tail, n)
-    steps = np.zeros(n, int)
     done = 0
     rounding = _START_ROUNDINGS * np.finfo(float).eps * abs(hom.sigma11_0)
-    while done < n:
-        g = _guesses(tail, v, first)[done:]
-        e11, _, st, dnu, st_steps, ok, _ = hom.newton(e22[done:], g, hom.mat.admissible)
-        v = v.copy()
-        v[done:] = np.where(ok, e11, v[done:])
-        start = _guesses(tail, v, first)[done:]
+    while True:
+        g = _guesses(tail, v, first)
+        e11, nu, st, dnu, steps, ok, _ = hom.newton(e22, g, hom.mat.admissible)
+        v = np.where(ok, e11, v)
+        start = _guesses(tail, v, first)
         with np.errstate(divide="ignore", invalid="ignore"):
             near = np.abs(start - g) * np.abs(_dsigma11(st, dnu)) <= rounding
-        final = np.where(st_steps > 0, near, start == g)
-        final[0] = True      # its start is built on final values alone
-        m = int(np.argmin(final)) if not final.all() else final.size
-        steps[done:done + m] = st_steps[:m]
-        if not ok[:m].all():
-            bad = int(np.argmin(ok[:m]))
-            return v[:done + bad], steps[:done + bad], float(g[bad])
-        done += m
-    return v, steps, None
+        final = np.where(steps > 0, near, start == g)
+        final[:done + 1] = True     # their starts are built on final values alone
+        done = int(np.argmin(final)) if not final.all() else n
+        if not ok[:done].all():
+            bad = int(np.argmin(ok[:done]))
+            return _Block(v, nu, st, dnu, steps, bad, float(g[bad]))
+        if done == n:
+            return _Block(v, nu, st, dnu, steps, n, None)
 
 
 @dataclass
@@ -350,18 +360,15 @@ def homogeneous_path(mat, hom: Homogeneous, s, theta, user_th, progress=None) ->
         e22 = e22[:int(np.argmax(e22 < s.eps22_limit))] if (e22 < s.eps22_limit).any() else e22
         if e22.size == 0:
             break
-        e11, steps, refused = _solve_block(hom, first, e22, np.array(known[-3:]))
-        m = e11.size
+        b = _solve_block(hom, first, e22, np.array(known[-3:]))
+        m = b.final
         if m:
-            H = _gradient(e11, e22[:m])
-            nu = void_ratio(hom.nu0, H, s.nu_form)
-            st = mat.evaluate(H, np.zeros((m, 2)), nu)
             ts = time.perf_counter()
-            L, K, G, Hh = effective_blocks(st, void_ratio_gradient(hom.nu0, H, s.nu_form),
-                                           s.nu_in_tangent)
-            ind, thm = _scan(L, K, G, Hh, st.sigma, theta, W)
+            L, K, G, Hh = (x[:m] for x in effective_blocks(b.state, b.dnu, s.nu_in_tangent))
+            sigma = b.state.sigma[:m]
+            ind, thm = _scan(L, K, G, Hh, sigma, theta, W)
             ind_u = (np.full(m, np.nan) if user_th is None
-                     else _at_angle(L, K, G, Hh, st.sigma, user_th))
+                     else _at_angle(L, K, G, Hh, sigma, user_th))
             t_scan += time.perf_counter() - ts
             before = np.concatenate([[e22_prev], e22[:m - 1]])
             cross = np.flatnonzero(ind < 0)
@@ -372,23 +379,23 @@ def homogeneous_path(mat, hom: Homogeneous, s, theta, user_th, progress=None) ->
             if stop.size:
                 onset = (float(before[stop[0]]), float(e22[stop[0]]))
                 bif = onset if bif is None else bif    # the band angle lies between grid angles
-            hom.newton_iterations += int(steps[:keep].sum())
-            blocks.append(_history_columns(mat, e11, e22[:m], nu, st, ind, thm, ind_u, keep))
-            known.extend(e11[:keep].tolist())
+            hom.newton_iterations += int(b.steps[:keep].sum())
+            blocks.append(_history_columns(mat, b.e11, e22, b.nu, b.state, ind, thm, ind_u, keep))
+            known.extend(b.e11[:keep].tolist())
             if progress is not None:
                 for k in range(keep):
                     progress("homogeneous", first + k, total, eps22=float(e22[k]))
             e22_prev = float(e22[keep - 1])
             first += keep
-        if onset is None and refused is not None:
+        if onset is None and b.refused is not None:
             try:   # the increment alone: the material's own error, as in the chain
-                hom.solve(float(e22[m]), refused)
+                hom.solve(float(e22[m]), b.refused)
             except ValueError as exc:   # ν left the range of the coordination law
                 stop_reason = f"void ratio out of range at eps22 = {e22[m]:.4g}: {exc}"
                 break
             raise RuntimeError(f"{type(mat).__name__}.admissible refused eps22 = {e22[m]:.6g}, "
                                "which evaluate accepts")
-    history = pd.concat([pd.DataFrame(b) for b in blocks], ignore_index=True)
+    history = pd.concat([pd.DataFrame(rows) for rows in blocks], ignore_index=True)
     if progress is not None:
         progress("homogeneous", len(history) - 1, len(history) - 1,
                  eps22=float(history["eps22"].iloc[-1]))
