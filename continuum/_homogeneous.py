@@ -190,10 +190,11 @@ class Homogeneous:
         |σ11 − σ11(0)| ≤ newton_rtol |σ11(0)|, else ε11 −= residual/(∂σ11/∂ε11
         + ∂σ11/∂ν ∂ν/∂ε11), at most 60 evaluations.  ``admissible(eps, nu)``
         (bool (n,)): where the material accepts the states; an iterate outside
-        it stops its state (not converged); None: the material's own error
-        is raised.  Returns (e11, nu, state, dnu, steps, ok, residual): the
-        last iterates, the material's state there (the states not converged
-        evaluated at ε = 0, ν0), Newton steps per state, which converged.
+        it stops its state, not converged (and the material is given ε = 0, ν0
+        in its place); None: the material's own error is raised.  Returns
+        (e11, nu, state, dnu, steps, ok, residual): the last iterates, the
+        material's states and ∂ν/∂H there, the Newton steps, which converged,
+        and the last residuals σ11 − σ11(0) (N/m).
         """
         s = self.s
         e22 = np.asarray(e22, dtype=float)
