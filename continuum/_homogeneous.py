@@ -224,16 +224,18 @@ class Homogeneous:
         return e11, nu, st, dnu, steps, done, res
 
     def solve(self, e22, guess):
-        """ε11 at one ε22 from ``guess``: (e11, nu, state, dnu), the state and
-        ∂ν/∂H with a leading axis of one.  The material's ValueError (ν out of
-        the range of the coordination law) passes through; RuntimeError if
-        Newton does not converge."""
-        e11, nu, st, dnu, steps, ok, res = self.newton(np.full(1, e22), np.full(1, guess))
-        self.newton_iterations += int(steps[0])
-        if not ok[0]:
-            raise RuntimeError(f"mixed control did not converge at eps22 = {e22:.6g} "
-                               f"(residual {res[0]:.3g} N/m)")
-        return float(e11[0]), float(nu[0]), st, dnu
+        """ε11 at each ε22 (n,) from ``guess`` (n,): (e11, nu, state, dnu), the
+        states a stack of n.  The material's ValueError (ν out of the range of
+        the coordination law) passes through; RuntimeError if Newton does not
+        converge."""
+        e22 = np.asarray(e22, dtype=float)
+        e11, nu, st, dnu, steps, ok, res = self.newton(e22, guess)
+        self.newton_iterations += int(steps.sum())
+        if not ok.all():
+            k = int(np.argmin(ok))
+            raise RuntimeError(f"mixed control did not converge at eps22 = {e22[k]:.6g} "
+                               f"(residual {res[k]:.3g} N/m)")
+        return e11, nu, st, dnu
 
 
 def _guesses(tail, values, first):
@@ -390,7 +392,7 @@ def homogeneous_path(mat, hom: Homogeneous, s, theta, user_th, progress=None) ->
             first += keep
         if onset is None and b.refused is not None:
             try:   # the increment alone: the material's own error, as in the chain
-                hom.solve(float(e22[m]), b.refused)
+                hom.solve(e22[m:m + 1], np.full(1, b.refused))
             except ValueError as exc:   # ν left the range of the coordination law
                 stop_reason = f"void ratio out of range at eps22 = {e22[m]:.4g}: {exc}"
                 break
@@ -426,14 +428,19 @@ def locate_bifurcation(hom: Homogeneous, path: HomogeneousPath, theta, user_th, 
     bif, onset = path.bifurcation_bracket, path.onset_bracket
     bifurcation = {"found": bif is not None, "sigma11_0": hom.sigma11_0,
                    "homogeneous_stop": "bifurcation" if onset is not None else path.stop_reason}
-    crit = None
+    jobs = {}        # name: (bracket, band angle or None for the critical angle)
     if bif is not None:
-        crit = _refine(hom, path.history, bif, theta, None, s)
+        jobs["critical"] = (bif, None)
+    if onset is not None and user_th is not None:
+        jobs["onset"] = (onset, user_th)
+    refined = (dict(zip(jobs, _refine(hom, path.history, list(jobs.values()), theta, s)))
+               if jobs else {})
+    crit = refined.get("critical")
+    if crit is not None:
         bifurcation.update({k: v for k, v in crit.items() if k != "_state"})
     onset_info = None
     if onset is not None:
-        onset_info = crit if (user_th is None) else _refine(hom, path.history, onset, theta,
-                                                            user_th, s)
+        onset_info = crit if user_th is None else refined["onset"]
         bifurcation["band_angle_deg"] = (bifurcation.get("theta_deg") if user_th is None
                                          else s.band_angle_deg)
         bifurcation["onset_eps22"] = onset_info["eps22"]
@@ -459,38 +466,55 @@ def _history_columns(mat, e11, e22, nu, st, ind, thm, ind_u, keep=None) -> dict:
     return {k: v[:keep] for k, v in cols.items()}
 
 
-def _refine(hom, history, bracket, theta, user_th, s):
-    """Bisection in ε22 on the indicator (critical angle, or at user_th)."""
-    lo, hi = bracket  # indicator(lo) >= 0, indicator(hi) < 0
+def _refine(hom, history, jobs, theta, s):
+    """Bisection in ε22 on the indicator, for each (bracket, band angle) of ``jobs``:
+    at the critical angle (scan of ``theta``) where the angle is None, else at
+    that band angle (rad).  The bisections are independent and run side by side,
+    one Newton on all of them per step (each one's iterates its own)."""
     h = history.set_index("eps22")
-    e11_lo = float(h.loc[lo, "eps11"]) if lo in h.index else 0.0
-    e11_hi = float(h.loc[hi, "eps11"])
-    W = synthesis(theta) if user_th is None else None
+    lo = np.array([b[0] for b, _ in jobs])   # indicator(lo) >= 0, indicator(hi) < 0
+    hi = np.array([b[1] for b, _ in jobs])
+    e11_lo = np.array([float(h.loc[x, "eps11"]) if x in h.index else 0.0 for x in lo])
+    e11_hi = np.array([float(h.loc[x, "eps11"]) for x in hi])
+    angle = np.array([np.nan if a is None else a for _, a in jobs])
+    scanned = np.isnan(angle)
+    W = synthesis(theta) if scanned.any() else None
 
-    def evaluate(e22, guess):
+    def evaluate(e22, guess, which):
+        """(e11, nu, σ, band angle, indicator) of the jobs ``which`` (bool) at ε22."""
         e11, nu, st, dnu = hom.solve(e22, guess)
         L, K, G, H = effective_blocks(st, dnu, s.nu_in_tangent)
-        if user_th is None:
-            ind, th = (float(x[0]) for x in _scan(L, K, G, H, st.sigma, theta, W))
-        else:
-            ind, th = float(_at_angle(L, K, G, H, st.sigma, user_th)[0]), user_th
-        return (e22, e11, nu, st, th, ind)
+        ind, th = np.empty(e22.size), angle[which].copy()
+        scan, fixed = scanned[which], ~scanned[which]
+        if scan.any():
+            ind[scan], th[scan] = _scan(L[scan], K[scan], G[scan], H[scan], st.sigma[scan],
+                                        theta, W)
+        if fixed.any():
+            ind[fixed] = _at_angle(L[fixed], K[fixed], G[fixed], H[fixed], st.sigma[fixed],
+                                   th[fixed])
+        return [(float(e22[k]), float(e11[k]), float(nu[k]), st.sigma[k], float(th[k]),
+                 float(ind[k])) for k in range(e22.size)]
 
-    best = None
+    best = [None] * len(jobs)
+    every = np.ones(len(jobs), bool)
     for _ in range(s.bisection_steps):
         mid = 0.5 * (lo + hi)
-        state = evaluate(mid, e11_lo + (e11_hi - e11_lo) * (mid - lo) / (hi - lo))
-        if state[-1] < 0:
-            hi, e11_hi, best = mid, state[1], state
-        else:
-            lo, e11_lo = mid, state[1]
-    if best is None:  # keep the bracket's upper end
-        best = evaluate(hi, e11_hi)
-    e22, e11, nu, st, th, ind = best
-    sig = st.sigma[0]
-    return {"eps11": float(e11), "eps22": float(e22), "nu": float(nu),
-            "delta_nu": float(nu - hom.nu0), "theta_deg": float(math.degrees(th)),
-            "conjugate_theta_deg": float(180.0 - math.degrees(th)),
-            "indicator": float(ind), "sigma11": float(sig[0, 0]), "sigma22": float(sig[1, 1]),
-            "sigma22_over_sigma11": float(sig[1, 1] / sig[0, 0]),
-            "_state": (np.diag([e11, e22]), nu)}
+        states = evaluate(mid, e11_lo + (e11_hi - e11_lo) * (mid - lo) / (hi - lo), every)
+        e11 = np.array([x[1] for x in states])
+        below = np.array([x[-1] < 0 for x in states])
+        best = [x if b else old for x, b, old in zip(states, below, best)]
+        hi, e11_hi = np.where(below, mid, hi), np.where(below, e11, e11_hi)
+        lo, e11_lo = np.where(below, lo, mid), np.where(below, e11_lo, e11)
+    missing = np.array([b is None for b in best])
+    if missing.any():  # keep the bracket's upper end
+        upper = iter(evaluate(hi[missing], e11_hi[missing], missing))
+        best = [next(upper) if b is None else b for b in best]
+    out = []
+    for e22, e11, nu, sig, th, ind in best:
+        out.append({"eps11": e11, "eps22": e22, "nu": nu, "delta_nu": float(nu - hom.nu0),
+                    "theta_deg": float(math.degrees(th)),
+                    "conjugate_theta_deg": float(180.0 - math.degrees(th)),
+                    "indicator": ind, "sigma11": float(sig[0, 0]), "sigma22": float(sig[1, 1]),
+                    "sigma22_over_sigma11": float(sig[1, 1] / sig[0, 0]),
+                    "_state": (np.diag([e11, e22]), nu)})
+    return out
