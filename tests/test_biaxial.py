@@ -469,7 +469,7 @@ def test_blocked_homogeneous_stage_is_the_sequential_chain():
         guess = (3 * e11[-1] - 3 * e11[-2] + e11[-3] if i >= 3
                  else 2 * e11[-1] - e11[-2] if i == 2 else e11[-1])
         try:
-            e11.append(seq.solve(i * s.d_eps22, guess)[0])
+            e11.append(float(seq.solve(np.full(1, i * s.d_eps22), np.full(1, guess))[0][0]))
         except ValueError as exc:
             stop = f"void ratio out of range at eps22 = {i * s.d_eps22:.4g}: {exc}"
             break
