@@ -130,8 +130,8 @@ def _scan(L, K, G, H, sigma, theta, W):
     at those angles), and the least (the first of equal ones), its neighbours
     and the parabola are taken from these: the result is the direct
     evaluation's on the whole grid, as long as the screening's rounding stays
-    below _NEAR_LEAST there (it is ~1e-11).  Returns (indicator_min (n,),
-    theta_min (n,), rad).
+    below _NEAR_LEAST there (< 1e-12 of the terms along the paper's and the
+    corrected model's paths).  Returns (indicator_min (n,), theta_min (n,), rad).
     """
     ind, terms = _screen(L, K, G, H, sigma, W)
     rows = np.arange(len(ind))
