@@ -18,12 +18,18 @@ Newton iteration of one increment, one scan per increment), whose times on
 this machine are :data:`SEQUENTIAL_S`.  Target (issue 4): < 20 s on a 2-core
 machine.
 
-The sequential driver, measured with this script's runs before the change
-(2 cores shared with other jobs, load average 2–7; best of 3):
+The sequential driver (the code of ee8565f) on this machine (2 cores shared
+with other jobs), best of 3 runs of each model:
 
-* paper run: 4.81 s wall (homogeneous 2.78 s, angle scan 1.79 s, refine
-  0.10 s, band 0.13 s, stages 0.02 s), 2310 tangent calls of one state;
-* corrected run: 2.1 s wall, 1175 tangent calls of one state.
+* paper run, load average < 1 (this script before the change): 4.81 s wall (homogeneous 2.78 s, angle scan
+  1.79 s, refine 0.10 s, band 0.13 s, stages 0.02 s), 2310 tangent calls of
+  one state each, 1126 Newton iterations;
+* both runs interleaved with this driver, seven rounds at load average 3–5:
+  paper 5.73–11.4 s against 1.45–3.01 s (2.4–4.7x per round), corrected
+  3.78–5.36 s against 0.56–1.36 s (3.1–9.0x per round; 1175 tangent calls of
+  one state against 84 calls, 5187 states).  :data:`SEQUENTIAL_S` holds the
+  least times of this series; the ratio printed is against them, so it is
+  only as good as the load is alike.
 """
 
 from __future__ import annotations
@@ -36,8 +42,9 @@ import continuum
 
 ROOT = Path(__file__).resolve().parents[1]
 
-#: Wall time (s) of the sequential driver of commit ee8565f on this machine (docstring).
-SEQUENTIAL_S = {"paper": 4.81, "corrected": 2.1}
+#: Wall time (s) of the sequential driver of commit ee8565f on this machine, the least of
+#: the interleaved series of the docstring (load average 3–5).
+SEQUENTIAL_S = {"paper": 5.73, "corrected": 3.78}
 
 
 def models():
