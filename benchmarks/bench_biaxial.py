@@ -21,9 +21,9 @@ machine.
 The sequential driver (the code of ee8565f) on this machine (2 cores shared
 with other jobs), best of 3 runs of each model:
 
-* paper run, load average < 1 (this script before the change): 4.81 s wall (homogeneous 2.78 s, angle scan
-  1.79 s, refine 0.10 s, band 0.13 s, stages 0.02 s), 2310 tangent calls of
-  one state each, 1126 Newton iterations;
+* paper run, load average < 1 (this script before the change): 4.81 s wall
+  (homogeneous 2.78 s, angle scan 1.79 s, refine 0.10 s, band 0.13 s, stages
+  0.02 s), 2310 tangent calls of one state each, 1126 Newton iterations;
 * both runs interleaved with this driver, seven rounds at load average 3–5:
   paper 5.73–11.4 s against 1.45–3.01 s (2.4–4.7x per round), corrected
   3.78–5.36 s against 0.56–1.36 s (3.1–9.0x per round; 1175 tangent calls of

@@ -209,8 +209,8 @@ class Homogeneous:
                 nu = void_ratio(self.nu0, H, s.nu_form)
             if admissible is not None:
                 failed |= ~done & ~admissible(H, nu)
-            st = self.mat.evaluate(np.where(failed[:, None, None], 0.0, H), np.zeros(e11.shape + (2,)),
-                                   np.where(failed, self.nu0, nu))
+            st = self.mat.evaluate(np.where(failed[:, None, None], 0.0, H),
+                                   np.zeros(e11.shape + (2,)), np.where(failed, self.nu0, nu))
             res = st.sigma[:, 0, 0] - self.sigma11_0
             dnu = void_ratio_gradient(self.nu0, H, s.nu_form)
             done |= ~failed & (np.abs(res) <= tol)

@@ -557,5 +557,6 @@ def test_scan_is_the_direct_grid_search(paper_run):
                          if den > 0 else 0.0)
         f1 = float(indicator(bl, th))
         want_ind, want_th = (f1, th) if f1 <= f0 else (f0, theta[j])
-        assert ind_min[k] == pytest.approx(want_ind, rel=1e-14, abs=1e-14 * np.abs(grid[np.isfinite(grid)]).max())
+        scale = np.abs(grid[np.isfinite(grid)]).max()
+        assert ind_min[k] == pytest.approx(want_ind, rel=1e-14, abs=1e-14 * scale)
         assert th_min[k] == pytest.approx(want_th, rel=0, abs=1e-13)
