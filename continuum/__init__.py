@@ -31,10 +31,9 @@ from ._band import (BandCoefficients, Characteristic, a_coefficients, a_coeffici
                     geometric_matrix, isotropic_cosserat_tangent, symbol_matrix)
 from ._void_ratio import void_ratio, void_ratio_gradient
 from ._biaxial import BiaxialResult, BiaxialSettings, CoreMaterial, biaxial
-from ._scenario import (SCENARIO_DIR, SCENARIO_TABLES, biaxial_from_scenario, check_output_dir,
-                        check_table_types, load_model_scenario, model_scenario_from_dict,
-                        read_scenario_tables, scenario_path, shipped_scenarios,
-                        MATERIAL_KEYS, material_table, merge_material, located_error)
+from ._scenario import (MATERIAL_KEYS, MODEL_TABLES, SCENARIO_DIR, biaxial_from_scenario,
+                        check_output_dir, load_model_scenario, model_scenario_from_dict,
+                        read_scenario_tables, scenario_path, shipped_scenarios)
 from ._figures import (MODE_COLOURS, fig5_thickness, fig6_contact_modes, fig7_normal_force, fig8_void_ratio,
                        fig9_rotation, paper_figures)
 
@@ -51,7 +50,6 @@ __all__ = ["ModelParams", "paper_params", "coordination_number", "a_factor", "da
            "paper_figures", "fig5_thickness", "fig6_contact_modes", "fig7_normal_force",
            "fig8_void_ratio", "fig9_rotation", "load_model_scenario", "biaxial_from_scenario",
            "model_scenario_from_dict", "read_scenario_tables", "MODE_COLOURS",
-           "SCENARIO_DIR", "SCENARIO_TABLES", "scenario_path", "shipped_scenarios",
-           "check_table_types", "check_output_dir", "MATERIAL_KEYS", "material_table",
-           "merge_material", "located_error",
+           "SCENARIO_DIR", "MODEL_TABLES", "scenario_path", "shipped_scenarios",
+           "check_output_dir", "MATERIAL_KEYS",
            "coefficients", "mode_regions", "EPS"]

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass, is_dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 import pandas as pd
@@ -259,9 +259,8 @@ def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, progr
             "n_increments": int(len(history) - 1),
             "n_band_increments": int(len(band)),
             "n_angles": int(theta.size)}
-    pdict = asdict(params) if is_dataclass(params) else dict(getattr(params, "__dict__", {}))
     return BiaxialResult(history=history, bifurcation=bifurcation, band=band, profiles=profiles,
-                         stages=stages, params=pdict, settings=asdict(s), info=info)
+                         stages=stages, params=params, settings=asdict(s), info=info)
 
 
 def _band_summary(band, final) -> dict:

@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+
+from ._params import ModelParams
 
 __all__ = ["BiaxialResult", "FORMAT"]
 
@@ -56,7 +58,9 @@ class BiaxialResult:
         the state at which the band mode is lost, if that comes first).
         ``forces``: fn, ft (N), M, mode at θ from x1 over [0, 2π];
         ``regions``: mode intervals with angles from m and from x1 (deg).
-    params : dict of the model parameters; settings : dict; info : dict (timing, counters)
+    params : ModelParams, the model's parameters (``result.json`` stores
+        their fields; a field a file predates takes its default);
+    settings : dict; info : dict (timing, counters)
     """
 
     history: pd.DataFrame
@@ -64,7 +68,7 @@ class BiaxialResult:
     band: pd.DataFrame
     profiles: pd.DataFrame
     stages: dict
-    params: dict = field(default_factory=dict)
+    params: ModelParams
     settings: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
 
@@ -78,7 +82,7 @@ class BiaxialResult:
             getattr(self, name).to_csv(d / f"{name}.csv", index=False)
         for name, df in self.stages.items():
             df.to_csv(d / f"stage_{name}.csv", index=False)
-        meta = {"bifurcation": _jsonable(self.bifurcation), "params": _jsonable(self.params),
+        meta = {"bifurcation": _jsonable(self.bifurcation), "params": _jsonable(asdict(self.params)),
                 "settings": _jsonable(self.settings), "info": _jsonable(self.info),
                 "stages": sorted(self.stages), "format": FORMAT}
         (d / "result.json").write_text(json.dumps(meta, indent=2, allow_nan=False))
@@ -102,12 +106,13 @@ class BiaxialResult:
         try:
             tables = {n: _read_table(d / f"{n}.csv") for n in cls._TABLES}
             stages = {n: pd.read_csv(d / f"stage_{n}.csv") for n in meta["stages"]}
+            params = ModelParams(**meta["params"])
         except FileNotFoundError as err:
             raise FileNotFoundError(f"{d}: incomplete result directory: {err.filename} "
                                     "is missing") from None
-        except (ValueError, KeyError, pd.errors.ParserError) as err:
+        except (ValueError, KeyError, TypeError, pd.errors.ParserError) as err:
             raise ValueError(f"{d}: corrupted result file: {err}") from None
-        return cls(stages=stages, bifurcation=meta["bifurcation"], params=meta["params"],
+        return cls(stages=stages, bifurcation=meta["bifurcation"], params=params,
                    settings=meta["settings"], info=meta["info"], **tables)
 
 

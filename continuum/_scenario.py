@@ -8,8 +8,10 @@ R; ``mu``, ``kn``, ``kt``, ``k_ms``, ``k_gs`` its fields of the same name;
 ``density`` is the DEM's only); a value given in ``[material]`` and again in
 ``[model]`` is an error naming both.  ``[biaxial]`` holds the keyword
 options of :func:`continuum.biaxial` (BiaxialSettings fields;
-``band_angle_deg`` and ``max_band_shear`` included). The paired scenario
-format of the workbench (``[dem]``, ``[compare]``) extends this.
+``band_angle_deg`` and ``max_band_shear`` included). The model reads
+only these three tables; the paired scenario format of the workbench
+(``compare.workbench``) adds ``[dem]`` and ``[compare]``, which the model
+ignores (any other table is an error).
 
 The shipped scenarios live in :data:`SCENARIO_DIR` (``continuum/scenarios``,
 installed with the package; in the repository a link to the top-level
@@ -31,15 +33,15 @@ from ._biaxial import BiaxialResult, BiaxialSettings, biaxial
 from ._params import ModelParams
 
 __all__ = ["load_model_scenario", "model_scenario_from_dict", "read_scenario_tables",
-           "biaxial_from_scenario", "scenario_path", "shipped_scenarios", "check_table_types",
-           "check_output_dir", "material_table", "merge_material", "located_error", "SCENARIO_DIR",
-           "SCENARIO_TABLES", "MATERIAL_KEYS"]
+           "biaxial_from_scenario", "scenario_path", "shipped_scenarios", "check_output_dir",
+           "SCENARIO_DIR", "MODEL_TABLES", "MATERIAL_KEYS"]
 
 #: the scenarios shipped with the package
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
-#: the tables of a scenario file: the shared material, the model's two, and
-#: the DEM's and the comparison's of the paired format (read by ``compare``)
-SCENARIO_TABLES = ("material", "model", "biaxial", "dem", "compare")
+#: the tables of a scenario file the model reads: the shared material and its own two
+MODEL_TABLES = ("material", "model", "biaxial")
+#: the tables of the workbench's paired format, which the model does not read
+_PAIRED_TABLES = ("dem", "compare")
 #: the keys of ``[material]`` (all numbers, SI) and the ModelParams field
 #: each sets (None: not a model input; ``density``, kg/m², is the DEM's)
 MATERIAL_KEYS = {"radius": "R", "mu": "mu", "kn": "kn", "kt": "kt", "k_ms": "k_ms",
@@ -116,18 +118,15 @@ def _accepts(tp, value) -> bool:
     return isinstance(value, tp)
 
 
-def check_table_types(where: str, table: str, given: dict, cls, fields_of=None) -> None:
+def _check_table_types(where: str, table: str, given: dict, cls) -> None:
     """Check the values of a scenario table against the field types of the
     dataclass ``cls``; ValueError ``"<where>: [table] key = value: expected
-    <type>"`` for the first mismatch (unknown keys are checked elsewhere).
-    ``fields_of`` {key: field}: keys written under another name than the
-    field's."""
+    <type>"`` for the first mismatch (unknown keys are checked elsewhere)."""
     hints = typing.get_type_hints(cls)
     for key, value in given.items():
-        field = (fields_of or {}).get(key, key)
-        if field not in hints:
+        if key not in hints:
             continue
-        tp = hints[field]
+        tp = hints[key]
         options = [a for a in typing.get_args(tp) if a is not type(None)] or [tp]
         options = [typing.get_origin(a) or a for a in options]
         if not any(_accepts(a, value) for a in options):
@@ -135,10 +134,18 @@ def check_table_types(where: str, table: str, given: dict, cls, fields_of=None) 
             raise ValueError(f"{where}: [{table}] {key} = {value!r}: expected {allowed}")
 
 
-def material_table(cfg: dict, where: str = "scenario") -> dict:
-    """The ``[material]`` table of the parsed tables ``cfg`` ({} without
-    one), checked: only :data:`MATERIAL_KEYS`, every value a number
-    (ranges are checked by each side, naming the ``[material]`` key)."""
+def _model_table(cfg: dict, where: str) -> tuple[dict, dict]:
+    """The ``[model]`` table with the model's ``[material]`` values added
+    under its field names (:data:`MATERIAL_KEYS`), and {field: "[material]
+    key"} of those added.  ``[material]`` is checked (only
+    :data:`MATERIAL_KEYS`, every value a number; ranges are checked by each
+    side, naming the ``[material]`` key); a value given in ``[material]`` and
+    again in ``[model]`` (under the material key or the field's name) raises
+    ValueError naming the file, both tables and both keys.
+
+    >>> _model_table({"material": {"radius": 0.005}, "model": {"nu0": 0.2}}, "f.toml")
+    ({'nu0': 0.2, 'R': 0.005}, {'R': '[material] radius'})
+    """
     mat = cfg.get("material", {})
     if not isinstance(mat, dict):
         raise ValueError(f"{where}: material = {mat!r}: expected a [material] table")
@@ -146,72 +153,38 @@ def material_table(cfg: dict, where: str = "scenario") -> dict:
     if unknown:
         raise ValueError(f"{where}: unknown key(s) {unknown} in [material]; "
                          f"allowed: {list(MATERIAL_KEYS)}")
+    table, origin = dict(cfg["model"]), {}
     for key, value in mat.items():
         if not _accepts(float, value):
             raise ValueError(f"{where}: [material] {key} = {value!r}: expected a number")
-    return dict(mat)
-
-
-def merge_material(cfg: dict, side: str, names: dict, where: str = "scenario",
-                   also: dict | None = None) -> tuple[dict, dict]:
-    """The side table ``cfg[side]`` with the ``[material]`` values added
-    under the side's names, and {field: "[material] key"} of those added.
-
-    ``names`` {material key: the side's name, or None if the side does not
-    use it}; ``also`` {material key: more names it must not be given under
-    in the side table (the other side's)}.  A material value given in
-    ``[material]`` and again in the side table (under the material key, the
-    side's name or one of ``also``) raises ValueError naming the file, both
-    tables and both keys.
-
-    >>> merge_material({"material": {"radius": 0.005}, "model": {"nu0": 0.2}}, "model",
-    ...                {"radius": "R"})
-    ({'nu0': 0.2, 'R': 0.005}, {'R': '[material] radius'})
-    """
-    mat = material_table(cfg, where)
-    table = dict(cfg.get(side, {}))
-    origin = {}
-    for key, value in mat.items():
-        given = [n for n in dict.fromkeys([key, names.get(key), *(also or {}).get(key, ())])
-                 if n is not None and n in table]
+        given = [n for n in dict.fromkeys([key, MATERIAL_KEYS[key]]) if n is not None and n in table]
         if given:
-            n = given[0]
             raise ValueError(f"{where}: {key} is given twice, [material] {key} = {value!r} and "
-                             f"[{side}] {n} = {table[n]!r}; give it once: in [material] for "
-                             f"both sides, or in each side's table")
-        if names.get(key) is not None:
-            table[names[key]] = value
-            origin[names[key]] = f"[material] {key}"
+                             f"[model] {given[0]} = {table[given[0]]!r}; give it once: in "
+                             "[material] for both sides, or in each side's table")
+        if MATERIAL_KEYS[key] is not None:
+            table[MATERIAL_KEYS[key]] = value
+            origin[MATERIAL_KEYS[key]] = f"[material] {key}"
     return table, origin
-
-
-def located_error(where: str, err: Exception, origin: dict, whose: str,
-                  otherwise: str) -> ValueError:
-    """A field's error (``"<field> = ..."``) located where the value was
-    written: ``"<where>: <origin[field]> (the <whose> <field>): <err>"`` for
-    a field in ``origin`` (e.g. "[material] mu"), else ``"<where>:
-    <otherwise> <err>"``."""
-    field = str(err).split(" ", 1)[0]
-    if field in origin:
-        return ValueError(f"{where}: {origin[field]} (the {whose} {field}): {err}")
-    return ValueError(f"{where}: {otherwise} {err}")
 
 
 def model_scenario_from_dict(cfg: dict, where: str = "scenario") -> tuple[ModelParams, dict]:
     """:func:`load_model_scenario` of the parsed tables ``cfg``; errors start
     with ``where`` (the file name) and name the table.  ``[material]``
-    values enter ``[model]`` (:func:`merge_material`)."""
+    values enter ``[model]``; the paired format's ``[dem]`` and ``[compare]``
+    are not read (``compare.load_scenario`` reads them)."""
     if not cfg:
         raise ValueError(f"{where}: the scenario is empty (no tables); a model scenario needs "
                          "a [model] table")
-    unknown = sorted(set(cfg) - set(SCENARIO_TABLES))
+    allowed_tables = MODEL_TABLES + _PAIRED_TABLES
+    unknown = sorted(set(cfg) - set(allowed_tables))
     if unknown:
-        raise ValueError(f"{where}: unknown table(s) {unknown}; allowed: {list(SCENARIO_TABLES)}")
+        raise ValueError(f"{where}: unknown table(s) {unknown}; allowed: {list(allowed_tables)}")
     if "model" not in cfg or not isinstance(cfg["model"], dict):
         raise ValueError(f"{where}: no [model] table")
     if not isinstance(cfg.get("biaxial", {}), dict):
         raise ValueError(f"{where}: biaxial = {cfg['biaxial']!r}: expected a [biaxial] table")
-    model, origin = merge_material(cfg, "model", MATERIAL_KEYS, where)
+    model, origin = _model_table(cfg, where)
     opts = cfg.get("biaxial", {})
     for table, given, cls in (("model", cfg["model"], ModelParams),
                               ("biaxial", opts, BiaxialSettings)):
@@ -221,7 +194,7 @@ def model_scenario_from_dict(cfg: dict, where: str = "scenario") -> tuple[ModelP
             given_text = ", ".join(f"{k} = {given[k]!r}" for k in unknown)
             raise ValueError(f"{where}: unknown key(s) {unknown} in [{table}] ({given_text}); "
                              f"allowed: {sorted(allowed)}")
-        check_table_types(where, table, given, cls)
+        _check_table_types(where, table, given, cls)
     missing = sorted({f.name for f in fields(ModelParams) if f.default is MISSING} - set(model))
     if missing:
         shared = [f"{n} ([material] {k})" for k, n in MATERIAL_KEYS.items() if n in missing]
@@ -231,7 +204,9 @@ def model_scenario_from_dict(cfg: dict, where: str = "scenario") -> tuple[ModelP
     try:
         params = ModelParams(**model)
     except (ValueError, TypeError) as err:
-        raise located_error(where, err, origin, "model's", "[model]") from None
+        field = str(err).split(" ", 1)[0]   # the field's error starts "<field> = ..."
+        at = f"{origin[field]} (the model's {field}):" if field in origin else "[model]"
+        raise ValueError(f"{where}: {at} {err}") from None
     try:
         BiaxialSettings(**opts)
     except (ValueError, TypeError) as err:

@@ -455,8 +455,7 @@ def figure_directions(out_dir: str, names: list[str]) -> Path:
         axes[0, col].step(th[half], dd.density[half], where="mid", color="k", label="DEM")
         axes[1, col].step(th[half], slide[half], where="mid", color="k", label="DEM")
         for key, colour in (("calibrated", "r"), ("nu0_from_Z", "b")):
-            p = continuum.ModelParams(**models[key].params) if isinstance(models[key].params, dict) \
-                else models[key].params
+            p = models[key].params
             ms = _model_at(p, row)
             if ms is None:
                 continue

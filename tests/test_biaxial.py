@@ -3,6 +3,7 @@
 Tolerances on the paper's statements are justified in docs/paper-reproduction.md.
 """
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -171,6 +172,28 @@ def test_save_load_roundtrip(paper_run, tmp_path):
                                       check_dtype=False, rtol=1e-12)
     assert back.bifurcation["theta_deg"] == pytest.approx(r.bifurcation["theta_deg"], rel=1e-15)
     assert (tmp_path / "run" / "result.json").exists()
+    assert isinstance(back.params, continuum.ModelParams) and back.params == r.params
+
+
+def test_the_parameters_of_an_older_result_file_are_read_as_model_params(paper_run, tmp_path):
+    """result.json stores the ModelParams fields as a dict; a file written
+    before the optional fields (the closures' alpha_n, alpha_t, the
+    coordination law) existed loads with their defaults, and an unknown
+    field is a corrupted file."""
+    import json
+
+    p, r = paper_run
+    d = r.save(tmp_path / "run")
+    meta = json.loads((d / "result.json").read_text())
+    assert meta["params"] == dataclasses.asdict(p)
+    for old in ("alpha_n", "alpha_t", "coordination", "z_c", "z0", "phi_c", "beta"):
+        del meta["params"][old]
+    (d / "result.json").write_text(json.dumps(meta))
+    assert BiaxialResult.load(d).params == p
+    meta["params"]["radius"] = 0.005
+    (d / "result.json").write_text(json.dumps(meta))
+    with pytest.raises(ValueError, match=r"corrupted result file: .*'radius'"):
+        BiaxialResult.load(d)
 
 
 def test_load_checks_the_format_tag(paper_run, tmp_path):

@@ -72,8 +72,10 @@ def test_continuum_bad_model_scenario(tmp_path, capsys, no_compute, change, mess
 
 @pytest.mark.parametrize("change, message", BAD_SCENARIOS + [
     (("n_particles = 4000", 'n_particles = "many"'),
-     r"\[dem\] n_particles = 'many': expected an integer$"),
-    (("\nmu = 0.5", "\nmu = [0.5]"), r"\[dem\] mu = \[0\.5\]: expected a number$"),
+     r"\[dem\]: n_particles = 'many'; expected an integer$"),
+    (("\nmu = 0.5", "\nmu = [0.5]"),
+     r"\[dem\] mu \(the DEM's friction\): friction = \[0\.5\]; expected a finite number in "
+     r"\[0\.0, 10\.0\]$"),
     (("\nmu = 0.5", "\nmu = -0.5"),
      r"\[dem\] mu \(the DEM's friction\): friction = -0\.5; expected a value in \[0\.0, 10\.0\]$"),
     (("n_particles = 4000", "n_particles = 5"), r"\[dem\]: n_particles = 5; expected"),
@@ -82,8 +84,9 @@ def test_continuum_bad_model_scenario(tmp_path, capsys, no_compute, change, mess
      r"radius is given twice, \[material\] radius = 0\.005 and \[dem\] radius_mean = 0\.005; "),
     (("n_particles = 4000", "n_particles = 4000\nR = 0.004"),
      r"radius is given twice, \[material\] radius = 0\.005 and \[dem\] R = 0\.004; "),
+    # the DEM's name in [model] is one the model does not know
     (("\nnu0 = 0.2\n", "\nnu0 = 0.2\nradius_mean = 0.005\n"),
-     r"radius is given twice, \[material\] radius = 0\.005 and \[model\] radius_mean = 0\.005; "),
+     r"unknown key\(s\) \['radius_mean'\] in \[model\] \(radius_mean = 0\.005\); allowed: "),
     # the DEM's friction under its config name
     (("\nmu = 0.5", "\nfriction = 0.5"),
      r"\[dem\] friction = 0\.5: the DEM's friction is written mu in a scenario \(\[material\] mu "
@@ -173,7 +176,7 @@ def test_bad_sweep_settings(tmp_path, capsys, no_compute):
     out = tmp_path / "sw"
     assert mpdem(["sweep", "quick", "--set", "dem.n_particles=300,many", "--out", str(out)]) == 2
     assert one_line(capsys.readouterr().err).endswith(
-        "quick[dem.n_particles=many]: [dem] n_particles = 'many': expected an integer")
+        "quick[dem.n_particles=many]: [dem]: n_particles = 'many'; expected an integer")
     assert not out.exists()
 
 

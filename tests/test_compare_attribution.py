@@ -14,7 +14,6 @@ is the scalar factor (1 − ν_true)Z / ((1 − ν)N(ν)).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
@@ -78,7 +77,7 @@ class FakeModel:
     """A continuum.BiaxialResult stand-in: the parameters and a history."""
 
     def __init__(self, params):
-        self.params = dataclasses.asdict(params)
+        self.params = params
         e22 = np.linspace(0.0, -0.001, 5)
         self.history = pd.DataFrame({"eps22": e22, "eps11": -e22, "nu": params.nu0})
 

@@ -273,7 +273,7 @@ def test_model_profiles_rebuild_the_band_centre_state(model_result):
         assert df[name].iloc[c] == pytest.approx(row[name], rel=1e-9, abs=1e-6)
     np.testing.assert_array_equal(df["nu_true"], df["nu"])   # the model's disks do not overlap
     # rolling part against a direct quadrature of (1.2)'s M n_α Φ with continuum's laws
-    p = continuum.ModelParams(**res.params)
+    p = res.params
     prof = res.profiles[res.profiles["increment"] == inc].reset_index(drop=True)
     k = int(np.argmax(np.abs(prof["curvature"])))
     th_b = math.radians(65.0)
@@ -418,7 +418,7 @@ def test_comparison_against_a_model_without_band_stage_writes_both_moduli(tmp_pa
     params = continuum.paper_params(k_ms=k, k_gs=k)
     model = continuum.BiaxialResult(history=pd.DataFrame(), bifurcation={}, band=pd.DataFrame(),
                                     profiles=pd.DataFrame(), stages={},
-                                    params=dataclasses.asdict(params))
+                                    params=params)
     ba = SimpleNamespace(band=SimpleNamespace(beta_deg=BETA, xi0=0.0, k0=0, k1=1))
     profiles, cos = _cosserat(run, model, ba, {1: 0, 2: None, 3: None})
     empty = pd.DataFrame()

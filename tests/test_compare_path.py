@@ -7,7 +7,6 @@ strain is the planted one), the closed-form ν of the exact form on the
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
@@ -58,7 +57,7 @@ class FakeModel:
     """The paper's parameters and a homogeneous history to −ε22 = 1.2 %."""
 
     def __init__(self):
-        self.params = dataclasses.asdict(continuum.paper_params())
+        self.params = continuum.paper_params()
         e22 = np.linspace(0.0, -0.012, 13)
         self.history = pd.DataFrame({"eps22": e22, "eps11": -0.4 * e22, "nu": 0.2 - 0.5 * e22})
 
@@ -120,7 +119,7 @@ def test_model_kinematic_is_nan_where_nu_leaves_the_range_of_2_16():
     measures at rest kept."""
     model = FakeModel()
     nu0 = continuum.NU_RANGE[0] + 0.002
-    model.params = dataclasses.asdict(continuum.paper_params(nu0=nu0))
+    model.params = continuum.paper_params(nu0=nu0)
     assert 1 - (1 - nu0) / (1.002 * 0.995) < continuum.NU_RANGE[0]
     t = compare.path_table(FakeRun(), model, exclude=0, grid=360, snapshots=[0, 1, 3])
     for m in compare.PATH_MEASURES:
@@ -163,7 +162,7 @@ def test_several_models_on_one_pass_over_the_dem_snapshots(path):
     assert not any(c.endswith(("_model_kinematic", "_model_test")) for c in side)
     other = FakeModel()
     nu0 = 0.21
-    other.params = dataclasses.asdict(continuum.paper_params(nu0=nu0))
+    other.params = continuum.paper_params(nu0=nu0)
     for model, expected in ((FakeModel(), path),
                             (other, compare.path_table(FakeRun(), other, exclude=0, grid=360))):
         got = compare.model_path_curves(side, model, grid=360)

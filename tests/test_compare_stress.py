@@ -6,7 +6,6 @@ take the instant value), and on a real small DEM run."""
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from types import SimpleNamespace
 
@@ -222,7 +221,7 @@ class FakeModel:
     """The paper's parameters and a homogeneous history to −ε22 = 1.2 %."""
 
     def __init__(self):
-        self.params = dataclasses.asdict(continuum.paper_params())
+        self.params = continuum.paper_params()
         e22 = np.linspace(0.0, -0.012, 13)
         self.history = pd.DataFrame({"eps22": e22, "eps11": -0.4 * e22, "nu": 0.2 - 0.5 * e22})
 

@@ -324,7 +324,7 @@ def test_a_model_of_other_tables_is_not_copied(ens_dir, scenario, tmp_path):
     (["--seeds", "3", "--set", "dem.mu=0.3,0.5"], "--set dem.mu=0.3,0.5: one value per key in "
                                                   "an ensemble (a grid of values is mpdem sweep)"),
     (["--seeds", "3", "--set", "dem.n_particles=many"],
-     "[dem] n_particles = 'many': expected an integer"),
+     "[dem]: n_particles = 'many'; expected an integer"),
     (["--seeds", "3", "--set", "demm.mu=0.3"], "expected TABLE.KEY with TABLE one of"),
 ])
 def test_bad_input_gives_one_line_and_exit_2(scenario, tmp_path, capsys, argv, tail):

@@ -3,7 +3,6 @@ evaluates it: (2.16) by default, the jamming law when the model uses it."""
 
 from __future__ import annotations
 
-import dataclasses
 import html
 from types import SimpleNamespace
 
@@ -16,7 +15,7 @@ from compare.report._inputs import _coordination
 def _data(params):
     path = pd.DataFrame([{"snapshot": 0, "nu_dem": 0.116, "nu_true_dem": 0.122, "Z_dem": 4.7,
                           "Z_mech_dem": 4.8}])
-    return SimpleNamespace(model=SimpleNamespace(params=dataclasses.asdict(params)),
+    return SimpleNamespace(model=SimpleNamespace(params=params),
                            comparison=SimpleNamespace(path=path))
 
 

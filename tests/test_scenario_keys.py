@@ -19,7 +19,7 @@ import continuum
 import dem
 from compare.workbench import scenario_keys, scenario_keys_markdown, scenario_template
 from compare.workbench._cli import main as mpdem
-from compare.workbench._scenario import MATERIAL_NAMES, _DEM_NAMES
+from compare.workbench._scenario import MATERIAL_NAMES, SCENARIO_TABLES, _DEM_NAMES
 from compare.workbench._scenario_keys import default_tables, field_docs
 
 REPO = Path(__file__).resolve().parents[1]
@@ -104,7 +104,7 @@ def test_the_reference_lists_exactly_the_keys_the_loader_accepts():
                                  dem.BiaxialConfig) for f in dataclasses.fields(c)}
              | {"friction", "no_such_key"})
     accepted = set()
-    for table in continuum.SCENARIO_TABLES:
+    for table in SCENARIO_TABLES:
         for name in sorted(names):
             v = value.get((table, name), next((v for (t, k), v in value.items() if k == name), 1.0))
             tables = copy.deepcopy(base)

@@ -88,7 +88,7 @@ def test_material_reaches_both_sides_under_their_names():
 
 @pytest.mark.parametrize("side, key, material", [
     ("dem", "rolling_k_ms", "k_ms"), ("dem", "k_ms", "k_ms"), ("dem", "mu", "mu"),
-    ("dem", "friction", "mu"), ("model", "mu", "mu"), ("model", "rolling_k_gs", "k_gs"),
+    ("dem", "friction", "mu"), ("model", "mu", "mu"), ("model", "k_gs", "k_gs"),
     ("dem", "density", "density"), ("model", "density", "density"),
 ])
 def test_a_value_given_twice_names_both_places(side, key, material):
@@ -180,3 +180,26 @@ def test_a_pairing_that_shares_nothing_has_an_empty_material_table():
     t["material"] = {}
     s = scenario_from_dict(t, name="f.toml")
     assert (s.params.R, s.dem.radius_mean) == (0.005, 0.004)
+
+
+def test_continuum_reads_only_its_own_tables():
+    """continuum's loader reads [material], [model] and [biaxial]: the
+    paired format's [dem] and [compare] are the workbench's, not read (a
+    value there that compare refuses does not stop the model), while a
+    misspelt table or key of the model's is still an error; continuum
+    exports no TOML helper of the workbench."""
+    t = _tables(LFL)
+    t["dem"]["n_particles"] = "many"
+    t["compare"]["no_such_tolerance"] = 1.0
+    params, opts = continuum.model_scenario_from_dict(t, where="f.toml")
+    assert params == load_scenario("like-for-like").params and opts == t["biaxial"]
+    with pytest.raises(ValueError, match=r"^f.toml: \[dem\]: n_particles = 'many'; expected "
+                                         r"an integer$"):
+        scenario_from_dict(t, name="f.toml")
+    t = _tables(LFL)
+    t["biaxal"] = t.pop("biaxial")
+    with pytest.raises(ValueError, match=r"^f.toml: unknown table\(s\) \['biaxal'\]"):
+        continuum.model_scenario_from_dict(t, where="f.toml")
+    for helper in ("merge_material", "material_table", "located_error", "check_table_types",
+                   "SCENARIO_TABLES"):
+        assert helper not in continuum.__all__ and not hasattr(continuum, helper)

@@ -328,7 +328,7 @@ def band_profiles(run, band, k0: int, k1: int, *, strip: float = 1.0, rolling="r
 def _model_states(result, increment):
     """(params, profile rows, ε (Y,2,2), κ (Y,2), ν (Y,), H − H_bif (Y,2,2), s_λ)
     of the model's band profile at ``increment`` (the last one if None)."""
-    params = continuum.ModelParams(**result.params)
+    params = result.params
     prof = result.profiles
     if not len(prof):
         raise ValueError("the model result has no band profiles (no band stage)")
@@ -722,7 +722,7 @@ def cosserat_comparison(dem_run, model, band, k0: int, k1: int, *, strip: float 
                                  "modulus_2_14_roll_over_p_d2": m["modulus_roll"] / (p * d * d)})
         frames.append(mod_df.assign(source="model"))
         band_roll = m["modulus_roll"]
-    summary["couple_stress"] = _couple_stress(dem_run, continuum.ModelParams(**model.params), dem_df,
+    summary["couple_stress"] = _couple_stress(dem_run, model.params, dem_df,
                                               k1, band_roll)
     df = pd.concat(frames, ignore_index=True)
     strict = dem.jsonable(summary)  # NaN → None, as in the saved cosserat.json

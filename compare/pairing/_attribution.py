@@ -105,7 +105,7 @@ from ..measures import (contact_kinematics, fabric, force_anisotropy, love_weber
                         mode_fractions, region_strain, void_fraction)
 from ..measures._voids import interior_cells
 from ..sources import (DEFAULT_EXCLUDE, MODEL_GRID, Sample, contact_sides, dem_sample,
-                       model_params, model_sample, q_over_p, region_mask)
+                       model_sample, q_over_p, region_mask)
 
 __all__ = ["ATTRIBUTION_STEPS", "ALONE_STEPS", "ATTRIBUTION_MEASURES", "ATTRIBUTION_COLUMNS",
            "SHARE_FLOOR", "Attribution", "attribute"]
@@ -354,7 +354,7 @@ def attribute(dem_run, model, *, snapshots=None, exclude: float = DEFAULT_EXCLUD
     at the snapshots ``snapshots`` (indices, default all), interior region
     with a boundary layer of ``exclude`` mean diameters, ``grid`` directions
     of the model's mean-field contacts (module docstring)."""
-    p = model_params(model.params)
+    p = model.params
     s0 = dem_run.snapshot(0)
     mask0 = region_mask(s0, None, exclude)
     net0 = _dem_network(s0, mask0)

@@ -48,7 +48,7 @@ from ..measures._strain import region_strain
 from ..measures._stress import sample_q_over_p
 from ..measures._voids import void_fraction
 from ..sources._region import DEFAULT_EXCLUDE, region_mask
-from ..sources._samples import dem_sample, model_params, model_sample
+from ..sources._samples import dem_sample, model_sample
 from ._scores import DEFAULT_TOLERANCES, FLOOR_PER_SE
 
 __all__ = ["PATH_MEASURES", "PATH_CURVES", "PATH_SCORE_COLUMNS", "FORCES_UNPAIRED", "EMPTY_BINS", "path_measures",
@@ -174,7 +174,7 @@ def model_path_curves(path: pd.DataFrame, model, *, grid: int = 720) -> pd.DataF
     row's fitted strain (``eps11``, ``eps22``, ``eps12``) and boundary
     ``eps22_boundary``; ``grid`` directions of the model's samples.  A new
     table in :func:`path_table`'s column order."""
-    p = model_params(model.params)
+    p = model.params
     law = continuum.coordination_law(p)
     nan = float("nan")
     rows = []

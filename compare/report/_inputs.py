@@ -28,7 +28,6 @@ import pandas as pd
 
 import continuum
 
-from ..sources._samples import model_params
 from ._data import DASH, Data, esc, finite, num
 
 __all__ = ["inputs_html", "material_differences", "SYMBOLS"]
@@ -105,7 +104,7 @@ def _first_snapshot(data: Data) -> tuple[dict, str]:
 
 
 def _coordination(data: Data) -> str:
-    params = model_params(data.model.params)
+    params = data.model.params
     law = continuum.coordination_law(params)
     name = ("N(ν) of (2.16)" if params.coordination == "paper" else
             "N(ν) of the jamming law Z_c + z0 (φ − φ_c)^β")

@@ -30,6 +30,7 @@ Angles are in radians in the data and in degrees on the page.
 from __future__ import annotations
 
 import base64
+import dataclasses
 import math
 from pathlib import Path
 
@@ -43,7 +44,7 @@ from ..measures._kinematics import contact_kinematics
 from ..pairing._comparison import STRAIN_FACTOR
 from ..pairing._pairing import band_particles
 from ..pairing._path import PATH_MEASURES
-from ..sources._samples import model_params, model_sample
+from ..sources._samples import model_sample
 from . import _figures as figs
 from ._data import (DASH, MEASURE_LABELS, STAGE_RULES, Data, esc, finite, gather, num, pct,
                     reason, stage_list)
@@ -229,7 +230,7 @@ def _header(data: Data, prov: dict | None = None) -> str:
               "kt": ("kt", "N/m"), "mu": ("μ", ""), "k_gs": ("k_GS", "N·m"),
               "k_ms": ("k_MS", "N·m")}
     model_rows = []
-    for key, v in (model.params or {}).items():
+    for key, v in dataclasses.asdict(model.params).items():
         if key == "m_angle" and finite(v):
             model_rows.append(("m (direction of max. contact probability)",
                                f"{math.degrees(float(v)):.1f}° from x1"))
@@ -350,7 +351,7 @@ def _kinematic_tests(data: Data, grid: int = 720) -> dict:
     if n < 2:
         return {"kinematic test": "the run has fewer than two snapshots"}
     path = data.comparison.path
-    p = model_params(data.model.params)
+    p = data.model.params
 
     def model_sectors(k):
         r = path[path["snapshot"] == k]
@@ -461,7 +462,7 @@ def summary(comparison, dem_run, model) -> list[str]:
     """The summary paragraphs of the report, generated from the path scores
     and the two sides' materials (plain text)."""
     ps = comparison.path_scores
-    h, cfg, prm = dem_run.history, dem_run.config, model.params or {}
+    h, cfg, prm = dem_run.history, dem_run.config, dataclasses.asdict(model.params)
     out = []
     if len(ps):
         top = float(-h["eps22"].min())

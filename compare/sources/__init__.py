@@ -9,10 +9,10 @@ angle vocabulary).  A DEM snapshot region or the model at a state becomes a
 from ._region import DEFAULT_EXCLUDE, ids_to_index, region_mask
 from ._run_dir import open_run, parse_snapshots
 from ._samples import (CONTACT_MODES, HISTORY_COLUMNS, MODEL_GRID, ContactSides, Sample,
-                       contact_sides, density_sample, dem_history, dem_sample, model_history, model_params, model_sample,
+                       contact_sides, density_sample, dem_history, dem_sample, model_history, model_sample,
                        model_stage_sample, q_over_p)
 
 __all__ = ["DEFAULT_EXCLUDE", "ids_to_index", "region_mask", "CONTACT_MODES", "HISTORY_COLUMNS",
            "MODEL_GRID", "ContactSides", "contact_sides", "Sample", "density_sample", "dem_history", "dem_sample",
-           "model_history", "model_params", "model_sample", "model_stage_sample", "q_over_p",
+           "model_history", "model_sample", "model_stage_sample", "q_over_p",
            "open_run", "parse_snapshots"]

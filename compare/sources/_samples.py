@@ -35,8 +35,7 @@ import continuum
 from .._angles import TWO_PI
 from ._region import DEFAULT_EXCLUDE, ids_to_index, region_mask
 
-__all__ = ["Sample", "dem_sample", "model_sample", "density_sample", "model_params",
-           "q_over_p", "HISTORY_COLUMNS", "dem_history", "model_history", "MODEL_GRID",
+__all__ = ["Sample", "dem_sample", "model_sample", "density_sample", "q_over_p", "HISTORY_COLUMNS", "dem_history", "model_history", "MODEL_GRID",
            "model_stage_sample", "CONTACT_MODES", "ContactSides", "contact_sides"]
 
 #: the modes of a contact in a sample (continuum's names without NC, dem's MODES)
@@ -243,14 +242,6 @@ def density_sample(phi, fn=None, ft=None, mode=None, *, nu: float = float("nan")
                   source="model", nu=float(nu), q_over_p=float(q_over_p))
 
 
-def model_params(params) -> "continuum.ModelParams":
-    """A :class:`continuum.ModelParams` from itself or from the parameter
-    dict of a saved :class:`continuum.BiaxialResult` (``result.params``)."""
-    if isinstance(params, continuum.ModelParams):
-        return params
-    return continuum.ModelParams(**params)
-
-
 def model_sample(params, eps, kappa=(0.0, 0.0), nu: float | None = None,
                  grid: int = MODEL_GRID, coordination: float | None = None) -> Sample:
     """The model's contacts at the state (ε, κ, ν): continuum's contact laws
@@ -260,8 +251,8 @@ def model_sample(params, eps, kappa=(0.0, 0.0), nu: float | None = None,
     :func:`density_sample` (``grid`` directions), its q/p from
     :func:`continuum.stress` (closed form (2.13)).
 
-    ``params`` a :class:`continuum.ModelParams` or a result's parameter
-    dict; ``eps`` (2, 2) ε_qr, ``kappa`` (2,) 1/m, ``nu`` (None: ν0);
+    ``params`` a :class:`continuum.ModelParams` (a result's
+    ``result.params``); ``eps`` (2, 2) ε_qr, ``kappa`` (2,) 1/m, ``nu`` (None: ν0);
     ``coordination`` None: N(ν), or the N of Φ and of a = (1 − ν)N/(2πR)
     (:func:`continuum.stress`).
 
@@ -269,15 +260,14 @@ def model_sample(params, eps, kappa=(0.0, 0.0), nu: float | None = None,
     >>> round(s.total, 6) == round(float(continuum.coordination_number(0.2)), 6), s.q_over_p
     (True, 0.0)
     """
-    p = model_params(params)
-    nu = p.nu0 if nu is None else float(nu)
+    nu = params.nu0 if nu is None else float(nu)
     eps = np.asarray(eps, dtype=float)
     kappa = np.asarray(kappa, dtype=float)
     th = (np.arange(grid) + 0.5) * TWO_PI / grid
-    fn, ft, _, mode = continuum.contact_forces(p, th - p.m_angle, eps, kappa)
-    n = continuum.coordination_law(p).n(nu) if coordination is None else float(coordination)
-    phi = continuum.contact_density(p, th - p.m_angle, n)
-    sig = continuum.stress(p, eps, kappa, nu, coordination=coordination).sigma
+    fn, ft, _, mode = continuum.contact_forces(params, th - params.m_angle, eps, kappa)
+    n = continuum.coordination_law(params).n(nu) if coordination is None else float(coordination)
+    phi = continuum.contact_density(params, th - params.m_angle, n)
+    sig = continuum.stress(params, eps, kappa, nu, coordination=coordination).sigma
     names = np.asarray(continuum.MODE_NAMES)[np.asarray(mode, dtype=int)]
     return density_sample(phi, fn, ft, names, nu=nu,
                           q_over_p=float(q_over_p(sig[0, 0], sig[1, 1])) + 0.0)

@@ -32,9 +32,10 @@ import dem
 
 from ..report import FIGURE_FORMATS, sweep_figure, write_report
 from ..pairing import Comparison, calibrate_model, compare_moduli, compare_runs
-from ..sources import model_params, q_over_p
+from ..sources import q_over_p
 from ._provenance import provenance, run_log, tables_sha256, utc_now
-from ._scenario import Scenario, dump_scenario, load_scenario, model_inputs, scenario_from_dict
+from ._scenario import (SCENARIO_TABLES, Scenario, dump_scenario, load_scenario, model_inputs,
+                        scenario_from_dict)
 from ._tasks import executor, failure
 
 __all__ = ["run_scenario", "compare_dir", "sweep", "run_state", "resume_command",
@@ -311,7 +312,7 @@ def _compare(out: Path, model, run, sc: Scenario | None, progress: bool = False,
         inputs = None
         if sc is not None:
             cal = out / "compare" / "calibration.csv"
-            inputs = model_inputs(sc, model_params(model.params),
+            inputs = model_inputs(sc, model.params,
                                   pd.read_csv(cal) if cal.is_file() else None)
             inputs.to_csv(out / "compare" / "model_inputs.csv", index=False)
         mod = out / "compare" / "moduli.json"
@@ -390,9 +391,9 @@ def _variants(sc: Scenario, grid: dict) -> list[tuple[str, dict, Scenario]]:
     """(directory name, {param: value}, Scenario) per grid point, validated."""
     for key in grid:
         table, _, field = key.partition(".")
-        if not field or table not in continuum.SCENARIO_TABLES:
+        if not field or table not in SCENARIO_TABLES:
             raise ValueError(f"parameter {key!r}: expected TABLE.KEY with TABLE one of "
-                             f"{', '.join(continuum.SCENARIO_TABLES)}")
+                             f"{', '.join(SCENARIO_TABLES)}")
         if not grid[key]:
             raise ValueError(f"parameter {key!r} has no values")
     out = []

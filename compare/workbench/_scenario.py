@@ -49,12 +49,15 @@ from ..pairing._calibrate import CALIBRATION_KEYS
 from ..pairing._scores import DEFAULT_TOLERANCES
 
 __all__ = ["Scenario", "load_scenario", "scenario_from_dict", "dump_scenario", "shipped_scenarios",
-           "model_inputs", "SCENARIO_DIR", "MATERIAL_NAMES", "CALIBRATION_FIELDS",
-           "INPUT_COLUMNS", "PAPER_STATED", "COMPARE_OPTIONS"]
+           "model_inputs", "SCENARIO_DIR", "SCENARIO_TABLES", "MATERIAL_NAMES",
+           "CALIBRATION_FIELDS", "INPUT_COLUMNS", "PAPER_STATED", "COMPARE_OPTIONS"]
 
 #: the scenarios shipped with the package (:data:`continuum.SCENARIO_DIR`)
 SCENARIO_DIR = continuum.SCENARIO_DIR
 shipped_scenarios = continuum.shipped_scenarios
+#: the tables of a paired scenario: the model's (:data:`continuum.MODEL_TABLES`:
+#: the shared material, the model's and the biaxial test's), the DEM's and the comparison's
+SCENARIO_TABLES = (*continuum.MODEL_TABLES, "dem", "compare")
 _DEM_FIELDS = {"radius": "radius_mean", "mu": "friction", "kn": "kn", "kt": "kt",
                "k_ms": "rolling_k_ms", "k_gs": "rolling_k_gs", "density": "density"}
 #: [material] key -> (the model's field or None, the DEM's BiaxialConfig field);
@@ -132,12 +135,13 @@ def scenario_from_dict(cfg: dict, name: str, path: Path | None = None,
     if not cfg:
         raise ValueError(f"{where}: the scenario is empty (no tables); a scenario needs [model] "
                          "(the model alone), or [material], [model] and [dem] (model and DEM)")
+    unknown = sorted(set(cfg) - set(SCENARIO_TABLES))
+    if unknown:
+        raise ValueError(f"{where}: unknown table(s) {unknown}; allowed: {list(SCENARIO_TABLES)}")
     if "dem" in cfg and "material" not in cfg:
         raise ValueError(_older_format(where, cfg))
-    # the DEM's names are refused in [model] too ("given twice"); then continuum reads it
-    continuum.merge_material(cfg, "model", _MODEL_NAMES, where,
-                             also={k: (v[1], _DEM_NAMES[k]) for k, v in MATERIAL_NAMES.items()})
-    params, biaxial = continuum.model_scenario_from_dict(cfg, where=where)  # tables checked
+    # [material], [model], [biaxial] checked; the model's [material] values read once, there
+    params, biaxial = continuum.model_scenario_from_dict(cfg, where=where)
     cfg_dem = _dem_config(cfg, where) if "dem" in cfg else None
     calibrate, moduli, figure_files, tol = _compare_table(cfg, where, cfg_dem)
     return Scenario(name=name, path=path, description=description, params=params,
@@ -162,8 +166,34 @@ def _older_format(where: str, cfg: dict) -> str:
             f"its side's table; {todo}")
 
 
+def _dem_table(cfg: dict, where: str) -> tuple[dict, dict]:
+    """The ``[dem]`` table with the ``[material]`` values (checked by
+    :func:`continuum.model_scenario_from_dict`) added under the DEM's names,
+    and {name: "[material] key"} of those added.  A value given in
+    ``[material]`` and again in ``[dem]`` (under the material key, the DEM's
+    name or the model's) raises ValueError naming the file, both tables and
+    both keys.
+
+    >>> _dem_table({"material": {"radius": 0.005}, "dem": {"seed": 1}}, "f.toml")
+    ({'seed': 1, 'radius_mean': 0.005}, {'radius_mean': '[material] radius'})
+    """
+    table, origin = dict(cfg["dem"]), {}
+    for key, value in cfg["material"].items():
+        names = [key, _DEM_NAMES[key], _MODEL_NAMES[key]]
+        given = [n for n in dict.fromkeys(names) if n is not None and n in table]
+        if given:
+            raise ValueError(f"{where}: {key} is given twice, [material] {key} = {value!r} and "
+                             f"[dem] {given[0]} = {table[given[0]]!r}; give it once: in "
+                             "[material] for both sides, or in each side's table")
+        table[_DEM_NAMES[key]] = value
+        origin[_DEM_NAMES[key]] = f"[material] {key}"
+    return table, origin
+
+
 def _dem_config(cfg: dict, where: str) -> dem.BiaxialConfig:
-    """The [dem] table with [material] merged in, as a BiaxialConfig."""
+    """The [dem] table with [material] merged in, as a BiaxialConfig; a
+    field's error is located where its value was written (``[material]
+    mu (the DEM's friction): ...``)."""
     if not isinstance(cfg["dem"], dict):
         raise ValueError(f"{where}: dem = {cfg['dem']!r}: expected a [dem] table")
     for field, written in _DEM_WRITTEN.items():
@@ -171,18 +201,17 @@ def _dem_config(cfg: dict, where: str) -> dem.BiaxialConfig:
             raise ValueError(f"{where}: [dem] {field} = {cfg['dem'][field]!r}: the DEM's "
                              f"{field} is written {written} in a scenario ([material] {written} "
                              f"for both sides, [dem] {written} for the DEM alone)")
-    table, origin = continuum.merge_material(cfg, "dem", _DEM_NAMES, where,
-                                             also={k: (n,) for k, n in _MODEL_NAMES.items() if n})
+    table, origin = _dem_table(cfg, where)
     read_as = {w: f for f, w in _DEM_WRITTEN.items()}
-    continuum.check_table_types(where, "dem", cfg["dem"], dem.BiaxialConfig, fields_of=read_as)
     fields = {read_as.get(k, k): v for k, v in table.items()}
     origin = {read_as.get(k, k): o for k, o in origin.items()}
-    origin.update({f: f"[dem] {w}" for f, w in _DEM_WRITTEN.items()
-                   if w in cfg["dem"]})
+    origin.update({f: f"[dem] {w}" for f, w in _DEM_WRITTEN.items() if w in cfg["dem"]})
     try:
         return dem.BiaxialConfig.from_dict(fields)
     except (ValueError, TypeError) as err:
-        raise continuum.located_error(where, err, origin, "DEM's", "[dem]:") from None
+        field = str(err).split(" ", 1)[0]   # the field's error starts "<field> = ..."
+        at = f"{origin[field]} (the DEM's {field}):" if field in origin else "[dem]:"
+        raise ValueError(f"{where}: {at} {err}") from None
 
 
 def _compare_table(cfg: dict, where: str, cfg_dem) -> tuple[tuple, bool, dict]:

@@ -37,8 +37,8 @@ import continuum
 import dem
 
 from ..pairing._scores import DEFAULT_TOLERANCES, TOLERANCE_DOCS
-from ._scenario import (COMPARE_OPTIONS, MATERIAL_NAMES, Scenario, _DEM_NAMES, _DEM_WRITTEN,
-                        _toml_value)
+from ._scenario import (COMPARE_OPTIONS, MATERIAL_NAMES, SCENARIO_TABLES, Scenario, _DEM_NAMES,
+                        _DEM_WRITTEN, _toml_value)
 
 __all__ = ["ScenarioKey", "KEY_COLUMNS", "scenario_keys", "scenario_keys_markdown",
            "default_tables", "scenario_template", "field_docs"]
@@ -198,7 +198,7 @@ def scenario_keys_markdown() -> str:
     out = ["# Scenario keys", "", *textwrap.wrap(intro, width=78, break_on_hyphens=False,
                                                  break_long_words=False), ""]
     rows = scenario_keys()
-    for table in continuum.SCENARIO_TABLES:
+    for table in SCENARIO_TABLES:
         note = _TABLE_NOTES[table][0].upper() + _TABLE_NOTES[table][1:] + "."
         out += [f"## [{table}]", "", *textwrap.wrap(note, width=78, break_on_hyphens=False),
                 "", "| " + " | ".join(KEY_COLUMNS[1:]) + " |",
@@ -221,7 +221,7 @@ def default_tables() -> dict:
     (0.005, 0.2)
     """
     paper, cfg = continuum.paper_params(), dem.BiaxialConfig()
-    tables: dict = {t: {} for t in continuum.SCENARIO_TABLES}
+    tables: dict = {t: {} for t in SCENARIO_TABLES}
     shared = {}
     for key, (field, dem_field) in MATERIAL_NAMES.items():
         if field is None or getattr(paper, field) == getattr(cfg, dem_field):
@@ -288,7 +288,7 @@ def scenario_template(source: Scenario | None = None, name: str = "scenario") ->
         initial_indent="# ", subsequent_indent="# ", break_on_hyphens=False) + [""]
     set_by = _set_by_material(tables)
     rows = scenario_keys()
-    for table in continuum.SCENARIO_TABLES:
+    for table in SCENARIO_TABLES:
         have = table in tables
         given = tables.get(table, {})
         lines += [f"{'' if have else '# '}[{table}]", f"# {_TABLE_NOTES[table]}"]
