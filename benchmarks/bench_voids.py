@@ -47,7 +47,7 @@ def main(argv=None):
     print(f"nu = {v.nu:.5f} ± {v.se_nu:.5f}, nu_true = {v.nu_true:.5f} ± {v.nu_true_se:.5f}, "
           f"nu_true − nu = {v.nu_true - v.nu:.5f}")
     if "delta" in pp and len(pp):
-        print(f"<delta>/R = {np.mean(pp['delta']) / float(run.config.radius_mean):.5f}")
+        print(f"<delta>/R = {np.mean(pp['delta']) / float(run.config.radius):.5f}")
     cells = compare.power_tessellation(xy, r)
     tri, vert = cells.triangles, cells.vertices
     # stand-ins of the same size as the 6 M fan pieces (the cost is the size's)

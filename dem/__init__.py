@@ -16,7 +16,7 @@ Typical use::
 See docs/architecture.md ("Run-directory layout") for the data layout.
 """
 
-from ._config import BiaxialConfig
+from ._config import RENAMED_FIELDS, BiaxialConfig, RenamedWarning, renamed_fields
 from ._io import DemFileError, atomic_write_text, jsonable, strict_json
 from ._packing import Packing, load_packing, make_packing, tune_void_fraction
 from ._run import HISTORY_COLUMNS, Run, load_run, run_biaxial
@@ -27,7 +27,7 @@ from ._snapshot import (BOUNDARY_IDS, CONTACT_COLUMNS, MODES, OPTIONAL_CONTACT_C
 from ._units import Units
 
 __all__ = [
-    "BiaxialConfig", "run_biaxial", "load_run", "Run", "Snapshot",
+    "BiaxialConfig", "RENAMED_FIELDS", "RenamedWarning", "renamed_fields", "run_biaxial", "load_run", "Run", "Snapshot",
     "make_packing", "load_packing", "tune_void_fraction", "Packing", "Units",
     "SimulationError", "DemFileError", "atomic_write_text", "jsonable", "strict_json",
     "HISTORY_COLUMNS", "PARTICLE_COLUMNS", "CONTACT_COLUMNS", "SPRING_COLUMNS", "BOUNDARY_IDS",

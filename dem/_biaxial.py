@@ -75,7 +75,7 @@ class Biaxial:
     def __init__(self, config: BiaxialConfig, packing: Packing,
                  state: dict[str, np.ndarray] | None = None) -> None:
         self.config = config
-        u = Units.from_si(config.radius_mean, config.density, config.confining_pressure)
+        u = Units.from_si(config.radius, config.density, config.confining_pressure)
         self.units = u
         L = u.length
         radii = packing.radii / L
@@ -93,7 +93,7 @@ class Biaxial:
             x_l, x_r = float(state["walls"][0]), float(state["walls"][1])
         self.dt = config.time_step_scaled
         eng = Engine(radii, pos, dt=self.dt, iterations=config.solver_iterations,
-                     friction=config.friction, collide=not config.spring,
+                     friction=config.mu, collide=not config.spring,
                      angles=ang, velocities=vel, omegas=om)
         self.engine = eng
         rw = WALL_RADIUS
@@ -101,8 +101,8 @@ class Biaxial:
         h_box = y_top - y_bot
         half = 2.0 * max(w_box, h_box)
         xc = 0.5 * (x_l + x_r)
-        pf = config.platen_friction / math.sqrt(config.friction) if config.friction > 0 else 0.0
-        self.mu = config.friction
+        pf = config.platen_friction / math.sqrt(config.mu) if config.mu > 0 else 0.0
+        self.mu = config.mu
         self.mu_platen = config.platen_friction
         self.i_bot = eng.add_segment_body((-half, 0), (half, 0), rw, (xc, y_bot - rw), "kinematic",
                                           friction=pf)
@@ -131,7 +131,7 @@ class Biaxial:
                         Surface(self.i_top, 1, -1, rw, self.mu_platen)]
             if not self.flexible:  # frictionless, as under the rigid law
                 surfaces += [Surface(self.i_left, 0, 1, rw, 0.0), Surface(self.i_right, 0, -1, rw, 0.0)]
-            self.law = make_spring_law(config, eng, surfaces, mu=config.friction, rolling=True)
+            self.law = make_spring_law(config, eng, surfaces, mu=config.mu, rolling=True)
             if state is not None and "spring_keys" in state:
                 self.law.set_state(state)
         self.rolling: RollingSpring | None = None

@@ -5,12 +5,50 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
 from ._io import strict_json
 
-__all__ = ["BiaxialConfig"]
+__all__ = ["BiaxialConfig", "RENAMED_FIELDS", "RenamedWarning", "renamed_fields"]
+
+#: the older names of BiaxialConfig fields (the config.json of runs written
+#: before, the [dem] table of older scenario files): old name -> field,
+#: the model's names (continuum.ModelParams)
+RENAMED_FIELDS = {"radius_mean": "radius", "friction": "mu", "rolling_k_ms": "k_ms",
+                  "rolling_k_gs": "k_gs"}
+
+
+class RenamedWarning(FutureWarning):
+    """An old field name read as its new one (:data:`RENAMED_FIELDS`)."""
+
+
+def renamed_fields(d: dict[str, Any], where: str = "BiaxialConfig") -> dict[str, Any]:
+    """``d`` with the old field names of :data:`RENAMED_FIELDS` replaced by
+    the new ones, with one one-line :class:`RenamedWarning` naming them
+    (``"<where>: old name(s) read as the new: <old> -> <new>, ..."``); an
+    old name given beside its new one raises ValueError naming both.
+
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as w:
+    ...     warnings.simplefilter("always")
+    ...     renamed_fields({"friction": 0.3, "seed": 1, "radius_mean": 0.005}, "config.json")
+    {'mu': 0.3, 'seed': 1, 'radius': 0.005}
+    >>> str(w[0].message)
+    'config.json: old name(s) read as the new: friction -> mu, radius_mean -> radius'
+    """
+    old = [k for k in d if k in RENAMED_FIELDS]
+    for key in old:
+        new = RENAMED_FIELDS[key]
+        if new in d:
+            raise ValueError(f"{where}: {key} = {d[key]!r} and {new} = {d[new]!r} are one field "
+                             f"({key} is its old name); give {new} only")
+    if old:
+        moves = ", ".join(f"{k} -> {RENAMED_FIELDS[k]}" for k in old)
+        warnings.warn(f"{where}: old name(s) read as the new: {moves}", RenamedWarning,
+                      stacklevel=3)
+    return {RENAMED_FIELDS.get(k, k): v for k, v in d.items()}
 
 ROLLING_LAWS = ("none", "elastic_plastic", "ms_gs", "ms_gs_capped")
 LATERAL_BOUNDARIES = ("flexible", "walls")
@@ -44,19 +82,19 @@ class BiaxialConfig:
     ----------
     n_particles : int
         Number of disks, 20 ... 200 000.
-    radius_mean : float, m
+    radius : float, m
         Mean disk radius (the paper's R).
     radius_ratio : float
         r_max / r_min of the uniform radius distribution, 1 ... 5.
     density : float, kg/m^2
         2D density (mass per unit area of a disk).
-    friction : float
+    mu : float
         Interparticle Coulomb friction coefficient mu during the biaxial stage.
     contact_law : {"rigid", "spring"}
         Contact law.  ``rigid`` (default): pymunk's impulse solver, no contact stiffness.
         ``spring``: the model's contact law (paper (2.2)-(2.5)): linear
         normal spring ``kn`` plus a dashpot, no tension; incremental
-        tangential spring ``kt`` capped at ``friction * |f_n|`` (platens:
+        tangential spring ``kt`` capped at ``mu * |f_n|`` (platens:
         ``platen_friction``); see :mod:`dem._spring`.
     kn : float, N/m
         Normal contact stiffness of the spring law (the paper's 4e7 N/m);
@@ -79,23 +117,23 @@ class BiaxialConfig:
         the relative rotation of each contact pair, capped at
         ``rolling_eta * R_eff * |f_n|``.  ``ms_gs`` (spring law only): the
         model's (2.11)-(2.12), a rotational spring on the relative rotation
-        of the pair of stiffness ``rolling_k_ms`` while the contact sticks
-        and ``rolling_k_gs`` while it slides; ``ms_gs_capped`` adds the cap
+        of the pair of stiffness ``k_ms`` while the contact sticks
+        and ``k_gs`` while it slides; ``ms_gs_capped`` adds the cap
         ``rolling_eta * R_eff * |f_n|``.
     rolling_stiffness : float or None, N m / rad
         Rolling spring stiffness; ``None`` means ``10 * confining_pressure *
-        (2 * radius_mean)**2`` (yield at a relative rotation of about
+        (2 * radius)**2`` (yield at a relative rotation of about
         ``rolling_eta / 40`` rad).
     rolling_eta : float
         Dimensionless rolling-resistance coefficient eta.
-    rolling_k_ms : float, N m / rad
+    k_ms : float, N m / rad
         Rolling stiffness of ``ms_gs`` in microslip; the same number as the
         model's k_MS (N m) of M = 2 k R kappa.n (docs/dem.md derives the
         mapping).  Default: the model's default R**2 kt / 4 for R = 5 mm,
         kt = 4e7 N/m.
-    rolling_k_gs : float, N m / rad
+    k_gs : float, N m / rad
         Rolling stiffness of ``ms_gs`` in gross slip; the same number as the
-        model's k_GS (N m), mapped as ``rolling_k_ms``.
+        model's k_GS (N m), mapped as ``k_ms``.
     rolling_damping : float
         Viscous rolling damping as a fraction of the critical damping of the
         rolling spring of a contact pair (the damped moment is capped too).
@@ -108,7 +146,7 @@ class BiaxialConfig:
         ``walls``: force-controlled rigid walls.
     platen_friction : float
         Platen-disk friction coefficient.  pymunk multiplies the two shapes'
-        coefficients, so a non-zero value needs ``friction > 0``.
+        coefficients, so a non-zero value needs ``mu > 0``.
     inertial_number : float
         Target inertial number I = |eps22_dot| d_mean sqrt(density / p),
         which sets the platen velocity.
@@ -145,19 +183,19 @@ class BiaxialConfig:
     Examples
     --------
     >>> cfg = BiaxialConfig(n_particles=200)
-    >>> cfg.radius_mean
+    >>> cfg.radius
     0.005
-    >>> BiaxialConfig(friction=-1.0)
+    >>> BiaxialConfig(mu=-1.0)
     Traceback (most recent call last):
     ...
-    ValueError: friction = -1.0; expected a value in [0.0, 10.0]
+    ValueError: mu = -1.0; expected a value in [0.0, 10.0]
     """
 
     n_particles: int = 4000
-    radius_mean: float = 0.005
+    radius: float = 0.005
     radius_ratio: float = 1.5
     density: float = 2650.0
-    friction: float = 0.5
+    mu: float = 0.5
     contact_law: str = "rigid"
     kn: float = 4.0e7
     kt: float = 4.0e7
@@ -166,8 +204,8 @@ class BiaxialConfig:
     rolling: str = "elastic_plastic"
     rolling_stiffness: float | None = None
     rolling_eta: float = 0.1
-    rolling_k_ms: float = 250.0
-    rolling_k_gs: float = 250.0
+    k_ms: float = 250.0
+    k_gs: float = 250.0
     rolling_damping: float = 0.2
     confining_pressure: float = 1.0e5
     aspect_ratio: float = 2.0
@@ -200,10 +238,10 @@ class BiaxialConfig:
         if self.membrane_update_every is not None:
             _check_range("membrane_update_every", self.membrane_update_every, 1, 10**4)
         _check_range("stress_sample_every", self.stress_sample_every, 1, 1000)
-        _check_range("radius_mean", self.radius_mean, 0.0, 1.0e3, lo_open=True)
+        _check_range("radius", self.radius, 0.0, 1.0e3, lo_open=True)
         _check_range("radius_ratio", self.radius_ratio, 1.0, 5.0)
         _check_range("density", self.density, 0.0, 1.0e9, lo_open=True)
-        _check_range("friction", self.friction, 0.0, 10.0)
+        _check_range("mu", self.mu, 0.0, 10.0)
         if self.contact_law not in CONTACT_LAWS:
             raise ValueError(f"contact_law = {self.contact_law!r}; expected one of {CONTACT_LAWS}")
         _check_range("kn", self.kn, 0.0, 1.0e15, lo_open=True)
@@ -215,8 +253,8 @@ class BiaxialConfig:
         if self.rolling.startswith("ms_gs") and self.contact_law != "spring":
             raise ValueError(f"rolling = {self.rolling!r} with contact_law = "
                              f"{self.contact_law!r}; the model's rolling law needs contact_law = 'spring'")
-        _check_range("rolling_k_ms", self.rolling_k_ms, 0.0, 1.0e15)
-        _check_range("rolling_k_gs", self.rolling_k_gs, 0.0, 1.0e15)
+        _check_range("k_ms", self.k_ms, 0.0, 1.0e15)
+        _check_range("k_gs", self.k_gs, 0.0, 1.0e15)
         if self.rolling_stiffness is not None:
             _check_range("rolling_stiffness", self.rolling_stiffness, 0.0, 1.0e15,
                          lo_open=True)
@@ -229,10 +267,10 @@ class BiaxialConfig:
             raise ValueError(f"lateral_boundary = {self.lateral_boundary!r}; "
                              f"expected one of {LATERAL_BOUNDARIES}")
         _check_range("platen_friction", self.platen_friction, 0.0, 10.0)
-        if self.platen_friction > 0 and self.friction == 0 and self.contact_law == "rigid":
-            raise ValueError(f"platen_friction = {self.platen_friction!r} with friction = 0.0; "
+        if self.platen_friction > 0 and self.mu == 0 and self.contact_law == "rigid":
+            raise ValueError(f"platen_friction = {self.platen_friction!r} with mu = 0.0; "
                              "pymunk multiplies the shapes' coefficients, so platen_friction "
-                             "must be 0 when friction is 0")
+                             "must be 0 when mu is 0")
         _check_range("inertial_number", self.inertial_number, 0.0, 1.0e-2, lo_open=True)
         _check_range("axial_strain_max", self.axial_strain_max, 0.0, 0.5, lo_open=True)
         _check_range("output_every", self.output_every, 0.0, self.axial_strain_max,
@@ -247,7 +285,7 @@ class BiaxialConfig:
         """Rolling stiffness in N m / rad (``None`` resolved)."""
         if self.rolling_stiffness is not None:
             return float(self.rolling_stiffness)
-        return 10.0 * self.confining_pressure * (2.0 * self.radius_mean) ** 2
+        return 10.0 * self.confining_pressure * (2.0 * self.radius) ** 2
 
     @property
     def membrane_update_steps(self) -> int:
@@ -287,8 +325,11 @@ class BiaxialConfig:
         return dataclasses.asdict(self)
 
     @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> "BiaxialConfig":
-        """Build from a dict; unknown keys raise ``ValueError``."""
+    def from_dict(cls, d: dict[str, Any], where: str = "BiaxialConfig") -> "BiaxialConfig":
+        """Build from a dict; an old field name is read as its new one with a
+        :class:`RenamedWarning` naming ``where`` (:func:`renamed_fields`);
+        unknown keys raise ``ValueError``."""
+        d = renamed_fields(d, where)
         names = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(d) - names)
         if unknown:
@@ -300,14 +341,15 @@ class BiaxialConfig:
         return strict_json(self.to_dict(), indent=2, sort_keys=True)
 
     @classmethod
-    def from_json(cls, text: str) -> "BiaxialConfig":
-        """Inverse of :meth:`to_json`."""
-        return cls.from_dict(json.loads(text))
+    def from_json(cls, text: str, where: str = "BiaxialConfig") -> "BiaxialConfig":
+        """Inverse of :meth:`to_json` (an older file's field names read as
+        :meth:`from_dict` does, its warnings naming ``where``)."""
+        return cls.from_dict(json.loads(text), where)
 
     def packing_key(self) -> dict[str, Any]:
         """The fields a packing depends on (packings are shared between
         configurations that agree on these)."""
-        keys = ("n_particles", "radius_mean", "radius_ratio", "density",
+        keys = ("n_particles", "radius", "radius_ratio", "density",
                 "confining_pressure", "aspect_ratio", "seed", "compaction_friction",
                 "dt_scaled", "solver_iterations")
         key = {k: getattr(self, k) for k in keys}

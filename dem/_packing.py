@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 from tqdm.auto import tqdm
 
-from ._config import BiaxialConfig
+from ._config import RENAMED_FIELDS, BiaxialConfig
 from ._engine import Contacts, Engine
 from ._io import DemFileError, atomic_save_npz, load_npz
 from ._spring import SpringLaw, Surface, make_spring_law
@@ -84,7 +84,8 @@ def load_packing(path: str | os.PathLike) -> Packing:
     if pos.shape != (n, 2) or box.shape != (4,) or not (np.all(np.isfinite(pos)) and np.all(radii > 0)):
         raise DemFileError(f"{path}: corrupted packing (positions.shape = {pos.shape}, "
                            f"box.shape = {box.shape}; expected ({n}, 2) and (4,), finite)")
-    return Packing(radii=radii, positions=pos, box=box, key=meta["key"], info=meta.get("info", {}))
+    key = {RENAMED_FIELDS.get(k, k): v for k, v in meta["key"].items()}  # older field names
+    return Packing(radii=radii, positions=pos, box=box, key=key, info=meta.get("info", {}))
 
 
 def make_packing(config: BiaxialConfig, path: str | os.PathLike | None = None,
@@ -254,7 +255,7 @@ def _squeeze(eng: Engine, law: SpringLaw | None, bodies: list, a_disks: float,
 
 
 def _compact(config: BiaxialConfig, progress: bool = False) -> Packing:
-    units = Units.from_si(config.radius_mean, config.density, config.confining_pressure)
+    units = Units.from_si(config.radius, config.density, config.confining_pressure)
     rng = np.random.default_rng(config.seed)
     radii = radii_for(config, rng)
     n = radii.shape[0]

@@ -196,7 +196,7 @@ class ProbeResult:
 
 def hexagonal_packing(config: BiaxialConfig, columns: int, rows: int) -> Packing:
     """A regular hexagonal packing of equal disks of radius
-    ``config.radius_mean`` in equilibrium at the pressure
+    ``config.radius`` in equilibrium at the pressure
     ``config.confining_pressure`` under the spring law (SI).
 
     Rows along x, ``rows`` of ``columns`` disks, odd rows shifted by d / 2;
@@ -211,7 +211,7 @@ def hexagonal_packing(config: BiaxialConfig, columns: int, rows: int) -> Packing
     >>> round(float(d) / 0.01, 12), pk.n_particles
     (0.99, 12)
     """
-    R, p, kn = config.radius_mean, config.confining_pressure, config.kn
+    R, p, kn = config.radius, config.confining_pressure, config.kn
     delta0 = 2.0 * R * p / (math.sqrt(3.0) * kn + p)
     d = 2.0 * R - delta0
     jj, kk = np.meshgrid(np.arange(columns), np.arange(rows))
@@ -232,7 +232,7 @@ class _Specimen:
         n = radii.shape[0]
         self.n = n
         eng = Engine(radii, state["pos"].T, dt=config.time_step_scaled,
-                     iterations=config.solver_iterations, friction=config.friction, collide=False,
+                     iterations=config.solver_iterations, friction=config.mu, collide=False,
                      angles=state["angle"], velocities=state["vel"].T, omegas=state["omega"])
         for k in np.flatnonzero(driven):  # setup: the frame disks become kinematic
             eng.bodies[k].body_type = pymunk.Body.KINEMATIC
@@ -253,7 +253,7 @@ class _Specimen:
         eng.space.damping = settings.damping
         self.engine = eng
         self.driven = driven
-        self.law: SpringLaw = make_spring_law(config, eng, surfaces, mu=config.friction, rolling=True)
+        self.law: SpringLaw = make_spring_law(config, eng, surfaces, mu=config.mu, rolling=True)
         if state.get("law") is not None:
             self.law.set_state(state["law"])
         self.contacts = Contacts.empty()
@@ -420,7 +420,7 @@ def strain_probe(packing: Packing, config: BiaxialConfig,
     if config.rolling == "elastic_plastic":
         raise ValueError("rolling = 'elastic_plastic'; the strain probe supports 'none', 'ms_gs' "
                          "and 'ms_gs_capped' (the spring law's own rolling)")
-    u = Units.from_si(config.radius_mean, config.density, config.confining_pressure)
+    u = Units.from_si(config.radius, config.density, config.confining_pressure)
     L = u.length
     radii = packing.radii / L
     n = radii.shape[0]

@@ -89,7 +89,7 @@ class Run:
         if not cfg_file.is_file():
             raise FileNotFoundError(f"{cfg_file}: not a dem run directory (config.json missing)")
         try:
-            self.config = BiaxialConfig.from_json(cfg_file.read_text())
+            self.config = BiaxialConfig.from_json(cfg_file.read_text(), where=str(cfg_file))
         except (json.JSONDecodeError, TypeError, ValueError) as exc:
             raise DemFileError(f"{cfg_file}: corrupted run configuration ({exc})") from exc
         self.path = path

@@ -379,10 +379,10 @@ def make_spring_law(config: BiaxialConfig, engine: Engine, surfaces: list[Surfac
     """The spring law of a :class:`dem.BiaxialConfig` for the bodies of an
     :class:`Engine` (internal units: stiffness / confining pressure, torque
     per F0 L0); ``rolling``: include the ``ms_gs`` rolling law if configured."""
-    u = Units.from_si(config.radius_mean, config.density, config.confining_pressure)
+    u = Units.from_si(config.radius, config.density, config.confining_pressure)
     roll = None
     if rolling and config.rolling in ("ms_gs", "ms_gs_capped"):
-        roll = {"k_ms": config.rolling_k_ms / u.torque, "k_gs": config.rolling_k_gs / u.torque,
+        roll = {"k_ms": config.k_ms / u.torque, "k_gs": config.k_gs / u.torque,
                 "damping": config.rolling_damping,
                 "eta": config.rolling_eta if config.rolling == "ms_gs_capped" else None}
     p = config.confining_pressure

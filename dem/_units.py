@@ -21,7 +21,7 @@ class Units:
 
     Examples
     --------
-    >>> u = Units.from_si(radius_mean=0.005, density=2650.0, pressure=1e5)
+    >>> u = Units.from_si(radius=0.005, density=2650.0, pressure=1e5)
     >>> u.length, u.stress
     (0.01, 100000.0)
     >>> round(u.time / (0.01 * (2650.0 / 1e5) ** 0.5), 12)
@@ -38,9 +38,9 @@ class Units:
     energy: float  # J
 
     @classmethod
-    def from_si(cls, radius_mean: float, density: float, pressure: float) -> "Units":
+    def from_si(cls, radius: float, density: float, pressure: float) -> "Units":
         """Units for a mean radius (m), 2D density (kg/m^2), pressure (N/m)."""
-        L = 2.0 * radius_mean
+        L = 2.0 * radius
         M = density * L * L
         T = L * math.sqrt(density / pressure)
         F = pressure * L

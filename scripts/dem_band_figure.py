@@ -42,7 +42,7 @@ def figure(run, result: BandAnalysis, out: Path) -> None:
     import matplotlib.pyplot as plt
 
     h = run.history
-    d = 2.0 * run.config.radius_mean
+    d = 2.0 * run.config.radius
     eps = -h["eps22"].to_numpy()
     fig = plt.figure(figsize=(13, 6.4))
     gs = fig.add_gridspec(2, 4, width_ratios=[1.3, 1, 1, 1])
@@ -85,7 +85,7 @@ def figure(run, result: BandAnalysis, out: Path) -> None:
            f"rotation − local continuum rotation (rad)\n{100*band.eps_from:.1f}→"
            f"{100*band.eps_to:.1f} %, ccw > 0")
     cfg = run.config
-    txt = (f"N = {cfg.n_particles}, μ = {cfg.friction}, rolling {cfg.rolling} (η = {cfg.rolling_eta}), "
+    txt = (f"N = {cfg.n_particles}, μ = {cfg.mu}, rolling {cfg.rolling} (η = {cfg.rolling_eta}), "
            f"platen μ = {cfg.platen_friction}, {cfg.lateral_boundary} boundary, I = {cfg.inertial_number:g}; "
            f"peak q/p {result.peak_q_over_p:.3f} at {100*result.peak_axial_strain:.2f} %; "
            + (f"localised in −ε22 {100*on.eps_from:.1f}–{100*on.eps_to:.1f} %" if on

@@ -63,7 +63,7 @@ NAMES = ("z_c", "z0", "phi_c", "beta")
 def series_config(kappa: float, seed: int, n: int) -> dem.BiaxialConfig:
     """The packing of one point of the series: frictionless compaction under
     the spring law at κ = kn/p (p = KN/κ, N/m)."""
-    return dem.BiaxialConfig(n_particles=n, contact_law="spring", kn=KN, kt=KN, friction=0.0,
+    return dem.BiaxialConfig(n_particles=n, contact_law="spring", kn=KN, kt=KN, mu=0.0,
                              compaction_friction=0.0, platen_friction=0.0, rolling="none",
                              confining_pressure=KN / kappa, seed=seed)
 

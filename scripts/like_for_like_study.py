@@ -54,10 +54,10 @@ import dem
 
 ROLLING_K = 250.0            # N m / rad, both sides (docs/dem.md "The rolling mapping")
 P_MODEL = 8.65e5             # N/m: the model's isotropic stress, kappa = kn / p = 46
-COMMON = dict(n_particles=1000, radius_mean=0.005, radius_ratio=1.5, aspect_ratio=2.0,
+COMMON = dict(n_particles=1000, radius=0.005, radius_ratio=1.5, aspect_ratio=2.0,
               lateral_boundary="flexible", platen_friction=0.1, inertial_number=1.0e-4,
               axial_strain_max=0.10, output_every=0.0025, seed=0, kn=4.0e7, kt=4.0e7)
-_SPRING = dict(contact_law="spring", rolling="ms_gs", rolling_k_ms=ROLLING_K, rolling_k_gs=ROLLING_K)
+_SPRING = dict(contact_law="spring", rolling="ms_gs", k_ms=ROLLING_K, k_gs=ROLLING_K)
 _RIGID = dict(contact_law="rigid", rolling="elastic_plastic", rolling_stiffness=ROLLING_K,
               rolling_eta=10.0, confining_pressure=P_MODEL)
 
@@ -65,9 +65,9 @@ _RIGID = dict(contact_law="rigid", rolling="elastic_plastic", rolling_stiffness=
 def _cases() -> dict[str, dict]:
     out = {}
     for mu in (0.5, 0.1):
-        out[f"mu{mu}_k46"] = dict(COMMON, **_SPRING, friction=mu, confining_pressure=P_MODEL)
-        out[f"mu{mu}_rigid"] = dict(COMMON, **_RIGID, friction=mu)
-        out[f"mu{mu}_k460"] = dict(COMMON, **_SPRING, friction=mu, confining_pressure=P_MODEL / 10)
+        out[f"mu{mu}_k46"] = dict(COMMON, **_SPRING, mu=mu, confining_pressure=P_MODEL)
+        out[f"mu{mu}_rigid"] = dict(COMMON, **_RIGID, mu=mu)
+        out[f"mu{mu}_k460"] = dict(COMMON, **_SPRING, mu=mu, confining_pressure=P_MODEL / 10)
     out["mu0.5_k46"]["axial_strain_max"] = 0.15   # its peak comes late (9 % in a 10 % run)
     # a looser packing (compacted with friction 0.5), inside the range where
     # the model's N(ν) of (2.16) is below 6 for longer
@@ -97,7 +97,7 @@ MODEL_KEYS = ("nu0", "chi", "m", "f_initial")
 def model_inputs(cfg: dem.BiaxialConfig) -> continuum.ModelParams:
     """The shared material of a DEM case as model parameters (R, μ, kn, kt,
     k_ms = k_gs); the calibrated fields are replaced afterwards."""
-    return continuum.paper_params(R=cfg.radius_mean, kn=cfg.kn, kt=cfg.kt, mu=cfg.friction,
+    return continuum.paper_params(R=cfg.radius, kn=cfg.kn, kt=cfg.kt, mu=cfg.mu,
                                   k_ms=ROLLING_K, k_gs=ROLLING_K)
 
 

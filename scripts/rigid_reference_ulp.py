@@ -49,7 +49,7 @@ def main() -> None:
     cfg = small_config(n_particles=200, axial_strain_max=0.002)
     pk = dem.make_packing(cfg, progress=False)
     moved = dataclasses.replace(pk, positions=np.nextafter(pk.positions, np.inf))
-    rougher = dataclasses.replace(cfg, friction=cfg.friction * 1.01)
+    rougher = dataclasses.replace(cfg, mu=cfg.mu * 1.01)
     with tempfile.TemporaryDirectory() as tmp:
         a = dem.run_biaxial(cfg, Path(tmp) / "a", progress=False, packing=pk)
         b = dem.run_biaxial(cfg, Path(tmp) / "b", progress=False, packing=moved)

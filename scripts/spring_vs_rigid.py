@@ -28,7 +28,7 @@ import dem
 from compare import analyse_band
 from dem_band_figure import _disks, _fields  # the band figure's helpers (same directory)
 
-SPRING_4000 = dict(n_particles=4000, radius_mean=0.005, friction=0.5, rolling="elastic_plastic",
+SPRING_4000 = dict(n_particles=4000, radius=0.005, mu=0.5, rolling="elastic_plastic",
                    rolling_eta=0.1, confining_pressure=8.65e5, platen_friction=0.1,
                    lateral_boundary="flexible", inertial_number=1.0e-4, axial_strain_max=0.15,
                    output_every=0.0025, seed=0, contact_law="spring", kn=4.0e7, kt=4.0e7)
@@ -92,7 +92,7 @@ def figure(spring_dir: str, rigid_dir: str, out: str = "docs/figures/dem_spring_
     ax2.set_ylabel("volumetric strain (%) (dilation > 0)")
     ax2.legend(fontsize=8)
     ax2.grid(alpha=0.3)
-    d = 2.0 * runs[0].config.radius_mean
+    d = 2.0 * runs[0].config.radius
     for col, (run, res, s) in enumerate(zip(runs, results, sums), start=1):
         b = res.band
         x1, r1, strain, _ = _fields(run, b.k0, b.k1, d)
@@ -104,7 +104,7 @@ def figure(spring_dir: str, rigid_dir: str, out: str = "docs/figures/dem_spring_
                f"strip scan {b.angle_to_x1_deg:.0f}° to x1, contrast/shuffled {b.localisation:.2f}, "
                f"FWHM {b.thickness_d:.1f} d\n{onset}")
     cfg = runs[0].config
-    fig.suptitle(f"N = {cfg.n_particles}, μ = {cfg.friction}, rolling {cfg.rolling} "
+    fig.suptitle(f"N = {cfg.n_particles}, μ = {cfg.mu}, rolling {cfg.rolling} "
                  f"(η = {cfg.rolling_eta}), platen μ = {cfg.platen_friction}, {cfg.lateral_boundary} "
                  f"boundary, I = {cfg.inertial_number:g}; peak q/p spring "
                  f"{sums[0]['peak_q_over_p']:.3f} at {100 * sums[0]['peak_axial_strain']:.2f} %, rigid "

@@ -13,6 +13,7 @@ import pytest
 
 import continuum
 import compare.workbench._runs
+import dem
 from compare.workbench._cli import main as mpdem
 from continuum.__main__ import main as continuum_main
 from dem_helpers import one_line
@@ -74,10 +75,9 @@ def test_continuum_bad_model_scenario(tmp_path, capsys, no_compute, change, mess
     (("n_particles = 4000", 'n_particles = "many"'),
      r"\[dem\]: n_particles = 'many'; expected an integer$"),
     (("\nmu = 0.5", "\nmu = [0.5]"),
-     r"\[dem\] mu \(the DEM's friction\): friction = \[0\.5\]; expected a finite number in "
-     r"\[0\.0, 10\.0\]$"),
+     r"\[dem\]: mu = \[0\.5\]; expected a finite number in \[0\.0, 10\.0\]$"),
     (("\nmu = 0.5", "\nmu = -0.5"),
-     r"\[dem\] mu \(the DEM's friction\): friction = -0\.5; expected a value in \[0\.0, 10\.0\]$"),
+     r"\[dem\]: mu = -0\.5; expected a value in \[0\.0, 10\.0\]$"),
     (("n_particles = 4000", "n_particles = 5"), r"\[dem\]: n_particles = 5; expected"),
     # given twice under either side's name, in either side's table
     (("n_particles = 4000", "n_particles = 4000\nradius_mean = 0.005"),
@@ -87,10 +87,10 @@ def test_continuum_bad_model_scenario(tmp_path, capsys, no_compute, change, mess
     # the DEM's name in [model] is one the model does not know
     (("\nnu0 = 0.2\n", "\nnu0 = 0.2\nradius_mean = 0.005\n"),
      r"unknown key\(s\) \['radius_mean'\] in \[model\] \(radius_mean = 0\.005\); allowed: "),
-    # the DEM's friction under its config name
-    (("\nmu = 0.5", "\nfriction = 0.5"),
-     r"\[dem\] friction = 0\.5: the DEM's friction is written mu in a scenario \(\[material\] mu "
-     r"for both sides, \[dem\] mu for the DEM alone\)$"),
+    # an older name beside the new one
+    (("\nmu = 0.5", "\nmu = 0.5\nfriction = 0.5"),
+     r"\[dem\]: friction = 0\.5 and mu = 0\.5 are one field \(friction is its old name\); give "
+     r"mu only$"),
     (("\n[dem]\n", "\n[compare]\ncalibrate = [\"nu0\", \"void\"]\n[dem]\n"),
      r"\[compare\] calibrate = \['nu0', 'void'\]: unknown \['void'\]; allowed: \['nu0', 'chi', 'm', "
      r"'chi_star', 'phi', 'f_initial', 'alpha_n', 'alpha_t'\]$"),
@@ -127,8 +127,7 @@ def test_an_older_scenario_says_what_moved_where(tmp_path, capsys, no_compute):
     assert one_line(capsys.readouterr().err) == (
         f"mpdem run: {f}: no [material] table (an older scenario format): what both sides share "
         "is now written once in [material] and a value the sides do not share stays in its "
-        "side's table; move [model] R and [dem] radius_mean -> [material] radius; [dem] "
-        "friction -> [dem] mu (the DEM's own friction)")
+        "side's table; move [model] R and [dem] radius_mean -> [material] radius")
     assert not out.exists()
 
 
@@ -257,3 +256,38 @@ def test_continuum_says_an_empty_scenario_is_empty(tmp_path, capsys, no_compute,
         f"python -m continuum: {f}: the scenario is empty (no tables); a model scenario needs "
         "a [model] table")
     assert not out.exists()
+
+
+def test_older_dem_names_are_read_as_the_new_with_one_line(tmp_path, capsys, no_compute):
+    """A scenario written with the DEM's older field names (radius_mean,
+    friction, rolling_k_ms, rolling_k_gs) loads: the values reach the new
+    fields, one line on stderr names each old key and its new one, and what
+    mpdem writes from it (mpdem init --from) uses the new names."""
+    text = PAPER.replace("[material]\nradius = 0.005\n", "[material]\n").replace(
+        "[model]\n", "[model]\nR = 0.005\n").replace(
+        "\nmu = 0.5\n", "\nradius_mean = 0.005\nfriction = 0.5\n")
+    f = tmp_path / "old.toml"
+    f.write_text(text)
+    out = tmp_path / "new.toml"
+    assert mpdem(["init", "--from", str(f), "--out", str(out)]) == 0
+    err = [line for line in capsys.readouterr().err.splitlines() if line]
+    assert err == [f"mpdem init: {f}: [dem]: old name(s) read as the new: radius_mean -> radius, "
+                   "friction -> mu"]
+    new = compare.load_scenario(out)
+    assert (new.dem.radius, new.dem.mu) == (0.005, 0.5)
+    assert "radius_mean" not in out.read_text() and "\nfriction" not in out.read_text()
+    with pytest.warns(dem.RenamedWarning, match=r"rolling_k_ms -> k_ms, rolling_k_gs -> k_gs$"):
+        s = compare.load_scenario(_written(tmp_path, text.replace(
+            'rolling = "elastic_plastic"', 'rolling = "none"\nrolling_k_ms = 10.0\nrolling_k_gs = 20.0')))
+    assert (s.dem.k_ms, s.dem.k_gs) == (10.0, 20.0)
+    # a bad value under an older name is located under the name written
+    with pytest.warns(dem.RenamedWarning), pytest.raises(
+            ValueError, match=r"\[dem\] friction \(the DEM's mu\): mu = -0\.5; expected a value "
+                              r"in \[0\.0, 10\.0\]$"):
+        compare.load_scenario(_written(tmp_path, text.replace("friction = 0.5", "friction = -0.5")))
+
+
+def _written(tmp_path, text):
+    f = tmp_path / "s.toml"
+    f.write_text(text)
+    return f

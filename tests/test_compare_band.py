@@ -370,7 +370,7 @@ def synthetic_run(n_snapshots=17, seed=0):
                                                             "y_top": x[:, 1].max() + 0.5}))
     q = 0.4 - 5.0 * (eps - eps[6]) ** 2   # q/p at the snapshots (no contacts to take it from)
     history = pd.DataFrame({"eps22": -eps})
-    return SimpleNamespace(history=history, config=SimpleNamespace(radius_mean=0.5 * D, output_every=0.0025),
+    return SimpleNamespace(history=history, config=SimpleNamespace(radius=0.5 * D, output_every=0.0025),
                            n_snapshots=n_snapshots, snapshot=lambda k: snaps[k], q_over_p=q)
 
 

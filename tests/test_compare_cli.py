@@ -37,16 +37,16 @@ def _write(tmp_path, text, name="s.toml"):
 def test_shipped_scenarios_load():
     s = load_scenario(SCENARIO_DIR / "paper.toml")
     assert (s.params.mu, s.params.k_gs, s.biaxial["band_angle_deg"]) == (0.1, 1700.0, 65.0)
-    assert (s.dem.n_particles, s.dem.radius_mean, s.dem.platen_friction) == (4000, 0.005, 0.1)
+    assert (s.dem.n_particles, s.dem.radius, s.dem.platen_friction) == (4000, 0.005, 0.1)
     # the DEM disks are the model's particles
-    assert s.dem.radius_mean == s.params.R
+    assert s.dem.radius == s.params.R
     d = load_scenario(SCENARIO_DIR / "different-materials.toml")
     assert d.params == s.params and d.dem.n_particles == 1000 and d.dem.contact_law == "rigid"
     # the main job is like-for-like at N = 1000, with paired force scales
     q, lfl = load_scenario(SCENARIO_DIR / "quick.toml"), load_scenario(SCENARIO_DIR / "like-for-like.toml")
     assert q.params == lfl.params and q.dem == dataclasses.replace(lfl.dem, n_particles=1000)
     assert q.calibrate == lfl.calibrate and "f_initial" in q.calibrate
-    assert (q.params.mu, q.params.kn, q.params.k_ms) == (q.dem.friction, q.dem.kn, q.dem.rolling_k_ms)
+    assert (q.params.mu, q.params.kn, q.params.k_ms) == (q.dem.mu, q.dem.kn, q.dem.k_ms)
 
 
 @pytest.mark.parametrize("text, match", [
@@ -311,7 +311,7 @@ def test_sweep_runs_the_grid_and_shares_packings(tmp_path, capsys):
     assert set(table["status"]) == {"ok"}
     for k, mu in ((0, 0.3), (1, 0.5)):
         d = out / f"{k:03d}"
-        assert load_scenario(d / "scenario.toml").dem.friction == mu
+        assert load_scenario(d / "scenario.toml").dem.mu == mu
         scores = compare.Comparison.load(d / "compare").scores
         rows = table[table["variant"] == k]
         assert len(rows) == len(scores) and set(rows["dem.mu"]) == {mu}

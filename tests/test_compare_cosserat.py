@@ -71,7 +71,7 @@ def snapshot(xy, angle, contacts=None, boundary=None, mr=None):
 
 
 def fake_run(snaps, **config):
-    cfg = SimpleNamespace(radius_mean=R, **{"rolling": "none", **config})
+    cfg = SimpleNamespace(radius=R, **{"rolling": "none", **config})
     history = pd.DataFrame({"eps22": -1e-3 * np.arange(len(snaps))})
     return SimpleNamespace(config=cfg, snapshot=lambda k: snaps[k], n_snapshots=len(snaps),
                            history=history)
@@ -385,14 +385,14 @@ def test_interior_pressure_of_a_planted_uniform_stress():
 
 def test_rolling_laws_like_for_like_only_when_one_uncapped_law():
     model = model_rolling_law(continuum.paper_params())         # k_MS = k_GS = 250 N·m
-    same = dem.BiaxialConfig(contact_law="spring", rolling="ms_gs", rolling_k_ms=250.0, rolling_k_gs=250.0)
+    same = dem.BiaxialConfig(contact_law="spring", rolling="ms_gs", k_ms=250.0, k_gs=250.0)
     assert dem_rolling_law(same) == {"law": "ms_gs", "k_ms": 250.0, "k_gs": 250.0, "eta": None}
     assert same_rolling_law(dem_rolling_law(same), model)
-    near = dataclasses.replace(same, rolling_k_ms=250.0 * (1 + 1e-12))
+    near = dataclasses.replace(same, k_ms=250.0 * (1 + 1e-12))
     assert same_rolling_law(dem_rolling_law(near), model)
     for bad in (dataclasses.replace(same, rolling="ms_gs_capped"),        # a cap
-                dataclasses.replace(same, rolling_k_ms=250.0 * (1 + 1e-6)),  # stiffness
-                dataclasses.replace(same, rolling_k_gs=100.0),
+                dataclasses.replace(same, k_ms=250.0 * (1 + 1e-6)),  # stiffness
+                dataclasses.replace(same, k_gs=100.0),
                 dem.BiaxialConfig(rolling="elastic_plastic", rolling_stiffness=250.0),  # always capped
                 dem.BiaxialConfig(rolling="none")):
         assert not same_rolling_law(dem_rolling_law(bad), model), bad.rolling
@@ -414,7 +414,7 @@ def test_comparison_against_a_model_without_band_stage_writes_both_moduli(tmp_pa
     c = (i, j, pt, nrm, np.full(len(i), -1.0), np.zeros(len(i)))
     run = fake_run([snapshot(xy, 0.0, c, mr=np.zeros(len(i))),
                     snapshot(xy, theta, c, mr=k * (theta[j] - theta[i]))],
-                   rolling="ms_gs", rolling_k_ms=k, rolling_k_gs=k, rolling_eta=0.1)
+                   rolling="ms_gs", k_ms=k, k_gs=k, rolling_eta=0.1)
     params = continuum.paper_params(k_ms=k, k_gs=k)
     model = continuum.BiaxialResult(history=pd.DataFrame(), bifurcation={}, band=pd.DataFrame(),
                                     profiles=pd.DataFrame(), stages={},

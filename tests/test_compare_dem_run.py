@@ -156,6 +156,34 @@ def test_a_run_written_before_the_rename_reads_its_q_over_p(run, tmp_path):
     np.testing.assert_array_equal(compare.dem_history(back)["q_over_p"], run.history["q_over_p"])
 
 
+def test_a_run_written_with_the_older_field_names_loads(run, tmp_path):
+    """config.json and the packing's key with the BiaxialConfig names of
+    before the rename (radius_mean, friction, rolling_k_ms, rolling_k_gs):
+    the run loads with one RenamedWarning naming the file and each old and
+    new name, to the same configuration, and its packing still matches it
+    (a resume would reuse it)."""
+    import json
+    import shutil
+
+    old = tmp_path / "old"
+    shutil.copytree(run.path, old)
+    cfg = json.loads((old / "config.json").read_text())
+    back_names = {new: o for o, new in dem.RENAMED_FIELDS.items()}
+    (old / "config.json").write_text(json.dumps({back_names.get(k, k): v for k, v in cfg.items()}))
+    with pytest.warns(dem.RenamedWarning) as w:
+        back = dem.load_run(old)
+    assert [str(x.message) for x in w] == [  # config.json's keys are sorted (new names)
+        f"{old / 'config.json'}: old name(s) read as the new: rolling_k_gs -> k_gs, "
+        "rolling_k_ms -> k_ms, friction -> mu, radius_mean -> radius"]
+    assert back.config == run.config
+    pk = run.packing()
+    key = {back_names.get(k, k): v for k, v in pk.key.items()}
+    assert "radius_mean" in key
+    dem.Packing(radii=pk.radii, positions=pk.positions, box=pk.box, key=key,
+                info=pk.info).save(old / "packing.npz")
+    assert back.packing().key == run.config.packing_key()
+
+
 class _WithoutMr:
     """The run as a run written before dem recorded the rolling moments (mr NaN)."""
 

@@ -453,7 +453,7 @@ def test_summary_is_generated_from_the_path_scores(runs):
     text = " ".join(compare.report.summary(c, run, model))
     assert "agrees within tolerance (RMS z ≤ 1) for stress ratio q/p (pre-peak)" in text
     assert "disagrees (RMS error) for coordination Z (post-peak 0.5)" in text
-    assert f"friction μ = {run.config.friction:g} (DEM) vs {model.params.mu:g} (model)" in text
+    assert f"friction μ = {run.config.mu:g} (DEM) vs {model.params.mu:g} (model)" in text
 
 
 def _texts(fig) -> list[str]:

@@ -197,7 +197,7 @@ class PlantedRun:
         self.history = pd.DataFrame({"eps11": self.eps[:, 0], "eps22": self.eps[:, 1],
                                      "q_over_p": Q_HISTORY})
         self.n_snapshots = len(k)
-        self.config = SimpleNamespace(radius_mean=R, output_every=0.0025)
+        self.config = SimpleNamespace(radius=R, output_every=0.0025)
 
     def snapshot(self, k):
         x = self.x0 * (1 + self.eps[k])

@@ -316,7 +316,7 @@ def test_band_profiles_true_void_fraction_per_strip():
     a = 1.9 * R
     xy = hex_lattice_spacing(a, rows=40, cols=40)
     s = disk_snapshot(xy, R, box_of(xy, R))
-    run = SimpleNamespace(config=SimpleNamespace(radius_mean=R, rolling="none"),
+    run = SimpleNamespace(config=SimpleNamespace(radius=R, rolling="none"),
                           snapshot=lambda k: s, n_snapshots=2)
     band = {"beta_deg": 30.0, "xi0": float(np.mean(xy @ [-0.5, np.sqrt(3) / 2])), "k0": 0}
     df = band_profiles(run, band, 0, 1, half_width=4.0)

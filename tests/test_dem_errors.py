@@ -15,9 +15,9 @@ from dem_helpers import small_config
 @pytest.mark.parametrize("field, value, words", [
     ("n_particles", 5, "[20, 200000]"),
     ("n_particles", 100.0, "integer"),
-    ("radius_mean", -0.01, "(0.0"),
+    ("radius", -0.01, "(0.0"),
     ("radius_ratio", 0.5, "[1.0, 5.0]"),
-    ("friction", -0.1, "[0.0, 10.0]"),
+    ("mu", -0.1, "[0.0, 10.0]"),
     ("rolling", "viscous", "'none', 'elastic_plastic'"),
     ("rolling_eta", float("nan"), "finite"),
     ("confining_pressure", 0.0, "(0.0"),
@@ -38,8 +38,8 @@ def test_bad_config_names_field_value_and_range(field, value, words):
 
 
 def test_platen_friction_needs_friction():
-    with pytest.raises(ValueError, match="platen_friction = 0.1 with friction = 0.0"):
-        dem.BiaxialConfig(friction=0.0, platen_friction=0.1)
+    with pytest.raises(ValueError, match="platen_friction = 0.1 with mu = 0.0"):
+        dem.BiaxialConfig(mu=0.0, platen_friction=0.1)
 
 
 def test_unknown_config_key():

@@ -162,12 +162,12 @@ def test_run_past_the_peak_local_equals_full(tmp_path, monkeypatch):
     with either detection, the one the run stored."""
     check = Checked(monkeypatch)
     cfg = dem.BiaxialConfig(n_particles=600, contact_law="spring", kn=4e7, kt=4e7,
-                            confining_pressure=8.65e5, rolling="ms_gs", rolling_k_ms=250,
-                            rolling_k_gs=250, friction=0.5, lateral_boundary="flexible",
+                            confining_pressure=8.65e5, rolling="ms_gs", k_ms=250,
+                            k_gs=250, mu=0.5, lateral_boundary="flexible",
                             platen_friction=0.1, axial_strain_max=0.10, output_every=0.01)
     run = dem.run_biaxial(cfg, tmp_path / "run", progress=False)
     assert check.calls > 1000 and check.local > 0.9 * check.calls
-    length = dem.Units.from_si(cfg.radius_mean, cfg.density, cfg.confining_pressure).length
+    length = dem.Units.from_si(cfg.radius, cfg.density, cfg.confining_pressure).length
     s0 = run.snapshot(0)
     radii = s0.particles["r"].to_numpy() / length
     local = Membrane(radii, 1.0, biaxial.MEMBRANE_GAP, detection="local")

@@ -24,10 +24,10 @@ def test_radius_distribution():
     cfg = small_config(n_particles=2000)
     rng = np.random.default_rng(0)
     from dem._packing import radii_for
-    r = radii_for(cfg, rng) * 2 * cfg.radius_mean
+    r = radii_for(cfg, rng) * 2 * cfg.radius
     assert r.max() / r.min() <= cfg.radius_ratio
     assert r.max() / r.min() > 0.97 * cfg.radius_ratio
-    np.testing.assert_allclose(r.mean(), cfg.radius_mean, rtol=0.01)
+    np.testing.assert_allclose(r.mean(), cfg.radius, rtol=0.01)
 
 
 def test_isotropic_equilibrium_at_confining_pressure():
@@ -56,7 +56,7 @@ def test_saved_packing_is_reused(tmp_path):
     f = tmp_path / "pk.npz"
     p1 = dem.make_packing(cfg, path=f)
     mtime = f.stat().st_mtime_ns
-    p2 = dem.make_packing(cfg.replace(friction=0.3, rolling="none"), path=f)  # same packing key
+    p2 = dem.make_packing(cfg.replace(mu=0.3, rolling="none"), path=f)  # same packing key
     assert f.stat().st_mtime_ns == mtime
     np.testing.assert_array_equal(p1.positions, p2.positions)
     p3 = dem.make_packing(cfg.replace(seed=5), path=f)  # other key: recomputed and saved

@@ -20,7 +20,7 @@ HEX_SETTINGS = dem.ProbeSettings(boundary="frame", window_inset=0.5, ramp_steps=
 
 def hex_config(kt, **kw):
     return dem.BiaxialConfig(contact_law="spring", radius_ratio=1.0, confining_pressure=P_HEX,
-                             kn=KN, kt=kt, rolling="none", friction=0.5, **kw)
+                             kn=KN, kt=kt, rolling="none", mu=0.5, **kw)
 
 
 @pytest.fixture(scope="module", params=[KN, KN / 4.0], ids=["kt=kn", "kt=kn/4"])
@@ -80,7 +80,7 @@ def test_boundary_follows_the_affine_map(boundary):
 
     cfg = hex_config(KN)
     pk = dem.hexagonal_packing(cfg, 6, 6)
-    L = 2.0 * cfg.radius_mean
+    L = 2.0 * cfg.radius
     radii, x0, box = pk.radii / L, pk.positions.T / L, pk.box / L
     n = radii.shape[0]
     driven = np.zeros(n, bool) if boundary == "walls" else (x0[0] < box[0] + 1.5)

@@ -54,7 +54,7 @@ def test_moments_are_matched_to_the_contacts_by_pair_key():
 @pytest.fixture(scope="module")
 def ms_gs_run(tmp_path_factory):
     cfg = spring_config(n_particles=100, axial_strain_max=0.001, output_every=0.0005,
-                        hold_steps=200, rolling="ms_gs", rolling_k_ms=50.0, rolling_k_gs=50.0,
+                        hold_steps=200, rolling="ms_gs", k_ms=50.0, k_gs=50.0,
                         rolling_damping=0.0)
     return dem.run_biaxial(cfg, tmp_path_factory.mktemp("ms_gs"), progress=False)
 
@@ -65,7 +65,7 @@ def test_ms_gs_run_records_k_times_the_relative_rotation(ms_gs_run):
     mr(k+1) − mr(k) = k Δ(θ_j − θ_i), the relative rotation of the disks'
     recorded angles (pymunk advances the angle by ω dt with the ω the law's
     φ is advanced with, so this is exact up to rounding); boundary rows 0."""
-    run, k = ms_gs_run, ms_gs_run.config.rolling_k_ms
+    run, k = ms_gs_run, ms_gs_run.config.k_ms
     checked = 0
     for a in range(run.n_snapshots - 1):
         s0, s1 = run.snapshot(a), run.snapshot(a + 1)

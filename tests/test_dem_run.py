@@ -43,7 +43,7 @@ def test_history_layout(flexible_run):
                                -cfg.output_every * np.arange(1, n_out + 1), rtol=1e-9)
     assert np.all(np.diff(steps) == steps[2] - steps[1])
     # time in seconds: steps * dt * d sqrt(rho / p)
-    d = 2 * cfg.radius_mean
+    d = 2 * cfg.radius
     t_unit = d * math.sqrt(cfg.density / cfg.confining_pressure)
     np.testing.assert_allclose(h["time"].to_numpy(), (steps - steps[0]) * cfg.dt_scaled * t_unit,
                                rtol=1e-12, atol=0)
@@ -104,9 +104,9 @@ def test_snapshot_conventions(flexible_run):
     np.testing.assert_allclose(pp[["nx", "ny"]].to_numpy(), u, atol=1e-9)
     ri = p.loc[pp["i"], "r"].to_numpy()
     np.testing.assert_allclose(pp[["cx", "cy"]].to_numpy(), xi + ri[:, None] * u,
-                               atol=2e-3 * run.config.radius_mean)
+                               atol=2e-3 * run.config.radius)
     # modes: sliding contacts sit on the Coulomb cone, with the sign of f_t
-    mu = run.config.friction
+    mu = run.config.mu
     gs = pp[pp["mode"] != "MS"]
     assert len(gs) > 0
     np.testing.assert_allclose(np.abs(gs["ft"]), mu * np.abs(gs["fn"]), rtol=1e-9)

@@ -233,7 +233,7 @@ def test_isotropic_state_overlap_and_stress(spring_run):
     pp = c[c["kind"] == "particle"]
     d_mean = pp["delta"].mean()
     assert d_mean == pytest.approx((-pp["fn"]).mean() / cfg.kn, rel=0.01)
-    assert h.loc[0, "delta_mean_over_R"] == pytest.approx(d_mean / cfg.radius_mean, rel=1e-12)
+    assert h.loc[0, "delta_mean_over_R"] == pytest.approx(d_mean / cfg.radius, rel=1e-12)
     for a in ("11", "22"):
         assert h.loc[0, f"sigma{a}_lw"] == pytest.approx(h.loc[0, f"sigma{a}_b"], rel=0.01)
         assert h.loc[0, f"sigma{a}_lw"] == pytest.approx(h.loc[0, f"sigma{a}"], rel=0.01)
@@ -261,12 +261,12 @@ def test_snapshot_contacts_obey_the_law(spring_run):
         geo = np.where(pp, ri + rj - np.hypot(xj - xi, yj - yi),
                        np.where(c["kind"] == "platen_bottom", ri - (yi - s.boundary["y_bottom"]),
                                 ri - (s.boundary["y_top"] - yi)))
-        np.testing.assert_allclose(c["delta"], geo, rtol=0, atol=1e-12 * cfg.radius_mean)
+        np.testing.assert_allclose(c["delta"], geo, rtol=0, atol=1e-12 * cfg.radius)
         assert (c["delta"] > 0).all()
         np.testing.assert_allclose(c["fn"], -cfg.kn * c["delta"] + c["fn_dashpot"], rtol=1e-9)
         np.testing.assert_allclose(c["ft"], cfg.kt * c["us"] + c["ft_dashpot"], rtol=1e-9,
                                    atol=1e-12 * c["fn"].abs().max())
-        mu = np.where(pp, cfg.friction, cfg.platen_friction)
+        mu = np.where(pp, cfg.mu, cfg.platen_friction)
         cap = mu * c["fn"].abs().to_numpy()
         ft = c["ft"].abs().to_numpy()
         assert np.all(ft <= cap * (1 + 1e-12))

@@ -19,7 +19,7 @@ import continuum
 import dem
 from compare.workbench import scenario_keys, scenario_keys_markdown, scenario_template
 from compare.workbench._cli import main as mpdem
-from compare.workbench._scenario import MATERIAL_NAMES, SCENARIO_TABLES, _DEM_NAMES
+from compare.workbench._scenario import MATERIAL_NAMES, SCENARIO_TABLES
 from compare.workbench._scenario_keys import default_tables, field_docs
 
 REPO = Path(__file__).resolve().parents[1]
@@ -39,7 +39,7 @@ def test_every_key_has_a_meaning_and_the_rows_are_unique():
     keys = [(r.table, r.key) for r in ROWS]
     assert len(keys) == len(set(keys))
     by = {(r.table, r.key): r for r in ROWS}
-    # units and defaults as the definitions state them (SI; the DEM's friction written mu)
+    # units and defaults as the definitions state them (SI; the DEM's older names not listed)
     assert (by["material", "radius"].unit, by["model", "f_initial"].unit,
             by["dem", "confining_pressure"].unit, by["biaxial", "angle_step_deg"].unit,
             by["compare", "theta_c"].unit) == ("m", "N", "N/m", "deg", "rad")
@@ -98,11 +98,11 @@ def test_the_reference_lists_exactly_the_keys_the_loader_accepts():
             value["model", field] = base["material"][key]
     # a material key's side names: written there, the [material] value must go
     side_of = {("model", f): k for k, (f, _) in MATERIAL_NAMES.items() if f}
-    side_of.update({("dem", n): k for k, n in _DEM_NAMES.items()})
+    side_of.update({("dem", dem_field): k for k, (_, dem_field) in MATERIAL_NAMES.items()})
     names = ({k for _, k in value} | set(MATERIAL_NAMES)
              | {f.name for c in (continuum.ModelParams, continuum.BiaxialSettings,
                                  dem.BiaxialConfig) for f in dataclasses.fields(c)}
-             | {"friction", "no_such_key"})
+             | {"no_such_key"})   # (the DEM's older names, read as the new: test_cli_errors)
     accepted = set()
     for table in SCENARIO_TABLES:
         for name in sorted(names):

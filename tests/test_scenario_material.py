@@ -13,6 +13,7 @@ import pandas as pd
 import pytest
 
 import continuum
+import dem
 from compare.workbench._runs import _variants
 from compare.workbench._scenario import (MATERIAL_NAMES, SCENARIO_DIR, dump_scenario,
                                          load_scenario, model_inputs, scenario_from_dict)
@@ -33,10 +34,10 @@ def test_like_for_like_scenarios_are_one_material(name, mu):
     to 10 %."""
     s = load_scenario(name)
     p, d = s.params, s.dem
-    assert (p.R, d.radius_mean) == (0.005, 0.005)
+    assert (p.R, d.radius) == (0.005, 0.005)
     assert (p.kn, p.kt, d.kn, d.kt) == (4e7, 4e7, 4e7, 4e7) and d.contact_law == "spring"
-    assert (p.mu, d.friction) == (mu, mu)
-    assert d.rolling == "ms_gs" and (p.k_ms, p.k_gs, d.rolling_k_ms, d.rolling_k_gs) == (250.0,) * 4
+    assert (p.mu, d.mu) == (mu, mu)
+    assert d.rolling == "ms_gs" and (p.k_ms, p.k_gs, d.k_ms, d.k_gs) == (250.0,) * 4
     # the model's isotropic stress at the scenario's f_initial = −R kn/20, ν0 = 0.2: with
     # χ = χ* = 0, (1.2) gives −σ11 = a(ν0) |f_initial|, a of (2.15): 86.496/m · 1e4 N =
     # 8.6496e5 N/m, the DEM's p to 4e-5
@@ -47,8 +48,8 @@ def test_like_for_like_scenarios_are_one_material(name, mu):
     assert d.kn / d.confining_pressure == pytest.approx(46.24, abs=0.01)
     # the rolling spring below kt r_min² keeps the time step the contact springs'
     # (r_min = 2 R̄/(1 + radius ratio) = 4 mm: 640 N·m)
-    r_min = 2 * d.radius_mean / (1 + d.radius_ratio)
-    assert d.rolling_k_ms <= d.kt * r_min ** 2 and d.kt * r_min ** 2 == pytest.approx(640.0)
+    r_min = 2 * d.radius / (1 + d.radius_ratio)
+    assert d.k_ms <= d.kt * r_min ** 2 and d.kt * r_min ** 2 == pytest.approx(640.0)
     assert s.calibrate == ("nu0", "chi", "m", "f_initial") and s.moduli
     assert (d.n_particles, d.axial_strain_max) == (2000, 0.10)
     # the two differ in μ only
@@ -63,8 +64,8 @@ def test_the_paper_pairing_keeps_its_different_values():
     model its springs and rolling stiffnesses against the rigid DEM."""
     s = load_scenario("paper")
     assert s.tables["material"] == {"radius": 0.005}
-    assert (s.params.mu, s.dem.friction, s.dem.contact_law) == (0.1, 0.5, "rigid")
-    assert (s.params.k_ms, s.params.R, s.dem.radius_mean) == (1700.0, 0.005, 0.005)
+    assert (s.params.mu, s.dem.mu, s.dem.contact_law) == (0.1, 0.5, "rigid")
+    assert (s.params.k_ms, s.params.R, s.dem.radius) == (1700.0, 0.005, 0.005)
     text = (SCENARIO_DIR / "paper.toml").read_text()
     assert "deliberately" in text and "[material] holds only what they truly share" in text
 
@@ -88,7 +89,7 @@ def test_material_reaches_both_sides_under_their_names():
 
 @pytest.mark.parametrize("side, key, material", [
     ("dem", "rolling_k_ms", "k_ms"), ("dem", "k_ms", "k_ms"), ("dem", "mu", "mu"),
-    ("dem", "friction", "mu"), ("model", "mu", "mu"), ("model", "k_gs", "k_gs"),
+    ("dem", "friction", "mu"), ("model", "mu", "mu"), ("model", "k_gs", "k_gs"), ("dem", "R", "radius"),
     ("dem", "density", "density"), ("model", "density", "density"),
 ])
 def test_a_value_given_twice_names_both_places(side, key, material):
@@ -97,9 +98,6 @@ def test_a_value_given_twice_names_both_places(side, key, material):
     with pytest.raises(ValueError) as err:
         scenario_from_dict(t, name="f.toml")
     msg = str(err.value)
-    if key == "friction":   # the DEM's config name is refused before the duplicate check
-        assert "[dem] friction = 1.0: the DEM's friction is written mu" in msg
-        return
     assert msg.startswith(f"f.toml: {material} is given twice, [material] {material} = ")
     assert f"and [{side}] {key} = 1.0;" in msg
 
@@ -120,7 +118,7 @@ def test_a_range_error_of_a_material_value_names_the_material_key():
 def test_sweeping_the_material_sets_both_sides():
     s = load_scenario("like-for-like")
     variants = _variants(s, {"material.mu": [0.1, 0.5], "dem.confining_pressure": [8.65e5, 8.65e4]})
-    got = [(v.params.mu, v.dem.friction, v.dem.confining_pressure) for _, _, v in variants]
+    got = [(v.params.mu, v.dem.mu, v.dem.confining_pressure) for _, _, v in variants]
     assert got == [(0.1, 0.1, 8.65e5), (0.1, 0.1, 8.65e4), (0.5, 0.5, 8.65e5), (0.5, 0.5, 8.65e4)]
     # on the paper pairing, whose sides keep their own μ, the shared μ is a value given twice
     with pytest.raises(ValueError, match=r"mu is given twice, \[material\] mu = 0\.3 and \[model\] mu"):
@@ -178,8 +176,10 @@ def test_a_pairing_that_shares_nothing_has_an_empty_material_table():
                                          r"nothing\)$"):
         scenario_from_dict(t, name="f.toml")
     t["material"] = {}
-    s = scenario_from_dict(t, name="f.toml")
-    assert (s.params.R, s.dem.radius_mean) == (0.005, 0.004)
+    with pytest.warns(dem.RenamedWarning, match=r"^f.toml: \[dem\]: old name\(s\) read as the new: "
+                                                r"radius_mean -> radius$"):
+        s = scenario_from_dict(t, name="f.toml")
+    assert (s.params.R, s.dem.radius) == (0.005, 0.004)
 
 
 def test_continuum_reads_only_its_own_tables():

@@ -513,7 +513,7 @@ def analyse_band(run, window: float = 0.01, seed: int = 0, q_over_p=None) -> Ban
 
     ``run``: a :class:`dem.Run` or anything with ``history`` (a DataFrame
     with ``eps22`` per snapshot), ``config``
-    (``radius_mean``, m; ``output_every``, axial strain between snapshots),
+    (``radius``, m; ``output_every``, axial strain between snapshots),
     ``n_snapshots`` and ``snapshot(k)`` (particles id, x, y, angle; boundary
     ``y_bottom``, ``y_top``).  ``window``: axial strain per window (rounded
     to a whole number of snapshots, at least one); ``seed``: of the
@@ -523,7 +523,7 @@ def analyse_band(run, window: float = 0.01, seed: int = 0, q_over_p=None) -> Ban
     :func:`~compare.measures._stress.run_q_over_p` (Love–Weber over the
     interior region, which needs the snapshots' contacts; the history's q/p
     averages the interval before each snapshot and is not used).  The mean
-    diameter is d = 2 · radius_mean.
+    diameter is d = 2 · radius.
 
     1. For consecutive windows k0 → k0 + step, the incremental
        :func:`~compare._strain.local_strain` γ of the disks away from the
@@ -536,7 +536,7 @@ def analyse_band(run, window: float = 0.01, seed: int = 0, q_over_p=None) -> Ban
     """
     h = run.history
     eps = -h["eps22"].to_numpy()
-    d = 2.0 * run.config.radius_mean
+    d = 2.0 * run.config.radius
     step = max(1, int(round(window / run.config.output_every)))
     rng = np.random.default_rng(seed)
 

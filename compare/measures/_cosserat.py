@@ -235,11 +235,11 @@ def band_profiles(run, band, k0: int, k1: int, *, strip: float = 1.0, rolling="r
                   exclude: float = DEFAULT_EXCLUDE) -> pd.DataFrame:
     """Profiles of the Cosserat fields across a DEM band (module text).
 
-    ``run``: a :class:`dem.Run` (``snapshot(k)``, ``config.radius_mean``);
+    ``run``: a :class:`dem.Run` (``snapshot(k)``, ``config.radius``);
     ``band``: :class:`compare.ShearBand` or its dict (``beta_deg``, ``xi0``,
     ``k0``: the snapshot the band was scanned in); kinematic fields over
     snapshots ``k0`` → ``k1``, static ones at ``k1``; ``strip``: strip width
-    in mean diameters d = 2 radius_mean; ``rolling``: the rolling moments of
+    in mean diameters d = 2 radius; ``rolling``: the rolling moments of
     the contacts of snapshot ``k1``: "replay" (the snapshot's ``mr`` column
     where recorded, else :func:`replay_rolling_moments` for the
     elastic_plastic law, zero without rolling resistance, NaN for a rolling
@@ -257,7 +257,7 @@ def band_profiles(run, band, k0: int, k1: int, *, strip: float = 1.0, rolling="r
     beta, xi0, kref = _band_geometry(band)
     nrm = np.array([-math.sin(beta), math.cos(beta)])
     sdir = np.array([math.cos(beta), math.sin(beta)])
-    d = 2.0 * float(run.config.radius_mean)
+    d = 2.0 * float(run.config.radius)
     s0, s1, sref = run.snapshot(k0), run.snapshot(k1), run.snapshot(kref)
     x0, x1, a0, a1 = _aligned(s0, s1)
     ids0 = s0.particles["id"].to_numpy()
@@ -470,7 +470,7 @@ def dem_rolling_law(config) -> dict:
         k = float(config.rolling_stiffness_resolved)
         return {"law": law, "k_ms": k, "k_gs": k, "eta": float(config.rolling_eta)}
     if law in ("ms_gs", "ms_gs_capped"):
-        return {"law": law, "k_ms": float(config.rolling_k_ms), "k_gs": float(config.rolling_k_gs),
+        return {"law": law, "k_ms": float(config.k_ms), "k_gs": float(config.k_gs),
                 "eta": float(config.rolling_eta) if law == "ms_gs_capped" else None}
     raise ValueError(f"rolling = {law!r}; expected none, elastic_plastic, ms_gs or ms_gs_capped")
 

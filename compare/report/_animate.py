@@ -111,7 +111,7 @@ def animation_frames(run, field: str, snapshots) -> list[Frame]:
     _check_field(field)
     s0 = run.snapshot(0)
     r = s0.particles["r"].to_numpy(dtype=float)
-    d = 2.0 * float(run.config.radius_mean)
+    d = 2.0 * float(run.config.radius)
     eps22 = run.history["eps22"].to_numpy(dtype=float)
     frames = []
     for k in snapshots:

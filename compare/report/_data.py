@@ -98,7 +98,7 @@ def gather(comparison, dem_run, model) -> Data:
     bd = (comparison.band or {}).get("band")
     band = ShearBand(**bd) if isinstance(bd, dict) else None
     return Data(run=dem_run, model=model, comparison=comparison, snaps=snaps,
-                 unreached=unreached, band=band, d=2.0 * float(dem_run.config.radius_mean),
+                 unreached=unreached, band=band, d=2.0 * float(dem_run.config.radius),
                  cache={})
 
 

@@ -213,12 +213,12 @@ def _header(data: Data, prov: dict | None = None) -> str:
         ("run directory", str(getattr(run, "path", ""))),
         ("status", str((getattr(run, "status", {}) or {}).get("state", "unknown"))),
         ("N (disks)", cfg.n_particles),
-        ("friction μ", f"{cfg.friction:g}"),
+        ("friction μ", f"{cfg.mu:g}"),
         ("rolling resistance", rolling),
         ("platen friction μ", f"{cfg.platen_friction:g}"),
         ("lateral boundary", cfg.lateral_boundary),
         ("inertial number I", f"{cfg.inertial_number:g}"),
-        ("mean radius R", f"{cfg.radius_mean:g} m"),
+        ("mean radius R", f"{cfg.radius:g} m"),
         ("confining pressure p", f"{cfg.confining_pressure:g} N/m"),
         ("axial strain reached", pct(-h["eps22"].min() if len(h) else np.nan)),
         ("snapshots", f"{run.n_snapshots} (every {pct(cfg.output_every)} of axial strain)"),
@@ -489,8 +489,8 @@ def summary(comparison, dem_run, model) -> list[str]:
         out.append("No path comparison (the comparison was computed without it).")
     diffs = []
     mu = prm.get("mu")
-    if finite(mu) and abs(float(mu) - cfg.friction) > 1e-12:
-        diffs.append(f"friction μ = {cfg.friction:g} (DEM) vs {float(mu):g} (model): the "
+    if finite(mu) and abs(float(mu) - cfg.mu) > 1e-12:
+        diffs.append(f"friction μ = {cfg.mu:g} (DEM) vs {float(mu):g} (model): the "
                      "sliding fraction and the stress ratio at which contacts slide differ by "
                      "construction")
     s11 = float(model.history["sigma11"].iloc[0]) if len(model.history) else math.nan

@@ -59,11 +59,13 @@ import signal
 import sys
 import threading
 import tomllib
+import warnings
 from pathlib import Path
 
 import pandas as pd
 
 import continuum
+import dem
 
 from ..pairing import Comparison
 from ..report import (ANIMATE_FIELDS, animate, attribution_text, diff_png, format_ensemble_scores,
@@ -524,6 +526,20 @@ def _parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _show_warning(command: str):
+    """``warnings.showwarning`` of mpdem: a :class:`dem.RenamedWarning` (an
+    older file's field names) as one line ``mpdem <command>: <message>`` on
+    stderr, any other warning as Python shows it."""
+    default = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, dem.RenamedWarning):
+            print(f"mpdem {command}: {message}", file=sys.stderr)
+        else:
+            default(message, category, filename, lineno, file, line)
+    return show
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``mpdem`` console script; returns the exit status
     (2 with a one-line message for a bad scenario, ``--set`` or ``--out``, a
@@ -536,7 +552,9 @@ def main(argv: list[str] | None = None) -> int:
     if threading.current_thread() is threading.main_thread():
         old = signal.signal(signal.SIGTERM, _on_term)
     try:
-        status = args.func(args)
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning(args.command)
+            status = args.func(args)
         sys.stdout.flush()  # a closed pipe raises here, not at the interpreter's exit
         return status
     except KeyboardInterrupt as exc:

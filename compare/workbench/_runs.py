@@ -293,7 +293,7 @@ def _moduli(out: Path, config, d: Path) -> None:
     probe's state (``comparison``, :class:`compare.ModuliComparison`)."""
     r = dem.strain_probe(dem.load_packing(d / "packing.npz"), config)
     c = compare_moduli(r.K, r.G, K_err=r.K_se, G_err=r.G_se, kn=config.kn, kt=config.kt,
-                       R=config.radius_mean, nu=r.nu, f_initial=r.fn_mean, mu=config.friction,
+                       R=config.radius, nu=r.nu, f_initial=r.fn_mean, mu=config.mu,
                        Z=r.Z, Z_mech=r.Z_mech)
     both = {"comparison": c.to_dict(), "probe": r.to_dict()}
     dem.atomic_write_text(out / "compare" / "moduli.json", dem.strict_json(both, indent=2))

@@ -3,10 +3,9 @@
 A scenario is a TOML file (``scenarios/*.toml``) with the tables
 
 * ``[material]`` — what both sides share, written once
-  (:data:`MATERIAL_NAMES`: ``radius`` = the model's R = the DEM's
-  radius_mean, ``mu`` = the model's mu = the DEM's friction, ``kn``, ``kt``,
-  ``k_ms`` = the DEM's rolling_k_ms, ``k_gs`` = rolling_k_gs, ``density``
-  the DEM's only); required with a ``[dem]`` table.  A value the two sides
+  (:data:`MATERIAL_NAMES`: ``radius`` = the model's R = the DEM's radius,
+  ``mu``, ``kn``, ``kt``, ``k_ms``, ``k_gs`` the fields of that name on
+  both sides, ``density`` the DEM's only); required with a ``[dem]`` table.  A value the two sides
   do not share (a pairing with deliberately different values, such as the
   paper's model μ = 0.1 against the DEM's μ = 0.5) is left out of
   ``[material]`` and written in each side's table;
@@ -14,8 +13,10 @@ A scenario is a TOML file (``scenarios/*.toml``) with the tables
 * ``[biaxial]`` — options of :func:`continuum.biaxial` (optional);
 * ``[dem]`` — the rest of :class:`dem.BiaxialConfig` (optional; omitted
   fields take their defaults; without the table the scenario is
-  model-only, run with ``mpdem run --only model``); the DEM's friction is
-  written ``mu`` as on the model side;
+  model-only, run with ``mpdem run --only model``); an older name of a
+  field (:data:`dem.RENAMED_FIELDS`: ``radius_mean``, ``friction``,
+  ``rolling_k_ms``, ``rolling_k_gs``) is read as the new one with a
+  one-line message;
 * ``[compare]`` — tolerances overriding :data:`compare.DEFAULT_TOLERANCES`,
   ``calibrate`` (model inputs set from the DEM's first biaxial snapshot
   before the model runs, any of :data:`compare.CALIBRATION_KEYS`) and ``moduli``
@@ -26,8 +27,7 @@ A scenario is a TOML file (``scenarios/*.toml``) with the tables
 
 A value in ``[material]`` and again in a side's table (under the material
 key or either side's name) is an error naming both; a file of the older
-format (no ``[material]``, the DEM's friction as ``friction``) gets one line
-saying what moved where.  The first comment line is the scenario's
+format (no ``[material]``) gets one line saying what moved where.  The first comment line is the scenario's
 description.  Errors name the file, the table and the key.
 """
 
@@ -58,16 +58,10 @@ shipped_scenarios = continuum.shipped_scenarios
 #: the tables of a paired scenario: the model's (:data:`continuum.MODEL_TABLES`:
 #: the shared material, the model's and the biaxial test's), the DEM's and the comparison's
 SCENARIO_TABLES = (*continuum.MODEL_TABLES, "dem", "compare")
-_DEM_FIELDS = {"radius": "radius_mean", "mu": "friction", "kn": "kn", "kt": "kt",
-               "k_ms": "rolling_k_ms", "k_gs": "rolling_k_gs", "density": "density"}
-#: [material] key -> (the model's field or None, the DEM's BiaxialConfig field);
-#: the rolling stiffnesses map 1:1 (docs/dem.md, "The rolling mapping")
-MATERIAL_NAMES = {k: (f, _DEM_FIELDS[k]) for k, f in continuum.MATERIAL_KEYS.items()}
-#: the DEM's fields written under another name in a scenario's [dem] table
-_DEM_WRITTEN = {"friction": "mu"}
-#: [material] key -> its name in [model] (None: not a model input) and in [dem]
-_MODEL_NAMES = {k: v[0] for k, v in MATERIAL_NAMES.items()}
-_DEM_NAMES = {k: _DEM_WRITTEN.get(v[1], v[1]) for k, v in MATERIAL_NAMES.items()}
+#: [material] key -> (the model's field or None, the DEM's BiaxialConfig field):
+#: the DEM's field has the key's name; the rolling stiffnesses map 1:1 (docs/dem.md,
+#: "The rolling mapping")
+MATERIAL_NAMES = {k: (f, k) for k, f in continuum.MATERIAL_KEYS.items()}
 #: the ModelParams field of each model input [compare] calibrate may set
 #: from the DEM (:data:`compare.CALIBRATION_KEYS`)
 CALIBRATION_FIELDS = {k: "m_angle" if k == "m" else k for k in CALIBRATION_KEYS}
@@ -99,7 +93,7 @@ class Scenario:
     biaxial: dict
     dem: dem.BiaxialConfig | None
     tolerances: dict
-    tables: dict  # the parsed tables, for variants (sweeps)
+    tables: dict  # the parsed tables ([dem] under the fields' names), for variants (sweeps)
     calibrate: tuple = ()  # CALIBRATION_KEYS set from the DEM before the model runs
     moduli: bool = False   # measure the DEM's small-strain moduli (dem.strain_probe)
     figure_files: tuple = ("png", "svg")  # the report's figure files (compare/figures/)
@@ -113,10 +107,10 @@ def load_scenario(path) -> Scenario:
     the file and the offending table or key otherwise.
 
     >>> s = load_scenario("paper")
-    >>> s.name, s.params.mu, s.dem.friction, s.dem.n_particles
+    >>> s.name, s.params.mu, s.dem.mu, s.dem.n_particles
     ('paper', 0.1, 0.5, 4000)
     >>> s = load_scenario("like-for-like")
-    >>> s.params.mu == s.dem.friction, s.params.R == s.dem.radius_mean, s.calibrate
+    >>> s.params.mu == s.dem.mu, s.params.R == s.dem.radius, s.calibrate
     (True, True, ('nu0', 'chi', 'm', 'f_initial'))
     """
     path = continuum.scenario_path(path)
@@ -144,8 +138,11 @@ def scenario_from_dict(cfg: dict, name: str, path: Path | None = None,
     params, biaxial = continuum.model_scenario_from_dict(cfg, where=where)
     cfg_dem = _dem_config(cfg, where) if "dem" in cfg else None
     calibrate, moduli, figure_files, tol = _compare_table(cfg, where, cfg_dem)
+    tables = dict(cfg)
+    if cfg_dem is not None:  # kept under the fields' names (an older name read as the new)
+        tables["dem"] = {dem.RENAMED_FIELDS.get(k, k): v for k, v in cfg["dem"].items()}
     return Scenario(name=name, path=path, description=description, params=params,
-                    biaxial=biaxial, dem=cfg_dem, tolerances=tol, tables=cfg,
+                    biaxial=biaxial, dem=cfg_dem, tolerances=tol, tables=tables,
                     calibrate=calibrate, moduli=moduli, figure_files=figure_files)
 
 
@@ -153,12 +150,12 @@ def _older_format(where: str, cfg: dict) -> str:
     """The one-line message for a paired scenario without [material]: what
     moves where."""
     model, dem_t = cfg.get("model", {}), cfg.get("dem", {})
+    written = {dem.RENAMED_FIELDS.get(k, k): k for k in dem_t}   # the field -> as written
     moves = []
     for key, (field, dem_field) in MATERIAL_NAMES.items():
-        if field in model and dem_field in dem_t and model[field] == dem_t[dem_field]:
-            moves.append(f"[model] {field} and [dem] {dem_field} -> [material] {key}")
-        elif dem_field == "friction" and "friction" in dem_t:
-            moves.append("[dem] friction -> [dem] mu (the DEM's own friction)")
+        as_written = written.get(dem_field)
+        if field in model and as_written is not None and model[field] == dem_t[as_written]:
+            moves.append(f"[model] {field} and [dem] {as_written} -> [material] {key}")
     todo = ("move " + "; ".join(moves) if moves else
             "add one (empty if the sides share nothing)")
     return (f"{where}: no [material] table (an older scenario format): what both sides share "
@@ -167,47 +164,41 @@ def _older_format(where: str, cfg: dict) -> str:
 
 
 def _dem_table(cfg: dict, where: str) -> tuple[dict, dict]:
-    """The ``[dem]`` table with the ``[material]`` values (checked by
-    :func:`continuum.model_scenario_from_dict`) added under the DEM's names,
-    and {name: "[material] key"} of those added.  A value given in
-    ``[material]`` and again in ``[dem]`` (under the material key, the DEM's
-    name or the model's) raises ValueError naming the file, both tables and
-    both keys.
+    """The ``[dem]`` table, its older names read as the new ones
+    (:func:`dem.renamed_fields`, a one-line :class:`dem.RenamedWarning`
+    each), with the ``[material]`` values (checked by
+    :func:`continuum.model_scenario_from_dict`) added, and {field:
+    "[material] key" or "[dem] <older name>"} of the fields not written
+    under their own name in ``[dem]``.  A value given in ``[material]`` and
+    again in ``[dem]`` (under the field's name, an older one or the
+    model's) raises ValueError naming the file, both tables and both keys.
 
     >>> _dem_table({"material": {"radius": 0.005}, "dem": {"seed": 1}}, "f.toml")
-    ({'seed': 1, 'radius_mean': 0.005}, {'radius_mean': '[material] radius'})
+    ({'seed': 1, 'radius': 0.005}, {'radius': '[material] radius'})
     """
-    table, origin = dict(cfg["dem"]), {}
     for key, value in cfg["material"].items():
-        names = [key, _DEM_NAMES[key], _MODEL_NAMES[key]]
-        given = [n for n in dict.fromkeys(names) if n is not None and n in table]
+        field = continuum.MATERIAL_KEYS[key]
+        given = [n for n in cfg["dem"] if n in (key, field) or dem.RENAMED_FIELDS.get(n) == key]
         if given:
             raise ValueError(f"{where}: {key} is given twice, [material] {key} = {value!r} and "
-                             f"[dem] {given[0]} = {table[given[0]]!r}; give it once: in "
+                             f"[dem] {given[0]} = {cfg['dem'][given[0]]!r}; give it once: in "
                              "[material] for both sides, or in each side's table")
-        table[_DEM_NAMES[key]] = value
-        origin[_DEM_NAMES[key]] = f"[material] {key}"
+    table = dem.renamed_fields(cfg["dem"], f"{where}: [dem]")
+    origin = {new: f"[dem] {old}" for old, new in dem.RENAMED_FIELDS.items() if old in cfg["dem"]}
+    table.update(cfg["material"])
+    origin.update({key: f"[material] {key}" for key in cfg["material"]})
     return table, origin
 
 
 def _dem_config(cfg: dict, where: str) -> dem.BiaxialConfig:
     """The [dem] table with [material] merged in, as a BiaxialConfig; a
     field's error is located where its value was written (``[material]
-    mu (the DEM's friction): ...``)."""
+    mu (the DEM's mu): ...``)."""
     if not isinstance(cfg["dem"], dict):
         raise ValueError(f"{where}: dem = {cfg['dem']!r}: expected a [dem] table")
-    for field, written in _DEM_WRITTEN.items():
-        if field in cfg["dem"]:
-            raise ValueError(f"{where}: [dem] {field} = {cfg['dem'][field]!r}: the DEM's "
-                             f"{field} is written {written} in a scenario ([material] {written} "
-                             f"for both sides, [dem] {written} for the DEM alone)")
     table, origin = _dem_table(cfg, where)
-    read_as = {w: f for f, w in _DEM_WRITTEN.items()}
-    fields = {read_as.get(k, k): v for k, v in table.items()}
-    origin = {read_as.get(k, k): o for k, o in origin.items()}
-    origin.update({f: f"[dem] {w}" for f, w in _DEM_WRITTEN.items() if w in cfg["dem"]})
     try:
-        return dem.BiaxialConfig.from_dict(fields)
+        return dem.BiaxialConfig.from_dict(table)
     except (ValueError, TypeError) as err:
         field = str(err).split(" ", 1)[0]   # the field's error starts "<field> = ..."
         at = f"{origin[field]} (the DEM's {field}):" if field in origin else "[dem]:"
@@ -316,7 +307,7 @@ def _dem_uses(config, field: str | None) -> bool:
         return False
     if field in ("kn", "kt"):
         return config.spring
-    if field in ("rolling_k_ms", "rolling_k_gs"):
+    if field in ("k_ms", "k_gs"):
         return config.rolling.startswith("ms_gs")
     return True
 

@@ -6,8 +6,7 @@ The keys are those :func:`compare.load_scenario` accepts, table by table:
 
 * ``[model]`` — the fields of :class:`continuum.ModelParams`;
 * ``[biaxial]`` — the fields of :class:`continuum.BiaxialSettings`;
-* ``[dem]`` — the fields of :class:`dem.BiaxialConfig`, the friction
-  written ``mu``;
+* ``[dem]`` — the fields of :class:`dem.BiaxialConfig`;
 * ``[material]`` — :data:`compare.workbench._scenario.MATERIAL_NAMES`, each
   documented by the field it sets (the model's, or the DEM's for
   ``density``);
@@ -37,8 +36,7 @@ import continuum
 import dem
 
 from ..pairing._scores import DEFAULT_TOLERANCES, TOLERANCE_DOCS
-from ._scenario import (COMPARE_OPTIONS, MATERIAL_NAMES, SCENARIO_TABLES, Scenario, _DEM_NAMES,
-                        _DEM_WRITTEN, _toml_value)
+from ._scenario import COMPARE_OPTIONS, MATERIAL_NAMES, SCENARIO_TABLES, Scenario, _toml_value
 
 __all__ = ["ScenarioKey", "KEY_COLUMNS", "scenario_keys", "scenario_keys_markdown",
            "default_tables", "scenario_template", "field_docs"]
@@ -125,9 +123,8 @@ def _type_text(hint, choices: tuple[str, ...]) -> str:
     return text + " or unset" if type(None) in args else text
 
 
-def _field_rows(table: str, cls, written: dict | None = None) -> list[ScenarioKey]:
-    """The rows of the fields of dataclass ``cls`` as keys of ``table``
-    (``written`` {field: the key it is written as})."""
+def _field_rows(table: str, cls) -> list[ScenarioKey]:
+    """The rows of the fields of dataclass ``cls`` as keys of ``table``."""
     docs, hints = field_docs(cls), typing.get_type_hints(cls)
     rows = []
     for f in dataclasses.fields(cls):
@@ -135,7 +132,7 @@ def _field_rows(table: str, cls, written: dict | None = None) -> list[ScenarioKe
         required = f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
         default = None if required else (f.default if f.default_factory is dataclasses.MISSING
                                          else f.default_factory())
-        rows.append(ScenarioKey(table, (written or {}).get(f.name, f.name),
+        rows.append(ScenarioKey(table, f.name,
                                 _type_text(hints[f.name], choices), default, unit, meaning,
                                 required))
     return rows
@@ -146,13 +143,13 @@ def scenario_keys() -> tuple[ScenarioKey, ...]:
     docstring), in the order of the definitions.
 
     >>> k = {(r.table, r.key): r for r in scenario_keys()}
-    >>> k["dem", "mu"].default, k["dem", "radius_mean"].unit, k["model", "R"].required
+    >>> k["dem", "mu"].default, k["dem", "radius"].unit, k["model", "R"].required
     (0.5, 'm', True)
     >>> k["material", "radius"].meaning
-    "Particle radius (> 0); the model's R, the DEM's radius_mean"
+    "Particle radius (> 0); the model's R, the DEM's radius"
     """
     model = _field_rows("model", continuum.ModelParams)
-    dem_rows = _field_rows("dem", dem.BiaxialConfig, written=_DEM_WRITTEN)
+    dem_rows = _field_rows("dem", dem.BiaxialConfig)
     by_field = {("model", r.key): r for r in model}
     by_field.update({("dem", f.name): r for f, r in zip(dataclasses.fields(dem.BiaxialConfig),
                                                         dem_rows)})
@@ -228,10 +225,9 @@ def default_tables() -> dict:
             shared[key] = getattr(cfg, dem_field)
     tables["material"] = shared
     set_by = {"model": {f for k, (f, _) in MATERIAL_NAMES.items() if k in shared},
-              "dem": {_DEM_NAMES[k] for k in shared}}
+              "dem": {dem_f for k, (_, dem_f) in MATERIAL_NAMES.items() if k in shared}}
     values = {"model": dataclasses.asdict(paper), "biaxial": dataclasses.asdict(
-        continuum.BiaxialSettings()), "dem": {_DEM_WRITTEN.get(k, k): v for k, v in
-                                              cfg.to_dict().items()}}
+        continuum.BiaxialSettings()), "dem": cfg.to_dict()}
     for table, vals in values.items():
         tables[table] = {k: list(v) if isinstance(v, tuple) else v for k, v in vals.items()
                          if v is not None and k not in set_by.get(table, ())}
@@ -244,11 +240,11 @@ def _set_by_material(tables: dict) -> dict:
     [material] sets."""
     mat = tables.get("material", {})
     out = {}
-    for key, (field, _dem_field) in MATERIAL_NAMES.items():
+    for key, (field, dem_field) in MATERIAL_NAMES.items():
         if key in mat:
             if field:
                 out["model", field] = key
-            out["dem", _DEM_NAMES[key]] = key
+            out["dem", dem_field] = key
     return out
 
 
