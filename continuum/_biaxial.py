@@ -96,8 +96,6 @@ class CoreMaterial:
     def regions_frame(self, eps, kappa):
         df = regions(self.params, eps, kappa).to_frame()
         off = np.degrees(self.params.m_angle)
-        df = df.rename(columns={"start": "start_from_m", "end": "end_from_m",
-                                "start_deg": "start_from_m_deg", "end_deg": "end_from_m_deg"})
         df["start_deg"] = (df["start_from_m_deg"] + off) % 360.0
         df["end_deg"] = df["start_deg"] + (df["end_from_m_deg"] - df["start_from_m_deg"])
         return df

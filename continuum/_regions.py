@@ -63,7 +63,11 @@ class Regions:
         return np.stack([np.where(self.modes == k, w, 0.0).sum(-1) for k in range(4)], -1)
 
     def to_frame(self, index=()) -> pd.DataFrame:
-        """The regions of one state as a table: start, end (rad and deg), mode.
+        """The regions of one state as a table: ``start_from_m``,
+        ``end_from_m`` (rad), ``start_from_m_deg``, ``end_from_m_deg``, mode:
+        the angles measured from m, as the contact laws take them (a
+        ``start_deg`` is always from x1: the stage tables of
+        :func:`continuum.biaxial`).
 
         Adjacent intervals of the same mode are merged and empty ones dropped;
         the split at θ = 0 is kept (the paper's a_1 = 0).
@@ -79,10 +83,11 @@ class Regions:
                 rows[-1][1] = hi
             else:
                 rows.append([lo, hi, int(code)])
-        df = pd.DataFrame(rows, columns=["start", "end", "code"])
+        df = pd.DataFrame(rows, columns=["start_from_m", "end_from_m", "code"])
         df["mode"] = [MODE_NAMES[c] for c in df["code"]]
-        df["start_deg"], df["end_deg"] = np.degrees(df["start"]), np.degrees(df["end"])
-        return df[["start", "end", "start_deg", "end_deg", "mode"]]
+        df["start_from_m_deg"] = np.degrees(df["start_from_m"])
+        df["end_from_m_deg"] = np.degrees(df["end_from_m"])
+        return df[["start_from_m", "end_from_m", "start_from_m_deg", "end_from_m_deg", "mode"]]
 
 
 def harmonic_roots(h) -> np.ndarray:

@@ -66,9 +66,9 @@ def test_tangent_double_root_and_narrow_region():
     nc = df[df["mode"] == "NC"]
     # a near-double root is ill-conditioned: a rounding of 1e-16·|f0| in the coefficients
     # moves each root by ~1e-16/(4δ) ≈ 1e-10 rad here, so the ends are checked to 1e-9 rad
-    np.testing.assert_allclose(nc["start"].to_numpy(), [np.pi / 2 - delta, 3 * np.pi / 2 - delta],
+    np.testing.assert_allclose(nc["start_from_m"].to_numpy(), [np.pi / 2 - delta, 3 * np.pi / 2 - delta],
                                rtol=0, atol=1e-9)
-    np.testing.assert_allclose(nc["end"].to_numpy(), [np.pi / 2 + delta, 3 * np.pi / 2 + delta],
+    np.testing.assert_allclose(nc["end_from_m"].to_numpy(), [np.pi / 2 + delta, 3 * np.pi / 2 + delta],
                                rtol=0, atol=1e-9)
 
 
@@ -169,15 +169,15 @@ def test_narrow_gross_slip_region_on_the_quartic_path():
     assert np.all(np.abs(h[1:3, 1:3]) > 0)          # harmonic 1 present: quartic path
     df = continuum.regions(p, eps, kappa).to_frame()
     gs = df[df["mode"].isin(["GS+", "GS-"])]
-    assert len(gs) >= 1 and ((gs["end"] - gs["start"]) < 1e-5).all()
+    assert len(gs) >= 1 and ((gs["end_from_m"] - gs["start_from_m"]) < 1e-5).all()
     # each end is a root of its condition, bracketed tightly around the computed value;
     # conditioning: an end moves by ~1e-16/width ≈ 1e-10 rad under rounding
     for _, row in gs.iterrows():
         cond = 1 if row["mode"] == "GS+" else 2
-        for x in (row["start"], row["end"]):
+        for x in (row["start_from_m"], row["end_from_m"]):
             root = brentq(lambda th: _conditions(p, np.array(th), eps, kappa)[cond],
-                          x - 2e-7 if x == row["start"] else x - 1e-9,
-                          x + 1e-9 if x == row["start"] else x + 2e-7, xtol=1e-16)
+                          x - 2e-7 if x == row["start_from_m"] else x - 1e-9,
+                          x + 1e-9 if x == row["start_from_m"] else x + 2e-7, xtol=1e-16)
             assert abs(root - x) < 1e-9
     # stress by closed form and quadrature on these regions, and a tangent without NaN
     a = continuum.stress(p, eps, kappa)
