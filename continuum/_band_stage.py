@@ -39,7 +39,8 @@ class _Centre(NamedTuple):
 class _BandFields:
     """The fields on the y-grid across the band (m, centre at index ``ic``),
     accumulated since the bifurcation: ``dU`` = V' = du/dy (n, 2); rotation
-    ``omega`` (n,); ``dom`` = dω/dy (n,), 1/m; ``u`` (n, 2), m, displacement
+    ``theta_p`` (n,), the Cosserat rotation ω (the particles', θ_p), rad;
+    ``dom`` = dω/dy (n,), 1/m; ``u`` (n, 2), m, displacement
     relative to the centre; ``V`` (2,), m, the motion of the y > 0 block
     relative to the y < 0 block.  ``sn``, ``eb``: band normal and direction."""
 
@@ -49,7 +50,7 @@ class _BandFields:
         self.eb = _band.band_direction(th_b)
         self.eps0, self.nu0, self.nu_form = eps0, nu0, nu_form
         self.dU = np.zeros((y.size, 2))
-        self.omega = np.zeros(y.size)
+        self.theta_p = np.zeros(y.size)
         self.dom = np.zeros(y.size)
         self.u = np.zeros((y.size, 2))
         self.V = np.zeros(2)
@@ -66,14 +67,14 @@ class _BandFields:
     def centre_strain(self):
         """(H, ε, κ) at the band centre."""
         H = self.eps0 + np.outer(self.dU[self.ic], self.sn)
-        return H, H + EPS * self.omega[self.ic], self.sn * self.dom[self.ic]
+        return H, H + EPS * self.theta_p[self.ic], self.sn * self.dom[self.ic]
 
     def advance(self, Om: float, w, dw, dVshape, Vunit):
         """Add the band mode of amplitude ``Om`` (ω̇ = Om w, ω̇' = Om dw,
         V' = Om dVshape, ΔV* = Om Vunit); return ΔV*."""
         dUp = Om * dVshape
         self.dU += dUp
-        self.omega += Om * w
+        self.theta_p += Om * w
         self.dom += Om * dw
         y = self.y
         du = np.concatenate([[np.zeros(2)],
@@ -99,7 +100,7 @@ class _BandFields:
                 "V1_star": float(V[0]), "V2_star": float(V[1]),
                 "slip": float(V @ eb), "opening": float(V @ sn),
                 "shear_band_mean": float(np.mean(dU[inside] @ eb)) if inside.any() else np.nan,
-                "rotation_centre": float(self.omega[ic]),
+                "theta_p_centre": float(self.theta_p[ic]),
                 "sigma11": float(sig[0, 0]), "sigma22": float(sig[1, 1]),
                 "sigma12": float(sig[0, 1]), "sigma21": float(sig[1, 0]),
                 "couple1": float(c.state.couple[0]), "couple2": float(c.state.couple[1]),
@@ -114,8 +115,8 @@ class _BandFields:
         """The rows of ``BiaxialResult.profiles`` of this state (thickness ``D``, m)."""
         d, y, dU, u, sn, eb = self.d, self.y, self.dU, self.u, self.sn, self.eb
         return pd.DataFrame({
-            "increment": step, "shear": gamma, "y": y, "y_d": y / d, "rotation": self.omega,
-            "curvature": self.dom, "shear_strain": dU @ eb, "normal_strain": dU @ sn,
+            "increment": step, "shear": gamma, "y": y, "y_d": y / d, "theta_p": self.theta_p,
+            "kappa": self.dom, "shear_strain": dU @ eb, "normal_strain": dU @ sn,
             "u_t": u @ eb, "u_n": u @ sn, "nu": self.nu(dU), "thickness_d": D / d}).to_dict("records")
 
 
@@ -188,7 +189,7 @@ def band_stage(mat, params, s, onset, th_b, progress=None):
         if s.shooting_check:
             H_y = f.gradient(f.dU)
             rows[-1]["thickness_shooting_d"] = _shooting_thickness(
-                mat, params, s, th_b, y, ic, H_y + EPS * f.omega[:, None, None],
+                mat, params, s, th_b, y, ic, H_y + EPS * f.theta_p[:, None, None],
                 f.dom[:, None] * sn, f.nu(f.dU), H_y) / d
         if step == 0 or (targets and gamma >= targets[0] - 1e-9):
             prof.extend(f.profile(step, gamma, D))

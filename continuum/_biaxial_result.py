@@ -22,8 +22,13 @@ from ._params import ModelParams
 __all__ = ["BiaxialResult", "FORMAT"]
 
 #: format tag of ``result.json``, written by :meth:`BiaxialResult.save` and checked by ``load``
-#: (v2: q_over_p > 0 under axial compression, sigma22_over_sigma11 for σ22/σ11)
-FORMAT = "micropolar-dem biaxial v2"
+#: (v2: q_over_p > 0 under axial compression, sigma22_over_sigma11 for σ22/σ11; v3: the
+#: particle rotation theta_p, the curvature kappa, :data:`_RENAMED_IN_V3`)
+FORMAT = "micropolar-dem biaxial v3"
+#: the columns a v2 result names otherwise, read under the v3 names: {table: {old: new}}
+_RENAMED_IN_V3 = {"profiles": {"rotation": "theta_p", "curvature": "kappa"},
+                  "band": {"rotation_centre": "theta_p_centre"}}
+_V2 = "micropolar-dem biaxial v2"
 
 
 @dataclass
@@ -46,11 +51,12 @@ class BiaxialResult:
     band : DataFrame, one row per band increment (stage 2 → 3): shear (band
         centre, OPEN 4), thickness (m), thickness_d, thickness_uncapped_d,
         nu_centre, nu_band_mean, V1_star, V2_star (m, block motion), slip,
-        opening, shear_band_mean, rotation_centre, centre stress/couple and
+        opening, shear_band_mean, theta_p_centre, centre stress/couple and
         strain/curvature, a2, a1, a0, disc, alpha, k, b1, b2, and the increments
         dV1_star, dV2_star, Omega applied from that state.
-    profiles : DataFrame (long): increment, shear, y (m), y_d, rotation,
-        curvature, shear_strain, normal_strain, u_t, u_n, nu, thickness_d.
+    profiles : DataFrame (long): increment, shear, y (m), y_d, theta_p (rad,
+        the Cosserat rotation ω, the particles' rotation), kappa (1/m, the
+        curvature ω'), shear_strain, normal_strain, u_t, u_n, nu, thickness_d.
     stages : dict of DataFrames: "states", "regions", "forces" (column ``stage``):
         1 = start (ε = 0), 2 = onset of the band that is followed (the first
         bifurcation when ``band_angle`` is None, else the onset at that angle),
@@ -99,12 +105,14 @@ class BiaxialResult:
         except ValueError as err:
             raise ValueError(f"{d / 'result.json'}: corrupted result file: {err}") from None
         tag = meta.get("format") if isinstance(meta, dict) else None
-        if tag != FORMAT:
+        if tag not in (FORMAT, _V2):
             raise ValueError(f"{d / 'result.json'}: format = {tag!r}; expected {FORMAT!r} "
                              "(written by another version of continuum); recompute it with "
                              "`python -m continuum` or `mpdem run SCENARIO --only model`")
         try:
             tables = {n: _read_table(d / f"{n}.csv") for n in cls._TABLES}
+            if tag == _V2:   # the same values under their older names
+                tables = {n: t.rename(columns=_RENAMED_IN_V3.get(n, {})) for n, t in tables.items()}
             stages = {n: pd.read_csv(d / f"stage_{n}.csv") for n in meta["stages"]}
             params = ModelParams(**meta["params"])
         except FileNotFoundError as err:

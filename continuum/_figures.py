@@ -120,12 +120,12 @@ def fig8_void_ratio(result, ax=None):
 
 def fig9_rotation(result, ax=None):
     """Fig. 9: the accumulated particle rotation θ_p across the band (last
-    stored profile; the paper's Cosserat rotation ω, ``profiles.rotation``)."""
+    stored profile; the paper's Cosserat rotation ω, ``profiles.theta_p``)."""
     ax = _new(ax)
     p = result.profiles
     if len(p):
         last = p[p["increment"] == p["increment"].max()]
-        ax.plot(last["y_d"], last["rotation"], "k-")
+        ax.plot(last["y_d"], last["theta_p"], "k-")
         ax.axhline(0.0, color="0.6", lw=0.5)
         ax.set_title(f"Fig. 9 — particle rotation at band shear {float(last['shear'].iloc[0]):.3f}")
     ax.set_xlabel("y / particle diameter (across the band)")

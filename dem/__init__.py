@@ -22,7 +22,7 @@ from ._packing import Packing, load_packing, make_packing, tune_void_fraction
 from ._run import HISTORY_COLUMNS, Run, load_run, run_biaxial
 from ._biaxial import SimulationError
 from ._probe import ProbeResult, ProbeSettings, bulk_shear_moduli, hexagonal_packing, strain_probe
-from ._snapshot import (BOUNDARY_IDS, CONTACT_COLUMNS, MODES, OPTIONAL_CONTACT_COLUMNS,
+from ._snapshot import (BOUNDARY_IDS, CONTACT_COLUMNS, MODES, OPTIONAL_CONTACT_COLUMNS, RENAMED_PARTICLE_COLUMNS,
                         PARTICLE_COLUMNS, SPRING_COLUMNS, Snapshot)
 from ._units import Units
 
@@ -31,6 +31,6 @@ __all__ = [
     "make_packing", "load_packing", "tune_void_fraction", "Packing", "Units",
     "SimulationError", "DemFileError", "atomic_write_text", "jsonable", "strict_json",
     "HISTORY_COLUMNS", "PARTICLE_COLUMNS", "CONTACT_COLUMNS", "SPRING_COLUMNS", "BOUNDARY_IDS",
-    "MODES", "OPTIONAL_CONTACT_COLUMNS",
+    "MODES", "OPTIONAL_CONTACT_COLUMNS", "RENAMED_PARTICLE_COLUMNS",
     "strain_probe", "ProbeSettings", "ProbeResult", "hexagonal_packing", "bulk_shear_moduli",
 ]

@@ -88,7 +88,7 @@ class Biaxial:
             y_bot, y_top = box[2], box[3]
             x_l, x_r = box[0], box[1]
         else:
-            pos, ang, vel, om = state["pos"], state["angle"], state["vel"], state["omega"]
+            pos, ang, vel, om = state["pos"], state["theta_p"], state["vel"], state["spin"]
             y_bot, y_top = float(state["platens"][0]), float(state["platens"][1])
             x_l, x_r = float(state["walls"][0]), float(state["walls"][1])
         self.dt = config.time_step_scaled
@@ -413,8 +413,8 @@ class Biaxial:
         ct = self.contact_table(points=True)
         p = pd.DataFrame({"id": np.arange(n, dtype=np.int64), "x": self._pos[0, :n] * u.length,
                           "y": self._pos[1, :n] * u.length, "r": self.radii * u.length,
-                          "angle": self._ang[:n], "vx": self._vel[0, :n] * u.velocity,
-                          "vy": self._vel[1, :n] * u.velocity, "omega": self._om[:n] / u.time})
+                          "theta_p": self._ang[:n], "vx": self._vel[0, :n] * u.velocity,
+                          "vy": self._vel[1, :n] * u.velocity, "spin": self._om[:n] / u.time})
         c = pd.DataFrame({"i": ct["i"].astype(np.int64), "j": ct["j"].astype(np.int64),
                           "cx": ct["point"][0] * u.length, "cy": ct["point"][1] * u.length,
                           "nx": ct["n"][0], "ny": ct["n"][1], "fn": ct["fn"] * u.force,
@@ -472,8 +472,8 @@ class Biaxial:
         self._refresh_geometry(detect=False)
         n = self.n
         # (N, 2) rows in the checkpoint, as the Engine is built from
-        st = {"pos": self._pos[:, :n].T.copy(), "angle": self._ang[:n], "vel": self._vel[:, :n].T.copy(),
-              "omega": self._om[:n], "platens": np.array([self.y_bot, self.y_top]),
+        st = {"pos": self._pos[:, :n].T.copy(), "theta_p": self._ang[:n], "vel": self._vel[:, :n].T.copy(),
+              "spin": self._om[:n], "platens": np.array([self.y_bot, self.y_top]),
               "step": np.array(self.step_count), "platen_speed": np.array(self.platen_speed)}
         if self.flexible:  # the extent of the disks stands for the (absent) walls
             st["walls"] = np.array([np.min(self._pos[0, :n] - self.radii),

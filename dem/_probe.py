@@ -233,7 +233,7 @@ class _Specimen:
         self.n = n
         eng = Engine(radii, state["pos"].T, dt=config.time_step_scaled,
                      iterations=config.solver_iterations, friction=config.mu, collide=False,
-                     angles=state["angle"], velocities=state["vel"].T, omegas=state["omega"])
+                     angles=state["theta_p"], velocities=state["vel"].T, omegas=state["spin"])
         for k in np.flatnonzero(driven):  # setup: the frame disks become kinematic
             eng.bodies[k].body_type = pymunk.Body.KINEMATIC
         rw = WALL_RADIUS
@@ -299,8 +299,8 @@ class _Specimen:
     def state(self) -> dict:
         pos, ang, vel, om = self.engine.state()
         n = self.n
-        return {"pos": pos[:, :n].copy(), "angle": ang[:n].copy(), "vel": vel[:, :n].copy(),
-                "omega": om[:n].copy(), "walls": self.walls_now(pos), "law": self.law.state()}
+        return {"pos": pos[:, :n].copy(), "theta_p": ang[:n].copy(), "vel": vel[:, :n].copy(),
+                "spin": om[:n].copy(), "walls": self.walls_now(pos), "law": self.law.state()}
 
 
 # -- window measures -------------------------------------------------------------
@@ -439,7 +439,7 @@ def strain_probe(packing: Packing, config: BiaxialConfig,
                          f"{box[1] - box[0]:.3g} x {box[3] - box[2]:.3g} mean diameters")
     centre = np.array([0.5 * (box[0] + box[1]), 0.5 * (box[2] + box[3])])
     box_area = float((box[1] - box[0]) * (box[3] - box[2]))
-    zero = {"pos": pos0, "angle": np.zeros(n), "vel": np.zeros((2, n)), "omega": np.zeros(n),
+    zero = {"pos": pos0, "theta_p": np.zeros(n), "vel": np.zeros((2, n)), "spin": np.zeros(n),
             "walls": box, "law": None}
     in_s = _window_mask(pos0, window) & ~driven
     ref = _Specimen(config, settings, radii, zero, driven)

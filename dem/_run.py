@@ -34,7 +34,7 @@ from ._biaxial import INERTIAL_MAX, Biaxial, SimulationError
 from ._config import BiaxialConfig
 from ._io import DemFileError, atomic_save_npz, atomic_write_text, load_npz, strict_json
 from ._packing import Packing, load_packing, make_packing
-from ._snapshot import Snapshot
+from ._snapshot import RENAMED_PARTICLE_COLUMNS, Snapshot, renamed_arrays
 
 __all__ = ["run_biaxial", "load_run", "Run", "HISTORY_COLUMNS"]
 
@@ -242,7 +242,11 @@ def _resume(config: BiaxialConfig, out: Path, progress: bool) -> Run:
         raise ValueError(f"{out}: cannot resume, the run was started with another configuration")
     if run.status.get("state") == "completed":
         return run
-    arrays, meta = load_npz(out / "checkpoint.npz", required=("pos", "angle", "vel", "omega"))
+    arrays, meta = load_npz(out / "checkpoint.npz")
+    arrays = renamed_arrays(arrays, RENAMED_PARTICLE_COLUMNS)   # a checkpoint of before the rename
+    missing = [k for k in ("pos", "theta_p", "vel", "spin") if k not in arrays]
+    if missing:
+        raise DemFileError(f"{out / 'checkpoint.npz'}: corrupted NPZ file, missing arrays {missing}")
     k_next = int(meta["k_next"])
     rows = run.history.to_dict("records")[:k_next]
     if len(rows) != k_next:

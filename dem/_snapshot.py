@@ -11,9 +11,12 @@ import pandas as pd
 from ._io import DemFileError, atomic_save_npz, load_npz
 
 __all__ = ["Snapshot", "PARTICLE_COLUMNS", "CONTACT_COLUMNS", "SPRING_COLUMNS", "BOUNDARY_IDS",
-           "MODES", "OPTIONAL_CONTACT_COLUMNS"]
+           "MODES", "OPTIONAL_CONTACT_COLUMNS", "RENAMED_PARTICLE_COLUMNS"]
 
-PARTICLE_COLUMNS = ("id", "x", "y", "r", "angle", "vx", "vy", "omega")
+PARTICLE_COLUMNS = ("id", "x", "y", "r", "theta_p", "vx", "vy", "spin")
+#: the particle columns' names in files written before the rename (read as the new
+#: ones, and the same arrays of a checkpoint): old -> new
+RENAMED_PARTICLE_COLUMNS = {"angle": "theta_p", "omega": "spin"}
 CONTACT_COLUMNS = ("i", "j", "cx", "cy", "nx", "ny", "fn", "ft", "mode", "kind",
                    "delta", "us", "fn_dashpot", "ft_dashpot", "mr")
 #: contact columns of the spring law, NaN for the rigid law (and filled with
@@ -36,10 +39,11 @@ _STR_C = ("mode", "kind")
 class Snapshot:
     """Particles and contacts at one output step.
 
-    ``particles`` columns: id, x, y (m), r (m), angle (rad, accumulated,
-    counter-clockwise), vx, vy (m/s), omega (rad/s: the angular velocity,
-    compare's ``angular_velocity``; the stored name is kept for the runs on
-    disk, and is not compare's continuum rotation ω).
+    ``particles`` columns: id, x, y (m), r (m), theta_p (rad: the disk's
+    rotation, accumulated, counter-clockwise), vx, vy (m/s), spin (rad/s:
+    the angular velocity dθ_p/dt, counter-clockwise).  A file written
+    before the rename has them as ``angle`` and ``omega``
+    (:data:`RENAMED_PARTICLE_COLUMNS`), read as the new names.
 
     ``contacts`` columns: i, j (particle ids; j < 0 for a boundary, see
     :data:`BOUNDARY_IDS`), cx, cy (contact point, m), nx, ny (unit normal
@@ -67,8 +71,8 @@ class Snapshot:
     --------
     >>> import pandas as pd
     >>> p = pd.DataFrame({"id": [0, 1], "x": [0.0, 0.01], "y": [0.0, 0.0],
-    ...                   "r": [0.005, 0.005], "angle": [0.0, 0.0], "vx": [0.0, 0.0],
-    ...                   "vy": [0.0, 0.0], "omega": [0.0, 0.0]})
+    ...                   "r": [0.005, 0.005], "theta_p": [0.0, 0.0], "vx": [0.0, 0.0],
+    ...                   "vy": [0.0, 0.0], "spin": [0.0, 0.0]})
     >>> c = pd.DataFrame({"i": [0], "j": [1], "cx": [0.005], "cy": [0.0], "nx": [1.0],
     ...                   "ny": [0.0], "fn": [-2.0], "ft": [0.5], "mode": ["MS"]})
     >>> s = Snapshot.from_frames(p, c)
@@ -194,7 +198,11 @@ class Snapshot:
         raises an error naming it."""
         req = tuple("p_" + k for k in PARTICLE_COLUMNS) + tuple("c_" + k for k in CONTACT_COLUMNS
                                                                if k not in OPTIONAL_CONTACT_COLUMNS)
-        arrays, meta = load_npz(path, required=req)
+        arrays, meta = load_npz(path)
+        arrays = renamed_arrays(arrays, {"p_" + o: "p_" + n for o, n in RENAMED_PARTICLE_COLUMNS.items()})
+        missing = [k for k in req if k not in arrays]
+        if missing:
+            raise DemFileError(f"{path}: corrupted NPZ file, missing arrays {missing}")
         if meta.get("format") != "dem.snapshot/1":
             raise DemFileError(f"{path}: not a dem snapshot file (format {meta.get('format')!r})")
         n = arrays["p_id"].shape[0]
@@ -207,3 +215,9 @@ class Snapshot:
             if k.startswith("b_"):
                 boundary[k[2:]] = v
         return cls.from_arrays(arrays, boundary, meta.get("meta", {}))
+
+
+def renamed_arrays(arrays: dict[str, np.ndarray], renamed: dict[str, str]) -> dict[str, np.ndarray]:
+    """``arrays`` with the old names of ``renamed`` {old: new} read as the new
+    ones (a file written before a rename; an array under its new name wins)."""
+    return {renamed.get(k, k) if renamed.get(k) not in arrays else k: v for k, v in arrays.items()}

@@ -102,7 +102,7 @@ def packing_snapshot(packing: dem.Packing, kn: float) -> dem.Snapshot:
     cd = np.concatenate([delta] + [w[3] for w in walls])
     cc = np.concatenate([cpt] + [x[w[1]] + (r[w[1]] - w[3])[:, None] * w[2] for w in walls])
     particles = pd.DataFrame({"id": np.arange(n), "x": x[:, 0], "y": x[:, 1], "r": r,
-                              "angle": 0.0, "vx": 0.0, "vy": 0.0, "omega": 0.0})
+                              "theta_p": 0.0, "vx": 0.0, "vy": 0.0, "spin": 0.0})
     contacts = pd.DataFrame({"i": ci, "j": cj, "cx": cc[:, 0], "cy": cc[:, 1], "nx": cn[:, 0],
                              "ny": cn[:, 1], "fn": -kn * cd, "ft": 0.0, "delta": cd,
                              "us": 0.0, "fn_dashpot": 0.0, "ft_dashpot": 0.0, "mr": 0.0})

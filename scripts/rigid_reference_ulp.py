@@ -37,7 +37,7 @@ def _differences(a, b) -> list[tuple[str, float]]:
     rows = [(f"history {c}", _relative(a.history[c], b.history[c])) for c in a.history.columns]
     sa, sb = a.snapshot(-1), b.snapshot(-1)
     rows += [(f"particles {c}", _relative(sa.particles[c], sb.particles[c]))
-             for c in ("x", "y", "angle", "vx", "vy", "omega")]
+             for c in ("x", "y", "theta_p", "vx", "vy", "spin")]
     if len(sa.contacts) == len(sb.contacts):
         rows += [(f"contacts {c}", _relative(sa.contacts[c], sb.contacts[c])) for c in ("fn", "ft")]
     else:

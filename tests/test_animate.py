@@ -57,10 +57,10 @@ def test_rotation_frames_are_the_angle_since_snapshot_0(run):
     f0, f4 = animation_frames(run, "rotation", [0, 4])
     assert (f0.snapshot, f4.snapshot) == (0, 4)
     np.testing.assert_array_equal(f0.values, 0.0)
-    p0 = run.snapshot(0).particles[["id", "angle"]]
-    p4 = run.snapshot(4).particles[["id", "x", "y", "angle"]]
+    p0 = run.snapshot(0).particles[["id", "theta_p"]]
+    p4 = run.snapshot(4).particles[["id", "x", "y", "theta_p"]]
     m = p0.merge(p4, on="id", suffixes=("_0", "_4"), validate="one_to_one")
-    np.testing.assert_allclose(f4.values, m["angle_4"] - m["angle_0"], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(f4.values, m["theta_p_4"] - m["theta_p_0"], rtol=0, atol=1e-15)
     np.testing.assert_array_equal(f4.xy, m[["x", "y"]].to_numpy())
     assert np.abs(f4.values).max() > 0
     assert f4.eps_axial == pytest.approx(-float(run.history["eps22"].iloc[4]), abs=1e-15)
@@ -107,7 +107,7 @@ def _planted_snapshot():
     of |f_n| = 1, 2, 6 N (mean 3 N), one in tension and one membrane load
     (neither drawn)."""
     p = pd.DataFrame({"id": [10, 11, 12, 13], "x": [0.0, 0.01, 0.02, 0.03], "y": 0.0,
-                      "r": 0.005, "angle": 0.0, "vx": 0.0, "vy": 0.0, "omega": 0.0})
+                      "r": 0.005, "theta_p": 0.0, "vx": 0.0, "vy": 0.0, "spin": 0.0})
     c = pd.DataFrame({"i": [10, 12, 11, 10, 13], "j": [11, 13, 12, 12, -5],
                       "cx": 0.0, "cy": 0.0, "nx": 1.0, "ny": 0.0,
                       "fn": [-1.0, -6.0, -2.0, 0.5, -50.0], "ft": 0.0})

@@ -203,17 +203,38 @@ def test_load_checks_the_format_tag(paper_run, tmp_path):
     _, r = paper_run
     d = r.save(tmp_path / "run")
     meta = json.loads((d / "result.json").read_text())
-    assert meta["format"] == "micropolar-dem biaxial v2"
-    for bad in ("micropolar-dem biaxial v0", None):
+    assert meta["format"] == "micropolar-dem biaxial v3"
+    for bad in ("micropolar-dem biaxial v1", None):
         meta["format"] = bad
         (d / "result.json").write_text(json.dumps(meta))
         with pytest.raises(ValueError, match=r"result\.json: format = .*; expected "
-                                             r"'micropolar-dem biaxial v2'"):
+                                             r"'micropolar-dem biaxial v3'"):
             BiaxialResult.load(d)
     del meta["format"]
     (d / "result.json").write_text(json.dumps(meta))
     with pytest.raises(ValueError, match="format = None"):
         BiaxialResult.load(d)
+
+
+def test_a_v2_result_is_read_under_the_v3_names(paper_run, tmp_path):
+    """A result saved before the rename (format v2: profiles ``rotation``,
+    ``curvature``, band ``rotation_centre``) loads with the same values
+    under ``theta_p``, ``kappa``, ``theta_p_centre``."""
+    import json
+
+    _, r = paper_run
+    d = r.save(tmp_path / "run")
+    meta = json.loads((d / "result.json").read_text())
+    meta["format"] = "micropolar-dem biaxial v2"
+    (d / "result.json").write_text(json.dumps(meta))
+    for name, old in (("profiles", {"theta_p": "rotation", "kappa": "curvature"}),
+                      ("band", {"theta_p_centre": "rotation_centre"})):
+        getattr(r, name).rename(columns=old).to_csv(d / f"{name}.csv", index=False)
+    back = BiaxialResult.load(d)
+    for name in ("profiles", "band"):
+        assert list(getattr(back, name).columns) == list(getattr(r, name).columns)
+        pd.testing.assert_frame_equal(getattr(back, name), getattr(r, name), check_dtype=False,
+                                      rtol=1e-12)
 
 
 def test_paper_figures_are_written(paper_run, tmp_path):
@@ -261,7 +282,7 @@ def test_mirror_symmetric_bands():
     np.testing.assert_allclose(a.thickness_d, b.thickness_d, rtol=1e-9)
     np.testing.assert_allclose(a.V1_star, b.V1_star, rtol=1e-9, atol=1e-15)
     np.testing.assert_allclose(a.V2_star, -b.V2_star, rtol=1e-9, atol=1e-15)
-    np.testing.assert_allclose(a.rotation_centre, -b.rotation_centre, rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(a.theta_p_centre, -b.theta_p_centre, rtol=1e-9, atol=1e-15)
     # compression: the upper block moves down
     assert (a.V2_star.iloc[1:] < 0).all()
 

@@ -64,7 +64,7 @@ class FakeRun:
         n = d / np.linalg.norm(d, axis=1)[:, None]
         fn, ft, mode = self.forces(k)
         p = pd.DataFrame({"id": np.arange(len(x)), "x": x[:, 0], "y": x[:, 1], "r": R,
-                          "angle": self.angles(k), "vx": 0.0, "vy": 0.0, "omega": 0.0})
+                          "theta_p": self.angles(k), "vx": 0.0, "vy": 0.0, "spin": 0.0})
         contacts = pd.DataFrame({"i": i, "j": j, "cx": x[i, 0] + d[:, 0] / 2,
                                  "cy": x[i, 1] + d[:, 1] / 2, "nx": n[:, 0], "ny": n[:, 1],
                                  "fn": fn, "ft": ft, "mode": mode, "kind": "particle"})

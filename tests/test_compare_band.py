@@ -65,7 +65,7 @@ def test_local_strain_of_affine_map_is_exact():
     np.testing.assert_allclose(s.F, np.broadcast_to(F, s.F.shape), rtol=0, atol=1e-13)
     np.testing.assert_allclose(s.strain, np.broadcast_to(e, s.strain.shape), rtol=0, atol=1e-13)
     np.testing.assert_allclose(s.gamma, math.hypot(0.5 * (e[0, 0] - e[1, 1]), e[0, 1]), rtol=1e-10)
-    np.testing.assert_allclose(s.rotation, 0.5 * (F[1, 0] - F[0, 1]), rtol=1e-10)
+    np.testing.assert_allclose(s.omega, 0.5 * (F[1, 0] - F[0, 1]), rtol=1e-10)
     np.testing.assert_allclose(s.volumetric, np.trace(e), rtol=1e-10)
     np.testing.assert_allclose(s.d2min, 0.0, atol=1e-24)
     # 6 neighbours inside the lattice (the next shell is at √3 d > 1.5 d), fewer on the edges
@@ -80,8 +80,8 @@ def test_rigid_rotation_has_no_strain_and_no_relative_rotation():
     # small-strain measures of F = R: ε = (cos a − 1) I (isotropic), ω = sin a
     np.testing.assert_allclose(s.gamma, 0.0, atol=1e-14)
     np.testing.assert_allclose(s.volumetric, 2 * (math.cos(a) - 1), rtol=1e-8)
-    np.testing.assert_allclose(s.rotation, math.sin(a), rtol=1e-12)
-    rel = relative_rotation(np.zeros(len(x0)), np.full(len(x0), a), s.rotation)
+    np.testing.assert_allclose(s.omega, math.sin(a), rtol=1e-12)
+    rel = relative_rotation(np.zeros(len(x0)), np.full(len(x0), a), s.omega)
     np.testing.assert_allclose(rel, a - math.sin(a), rtol=1e-6)
 
 
@@ -132,7 +132,7 @@ def _snapshot(x, angle, ids=None):
     n = len(x)
     ids = np.arange(n) if ids is None else ids
     p = pd.DataFrame({"id": ids, "x": x[:, 0], "y": x[:, 1], "r": np.full(n, 0.5 * D),
-                      "angle": angle})
+                      "theta_p": angle})
     return SimpleNamespace(particles=p, boundary={})
 
 
@@ -145,7 +145,7 @@ def test_snapshot_strain_matches_rows_by_id():
     ls, rel = snapshot_strain(_snapshot(x0, a0), _snapshot(x1, a1))
     direct = local_strain(x0, x1, D)
     np.testing.assert_array_equal(ls.gamma, direct.gamma)
-    np.testing.assert_array_equal(rel, (a1 - a0) - direct.rotation)
+    np.testing.assert_array_equal(rel, (a1 - a0) - direct.omega)
     perm = rng.permutation(n)  # the second snapshot's rows in another order
     ls_p, rel_p = snapshot_strain(_snapshot(x0, a0), _snapshot(x1[perm], a1[perm], ids=perm), D)
     np.testing.assert_array_equal(ls_p.gamma, direct.gamma)
@@ -365,7 +365,7 @@ def synthetic_run(n_snapshots=17, seed=0):
     for k in range(n_snapshots):
         x = x0 + min(k, 4) * micro + max(k - 4, 0) * band + rng.normal(0, 0.003, x0.shape)
         p = pd.DataFrame({"id": np.arange(n), "x": x[:, 0], "y": x[:, 1], "r": np.full(n, 0.5 * D),
-                          "angle": rng.normal(0, 1e-3, n)})
+                          "theta_p": rng.normal(0, 1e-3, n)})
         snaps.append(SimpleNamespace(particles=p, boundary={"y_bottom": x[:, 1].min() - 0.5,
                                                             "y_top": x[:, 1].max() + 0.5}))
     q = 0.4 - 5.0 * (eps - eps[6]) ** 2   # q/p at the snapshots (no contacts to take it from)

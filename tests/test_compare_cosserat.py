@@ -54,8 +54,8 @@ def lattice_contacts(xy):
 def snapshot(xy, angle, contacts=None, boundary=None, mr=None):
     """A snapshot of disks of radius R; ``mr`` the recorded rolling moments (N·m on i)."""
     n = len(xy)
-    p = pd.DataFrame({"id": np.arange(n), "x": xy[:, 0], "y": xy[:, 1], "r": R, "angle": angle,
-                      "vx": 0.0, "vy": 0.0, "omega": 0.0})
+    p = pd.DataFrame({"id": np.arange(n), "x": xy[:, 0], "y": xy[:, 1], "r": R, "theta_p": angle,
+                      "vx": 0.0, "vy": 0.0, "spin": 0.0})
     if contacts is None:
         c = pd.DataFrame(columns=["i", "j", "cx", "cy", "nx", "ny", "fn", "ft"])
     else:
@@ -275,14 +275,14 @@ def test_model_profiles_rebuild_the_band_centre_state(model_result):
     # rolling part against a direct quadrature of (1.2)'s M n_α Φ with continuum's laws
     p = res.params
     prof = res.profiles[res.profiles["increment"] == inc].reset_index(drop=True)
-    k = int(np.argmax(np.abs(prof["curvature"])))
+    k = int(np.argmax(np.abs(prof["kappa"])))
     th_b = math.radians(65.0)
     sn, eb = continuum.band_normal(th_b), continuum.band_direction(th_b)
     b0 = res.band.iloc[0]
     eps = np.array([[b0["eps11"], b0["eps12"]], [b0["eps21"], b0["eps22"]]])
     du = prof["shear_strain"][k] * eb + prof["normal_strain"][k] * sn
-    eps = eps + np.outer(du, sn) + np.array([[0.0, 1.0], [-1.0, 0.0]]) * prof["rotation"][k]
-    kap = prof["curvature"][k] * sn
+    eps = eps + np.outer(du, sn) + np.array([[0.0, 1.0], [-1.0, 0.0]]) * prof["theta_p"][k]
+    kap = prof["kappa"][k] * sn
     # M jumps to 0 where contact is lost: the trapezoid rule errs by O(Δθ) there
     # (1.4e-4 of μ with 20 001 points), hence the fine grid
     th = np.linspace(0.0, 2 * np.pi, 400001)
@@ -299,7 +299,7 @@ def test_model_profiles_rebuild_the_band_centre_state(model_result):
     pc = prof.iloc[int(np.argmin(np.abs(prof["y"])))]
     du = pc["shear_strain"] * eb + pc["normal_strain"] * sn
     eps_c = (np.array([[b0["eps11"], b0["eps12"]], [b0["eps21"], b0["eps22"]]]) + np.outer(du, sn)
-             + np.array([[0.0, 1.0], [-1.0, 0.0]]) * pc["rotation"])
+             + np.array([[0.0, 1.0], [-1.0, 0.0]]) * pc["theta_p"])
     dk = 1e-6
     mu_k = continuum.stress(p, eps_c, dk * sn, pc["nu"], method="quadrature").couple @ sn
     mu_0 = continuum.stress(p, eps_c, 0.0 * sn, pc["nu"], method="quadrature").couple @ sn

@@ -184,6 +184,18 @@ def test_a_run_written_with_the_older_field_names_loads(run, tmp_path):
     assert back.packing().key == run.config.packing_key()
 
 
+def test_a_snapshot_written_before_the_rotation_rename_loads(run, tmp_path):
+    """A snapshot file whose particle arrays are the older ``angle`` and
+    ``omega`` (the disk's rotation and angular velocity): read as theta_p
+    and spin, the same values."""
+    with np.load(run.path / "snapshots" / "snapshot_00002.npz") as z:
+        arrays = {{"p_theta_p": "p_angle", "p_spin": "p_omega"}.get(k, k): z[k] for k in z.files}
+    np.savez_compressed(tmp_path / "old.npz", **arrays)
+    old, new = dem.Snapshot.load(tmp_path / "old.npz").particles, run.snapshot(2).particles
+    assert list(old.columns) == list(dem.PARTICLE_COLUMNS) == list(new.columns)
+    np.testing.assert_array_equal(old.to_numpy(), new.to_numpy())
+
+
 class _WithoutMr:
     """The run as a run written before dem recorded the rolling moments (mr NaN)."""
 

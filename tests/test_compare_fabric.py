@@ -35,8 +35,8 @@ def frames(xy, pairs, ids=None, fn=-1.0, kind="particle", boundary=None, r=R):
     """A checked snapshot of disks at xy with contacts between rows ``pairs``."""
     xy = np.asarray(xy, dtype=float)
     ids = np.arange(len(xy)) if ids is None else np.asarray(ids)
-    p = pd.DataFrame({"id": ids, "x": xy[:, 0], "y": xy[:, 1], "r": r, "angle": 0.0,
-                      "vx": 0.0, "vy": 0.0, "omega": 0.0})
+    p = pd.DataFrame({"id": ids, "x": xy[:, 0], "y": xy[:, 1], "r": r, "theta_p": 0.0,
+                      "vx": 0.0, "vy": 0.0, "spin": 0.0})
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
     d = xy[pairs[:, 1]] - xy[pairs[:, 0]]
     n = d / np.linalg.norm(d, axis=1)[:, None]
@@ -129,8 +129,8 @@ def periodic_lattice_snapshot(kind, n=6):
         j.append(np.roll(np.roll(sites, -di, axis=1), -dj, axis=0).ravel())
         th.append(np.full(n * n, ang))
     i, j, th = map(np.concatenate, (i, j, th))
-    p = pd.DataFrame({"id": np.arange(n * n), "x": 0.0, "y": 0.0, "r": R, "angle": 0.0,
-                      "vx": 0.0, "vy": 0.0, "omega": 0.0})
+    p = pd.DataFrame({"id": np.arange(n * n), "x": 0.0, "y": 0.0, "r": R, "theta_p": 0.0,
+                      "vx": 0.0, "vy": 0.0, "spin": 0.0})
     c = pd.DataFrame({"i": i, "j": j, "cx": 0.0, "cy": 0.0, "nx": np.cos(th), "ny": np.sin(th),
                       "fn": -1.0, "ft": 0.0, "mode": "MS", "kind": "particle"})
     return dem.Snapshot.from_frames(p, c)

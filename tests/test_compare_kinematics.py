@@ -32,8 +32,8 @@ def lattice(n=16):
 
 def snapshot(xy, angle, pairs):
     m = len(xy)
-    p = pd.DataFrame({"id": np.arange(m), "x": xy[:, 0], "y": xy[:, 1], "r": R, "angle": angle,
-                      "vx": 0.0, "vy": 0.0, "omega": 0.0})
+    p = pd.DataFrame({"id": np.arange(m), "x": xy[:, 0], "y": xy[:, 1], "r": R, "theta_p": angle,
+                      "vx": 0.0, "vy": 0.0, "spin": 0.0})
     d = xy[pairs[:, 1]] - xy[pairs[:, 0]]
     n = d / np.linalg.norm(d, axis=1)[:, None]
     c = pd.DataFrame({"i": pairs[:, 0], "j": pairs[:, 1], "cx": 0.0, "cy": 0.0, "nx": n[:, 0],

@@ -21,7 +21,7 @@ def _snap(xy, ids=None):
     n = xy.shape[0]
     ids = np.arange(n) if ids is None else ids
     return SimpleNamespace(particles=pd.DataFrame({"id": ids, "x": xy[:, 0], "y": xy[:, 1],
-                                                   "r": np.full(n, 0.5), "angle": np.zeros(n)}))
+                                                   "r": np.full(n, 0.5), "theta_p": np.zeros(n)}))
 
 
 def test_band_particles_is_the_strip_of_the_reference_snapshot():

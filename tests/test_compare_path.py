@@ -42,7 +42,7 @@ class FakeRun:
         e11, e22 = STRAINS[k]
         x = self.x0 * np.array([1 + e11, 1 + e22])
         p = pd.DataFrame({"id": np.arange(len(x)), "x": x[:, 0], "y": x[:, 1], "r": R,
-                          "angle": 0.0, "vx": 0.0, "vy": 0.0, "omega": 0.0})
+                          "theta_p": 0.0, "vx": 0.0, "vy": 0.0, "spin": 0.0})
         d = x[self.pairs[:, 1]] - x[self.pairs[:, 0]]
         n = d / np.linalg.norm(d, axis=1)[:, None]
         mid = 0.5 * (x[self.pairs[:, 0]] + x[self.pairs[:, 1]])

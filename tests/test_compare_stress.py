@@ -50,7 +50,7 @@ def _snapshot(x, pairs, fn, ft, boundary=None):
     """A dem.Snapshot of disks of radius R at ``x`` with contacts ``pairs``
     at the midpoints, normals from i to j and forces fn, ft (N) on i."""
     p = pd.DataFrame({"id": np.arange(len(x)), "x": x[:, 0], "y": x[:, 1], "r": R,
-                      "angle": 0.0, "vx": 0.0, "vy": 0.0, "omega": 0.0})
+                      "theta_p": 0.0, "vx": 0.0, "vy": 0.0, "spin": 0.0})
     d = x[pairs[:, 1]] - x[pairs[:, 0]]
     n = d / np.linalg.norm(d, axis=1)[:, None]
     mid = 0.5 * (x[pairs[:, 0]] + x[pairs[:, 1]])
@@ -135,8 +135,8 @@ def _random_packing(seed=3, n=14):
     pt = x[pairs[:, 0]] + rng.uniform(0.3, 0.7, (len(pairs), 1)) * d
     fn = -rng.exponential(1.0, len(pairs)) * (1 + 0.6 * np.abs(nrm[:, 1]))   # stronger along x2
     ft = rng.normal(0, 0.2, len(pairs))
-    p = pd.DataFrame({"id": k, "x": x[:, 0], "y": x[:, 1], "r": r, "angle": 0.0,
-                      "vx": 0.0, "vy": 0.0, "omega": 0.0})
+    p = pd.DataFrame({"id": k, "x": x[:, 0], "y": x[:, 1], "r": r, "theta_p": 0.0,
+                      "vx": 0.0, "vy": 0.0, "spin": 0.0})
     c = pd.DataFrame({"i": pairs[:, 0], "j": pairs[:, 1], "cx": pt[:, 0], "cy": pt[:, 1],
                       "nx": nrm[:, 0], "ny": nrm[:, 1], "fn": fn, "ft": ft})
     mask = (i.ravel() >= 3) & (i.ravel() < n - 3) & (j.ravel() >= 3) & (j.ravel() < n - 3)

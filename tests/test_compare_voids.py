@@ -16,7 +16,7 @@ R = 0.005  # m
 def disk_snapshot(xy, r, boundary=None, contacts=None):
     xy = np.asarray(xy, dtype=float)
     p = pd.DataFrame({"id": np.arange(len(xy)), "x": xy[:, 0], "y": xy[:, 1], "r": r,
-                      "angle": 0.0, "vx": 0.0, "vy": 0.0, "omega": 0.0})
+                      "theta_p": 0.0, "vx": 0.0, "vy": 0.0, "spin": 0.0})
     c = contacts if contacts is not None else pd.DataFrame(
         columns=["i", "j", "cx", "cy", "nx", "ny", "fn", "ft"])
     return dem.Snapshot.from_frames(p, c, boundary)

@@ -153,14 +153,14 @@ def test_failure_keeps_files(tmp_path, monkeypatch):
 
 def test_snapshot_from_frames_validates():
     import pandas as pd
-    p = pd.DataFrame({"id": [0], "x": [0.0], "y": [0.0], "r": [0.005], "angle": [0.0],
-                      "vx": [0.0], "vy": [0.0], "omega": [0.0]})
+    p = pd.DataFrame({"id": [0], "x": [0.0], "y": [0.0], "r": [0.005], "theta_p": [0.0],
+                      "vx": [0.0], "vy": [0.0], "spin": [0.0]})
     c = pd.DataFrame({"i": [0], "j": [-1], "cx": [0.0], "cy": [-0.005], "nx": [0.0], "ny": [-1.0],
                       "fn": [-1.0], "ft": [0.0]})
     s = dem.Snapshot.from_frames(p, c)
     assert s.contacts.loc[0, "kind"] == "platen_bottom"
-    with pytest.raises(ValueError, match="missing columns \\['omega'\\]"):
-        dem.Snapshot.from_frames(p.drop(columns="omega"), c)
+    with pytest.raises(ValueError, match="missing columns \\['spin'\\]"):
+        dem.Snapshot.from_frames(p.drop(columns="spin"), c)
     with pytest.raises(ValueError, match="contacts.mode has values \\['XX'\\]"):
         dem.Snapshot.from_frames(p, c.assign(mode="XX"))
     with pytest.raises(ValueError, match="\\|n\\|"):

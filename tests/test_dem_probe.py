@@ -85,7 +85,7 @@ def test_boundary_follows_the_affine_map(boundary):
     n = radii.shape[0]
     driven = np.zeros(n, bool) if boundary == "walls" else (x0[0] < box[0] + 1.5)
     settings = dem.ProbeSettings(boundary=boundary)
-    state = {"pos": x0, "angle": np.zeros(n), "vel": np.zeros((2, n)), "omega": np.zeros(n),
+    state = {"pos": x0, "theta_p": np.zeros(n), "vel": np.zeros((2, n)), "spin": np.zeros(n),
              "walls": box, "law": None}
     sp = _Specimen(cfg, settings, radii, state, driven)
     centre = np.array([box[:2].mean(), box[2:].mean()])

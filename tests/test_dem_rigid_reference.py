@@ -19,7 +19,8 @@ q/p by 3e-3, the positions by 1e-4 to 1e-3 (the imposed ε22 and height move
 by 6e-13 and 5e-7 only, as they should).  Integer
 and text columns (contact counts, ids, modes) must be equal.  Only the
 additions differ: columns appended since (NaN for the rigid law) and the q/p
-column's name (``stress_ratio`` then, ``q_over_p`` now).
+column's name (``stress_ratio`` then, ``q_over_p`` now) and the particle
+arrays' (``p_angle``, ``p_omega`` then, ``p_theta_p``, ``p_spin`` now).
 """
 
 from __future__ import annotations
@@ -61,7 +62,8 @@ def test_rigid_law_reproduces_the_reference(tmp_path):
     assert new.drop(columns=list(ref.columns)).isna().all().all()   # spring-law columns only
     old = np.load(REF / "snapshot_00002.npz")
     snap = np.load(tmp_path / "run" / "snapshots" / "snapshot_00002.npz")
-    for key in old.files:
+    renamed = {"p_" + o: "p_" + n for o, n in dem.RENAMED_PARTICLE_COLUMNS.items()}
+    for key in old.files:   # the reference names θ_p and the spin p_angle, p_omega
         if key != "_meta":
-            assert_same_values(snap[key], old[key], key)
+            assert_same_values(snap[renamed.get(key, key)], old[key], key)
     assert run.n_snapshots == 3

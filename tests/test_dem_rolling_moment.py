@@ -74,7 +74,7 @@ def test_ms_gs_run_records_k_times_the_relative_rotation(ms_gs_run):
         c0, c1 = (c[c["j"] >= 0].set_index(["i", "j"]) for c in (c0, c1))
         both = c0.index.intersection(c1.index)
         i, j = both.get_level_values(0), both.get_level_values(1)
-        a0, a1 = (s.particles.set_index("id")["angle"] for s in (s0, s1))
+        a0, a1 = (s.particles.set_index("id")["theta_p"] for s in (s0, s1))
         dphi = (a1[j].to_numpy() - a0[j].to_numpy()) - (a1[i].to_numpy() - a0[i].to_numpy())
         dm = c1.loc[both, "mr"].to_numpy() - c0.loc[both, "mr"].to_numpy()
         scale = float(np.abs(c1["mr"]).max())
@@ -115,8 +115,8 @@ def test_frames_and_older_files_without_mr_read_as_nan(tmp_path):
     written before the column existed (no c_mr array), give mr = NaN (not
     recorded), not 0."""
     p = pd.DataFrame({"id": [0, 1], "x": [0.0, 0.01], "y": [0.0, 0.0], "r": [0.005, 0.005],
-                      "angle": [0.0, 0.0], "vx": [0.0, 0.0], "vy": [0.0, 0.0],
-                      "omega": [0.0, 0.0]})
+                      "theta_p": [0.0, 0.0], "vx": [0.0, 0.0], "vy": [0.0, 0.0],
+                      "spin": [0.0, 0.0]})
     c = pd.DataFrame({"i": [0], "j": [1], "cx": [0.005], "cy": [0.0], "nx": [1.0], "ny": [0.0],
                       "fn": [-2.0], "ft": [0.5]})
     s = dem.Snapshot.from_frames(p, c)

@@ -172,7 +172,7 @@ def test_run_files_are_plain(flexible_run):
     assert cfg["n_particles"] == flexible_run.config.n_particles
     pd.read_csv(path / "history.csv")
     with np.load(path / "snapshots" / "snapshot_00000.npz", allow_pickle=False) as z:
-        assert "c_fn" in z.files and "p_angle" in z.files
+        assert "c_fn" in z.files and "p_theta_p" in z.files
     with np.load(path / "packing.npz", allow_pickle=False) as z:
         assert z["radii"].shape == (flexible_run.config.n_particles,)
 

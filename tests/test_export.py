@@ -144,14 +144,14 @@ def test_vtk_particles_are_the_snapshot(vtk_dir, run, k):
     np.testing.assert_array_equal(v["id"][:, 0], P["id"])
     np.testing.assert_array_equal(v["radius"][:, 0], P["r"])
     np.testing.assert_array_equal(v["velocity"][:, :2], P[["vx", "vy"]])
-    np.testing.assert_array_equal(v["angular_velocity"][:, 0], P["omega"])
+    np.testing.assert_array_equal(v["spin"][:, 0], P["spin"])
     # one disk's move and rotation since snapshot 0, found by id
     pid = int(P["id"].iloc[17])
     row = int(np.flatnonzero(v["id"][:, 0] == pid)[0])
     p, p0 = P.set_index("id").loc[pid], s0.particles.set_index("id").loc[pid]
     np.testing.assert_allclose(v["displacement"][row], [p.x - p0.x, p.y - p0.y, 0.0],
                                rtol=0, atol=1e-18)
-    np.testing.assert_allclose(v["theta_p"][row, 0], p.angle - p0.angle, rtol=0, atol=1e-18)
+    np.testing.assert_allclose(v["theta_p"][row, 0], p.theta_p - p0.theta_p, rtol=0, atol=1e-18)
     if k == 0:
         assert not np.any(v["displacement"]) and not np.any(v["theta_p"])
     else:
@@ -231,12 +231,12 @@ def test_lammps_dump_has_the_chosen_snapshots(small_run_dir, run, tmp_path):
         assert f["bounds"] == ["ff", "ff", "pp"]
         np.testing.assert_array_equal(a["id"], P["id"])
         for col, src in (("x", "x"), ("y", "y"), ("radius", "r"), ("vx", "vx"),
-                         ("omegaz", "omega")):
+                         ("omegaz", "spin")):
             np.testing.assert_array_equal(a[col], P[src])     # %.17g: exact
         assert not np.any(a[["z", "vz"]].to_numpy())
         np.testing.assert_array_equal(a["ux"], P["x"].to_numpy() - s0.loc[P["id"], "x"].to_numpy())
         np.testing.assert_array_equal(a["theta_p"],
-                                      P["angle"].to_numpy() - s0.loc[P["id"], "angle"].to_numpy())
+                                      P["theta_p"].to_numpy() - s0.loc[P["id"], "theta_p"].to_numpy())
         membrane = np.isin(P["id"], s.boundary["membrane_ids"])
         np.testing.assert_array_equal(a["type"], np.where(membrane, 2, 1))
         assert 0 < membrane.sum() < len(P)

@@ -92,8 +92,8 @@ def test_a_dem_run_with_nan_loads_back_with_nan(tmp_path):
     _write_status(tmp_path, "completed", step=1, n_snapshots=1)
     _write_stiffness(tmp_path, cfg, {"delta_mean_over_R": 0.0})
     _write_history(tmp_path, [{c: (NAN if c == "q_over_p" else 0.0) for c in dem.HISTORY_COLUMNS}])
-    p = pd.DataFrame({"id": [0], "x": [0.0], "y": [0.0], "r": [0.005], "angle": [0.0],
-                      "vx": [0.0], "vy": [0.0], "omega": [0.0]})
+    p = pd.DataFrame({"id": [0], "x": [0.0], "y": [0.0], "r": [0.005], "theta_p": [0.0],
+                      "vx": [0.0], "vy": [0.0], "spin": [0.0]})
     c = pd.DataFrame(columns=["i", "j", "cx", "cy", "nx", "ny", "fn", "ft"])
     dem.Snapshot.from_frames(p, c, boundary={"sigma22": NAN, "width": 0.1}).save(
         tmp_path / "snapshots" / "snapshot_00000.npz")

@@ -285,7 +285,7 @@ def band_profiles(run, band, k0: int, k1: int, *, strip: float = 1.0, rolling="r
     theta = a1 - a0
     K, u = centres.size, use
     ut = _without_stretch((x1 - x0) @ sdir, zeta, si, u, K)
-    kin = np.column_stack([ut, ls.gamma, theta, ls.rotation, theta - ls.rotation])
+    kin = np.column_stack([ut, ls.gamma, theta, ls.omega, theta - ls.omega])
     kv, kse, cnt = _strip_ratio(si[u], seg[u], kin[u], np.ones(int(u.sum())), K, n_segs)
     st_num = np.concatenate([sums.stress_area.reshape(-1, 4)[rows1],
                              sums.couple_roll[rows1] + sums.couple_force[rows1],
@@ -342,8 +342,8 @@ def _model_states(result, increment):
     eps0 = np.array([[b0["eps11"], b0["eps12"]], [b0["eps21"], b0["eps22"]]], dtype=float)
     dU = p["shear_strain"].to_numpy()[:, None] * eb + p["normal_strain"].to_numpy()[:, None] * sn
     dH = dU[:, :, None] * sn[None, None, :]
-    eps = eps0 + dH + EPS * p["rotation"].to_numpy()[:, None, None]
-    kap = p["curvature"].to_numpy()[:, None] * sn
+    eps = eps0 + dH + EPS * p["theta_p"].to_numpy()[:, None, None]
+    kap = p["kappa"].to_numpy()[:, None] * sn
     return params, p, eps, kap, p["nu"].to_numpy(dtype=float), dH, sn
 
 
@@ -376,10 +376,10 @@ def model_band_profiles(result, increment: int | None = None) -> pd.DataFrame:
     m_roll = a[:, None] * np.einsum("yap,yp->ya", t_roll, kap)
     sym = 0.5 * (dH + np.swapaxes(dH, 1, 2))
     omega = 0.5 * (dH[:, 1, 0] - dH[:, 0, 1])
-    theta = p["rotation"].to_numpy(dtype=float)
+    theta = p["theta_p"].to_numpy(dtype=float)
     out = {"xi_d": p["y_d"].to_numpy(dtype=float), "u_t": p["u_t"].to_numpy(dtype=float),
            "gamma": shear_strain(sym), "theta_p": theta, "omega": omega,
-           "theta_rel": theta - omega, "kappa": p["curvature"].to_numpy(dtype=float), "nu": nu,
+           "theta_rel": theta - omega, "kappa": p["kappa"].to_numpy(dtype=float), "nu": nu,
            "nu_true": nu,
            "sigma11": st.sigma[:, 0, 0], "sigma22": st.sigma[:, 1, 1],
            "sigma12": st.sigma[:, 0, 1], "sigma21": st.sigma[:, 1, 0],
@@ -599,7 +599,7 @@ def replay_rolling_moments(run, k1: int, *, k_start: int = 0) -> np.ndarray:
         ids = P["id"].to_numpy()
         n_id = int(ids.max()) + 1
         angle = np.zeros(n_id)
-        angle[ids] = P["angle"].to_numpy(dtype=float)
+        angle[ids] = P["theta_p"].to_numpy(dtype=float)
         radius = np.zeros(n_id)
         radius[ids] = P["r"].to_numpy(dtype=float)
         pp = C["j"].to_numpy() >= 0

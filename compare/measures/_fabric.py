@@ -125,7 +125,7 @@ def fabric(sample) -> Fabric:
     >>> import pandas as pd, dem
     >>> from compare import dem_sample
     >>> p = pd.DataFrame({"id": range(3), "x": [0.0, 0.01, 0.0], "y": [0.0, 0.0, 0.01],
-    ...                   "r": 0.005, "angle": 0.0, "vx": 0.0, "vy": 0.0, "omega": 0.0})
+    ...                   "r": 0.005, "theta_p": 0.0, "vx": 0.0, "vy": 0.0, "spin": 0.0})
     >>> c = pd.DataFrame({"i": [0, 0], "j": [1, 2], "cx": 0.0, "cy": 0.0, "nx": [1.0, 0.0],
     ...                   "ny": [0.0, 1.0], "fn": [-1.0, -3.0], "ft": 0.0})
     >>> f = fabric(dem_sample(dem.Snapshot.from_frames(p, c)))
@@ -210,7 +210,7 @@ def direction_density(sample, bins: int = 36, *, by_mode: bool = False) -> Direc
     >>> import pandas as pd, dem
     >>> from compare import dem_sample
     >>> p = pd.DataFrame({"id": range(2), "x": [0.0, 0.01], "y": 0.0,
-    ...                   "r": 0.005, "angle": 0.0, "vx": 0.0, "vy": 0.0, "omega": 0.0})
+    ...                   "r": 0.005, "theta_p": 0.0, "vx": 0.0, "vy": 0.0, "spin": 0.0})
     >>> c = pd.DataFrame({"i": [0], "j": [1], "cx": 0.0, "cy": 0.0, "nx": [1.0],
     ...                   "ny": [0.0], "fn": [-1.0], "ft": 0.0})
     >>> d = direction_density(dem_sample(dem.Snapshot.from_frames(p, c)), bins=4)

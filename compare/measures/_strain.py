@@ -59,7 +59,7 @@ class LocalStrain:
     gamma : (N,) ndarray
         Deviatoric shear strain √(((ε₁₁ − ε₂₂)/2)² + ε₁₂²), see
         :func:`shear_strain`.
-    rotation : (N,) ndarray
+    omega : (N,) ndarray
         Continuum rotation ½(F₂₁ − F₁₂), rad, counter-clockwise > 0.
     d2min : (N,) ndarray
         Falk & Langer's D²_min = Σ_j |r_ij − F r⁰_ij|², m² — the sum over the
@@ -73,7 +73,7 @@ class LocalStrain:
     F: np.ndarray = field(repr=False)
     strain: np.ndarray = field(repr=False)
     gamma: np.ndarray = field(repr=False)
-    rotation: np.ndarray = field(repr=False)
+    omega: np.ndarray = field(repr=False)
     d2min: np.ndarray = field(repr=False)
     n_neighbours: np.ndarray = field(repr=False)
 
@@ -126,7 +126,7 @@ def local_strain(x0, x1, d: float, radius: float = NEIGHBOUR_RADIUS) -> LocalStr
     >>> s = local_strain(x0, x0 @ F.T, 1.0)
     >>> np.allclose(s.F, F), np.allclose(s.gamma, np.hypot(0.025, 0.005)), bool(np.all(s.d2min < 1e-25))
     (True, True, True)
-    >>> round(float(s.rotation[0]), 12), int(s.n_neighbours[0]), int(s.n_neighbours[7])
+    >>> round(float(s.omega[0]), 12), int(s.n_neighbours[0]), int(s.n_neighbours[7])
     (-0.005, 3, 8)
     """
     x0 = np.asarray(x0, dtype=float)
@@ -161,21 +161,22 @@ def local_strain(x0, x1, d: float, radius: float = NEIGHBOUR_RADIUS) -> LocalStr
                      minlength=n)
     d2[~ok] = np.nan
     return LocalStrain(F=_readonly(F), strain=_readonly(e), gamma=_readonly(gamma),
-                       rotation=_readonly(rot), d2min=_readonly(d2), n_neighbours=_readonly(cnt))
+                       omega=_readonly(rot), d2min=_readonly(d2), n_neighbours=_readonly(cnt))
 
 
-def relative_rotation(angle0, angle1, rotation) -> np.ndarray:
+def relative_rotation(theta_p0, theta_p1, omega) -> np.ndarray:
     """Disk rotation relative to the local continuum rotation, rad:
     (θ₁ − θ₀) − ω, with θ₀, θ₁ (N,) the disks' accumulated (never wrapped)
-    angles in the two configurations and ω (N,) the continuum rotation
-    (:attr:`LocalStrain.rotation`) over the same interval; counter-clockwise
+    rotations θ_p in the two configurations and ω (N,) the continuum rotation
+    (:attr:`LocalStrain.omega`) over the same interval; counter-clockwise
     > 0.  Zero for a rigid rotation of the whole packing (docs/measures.md: the
     Cosserat signal).
 
     >>> relative_rotation([0.0, 0.1], [0.02, 0.1], [0.02, -0.01]).tolist()
     [0.0, 0.01]
     """
-    return (np.asarray(angle1, dtype=float) - np.asarray(angle0, dtype=float)) - np.asarray(rotation, dtype=float)
+    return ((np.asarray(theta_p1, dtype=float) - np.asarray(theta_p0, dtype=float))
+            - np.asarray(omega, dtype=float))
 
 
 def _aligned(s0, s1) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -191,8 +192,8 @@ def _aligned(s0, s1) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         rows = ids_to_index(id1, id0, "the first snapshot")
     x0 = p0[["x", "y"]].to_numpy()
     x1 = p1[["x", "y"]].to_numpy()[rows]
-    a0 = p0["angle"].to_numpy()
-    a1 = p1["angle"].to_numpy()[rows]
+    a0 = p0["theta_p"].to_numpy()
+    a1 = p1["theta_p"].to_numpy()[rows]
     return x0, x1, a0, a1
 
 
@@ -210,7 +211,7 @@ def snapshot_strain(s0, s1, d: float | None = None,
     if d is None:
         d = 2.0 * float(np.mean(s0.particles["r"].to_numpy()))
     ls = local_strain(x0, x1, d, radius)
-    return ls, relative_rotation(a0, a1, ls.rotation)
+    return ls, relative_rotation(a0, a1, ls.omega)
 
 
 def homogeneous_strain(x0, x1) -> np.ndarray:

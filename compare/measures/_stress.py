@@ -83,8 +83,8 @@ def love_weber(snapshot, mask) -> SnapshotStress:
     >>> import numpy as np, pandas as pd, dem
     >>> g = np.arange(5) * 0.01                      # square lattice, R = 0.005 m
     >>> x, y = (a.ravel() for a in np.meshgrid(g, g))
-    >>> p = pd.DataFrame({"id": range(25), "x": x, "y": y, "r": 0.005, "angle": 0.0,
-    ...                   "vx": 0.0, "vy": 0.0, "omega": 0.0})
+    >>> p = pd.DataFrame({"id": range(25), "x": x, "y": y, "r": 0.005, "theta_p": 0.0,
+    ...                   "vx": 0.0, "vy": 0.0, "spin": 0.0})
     >>> i = np.array([k for k in range(25) if k % 5 < 4] + list(range(20)))
     >>> j = np.concatenate([i[:20] + 1, i[20:] + 5])
     >>> n = np.column_stack([x[j] - x[i], y[j] - y[i]]) / 0.01

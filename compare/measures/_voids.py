@@ -289,8 +289,8 @@ def void_fraction(sample) -> VoidFraction:
     >>> import numpy as np, pandas as pd, dem
     >>> g = np.arange(6) * 0.01
     >>> x, y = (a.ravel() for a in np.meshgrid(g, g))
-    >>> p = pd.DataFrame({"id": range(36), "x": x, "y": y, "r": 0.005, "angle": 0.0,
-    ...                   "vx": 0.0, "vy": 0.0, "omega": 0.0})
+    >>> p = pd.DataFrame({"id": range(36), "x": x, "y": y, "r": 0.005, "theta_p": 0.0,
+    ...                   "vx": 0.0, "vy": 0.0, "spin": 0.0})
     >>> c = pd.DataFrame(columns=["i", "j", "cx", "cy", "nx", "ny", "fn", "ft"])
     >>> from compare import dem_sample
     >>> v = void_fraction(dem_sample(dem.Snapshot.from_frames(p, c), exclude=0))

@@ -9,7 +9,7 @@ frame, :func:`compare.report._snapshot_plot.draw_force_chains`):
 
 ``rotation``
     θ_p = θ_k − θ_0, each disk's rotation since snapshot 0 of the run (rad,
-    accumulated, counter-clockwise > 0; the snapshots' ``angle`` column).
+    accumulated, counter-clockwise > 0; the snapshots' ``theta_p`` column).
 ``shear``
     γ = √(((ε11 − ε22)/2)² + ε12²), the deviatoric shear strain of each
     disk's best-fit local deformation from snapshot 0 to the frame

@@ -554,13 +554,13 @@ def fig_rotation(data: Data):
                   - data.band.xi0) / data.d
             inner = region_mask(s0)[present]
             xi = np.where(inner, xi, np.nan)
-            tot = (p1["angle"].to_numpy() - s0.particles["angle"].to_numpy())[present]
+            tot = (p1["theta_p"].to_numpy() - s0.particles["theta_p"].to_numpy())[present]
             edges = np.arange(-_PROFILE_D, _PROFILE_D + 1e-9, _STRIP_D)
             mid = 0.5 * (edges[1:] + edges[:-1])
             for vals, lab, c, st in (
                     (np.abs(rel[present]), "mean |θ_p − ω|", "#2471a3", "o-"),
                     (tot, "mean particle rotation θ_p (signed)", "0.35", "s-"),
-                    (ls.rotation[present], "mean continuum rotation ω = ½(F21 − F12)",
+                    (ls.omega[present], "mean continuum rotation ω = ½(F21 − F12)",
                      "#27ae60", "^--")):
                 ax_dp.plot(mid, _strip_means(xi, vals, edges), st, color=c, ms=3.5, lw=1,
                            label=lab)

@@ -53,7 +53,7 @@ def region_mask(snapshot, particles=None, exclude: float = DEFAULT_EXCLUDE) -> n
 
     >>> import pandas as pd, dem
     >>> p = pd.DataFrame({"id": [0, 1, 2], "x": 0.0, "y": [0.005, 0.05, 0.095],
-    ...                   "r": 0.005, "angle": 0.0, "vx": 0.0, "vy": 0.0, "omega": 0.0})
+    ...                   "r": 0.005, "theta_p": 0.0, "vx": 0.0, "vy": 0.0, "spin": 0.0})
     >>> c = pd.DataFrame(columns=["i", "j", "cx", "cy", "nx", "ny", "fn", "ft"])
     >>> s = dem.Snapshot.from_frames(p, c, {"y_bottom": 0.0, "y_top": 0.1})
     >>> region_mask(s).tolist(), region_mask(s, exclude=0).tolist()

@@ -10,7 +10,7 @@ into ``OUT`` (default ``RUN/export/<format>/``) in one of :data:`FORMATS`:
     ``radius`` (m), ``displacement`` (m, 3 components, z = 0: the centre's
     move since snapshot 0), ``velocity`` (m/s, 3 components),
     ``theta_p`` (rad: the accumulated rotation since snapshot 0,
-    counter-clockwise), ``angular_velocity`` (rad/s, about z), ``stress``
+    counter-clockwise), ``spin`` (rad/s: the angular velocity, about z), ``stress``
     (N/m, 9 components, row-major 3×3 with σ_αβ in the xy block, α the
     force's component and β the lever's: the particle stress of (1.1),
     σ_p = Σ_c f ⊗ l / A_p, :func:`particle_fields`) and ``cell_interior``
@@ -135,7 +135,7 @@ def particle_fields(snapshot, reference) -> ParticleFields:
     return ParticleFields(
         displacement=(P[["x", "y"]].to_numpy(dtype=float)
                       - R[["x", "y"]].to_numpy(dtype=float)[rows]),
-        theta_p=P["angle"].to_numpy(dtype=float) - R["angle"].to_numpy(dtype=float)[rows],
+        theta_p=P["theta_p"].to_numpy(dtype=float) - R["theta_p"].to_numpy(dtype=float)[rows],
         stress=stress, cell_interior=inner)
 
 
@@ -213,7 +213,7 @@ def _write_vtk(run: dem.Run, ks: list[int], out: Path, ref) -> list[Path]:
         pdata = [("id", P["id"].to_numpy(np.int64)), ("radius", P["r"].to_numpy(float)),
                  ("displacement", _xyz(f.displacement)),
                  ("velocity", _xyz(P[["vx", "vy"]].to_numpy(float))),
-                 ("theta_p", f.theta_p), ("angular_velocity", P["omega"].to_numpy(float)),
+                 ("theta_p", f.theta_p), ("spin", P["spin"].to_numpy(float)),
                  ("stress", _stress3(f.stress)),
                  ("cell_interior", f.cell_interior.astype(np.uint8))]
         C = C[C["j"].to_numpy() >= 0]
@@ -246,7 +246,7 @@ def _lammps_table(s, ref) -> tuple[np.ndarray, tuple[float, ...]]:
     zero = np.zeros(n)
     table = np.column_stack([P["id"].to_numpy(float), 1.0 + membrane, x, y, zero, r,
                              P["vx"].to_numpy(float), P["vy"].to_numpy(float), zero,
-                             P["omega"].to_numpy(float), f.theta_p, f.displacement,
+                             P["spin"].to_numpy(float), f.theta_p, f.displacement,
                              f.stress.reshape(n, 4), f.cell_interior])
     box = ((x - r).min(), (x + r).max(), (y - r).min(), (y + r).max(), -r.max(), r.max())
     return table, box
