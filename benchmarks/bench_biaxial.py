@@ -27,12 +27,10 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=1)
     args = ap.parse_args(argv)
     params, opts = continuum.load_model_scenario(ROOT / "scenarios" / "paper.toml")
-    band_angle = opts.pop("band_angle_deg", None)
-    max_shear = opts.pop("max_band_shear", 0.8)
     best = None
     for _ in range(args.repeat):
         t0 = time.perf_counter()
-        r = biaxial(params, band_angle=band_angle, max_band_shear=max_shear, **opts)
+        r = biaxial(params, **opts)
         wall = time.perf_counter() - t0
         if best is None or wall < best[0]:
             best = (wall, r)

@@ -222,7 +222,7 @@ def main() -> None:
                   f"{r[pre + 'builds_per_1000']:>13.1f} {r[pre + 'ms']:>8.2f}", flush=True)
         print(f"{n:>6} spring step full / local membrane detection: {r['full_ms'] / r['ms']:.2f}x; "
               f"{r['fallbacks']} of about {r['detections']} local detections fell back to the full one")
-    print("spring rows: rolling on, kappa = kn / p = 46; membrane = how the membrane is detected "
+    print("spring rows: rolling on, kn/p = 46; membrane = how the membrane is detected "
           "(blocks alternate); '/ rigid' = particle-steps/s over the "
           "rigid law's (rolling on) measured just before; 'per strain' also counts the shorter "
           "time step (strain per wall-clock second over the rigid law's); detect = membrane "

@@ -44,7 +44,7 @@ def main(argv=None):
     v = compare.void_fraction(compare.dem_sample(s))
     pp = C[C["kind"] == "particle"]
     print(f"snapshot {args.snapshot}: {len(P)} disks, {v.n_cells} interior cells")
-    print(f"nu = {v.nu:.5f} ± {v.se_nu:.5f}, nu_true = {v.nu_true:.5f} ± {v.nu_true_se:.5f}, "
+    print(f"nu = {v.nu:.5f} ± {v.nu_se:.5f}, nu_true = {v.nu_true:.5f} ± {v.nu_true_se:.5f}, "
           f"nu_true − nu = {v.nu_true - v.nu:.5f}")
     if "delta" in pp and len(pp):
         print(f"<delta>/R = {np.mean(pp['delta']) / float(run.config.radius):.5f}")

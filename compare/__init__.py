@@ -7,7 +7,7 @@ Layers (a module imports only from the layers above it in this list):
   state (:func:`model_sample`, :func:`model_stage_sample`) becomes a
   :class:`Sample` (contact directions θ from x1, weights, f^n, f^t, mode,
   particles, independent contacts); a DEM run or a model result a loading
-  path (:func:`dem_history`, :func:`model_history`, :data:`HISTORY_COLUMNS`);
+  path (:func:`dem_history`, :func:`model_history`, :data:`LOADING_PATH_COLUMNS`);
   :func:`q_over_p`; :func:`region_mask`.
 * :mod:`compare.measures` — every contact measure takes a sample: fabric
   (:func:`fabric`, :func:`direction_density`, :func:`mode_fractions`),

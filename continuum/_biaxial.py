@@ -184,14 +184,14 @@ class BiaxialSettings:
 # the driver
 # ----------------------------------------------------------------------------
 
-def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, progress=None,
+def biaxial(params, band_angle_deg=None, max_band_shear=0.8, *, material=None, progress=None,
             **options) -> BiaxialResult:
     """The paper's biaxial test: homogeneous path, Cosserat bifurcation, band evolution.
 
     Parameters
     ----------
     params : ModelParams (``continuum.paper_params(...)``)
-    band_angle : float or None, degrees
+    band_angle_deg : float or None, degrees
         None: the band forms at the critical angle of the first bifurcation;
         a number: the band angle is fixed (the paper shows θb = 65°) and the
         band forms when the localisation condition first holds at that angle.
@@ -214,7 +214,7 @@ def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, progr
     -------
     BiaxialResult
     """
-    s = BiaxialSettings(band_angle_deg=band_angle, max_band_shear=max_band_shear, **options)
+    s = BiaxialSettings(band_angle_deg=band_angle_deg, max_band_shear=max_band_shear, **options)
     mat = CoreMaterial(params) if material is None else material
     timing = {}
     t0 = time.perf_counter()

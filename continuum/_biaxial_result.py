@@ -59,7 +59,7 @@ class BiaxialResult:
         curvature ω'), shear_strain, normal_strain, u_t, u_n, nu, thickness_d.
     stages : dict of DataFrames: "states", "regions", "forces" (column ``stage``):
         1 = start (ε = 0), 2 = onset of the band that is followed (the first
-        bifurcation when ``band_angle`` is None, else the onset at that angle),
+        bifurcation when ``band_angle_deg`` is None, else the onset at that angle),
         3 = band centre at the end of the band stage (at ``max_band_shear``, or
         the state at which the band mode is lost, if that comes first).
         ``forces``: fn, ft (N), M, mode at θ from x1 over [0, 2π];

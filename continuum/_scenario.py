@@ -272,13 +272,9 @@ def biaxial_from_scenario(params: ModelParams, options: dict,
     homogeneous stage (total: the increments to ``eps22_limit``, an upper
     bound, the stage ends at the onset of the band) and the band stage
     (total: the increments to ``max_band_shear``)."""
-    opts = dict(options)
-    band_angle = opts.pop("band_angle_deg", None)
-    max_shear = opts.pop("max_band_shear", 0.8)
     bars = _ProgressBars() if progress else None
     try:
-        return biaxial(params, band_angle=band_angle, max_band_shear=max_shear,
-                       progress=bars, **opts)
+        return biaxial(params, progress=bars, **options)
     finally:
         if bars is not None:
             bars.close()

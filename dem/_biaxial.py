@@ -31,7 +31,7 @@ MEMBRANE_GAP = 1.0  # membrane enters between two disks with a surface gap > 1 d
 MEMBRANE_DETECTION = "local"
 KE_RATIO_MAX = 1e-3  # kinetic energy / (p A) above this: blow-up
 # spring law: the contacts store elastic energy of order p / kappa per unit
-# area (0.06 p A at kappa = 46); a collapse of the peak releases a few % of it
+# area (0.06 p A at kn/p = 46); a collapse of the peak releases a few % of it
 # (KE/(p A) = 1.05e-3 measured at N = 4000), which is physics, not a blow-up
 KE_RATIO_MAX_SPRING = 1e-2
 INERTIAL_MAX = 1e-2

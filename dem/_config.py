@@ -24,9 +24,11 @@ class RenamedWarning(FutureWarning):
     """An old field name read as its new one (:data:`RENAMED_FIELDS`)."""
 
 
-def renamed_fields(d: dict[str, Any], where: str = "BiaxialConfig") -> dict[str, Any]:
-    """``d`` with the old field names of :data:`RENAMED_FIELDS` replaced by
-    the new ones, with one one-line :class:`RenamedWarning` naming them
+def renamed_fields(d: dict[str, Any], where: str = "BiaxialConfig",
+                   renamed: dict[str, str] = RENAMED_FIELDS) -> dict[str, Any]:
+    """``d`` with the old names of ``renamed`` {old: new} (default
+    :data:`RENAMED_FIELDS`) replaced by the new ones, with one one-line
+    :class:`RenamedWarning` naming them
     (``"<where>: old name(s) read as the new: <old> -> <new>, ..."``); an
     old name given beside its new one raises ValueError naming both.
 
@@ -38,17 +40,17 @@ def renamed_fields(d: dict[str, Any], where: str = "BiaxialConfig") -> dict[str,
     >>> str(w[0].message)
     'config.json: old name(s) read as the new: friction -> mu, radius_mean -> radius'
     """
-    old = [k for k in d if k in RENAMED_FIELDS]
+    old = [k for k in d if k in renamed]
     for key in old:
-        new = RENAMED_FIELDS[key]
+        new = renamed[key]
         if new in d:
-            raise ValueError(f"{where}: {key} = {d[key]!r} and {new} = {d[new]!r} are one field "
-                             f"({key} is its old name); give {new} only")
+            raise ValueError(f"{where}: {key} = {d[key]!r} and {new} = {d[new]!r} are the same "
+                             f"key ({key} is its old name); give {new} only")
     if old:
-        moves = ", ".join(f"{k} -> {RENAMED_FIELDS[k]}" for k in old)
+        moves = ", ".join(f"{k} -> {renamed[k]}" for k in old)
         warnings.warn(f"{where}: old name(s) read as the new: {moves}", RenamedWarning,
                       stacklevel=3)
-    return {RENAMED_FIELDS.get(k, k): v for k, v in d.items()}
+    return {renamed.get(k, k): v for k, v in d.items()}
 
 ROLLING_LAWS = ("none", "elastic_plastic", "ms_gs", "ms_gs_capped")
 LATERAL_BOUNDARIES = ("flexible", "walls")
@@ -311,9 +313,10 @@ class BiaxialConfig:
         return self.dt_fraction * math.sqrt(math.pi * r_min ** 2 * self.confining_pressure / self.kn)
 
     @property
-    def stiffness_number(self) -> float:
-        """kappa = kn / confining_pressure (dimensionless, 2D); the model's
-        kn = 4e7 N/m at its isotropic stress 8.65e5 N/m gives about 46."""
+    def kn_over_p(self) -> float:
+        """The stiffness number kn / confining_pressure (dimensionless, 2D);
+        the model's kn = 4e7 N/m at its isotropic stress 8.65e5 N/m gives
+        about 46."""
         return self.kn / self.confining_pressure
 
     def replace(self, **changes: Any) -> "BiaxialConfig":

@@ -9,7 +9,7 @@ Layout of a run directory::
     snapshots/snapshot_00000.npz ...   one per history row (dem.Snapshot.load)
     checkpoint.npz     dynamic state at the last checkpoint (internal units)
     status.json        {"state": "running" | "completed" | "interrupted" | "failed", "message", ...}
-    stiffness.json     spring law only: kappa = kn / p and <delta>/R at the start of loading
+    stiffness.json     spring law only: kn_over_p = kn / p and <delta>/R at the start of loading
 
 Every file is written atomically (temporary file, then ``os.replace``) with the
 mode of ``open(path, "w")`` (0o666 & ~umask); JSON is strict (NaN written null).
@@ -114,13 +114,15 @@ class Run:
 
     @property
     def stiffness(self) -> dict[str, float]:
-        """Spring law: kappa = kn / p, <delta>/R and R/<delta> at the start
-        of the biaxial stage, beside the model's R kn / |f_initial| = 20
-        (stiffness.json, where a NaN is written null: read back as NaN);
-        empty for the rigid law or before the hold ended."""
+        """Spring law: kn_over_p = kn / p, <delta>/R and R/<delta> at the
+        start of the biaxial stage, beside the model's R kn / |f_initial| =
+        20 (stiffness.json, where a NaN is written null: read back as NaN;
+        a file of before the rename has kn / p as ``kappa``, read as
+        kn_over_p); empty for the rigid law or before the hold ended."""
         f = self.path / "stiffness.json"
         info = json.loads(f.read_text()) if f.is_file() else {}
-        return {k: math.nan if v is None else v for k, v in info.items()}
+        return {"kn_over_p" if k == "kappa" else k: math.nan if v is None else v
+                for k, v in info.items()}
 
     @property
     def n_snapshots(self) -> int:
@@ -168,7 +170,7 @@ def _write_stiffness(path: Path, cfg: BiaxialConfig, row: dict[str, float]) -> N
     """stiffness.json: the dimensionless stiffness of a spring-law run at
     the start of the biaxial stage (history row 0)."""
     d = row["delta_mean_over_R"]
-    info = {"kappa": cfg.stiffness_number, "kn_N_per_m": cfg.kn,
+    info = {"kn_over_p": cfg.kn_over_p, "kn_N_per_m": cfg.kn,
             "confining_pressure_N_per_m": cfg.confining_pressure,
             "delta_mean_over_R": d, "R_over_delta_mean": 1.0 / d if d > 0 else float("nan"),
             "model_R_kn_over_abs_f_initial": MODEL_R_KN_OVER_F_INITIAL}

@@ -2,9 +2,9 @@
 series of frictionless spring-law DEM packings (issue #16 item 1).
 
     python scripts/jamming_fit.py run [--n 1000] [--packings DIR]
-        compacts the series (:data:`KAPPAS` × :data:`SEEDS`, N disks,
+        compacts the series (:data:`KN_OVER_P` × :data:`SEEDS`, N disks,
         friction 0, spring law, kn = kt = 4e7 N/m, the confining pressure
-        p = kn/κ), measures each packing (:func:`measure_packing`), writes
+        p = kn / kn_over_p), measures each packing (:func:`measure_packing`), writes
         docs/data/jamming_series.csv, then does ``fit``.  ``--packings``
         keeps the packings there (and reuses them).
     python scripts/jamming_fit.py fit
@@ -44,12 +44,12 @@ SERIES_CSV = REPO / "docs" / "data" / "jamming_series.csv"
 FIT_JSON = REPO / "docs" / "data" / "jamming_fit.json"
 FIGURE = REPO / "docs" / "figures" / "jamming_fit.png"
 
-#: stiffness numbers κ = kn/p of the series (p = KN/κ) and the seeds of each
-KAPPAS = (20.0, 46.0, 100.0, 220.0, 460.0, 1000.0)
+#: the stiffness numbers kn/p of the series (p = KN / kn_over_p) and the seeds of each
+KN_OVER_P = (20.0, 46.0, 100.0, 220.0, 460.0, 1000.0)
 SEEDS = (0, 1, 2)
 KN = 4.0e7  # N/m, kn = kt (the paper's)
 #: the columns of docs/data/jamming_series.csv
-SERIES_COLUMNS = ("kappa", "seed", "n_particles", "confining_pressure", "phi", "nu_true",
+SERIES_COLUMNS = ("kn_over_p", "seed", "n_particles", "confining_pressure", "phi", "nu_true",
                   "nu_true_se", "nu", "nu_box", "n_region", "Z", "Z_mech", "rattler_fraction",
                   "delta_mean_over_R", "cpu_s")
 #: the literature: 2D frictionless disks (O'Hern, Silbert, Liu & Nagel,
@@ -60,12 +60,12 @@ P0 = (4.0, 3.5, 0.83, 0.5)
 NAMES = ("z_c", "z0", "phi_c", "beta")
 
 
-def series_config(kappa: float, seed: int, n: int) -> dem.BiaxialConfig:
+def series_config(kn_over_p: float, seed: int, n: int) -> dem.BiaxialConfig:
     """The packing of one point of the series: frictionless compaction under
-    the spring law at κ = kn/p (p = KN/κ, N/m)."""
+    the spring law at the stiffness number ``kn_over_p`` (p = KN / kn_over_p, N/m)."""
     return dem.BiaxialConfig(n_particles=n, contact_law="spring", kn=KN, kt=KN, mu=0.0,
                              compaction_friction=0.0, platen_friction=0.0, rolling="none",
-                             confining_pressure=KN / kappa, seed=seed)
+                             confining_pressure=KN / kn_over_p, seed=seed)
 
 
 def packing_snapshot(packing: dem.Packing, kn: float) -> dem.Snapshot:
@@ -132,17 +132,17 @@ def run_series(n: int, packings: Path | None = None) -> pd.DataFrame:
     """Compact and measure every packing of the series; one row each
     (:data:`SERIES_COLUMNS`; ``cpu_s`` the compaction's process time)."""
     rows = []
-    for kappa in KAPPAS:
+    for kn_over_p in KN_OVER_P:
         for seed in SEEDS:
-            cfg = series_config(kappa, seed, n)
-            path = None if packings is None else packings / f"k{kappa:g}_s{seed}_n{n}.npz"
+            cfg = series_config(kn_over_p, seed, n)
+            path = None if packings is None else packings / f"k{kn_over_p:g}_s{seed}_n{n}.npz"
             t0 = time.process_time()
             pk = dem.make_packing(cfg, path)
             cpu = time.process_time() - t0
-            row = {"kappa": kappa, "seed": seed, "n_particles": n,
+            row = {"kn_over_p": kn_over_p, "seed": seed, "n_particles": n,
                    "confining_pressure": cfg.confining_pressure, **measure_packing(pk, KN),
                    "cpu_s": cpu}
-            print(f"kappa {kappa:6g} seed {seed}: phi {row['phi']:.4f}  Z {row['Z']:.3f}  "
+            print(f"kn_over_p {kn_over_p:6g} seed {seed}: phi {row['phi']:.4f}  Z {row['Z']:.3f}  "
                   f"Z_mech {row['Z_mech']:.3f}  rattlers {row['rattler_fraction']:.3f}  "
                   f"({cpu:.0f} s CPU)", flush=True)
             rows.append(row)

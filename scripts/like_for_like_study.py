@@ -23,12 +23,12 @@ interior's Love–Weber q/p at the snapshot's instant (:func:`compare.love_weber
 the comparison path's ``q_over_p_dem``), its peak the band analysis's.
 
 The DEM cases: N = 1000, seed 0, aspect ratio 2, flexible membrane, platen
-friction 0.1, I = 1e-4, to 10 % axial strain (15 % at μ = 0.5, κ = 46), radius 5 mm (ratio 1.5),
-μ ∈ {0.1, 0.5} × {spring κ = 46 (kn = kt = 4e7 N/m, p = 8.65e5 N/m: the
-model's stiffness number), spring κ = 462 (p = 8.65e4 N/m), rigid law
+friction 0.1, I = 1e-4, to 10 % axial strain (15 % at μ = 0.5, kn/p = 46), radius 5 mm (ratio 1.5),
+μ ∈ {0.1, 0.5} × {spring kn/p = 46 (kn = kt = 4e7 N/m, p = 8.65e5 N/m: the
+model's stiffness number), spring kn/p = 462 (p = 8.65e4 N/m), rigid law
 (p = 8.65e5 N/m)}, all compacted without friction (dense), and
 ``mu0.5_k46_loose``: compacted with friction 0.5 (looser); ``*_s1``: the
-κ = 46 pairs with seed 1.  Rolling: the model's law, a linear rotational spring
+kn/p = 46 pairs with seed 1.  Rolling: the model's law, a linear rotational spring
 k = 250 N m/rad on the relative rotation of each pair (``ms_gs`` with
 k_ms = k_gs = k for the spring law; the rigid law has no ``ms_gs``, so
 ``elastic_plastic`` with the same stiffness and its cap at η = 10, i.e.
@@ -53,7 +53,7 @@ import continuum
 import dem
 
 ROLLING_K = 250.0            # N m / rad, both sides (docs/dem.md "The rolling mapping")
-P_MODEL = 8.65e5             # N/m: the model's isotropic stress, kappa = kn / p = 46
+P_MODEL = 8.65e5             # N/m: the model's isotropic stress, kn/p = 46
 COMMON = dict(n_particles=1000, radius=0.005, radius_ratio=1.5, aspect_ratio=2.0,
               lateral_boundary="flexible", platen_friction=0.1, inertial_number=1.0e-4,
               axial_strain_max=0.10, output_every=0.0025, seed=0, kn=4.0e7, kt=4.0e7)
@@ -120,8 +120,8 @@ def _band_state(run, band) -> dict:
     nu_out = compare.void_fraction(compare.dem_sample(last, interior & ~inside))
     rel = compare.snapshot_strain(ref, last)[1]      # rows of ref: disk − local continuum rotation
     in_ref = compare.band_particles(ref, band, ref)
-    return {"nu_band": nu_in.nu, "nu_band_se": nu_in.se_nu, "nu_outside": nu_out.nu,
-            "nu_outside_se": nu_out.se_nu, "nu_true_band": nu_in.nu_true,
+    return {"nu_band": nu_in.nu, "nu_band_se": nu_in.nu_se, "nu_outside": nu_out.nu,
+            "nu_outside_se": nu_out.nu_se, "nu_true_band": nu_in.nu_true,
             "nu_true_outside": nu_out.nu_true,
             "rotation_rel_band_mean": float(np.mean(rel[in_ref])),
             "rotation_rel_band_rms": float(np.sqrt(np.mean(rel[in_ref] ** 2))),
@@ -260,7 +260,7 @@ def model_side(out_dir: str, names: list[str]) -> None:
         out = {"case": name, "dem_config": CASES[name], "calibrated": MODEL_KEYS,
                "calibration": measured.to_dict("records"),
                "dem_start": {**_instant(c.path, 0), "Z": sf.Z, "Z_mech": sf.Z_mech,
-                             "nu_nominal": vf.nu, "nu_nominal_se": vf.se_nu,
+                             "nu_nominal": vf.nu, "nu_nominal_se": vf.nu_se,
                              "nu_true": vf.nu_true, "nu_true_se": vf.nu_true_se,
                              "N_of_nu0": float(continuum.coordination_number(cal.params.nu0)),
                              "nu0_from_Z": nu0_z, "a_c_noise_floor": sf.noise_floor},
@@ -294,7 +294,7 @@ def _strict(x):
 
 
 FIGURES = Path("docs/figures")
-_STYLE = {"k46": ("tab:red", "spring κ = 46"), "k460": ("tab:blue", "spring κ = 462"),
+_STYLE = {"k46": ("tab:red", "spring kn/p = 46"), "k460": ("tab:blue", "spring kn/p = 462"),
           "rigid": ("k", "rigid")}
 DIRECTION_STRAIN = 0.025
 
@@ -475,7 +475,7 @@ def figure_directions(out_dir: str, names: list[str]) -> Path:
     return _save(fig, "By direction, model on the DEM's kinematics", "findings_directions.png")
 
 
-#: the cases of figure_attribution: like for like (κ = 46), both frictions, both seeds
+#: the cases of figure_attribution: like for like (kn/p = 46), both frictions, both seeds
 ATTRIBUTION_CASES = ("mu0.5_k46", "mu0.1_k46", "mu0.5_k46_s1", "mu0.1_k46_s1")
 
 
@@ -707,7 +707,7 @@ def _tables(t: pd.DataFrame) -> list[tuple[str, list[dict]]]:
             ("The DEM at the snapshot instants (interior Love–Weber q/p ± SE)", dem_rows),
             ("The model's homogeneous stage and bifurcation", mod),
             ("Attribution ladder of the calibrated model: q/p per step and shares of the q/p gap",
-             lad), ("Couple stress (κ = 46 cases; over one p d²)", cs)]
+             lad), ("Couple stress (kn/p = 46 cases; over one p d²)", cs)]
 
 
 def summary(out_dir: str, names: list[str]) -> None:

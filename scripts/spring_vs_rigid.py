@@ -3,7 +3,7 @@ figure beside the rigid-law run at the same friction.
 
     python scripts/spring_vs_rigid.py run OUT_DIR
         N = 4000, kn = kt = 4e7 N/m, R = 5 mm, confining stress 8.65e5 N/m
-        (the model's isotropic stress: kappa = kn / p = 46), mu = 0.5,
+        (the model's isotropic stress: kn/p = 46), mu = 0.5,
         everything else as the shipped ``paper`` scenario's DEM (rolling
         resistance eta = 0.1, platen friction 0.1, flexible membrane,
         I = 1e-4) to 15 % axial strain.
@@ -75,7 +75,7 @@ def figure(spring_dir: str, rigid_dir: str, out: str = "docs/figures/dem_spring_
         h, cfg = run.history, run.config
         eps = -h["eps22"].to_numpy()
         if cfg.spring:
-            label = (f"spring, κ = kn/p = {cfg.stiffness_number:.0f}, "
+            label = (f"spring, kn/p = {cfg.kn_over_p:.0f}, "
                      f"⟨δ⟩/R = {s['stiffness'].get('delta_mean_over_R', float('nan')):.3f}")
         else:
             label = f"rigid (pymunk impulses), p = {cfg.confining_pressure:.3g} N/m"

@@ -27,9 +27,7 @@ def paper_scenario():
 @pytest.fixture(scope="module")
 def paper_run():
     params, opts = paper_scenario()
-    band_angle = opts.pop("band_angle_deg", None)
-    max_shear = opts.pop("max_band_shear", 0.8)
-    return params, biaxial(params, band_angle=band_angle, max_band_shear=max_shear, **opts)
+    return params, biaxial(params, **opts)
 
 
 def test_scenario_holds_the_papers_stated_parameters():
@@ -277,8 +275,8 @@ def test_mirror_symmetric_bands():
     """Bands at θ and 180° − θ are mirror images: V1*, V2* and ω flip, thickness equal."""
     p, _ = paper_scenario()
     kw = dict(max_band_shear=0.02, d_eps22=-1e-3, bisection_steps=12)
-    a = biaxial(p, band_angle=60.0, **kw).band
-    b = biaxial(p, band_angle=120.0, **kw).band
+    a = biaxial(p, band_angle_deg=60.0, **kw).band
+    b = biaxial(p, band_angle_deg=120.0, **kw).band
     np.testing.assert_allclose(a.thickness_d, b.thickness_d, rtol=1e-9)
     np.testing.assert_allclose(a.V1_star, b.V1_star, rtol=1e-9, atol=1e-15)
     np.testing.assert_allclose(a.V2_star, -b.V2_star, rtol=1e-9, atol=1e-15)
@@ -299,8 +297,8 @@ def test_settings_validation():
 @pytest.mark.slow
 def test_band_stage_converges_with_the_shear_increment():
     p, _ = paper_scenario()
-    r1 = biaxial(p, band_angle=65.0, max_band_shear=0.06, d_gamma=2e-3)
-    r2 = biaxial(p, band_angle=65.0, max_band_shear=0.06, d_gamma=1e-3)
+    r1 = biaxial(p, band_angle_deg=65.0, max_band_shear=0.06, d_gamma=2e-3)
+    r2 = biaxial(p, band_angle_deg=65.0, max_band_shear=0.06, d_gamma=1e-3)
     d1 = r1.band.set_index(r1.band.shear.round(6)).thickness_d.loc[0.05]
     d2 = r2.band.set_index(r2.band.shear.round(6)).thickness_d.loc[0.05]
     np.testing.assert_allclose(d1, d2, rtol=0.02)
@@ -345,7 +343,7 @@ def test_shooting_check_on_the_paper_band():
     """y-dependent coefficients widen the band against the centre formula: by < 10 %
     while D ≥ 2 d, by up to ~17 % just before the band mode is lost."""
     p, _ = paper_scenario()
-    r = biaxial(p, band_angle=65.0, shooting_check=True, d_eps22=-5e-4)
+    r = biaxial(p, band_angle_deg=65.0, shooting_check=True, d_eps22=-5e-4)
     b = r.band.dropna(subset=["thickness_shooting_d", "thickness_d"])
     b = b[b.thickness_d < r.settings["max_thickness_d"]]
     ratio = b.thickness_shooting_d / b.thickness_d

@@ -89,7 +89,7 @@ def test_continuum_bad_model_scenario(tmp_path, capsys, no_compute, change, mess
      r"unknown key\(s\) \['radius_mean'\] in \[model\] \(radius_mean = 0\.005\); allowed: "),
     # an older name beside the new one
     (("\nmu = 0.5", "\nmu = 0.5\nfriction = 0.5"),
-     r"\[dem\]: friction = 0\.5 and mu = 0\.5 are one field \(friction is its old name\); give "
+     r"\[dem\]: friction = 0\.5 and mu = 0\.5 are the same key \(friction is its old name\); give "
      r"mu only$"),
     (("\n[dem]\n", "\n[compare]\ncalibrate = [\"nu0\", \"void\"]\n[dem]\n"),
      r"\[compare\] calibrate = \['nu0', 'void'\]: unknown \['void'\]; allowed: \['nu0', 'chi', 'm', "
@@ -291,3 +291,15 @@ def _written(tmp_path, text):
     f = tmp_path / "s.toml"
     f.write_text(text)
     return f
+
+
+def test_older_tolerance_names_are_read_as_the_new(tmp_path):
+    """[compare] frac_GS and frac_MS, the tolerances' names before the
+    rename: read as sliding_fraction and microslip_fraction with one line."""
+    f = _written(tmp_path, PAPER + "\n[compare]\nfrac_GS = 0.2\nfrac_MS = 0.3\n")
+    with pytest.warns(dem.RenamedWarning, match=r"s\.toml: \[compare\]: old name\(s\) read as the "
+                                                r"new: frac_GS -> sliding_fraction, frac_MS -> "
+                                                r"microslip_fraction$"):
+        s = compare.load_scenario(f)
+    assert s.tolerances == {"sliding_fraction": 0.2, "microslip_fraction": 0.3}
+    assert s.tables["compare"] == s.tolerances

@@ -68,15 +68,15 @@ def test_planted_values_recovered_within_4_se():
     assert list(t.index) == ALL
     # the lattice's cells are identical: ν exact (the true void fraction), its SE 0
     assert t.loc["nu0", "value"] == pytest.approx(nu, abs=1e-12)
-    assert t.loc["nu0", "se"] == pytest.approx(0.0, abs=1e-12)
+    assert t.loc["nu0", "value_se"] == pytest.approx(0.0, abs=1e-12)
     phi = 2 * (th_c - th_n)                       # planted: 0.4 rad
     want = {"chi": a_c, "chi_star": a_n, "f_initial": fbar}
     for key, v in want.items():
-        assert abs(t.loc[key, "value"] - v) < 4 * t.loc[key, "se"], (key, t.loc[key].tolist())
-    assert abs(axial(t.loc["m", "value"], th_c)) < 4 * t.loc["m", "se"]
-    assert abs(t.loc["phi", "value"] - phi) < 4 * t.loc["phi", "se"]
+        assert abs(t.loc[key, "value"] - v) < 4 * t.loc[key, "value_se"], (key, t.loc[key].tolist())
+    assert abs(axial(t.loc["m", "value"], th_c)) < 4 * t.loc["m", "value_se"]
+    assert abs(t.loc["phi", "value"] - phi) < 4 * t.loc["phi", "value_se"]
     # the SEs are the measures' own: √(2/N) for a_c over N independent contacts
-    assert t.loc["chi", "se"] == pytest.approx(math.sqrt(2 / m), rel=1e-9)
+    assert t.loc["chi", "value_se"] == pytest.approx(math.sqrt(2 / m), rel=1e-9)
     # the params carry the table's values, in the ModelParams fields (m → m_angle)
     p = cal.params
     assert (p.nu0, p.chi, p.m_angle, p.chi_star, p.phi, p.f_initial) == tuple(t["value"])
@@ -94,7 +94,7 @@ def test_f_initial_inverts_the_phi_weighted_mean_with_the_params_anisotropy():
     cal = compare.calibrate_model(base, snap, ["f_initial"], exclude=0.0)
     want = -6000.0 / (1 + 0.4 * 0.6 * math.cos(0.5) / 2)
     assert cal.params.f_initial == pytest.approx(want, rel=1e-12)
-    assert cal.table["se"].iloc[0] == pytest.approx(0.0, abs=1e-9)   # no scatter, nothing else measured
+    assert cal.table["value_se"].iloc[0] == pytest.approx(0.0, abs=1e-9)   # no scatter, nothing else measured
     assert cal.params.replace(f_initial=base.f_initial) == base
     assert list(cal.table["parameter"]) == ["f_initial"]
 
@@ -123,8 +123,8 @@ def test_round_trip_model_contacts_calibrate_back():
     t = cal.table.set_index("parameter")
     assert cal.params.nu0 == pytest.approx(truth.nu0, abs=1e-12)
     for key in ("chi", "chi_star", "phi", "f_initial"):
-        assert abs(getattr(cal.params, key) - getattr(truth, key)) < 4 * t.loc[key, "se"], key
-    assert abs(axial(cal.params.m_angle, truth.m_angle)) < 4 * t.loc["m", "se"]
+        assert abs(getattr(cal.params, key) - getattr(truth, key)) < 4 * t.loc[key, "value_se"], key
+    assert abs(axial(cal.params.m_angle, truth.m_angle)) < 4 * t.loc["m", "value_se"]
     # what was not calibrated is left alone
     for key in ("R", "kn", "kt", "mu", "k_ms", "k_gs"):
         assert getattr(cal.params, key) == getattr(truth, key)
@@ -152,8 +152,8 @@ def test_void_fraction_se_is_the_ratio_estimators():
     n = cell.size
     se = np.sqrt(np.sum((disk - rho * cell) ** 2) / (n * (n - 1))) / cell.mean()
     assert v.nu == pytest.approx(1 - rho, rel=1e-12)
-    assert v.se_nu == pytest.approx(se, rel=1e-9)
-    assert v.se_nu > 1e-4          # the widths differ by 16 %: a visible SE
+    assert v.nu_se == pytest.approx(se, rel=1e-9)
+    assert v.nu_se > 1e-4          # the widths differ by 16 %: a visible SE
 
 
 def test_unknown_key_names_it_and_the_allowed_set():
@@ -173,7 +173,7 @@ def test_m_of_an_isotropic_fabric_is_not_calibrated():
                                   ["chi", "m"], exclude=0.0)
     t = cal.table.set_index("parameter")
     assert cal.params.m_angle == p0.m_angle and t.loc["m", "value"] == p0.m_angle
-    assert math.isnan(t.loc["m", "se"]) and "not determined" in t.loc["m", "measure"]
+    assert math.isnan(t.loc["m", "value_se"]) and "not determined" in t.loc["m", "measure"]
     assert t.loc["chi", "value"] < 3 * math.sqrt(math.pi / th.size)
 
 
@@ -192,7 +192,7 @@ def test_affinity_closure_is_the_first_increments_slopes(tmp_path):
     t = cal.table.set_index("parameter")
     assert list(t.index) == ["alpha_n", "alpha_t"]   # the order of CALIBRATION_KEYS
     assert (cal.params.alpha_n, cal.params.alpha_t) == (kin.affinity_n, kin.affinity_t)
-    assert (t.loc["alpha_n", "se"], t.loc["alpha_t", "se"]) == (kin.affinity_n_se, kin.affinity_t_se)
+    assert (t.loc["alpha_n", "value_se"], t.loc["alpha_t", "value_se"]) == (kin.affinity_n_se, kin.affinity_t_se)
     assert 0.0 < kin.affinity_t < 1.0 and kin.affinity_t_se > 0  # the DEM is not affine
     with pytest.raises(ValueError, match=r"\['alpha_n'\] needs the DEM's second snapshot"):
         compare.calibrate_model(continuum.paper_params(), s0, ["alpha_n"])

@@ -259,7 +259,7 @@ def test_replayed_rolling_moments_follow_the_spring_law():
 @pytest.fixture(scope="module")
 def model_result():
     p = dataclasses.replace(continuum.paper_params(), mu=0.1, k_gs=1700.0, k_ms=1700.0)
-    return continuum.biaxial(p, band_angle=65.0, max_band_shear=0.02, d_eps22=-1e-3, d_gamma=0.005,
+    return continuum.biaxial(p, band_angle_deg=65.0, max_band_shear=0.02, d_eps22=-1e-3, d_gamma=0.005,
                              profile_shears=(0.01,))
 
 

@@ -103,8 +103,8 @@ def test_dem_stage_row_matches_history(run):
         s = run.snapshot(k)
         row = compare.stage_row(compare.dem_sample(s, exclude=0), 1)
         assert set(compare.STAGE_COLUMNS) <= set(row)
-        assert row["frac_MS"] + row["frac_GS"] == pytest.approx(1.0, rel=1e-12)
-        assert row["frac_GS"] == pytest.approx(h["sliding_fraction"][k], rel=1e-12, abs=1e-15)
+        assert row["microslip_fraction"] + row["sliding_fraction"] == pytest.approx(1.0, rel=1e-12)
+        assert row["sliding_fraction"] == pytest.approx(h["sliding_fraction"][k], rel=1e-12, abs=1e-15)
         assert row["Z"] == pytest.approx(h["Z"][k], rel=1e-12)
         # q/p at the snapshot's instant: its contacts' Love–Weber stress
         assert row["q_over_p"] == compare.love_weber(s, compare.region_mask(s, exclude=0)).q_over_p
@@ -117,7 +117,7 @@ def test_dem_stage_without_sliding_contacts(run):
     c = s.contacts.copy()
     c["mode"] = "MS"
     row = compare.stage_row(compare.dem_sample(dem.Snapshot(s.particles, c, s.boundary, s.meta)), 2)
-    assert (row["frac_MS"], row["frac_GS"]) == (1.0, 0.0)
+    assert (row["microslip_fraction"], row["sliding_fraction"]) == (1.0, 0.0)
 
 
 def test_dem_stage_of_a_tiny_region_gives_nan_forces(run):
@@ -136,7 +136,7 @@ def test_dem_stage_of_a_tiny_region_gives_nan_forces(run):
     s1 = dem.Snapshot(p, c, s.boundary, s.meta)
     row = compare.stage_row(compare.dem_sample(s1, particles=[pid], exclude=0), 1)
     assert row["a_c"] == pytest.approx(2.0, rel=1e-12)
-    assert all(np.isnan(row[k]) for k in ("a_n", "theta_n", "a_t", "theta_t", "f0", "se_a_n"))
+    assert all(np.isnan(row[k]) for k in ("a_n", "theta_n", "a_t", "theta_t", "f0", "a_n_se"))
     assert 0.0 < row["nu"] < 0.5
 
 

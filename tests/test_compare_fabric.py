@@ -60,10 +60,10 @@ def test_planted_fabric_recovered_within_4_se(a, theta0):
     # every contact is counted from both disks: 2m sides, m independent directions
     assert f.n_contacts == 2 * m
     assert f.n_independent == pytest.approx(m, rel=1e-12)
-    assert f.se_a_c == pytest.approx(np.sqrt(2 / m), rel=1e-12)
+    assert f.a_c_se == pytest.approx(np.sqrt(2 / m), rel=1e-12)
     # 4 SE: a fixed seed; |z| > 4 has probability 6e-5 for a normal estimator
-    assert abs(f.a_c - a) < 4 * f.se_a_c, (f.a_c, f.se_a_c)
-    assert abs(axial_diff(f.theta_c, theta0)) < 4 * f.se_theta_c, (f.theta_c, f.se_theta_c)
+    assert abs(f.a_c - a) < 4 * f.a_c_se, (f.a_c, f.a_c_se)
+    assert abs(axial_diff(f.theta_c, theta0)) < 4 * f.theta_c_se, (f.theta_c, f.theta_c_se)
     assert -np.pi / 2 < f.theta_c <= np.pi / 2
 
 
@@ -245,7 +245,7 @@ def test_direction_density_matches_planted_density_and_modes():
     expect = dd.Z / (2 * np.pi) * (1 + a * np.sin(dd.bin_width) / dd.bin_width
                                    * np.cos(2 * (dd.theta - theta0)))
     # Poisson SE per bin: 36 bins, |z| < 4.5 everywhere (P(any > 4.5) = 2e-4)
-    assert np.max(np.abs(dd.density - expect) / dd.se) < 4.5
+    assert np.max(np.abs(dd.density - expect) / dd.density_se) < 4.5
     frac = dd.mode_fraction["GS+"]
     want = 0.3 + 0.2 * np.sin(dd.bin_width) / dd.bin_width * np.cos(2 * dd.theta)
     se = np.sqrt(want * (1 - want) / dd.counts)   # binomial; each bin ~ 1100 sides

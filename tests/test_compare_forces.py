@@ -51,10 +51,10 @@ def test_planted_force_anisotropy_recovered_within_4_se():
     assert f.a_c == pytest.approx(0.3, abs=0.04)   # the weights' fabric: SE √(2/N) = 0.01
     # SEs reported by the estimator (delta method; checked against replica
     # scatter below); fixed seed, |z| < 4
-    assert abs(f.a_n - a_n) < 4 * f.se_a_n, (f.a_n, f.se_a_n)
-    assert abs(axial_diff(f.theta_n, theta_n)) < 4 * f.se_theta_n, (f.theta_n, f.se_theta_n)
-    assert abs(f.a_t - a_t) < 4 * f.se_a_t, (f.a_t, f.se_a_t)
-    assert abs(axial_diff(f.theta_t, theta_t)) < 4 * f.se_theta_t, (f.theta_t, f.se_theta_t)
+    assert abs(f.a_n - a_n) < 4 * f.a_n_se, (f.a_n, f.a_n_se)
+    assert abs(axial_diff(f.theta_n, theta_n)) < 4 * f.theta_n_se, (f.theta_n, f.theta_n_se)
+    assert abs(f.a_t - a_t) < 4 * f.a_t_se, (f.a_t, f.a_t_se)
+    assert abs(axial_diff(f.theta_t, theta_t)) < 4 * f.theta_t_se, (f.theta_t, f.theta_t_se)
     assert f.n_contacts == 40000 and f.n_independent == pytest.approx(20000)
 
 
@@ -69,7 +69,7 @@ def test_force_standard_errors_match_replica_scatter():
     for _ in range(300):
         f = compare.force_anisotropy(compare.dem_sample(pair_snapshot(*planted(rng, 1000, *case))))
         rows.append((f.a_n, axial_diff(f.theta_n, case[3]), f.a_t, axial_diff(f.theta_t, case[5]),
-                     f.se_a_n, f.se_theta_n, f.se_a_t, f.se_theta_t))
+                     f.a_n_se, f.theta_n_se, f.a_t_se, f.theta_t_se))
     r = np.array(rows)
     np.testing.assert_allclose(r[:, :4].std(axis=0), r[:, 4:].mean(axis=0), rtol=0.2)
 
@@ -83,10 +83,10 @@ def test_inverse_density_weights_remove_the_fabric():
     s = pair_snapshot(th, fn, ft)
     f = compare.force_anisotropy(compare.dem_sample(s))
     # a_n ≥ 0 is a modulus: its mean at zero is about the noise floor, SE ~ 0.007
-    assert f.a_n < 4 * f.se_a_n, (f.a_n, f.se_a_n)
+    assert f.a_n < 4 * f.a_n_se, (f.a_n, f.a_n_se)
     raw = compare.force_anisotropy(compare.dem_sample(s), a_c=0.0, theta_c=0.0)
     assert raw.a_c == 0.0
-    assert raw.a_n == pytest.approx(0.45, abs=4 * raw.se_a_n)
+    assert raw.a_n == pytest.approx(0.45, abs=4 * raw.a_n_se)
     assert abs(axial_diff(raw.theta_n, np.pi / 2)) < 0.05   # SE 0.007/0.45 ≈ 0.016 rad
     with pytest.raises(ValueError, match="a_c"):
         compare.force_anisotropy(compare.dem_sample(s), a_c=1.2, theta_c=0.0)

@@ -62,7 +62,7 @@ def test_model_fabric_of_a_trigonometric_density_is_exact():
     c2, s2 = np.cos(2 * theta0), np.sin(2 * theta0)
     np.testing.assert_allclose(f.F, 0.5 * np.eye(2) + a / 4 * np.array([[c2, s2], [s2, -c2]]),
                                atol=1e-13)
-    assert (f.noise_floor, f.se_a_c, f.n_contacts) == (0.0, 0.0, 0)
+    assert (f.noise_floor, f.a_c_se, f.n_contacts) == (0.0, 0.0, 0)
     assert np.isnan(f.Z_mech)
 
 
@@ -92,7 +92,7 @@ def test_model_force_anisotropy_is_exact_for_second_order_densities():
     assert (r.a_n, r.theta_n) == (pytest.approx(a_n, abs=1e-12), pytest.approx(theta_n, abs=1e-12))
     assert (r.a_t, r.theta_t) == (pytest.approx(a_t, abs=1e-12), pytest.approx(theta_t, abs=1e-12))
     assert (r.a_c, r.theta_c) == (pytest.approx(a_c, abs=1e-12), pytest.approx(theta_c, abs=1e-12))
-    assert r.se_a_n == 0.0 and np.isinf(r.n_independent)
+    assert r.a_n_se == 0.0 and np.isinf(r.n_independent)
     # the stress–force–fabric relation on the model's own coefficients
     assert compare.q_over_p_from_anisotropy(r.a_c, r.a_n, r.a_t) == \
         pytest.approx((a_c + a_n + a_t) / (2 + a_c * a_n), abs=1e-12)
@@ -114,12 +114,12 @@ def test_model_and_dem_estimators_agree_on_a_sample_of_the_same_density():
     dem_fab, dem_f = compare.fabric(s), compare.force_anisotropy(s)
     ms = compare.density_sample(lambda t: von_mises(t, kappa, theta0), fn_of, ft_of)
     mod_fab, mod_f = compare.fabric(ms), compare.force_anisotropy(ms)
-    assert abs(dem_fab.a_c - mod_fab.a_c) < 4 * dem_fab.se_a_c
-    assert abs(axial_diff(dem_fab.theta_c, mod_fab.theta_c)) < 4 * dem_fab.se_theta_c
-    assert abs(dem_f.a_n - mod_f.a_n) < 4 * dem_f.se_a_n
-    assert abs(axial_diff(dem_f.theta_n, mod_f.theta_n)) < 4 * dem_f.se_theta_n
-    assert abs(dem_f.a_t - mod_f.a_t) < 4 * dem_f.se_a_t
-    assert abs(axial_diff(dem_f.theta_t, mod_f.theta_t)) < 4 * dem_f.se_theta_t
+    assert abs(dem_fab.a_c - mod_fab.a_c) < 4 * dem_fab.a_c_se
+    assert abs(axial_diff(dem_fab.theta_c, mod_fab.theta_c)) < 4 * dem_fab.theta_c_se
+    assert abs(dem_f.a_n - mod_f.a_n) < 4 * dem_f.a_n_se
+    assert abs(axial_diff(dem_f.theta_n, mod_f.theta_n)) < 4 * dem_f.theta_n_se
+    assert abs(dem_f.a_t - mod_f.a_t) < 4 * dem_f.a_t_se
+    assert abs(axial_diff(dem_f.theta_t, mod_f.theta_t)) < 4 * dem_f.theta_t_se
     # f0: relative SE ≈ CV/√N = 0.58/141 = 0.4 %; 2 % is 5σ
     assert dem_f.f0 == pytest.approx(mod_f.f0, rel=0.02)
     # the direction density on the same bins (Z = 1 for the pairs)
@@ -127,7 +127,7 @@ def test_model_and_dem_estimators_agree_on_a_sample_of_the_same_density():
     md = compare.direction_density(compare.density_sample(lambda t: von_mises(t, kappa, theta0) / Z),
                                    bins=24)
     np.testing.assert_array_equal(dd.theta, md.theta)
-    assert np.max(np.abs(dd.density - md.density) / dd.se) < 4.5   # 24 bins, P(any > 4.5σ) = 2e-4
+    assert np.max(np.abs(dd.density - md.density) / dd.density_se) < 4.5   # 24 bins, P(any > 4.5σ) = 2e-4
 
 
 def test_model_direction_density_bin_averages_and_modes():
@@ -147,7 +147,7 @@ def test_model_direction_density_bin_averages_and_modes():
     deg = np.round(np.degrees(d.theta)).astype(int)
     inside = (deg % 180 < 45) | (deg % 180 > 135)
     np.testing.assert_allclose(d.mode_fraction["MS"], np.where(inside, 1.0, 0.0), atol=1e-12)
-    assert d.counts is None and d.se is None
+    assert d.counts is None and d.density_se is None
 
 
 def test_model_sample_counts_the_active_contacts():

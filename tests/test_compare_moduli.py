@@ -33,10 +33,10 @@ def test_moduli_at_a_random_state_and_independence_of_f_initial_and_mu():
 
 def test_comparison_ratios_and_errors():
     K_m, G_m = model_moduli(kn=4e7, kt=4e7, R=0.005, nu=0.15, f_initial=-1e3, mu=0.5)
-    c = compare_moduli(0.8 * K_m, 0.4 * G_m, K_err=0.01 * K_m, G_err=0.02 * G_m, kn=4e7, kt=4e7,
+    c = compare_moduli(0.8 * K_m, 0.4 * G_m, K_se=0.01 * K_m, G_se=0.02 * G_m, kn=4e7, kt=4e7,
                        R=0.005, nu=0.15, f_initial=-1e3, mu=0.5, Z=4.1, Z_mech=4.3)
     assert (c.K_ratio, c.G_ratio) == pytest.approx((0.8, 0.4), rel=1e-12)
-    assert (c.K_ratio_err, c.G_ratio_err) == pytest.approx((0.01, 0.02), rel=1e-12)
+    assert (c.K_ratio_se, c.G_ratio_se) == pytest.approx((0.01, 0.02), rel=1e-12)
     assert c.N_model == pytest.approx(n_of_nu(0.15), rel=1e-12)
     assert (c.Z, c.Z_mech) == (4.1, 4.3)
 

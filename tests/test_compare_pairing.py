@@ -100,7 +100,7 @@ def test_stages_the_model_does_not_reach_are_marked_not_scored():
     bifurcate (stage 1 only): stage 1 is scored as by score_stages, stages 2
     and 3 get one unscored row each saying why."""
     from compare.pairing._comparison import stage_scores
-    dem_row = {"a_c": 0.10, "theta_c": 0.0, "se_a_c": 0.01, "se_theta_c": 0.05, "Z": 3.9}
+    dem_row = {"a_c": 0.10, "theta_c": 0.0, "a_c_se": 0.01, "theta_c_se": 0.05, "Z": 3.9}
     stages = pd.DataFrame([{"stage": k, "source": "dem", "axial_strain": 0.01 * (k - 1), **dem_row}
                            for k in (1, 2, 3)]
                           + [{"stage": 1, "source": "model", "axial_strain": 0.0, "a_c": 0.10,

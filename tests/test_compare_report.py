@@ -366,11 +366,12 @@ def test_comparison_round_trip_with_band_profiles(synthetic, real, tmp_path):
     assert len(att.table) == len(compare.ATTRIBUTION_STEPS) * len(real["comparison"].path)
     pd.testing.assert_frame_equal(back.attribution.table, att.table, check_dtype=False)
     pd.testing.assert_frame_equal(back.attribution.alone, att.alone, check_dtype=False)
-    # /4 had no attribution ladder
-    (out / "comparison.json").write_text(json.dumps({"format": "compare.comparison/4"}))
-    with pytest.raises(ValueError, match=r"format 'compare.comparison/4', expected "
-                       r"'compare.comparison/6'; recompute it with `mpdem report"):
-        compare.Comparison.load(out)
+    # /4 had no attribution ladder; /6 the older column names (se_<m>, frac_GS, K_dem_err, se)
+    for old in ("compare.comparison/4", "compare.comparison/6"):
+        (out / "comparison.json").write_text(json.dumps({"format": old}))
+        with pytest.raises(ValueError, match=rf"format '{old}', expected "
+                           r"'compare.comparison/7'; recompute it with `mpdem report"):
+            compare.Comparison.load(out)
 
 
 def _cosserat_summary(theta, theta_se, omega, b_roll, b_se):
@@ -418,13 +419,13 @@ def test_cosserat_sentence_says_what_is_resolved():
 def test_format_scores():
     t = pd.DataFrame([
         {"stage": 1, "measure": "fabric", "unit": "-", "dem": 0.123456, "model": 6.5e-17,
-         "error": 0.123456, "tolerance": 0.05, "sigma": 0.01, "z": 2.4, "score": 1.2e-5,
+         "error": 0.123456, "tolerance": 0.05, "error_se": 0.01, "z": 2.4, "score": 1.2e-5,
          "passed": False},
         {"stage": 2, "measure": "theta_n", "unit": "rad", "dem": -np.pi / 4, "model": np.nan,
-         "error": np.nan, "tolerance": np.radians(5), "sigma": np.radians(1.5), "z": np.nan,
+         "error": np.nan, "tolerance": np.radians(5), "error_se": np.radians(1.5), "z": np.nan,
          "score": np.nan, "passed": None},
         {"stage": 3, "measure": "Z", "unit": "-", "dem": 2.5, "model": 2.4, "error": 0.1,
-         "tolerance": 0.25, "sigma": 0.0, "z": 0.4, "score": 0.923116, "passed": True},
+         "tolerance": 0.25, "error_se": 0.0, "z": 0.4, "score": 0.923116, "passed": True},
     ])
     f = format_scores(t)
     assert f.iloc[0].tolist() == ["1", "fabric", "-", "0.1235", "0", "0.1235", "0.05", "0.01",

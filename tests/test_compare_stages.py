@@ -29,7 +29,7 @@ def test_model_stage_at_rest_is_the_initial_anisotropy():
     assert r["theta_n"] == pytest.approx(float(compare.wrap_axial(np.pi / 2 - 0.2)), abs=1e-12)
     assert r["a_t"] == pytest.approx(0.0, abs=1e-12)
     assert r["Z"] == pytest.approx(float(continuum.coordination_number(p.nu0)), rel=1e-12)
-    assert (r["frac_MS"], r["frac_GS"]) == (pytest.approx(1.0, abs=1e-12), 0.0)
+    assert (r["microslip_fraction"], r["sliding_fraction"]) == (pytest.approx(1.0, abs=1e-12), 0.0)
     assert r["nu"] == p.nu0
 
 
@@ -45,19 +45,19 @@ def test_model_q_over_p_obeys_stress_force_fabric():
 def test_model_mode_fractions_with_transitions_between_grid_points():
     """Planted: uniform Φ = 4/(2π), MS on (45.5°, 134.5°) and its opposite,
     GS elsewhere, transitions on cell boundaries of the 0.5° grid (where the
-    midpoint rule of a step function is exact): frac_MS = 2 · 89° / 360°."""
+    midpoint rule of a step function is exact): microslip_fraction = 2 · 89° / 360°."""
     s = compare.density_sample(
         np.full(720, 4 / (2 * np.pi)), np.full(720, -1.0),
         mode=lambda t: np.where((np.degrees(t) % 180 > 45.5) & (np.degrees(t) % 180 < 134.5),
                                 "MS", "GS+"), nu=0.2, q_over_p=0.5)
     r = compare.stage_row(s, 2)
-    assert r["frac_MS"] == pytest.approx(2 * 89.0 / 360.0, rel=1e-12)
-    assert r["frac_MS"] + r["frac_GS"] == pytest.approx(1.0, rel=1e-12)
+    assert r["microslip_fraction"] == pytest.approx(2 * 89.0 / 360.0, rel=1e-12)
+    assert r["microslip_fraction"] + r["sliding_fraction"] == pytest.approx(1.0, rel=1e-12)
     assert (r["q_over_p"], r["nu"]) == (0.5, 0.2)
 
 
 def _rows(**kw):
-    base = {"stage": 1, "a_c": 0.2, "theta_c": 0.3, "se_a_c": 0.0, "se_theta_c": 0.0}
+    base = {"stage": 1, "a_c": 0.2, "theta_c": 0.3, "a_c_se": 0.0, "theta_c_se": 0.0}
     base.update(kw)
     return pd.DataFrame([base])
 
@@ -84,21 +84,21 @@ def test_z_score_and_pass():
         assert t["score"] == pytest.approx(math.exp(-z * z / 2), rel=1e-12)
         assert t["passed"] == (z <= 1.0)
     # the DEM's standard error widens the tolerance of a phasor
-    d = _rows(a_c=0.2 + 0.05, se_a_c=0.05)
+    d = _rows(a_c=0.2 + 0.05, a_c_se=0.05)
     t = compare.score_stages(d, _rows()).set_index("measure").loc["fabric"]
-    assert t["sigma"] == pytest.approx(0.05 / math.sqrt(2), rel=1e-12)  # se_θ = 0: one component
+    assert t["error_se"] == pytest.approx(0.05 / math.sqrt(2), rel=1e-12)  # se_θ = 0: one component
     assert t["z"] == pytest.approx(0.05 / math.sqrt(0.05 ** 2 + 0.05 ** 2 / 2), rel=1e-12)
 
 
 def test_angle_skipped_below_the_noise_floor():
     """A DEM amplitude below 3 √(π/N) (= 3 √(π/2) SE(a)) has no direction."""
     se = 0.05
-    d = _rows(a_c=2.5 * math.sqrt(math.pi / 2) * se, se_a_c=se, se_theta_c=1.0)
+    d = _rows(a_c=2.5 * math.sqrt(math.pi / 2) * se, a_c_se=se, theta_c_se=1.0)
     t = compare.score_stages(d, _rows()).set_index("measure")
     assert math.isnan(t.loc["theta_c", "error"]) and t.loc["theta_c", "passed"] is None
     assert np.isfinite(t.loc["fabric", "error"])
     # nor has an isotropic model (a = 0 up to rounding) against a resolved DEM
-    d = _rows(a_c=0.2, se_a_c=0.01, se_theta_c=0.02)
+    d = _rows(a_c=0.2, a_c_se=0.01, theta_c_se=0.02)
     t = compare.score_stages(d, _rows(a_c=1e-17)).set_index("measure")
     assert math.isnan(t.loc["theta_c", "error"])
     assert t.loc["fabric", "error"] == pytest.approx(0.2, rel=1e-12)

@@ -202,7 +202,7 @@ def test_disjoint_disks_true_equals_nominal(spacing):
     v = compare.void_fraction(compare.dem_sample(disk_snapshot(xy, R, box_of(xy, R))))
     assert v.nu_true == pytest.approx(v.nu, abs=1e-12)
     assert v.covered_area == pytest.approx(v.disk_area, rel=1e-12)
-    assert v.nu_true_se == pytest.approx(v.se_nu, abs=1e-12)
+    assert v.nu_true_se == pytest.approx(v.nu_se, abs=1e-12)
 
 
 def lens_area(r1, r2, d):
@@ -302,7 +302,7 @@ def test_path_measures_give_the_dem_true_void_fraction():
     v = compare.void_fraction(s)
     m = compare.path_measures(s)
     assert m["nu_true"] == (v.nu_true, v.nu_true_se)
-    assert m["nu"] == (v.nu, v.se_nu)
+    assert m["nu"] == (v.nu, v.nu_se)
     assert "nu_true" in compare.PATH_MEASURES
     assert compare.DEFAULT_TOLERANCES["nu_true"] == compare.DEFAULT_TOLERANCES["nu"]
 

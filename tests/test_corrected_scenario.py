@@ -53,7 +53,7 @@ def test_alpha_is_the_first_increments_affinity(corrected_run):
     kin = compare.contact_kinematics(run.snapshot(0), run.snapshot(1))
     assert cal.loc["alpha_n", "value"] == pytest.approx(kin.affinity_n, rel=1e-12)
     assert cal.loc["alpha_t", "value"] == pytest.approx(kin.affinity_t, rel=1e-12)
-    assert cal.loc["alpha_n", "se"] == pytest.approx(kin.affinity_n_se, rel=1e-12)
+    assert cal.loc["alpha_n", "value_se"] == pytest.approx(kin.affinity_n_se, rel=1e-12)
     # a real assembly is not affine: the slopes are measured, not 1
     assert kin.affinity_n != 1.0 and kin.affinity_t != 1.0
 

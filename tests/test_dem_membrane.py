@@ -53,7 +53,7 @@ class Checked:
 
 
 def _spring(**kw) -> dem.BiaxialConfig:
-    """The spring law at kappa = 46 (kn = kt = 4e7 N/m, p = 8.65e5 N/m)."""
+    """The spring law at kn/p = 46 (kn = kt = 4e7 N/m, p = 8.65e5 N/m)."""
     base = dict(contact_law="spring", kn=4e7, kt=4e7, confining_pressure=8.65e5, seed=3,
                 n_particles=400, axial_strain_max=0.0015, output_every=0.0005, hold_steps=100)
     base.update(kw)

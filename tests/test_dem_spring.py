@@ -226,7 +226,7 @@ def test_isotropic_state_overlap_and_stress(spring_run):
     the mean |f^n| / kn within 1 % (the dashpot part is small at rest), the
     time-averaged Love-Weber stress equals the boundary average and the
     membrane / platen stresses within 1 %, and the stiffness report is
-    kappa = kn / p."""
+    kn/p."""
     h, cfg = spring_run.history, spring_run.config
     snap = spring_run.snapshot(0)
     c = snap.contacts
@@ -238,7 +238,7 @@ def test_isotropic_state_overlap_and_stress(spring_run):
         assert h.loc[0, f"sigma{a}_lw"] == pytest.approx(h.loc[0, f"sigma{a}_b"], rel=0.01)
         assert h.loc[0, f"sigma{a}_lw"] == pytest.approx(h.loc[0, f"sigma{a}"], rel=0.01)
     st = spring_run.stiffness
-    assert st["kappa"] == pytest.approx(4e7 / 8.65e5, rel=1e-12)
+    assert st["kn_over_p"] == pytest.approx(4e7 / 8.65e5, rel=1e-12)
     assert st["delta_mean_over_R"] == h.loc[0, "delta_mean_over_R"]
     assert st["model_R_kn_over_abs_f_initial"] == 20.0
 

@@ -29,7 +29,7 @@ def _part(directory: str) -> str:
 
 
 def test_every_history_column_is_named():
-    for c in dem.HISTORY_COLUMNS + compare.HISTORY_COLUMNS:
+    for c in dem.HISTORY_COLUMNS + compare.LOADING_PATH_COLUMNS:
         assert f"`{c}`" in ARCH, c
 
 

@@ -59,8 +59,8 @@ def test_the_model_runs_with_the_inputs_calibrated_on_the_dem(calibrated_run):
     # every input measured with its SE, except a direction m the DEM's
     # near-isotropic fabric does not determine (kept, SE nan, said why)
     undetermined = cal["measure"].str.startswith("not determined")
-    assert (cal["se"][~undetermined] > 0).all()
-    assert cal["se"][undetermined].isna().all() and set(cal["parameter"][undetermined]) <= {"m"}
+    assert (cal["value_se"][~undetermined] > 0).all()
+    assert cal["value_se"][undetermined].isna().all() and set(cal["parameter"][undetermined]) <= {"m"}
     ran = json.loads((out / "model" / "result.json").read_text())["params"]
     for key, field in (("nu0", "nu0"), ("chi", "chi"), ("m", "m_angle"), ("f_initial", "f_initial")):
         assert ran[field] == cal.set_index("parameter").loc[key, "value"]
@@ -86,7 +86,7 @@ def test_the_moduli_file_and_the_report(calibrated_run):
     assert "They use the same values for every material quantity." in page
     assert ('<td class="num">0.500 ± 0.01</td>' in page
             and '<td class="num">0.250 ± 0.01</td>' in page)
-    assert "κ = kn/p = 46.2" in page
+    assert "kn/p = 46.2" in page
     # ν0, χ, f_initial and m, unless the tiny packing's fabric leaves m undetermined
     cal = pd.read_csv(out / "compare" / "calibration.csv")
     n_determined = int((~cal["measure"].str.startswith("not determined")).sum())

@@ -29,7 +29,7 @@ def _tables(text):
 def test_like_for_like_scenarios_are_one_material(name, mu):
     """The shipped configuration: the paper's springs and radius on both
     sides, the DEM's confining stress equal to the model's isotropic stress
-    (so κ = kn/p ≈ 46), the model's rolling law with the same numbers on
+    (so kn/p ≈ 46), the model's rolling law with the same numbers on
     both sides, ν0, χ, m, f_initial calibrated, the moduli probe, 2000 disks
     to 10 %."""
     s = load_scenario(name)
@@ -141,7 +141,7 @@ def test_model_inputs_record_every_source():
     s = load_scenario("like-for-like")
     cal = pd.DataFrame([("nu0", 0.12, 0.003, "void"), ("chi", 0.05, 0.02, "fabric"),
                         ("m", 1.4, 0.1, "direction"), ("f_initial", -9000.0, 50.0, "force")],
-                       columns=["parameter", "value", "se", "measure"])
+                       columns=["parameter", "value", "value_se", "measure"])
     ran = s.params.replace(nu0=0.12, chi=0.05, m_angle=1.4, f_initial=-9000.0)
     t = model_inputs(s, ran, cal).set_index("parameter")
     numeric = [f.name for f in dataclasses.fields(continuum.ModelParams) if f.name != "coordination"]
@@ -154,11 +154,11 @@ def test_model_inputs_record_every_source():
     assert {k for k, v in src.items() if v == "calibrated"} == {"nu0", "chi", "m_angle", "f_initial"}
     assert {k for k, v in src.items() if v == "paper"} == {"R", "kn", "kt", "chi_star", "phi"}
     assert {k for k, v in src.items() if v == "scenario"} == {"mu", "k_gs", "k_ms"}
-    assert (t.loc["m_angle", "value"], t.loc["m_angle", "se"], t.loc["m_angle", "measure"],
+    assert (t.loc["m_angle", "value"], t.loc["m_angle", "value_se"], t.loc["m_angle", "measure"],
             t.loc["m_angle", "scenario_value"]) == (1.4, 0.1, "direction", math.pi / 2)
     assert t.loc["R", "entry"] == "[material] radius" and t.loc["nu0", "entry"] == "[model] nu0"
     assert t.loc["mu", "dem_value"] == 0.5 and np.isnan(t.loc["nu0", "dem_value"])
-    assert np.isnan(t.loc["mu", "se"])
+    assert np.isnan(t.loc["mu", "value_se"])
     # the paper pairing: the rigid DEM has no kn, and its rolling law is not the model's
     p = load_scenario("paper")
     t = model_inputs(p, p.params).set_index("parameter")

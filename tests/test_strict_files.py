@@ -103,6 +103,11 @@ def test_a_dem_run_with_nan_loads_back_with_nan(tmp_path):
     assert run.config == cfg and run.status["state"] == "completed"
     st = run.stiffness
     assert math.isnan(st["R_over_delta_mean"]) and st["delta_mean_over_R"] == 0.0
+    # a stiffness.json of before the rename: kn / p as kappa, read as kn_over_p
+    f = tmp_path / "stiffness.json"
+    f.write_text(f.read_text().replace('"kn_over_p"', '"kappa"'))
+    old = run.stiffness
+    assert list(old) == list(st) and old["kn_over_p"] == st["kn_over_p"] == cfg.kn_over_p
     assert math.isnan(run.history.loc[0, "q_over_p"])
     s = run.snapshot(0)
     assert math.isnan(s.boundary["sigma22"]) and s.boundary["width"] == 0.1

@@ -53,7 +53,7 @@ class Fabric:
     noise_floor : float
         √(π/N) with N = n_independent: the mean of â_c for an isotropic
         sample; a_c below it is noise.
-    se_a_c, se_theta_c : float
+    a_c_se, theta_c_se : float
         √(2/N) and 1/(a_c √(2N)) (rad).
     """
 
@@ -70,8 +70,8 @@ class Fabric:
     n0: int
     n1: int
     noise_floor: float
-    se_a_c: float
-    se_theta_c: float
+    a_c_se: float
+    theta_c_se: float
 
     @property
     def phasor(self) -> complex:
@@ -96,7 +96,7 @@ def _fabric(z2: complex, z4: complex, z6: complex, F: np.ndarray, *, n_contacts:
     return Fabric(a_c=a_c, theta_c=theta_c, F=F, a4=float(abs(z4)), a6=float(abs(z6)),
                   n_contacts=int(n_contacts), n_independent=float(n_independent),
                   n_particles=int(n_particles), Z=float(Z), Z_mech=float(Z_mech),
-                  n0=int(n0), n1=int(n1), noise_floor=noise, se_a_c=se_a, se_theta_c=se_t)
+                  n0=int(n0), n1=int(n1), noise_floor=noise, a_c_se=se_a, theta_c_se=se_t)
 
 
 def _coordination(sample) -> tuple[float, float, int, int]:
@@ -168,7 +168,7 @@ class DirectionDensity:
         Region particles (0 for a model density).
     counts : (B,) int ndarray or None
         Contact sides per bin (None for a model density).
-    se : (B,) ndarray or None
+    density_se : (B,) ndarray or None
         Poisson standard error of ``density`` (√count / (N Δ); the two sides
         of a contact fall in different bins).
     """
@@ -180,7 +180,7 @@ class DirectionDensity:
     Z: float
     n_particles: int
     counts: np.ndarray | None = None
-    se: np.ndarray | None = None
+    density_se: np.ndarray | None = None
 
     @property
     def mode_fraction(self) -> dict:
@@ -233,7 +233,7 @@ def direction_density(sample, bins: int = 36, *, by_mode: bool = False) -> Direc
     n_part = sample.n_particles if sample.source == "dem" else 0
     return DirectionDensity(theta=centres, density=density, by_mode=modes, bin_width=width,
                             Z=sample.total / sample.n_particles, n_particles=n_part,
-                            counts=counts, se=se)
+                            counts=counts, density_se=se)
 
 
 def mode_fractions(sample) -> dict:

@@ -30,7 +30,7 @@ class ForceAnisotropy:
         (−π/2, π/2]).
     a_t, theta_t : float
         Tangential-force anisotropy, f̄_t(θ) = −f0 a_t sin 2(θ − θ_t).
-    se_a_n, se_theta_n, se_a_t, se_theta_t : float
+    a_n_se, theta_n_se, a_t_se, theta_t_se : float
         Standard errors: delta method for the ratio estimator, including the
         fabric estimated from the same sample when a_c, θ_c are not given,
         over n_independent contacts; 0 for a model density.
@@ -53,10 +53,10 @@ class ForceAnisotropy:
     theta_n: float
     a_t: float
     theta_t: float
-    se_a_n: float
-    se_theta_n: float
-    se_a_t: float
-    se_theta_t: float
+    a_n_se: float
+    theta_n_se: float
+    a_t_se: float
+    theta_t_se: float
     a_c: float
     theta_c: float
     mean_fn: float
@@ -163,7 +163,7 @@ def force_anisotropy(sample, *, a_c: float | None = None,
     mean_fn, frac, share = _strong(fn, mean)
     n_contacts = sample.n_sides if sample.source == "dem" else 0
     return ForceAnisotropy(f0=f0, a_n=a_n, theta_n=theta_n, a_t=a_t, theta_t=theta_t,
-                           se_a_n=se[0], se_theta_n=se[1], se_a_t=se[2], se_theta_t=se[3],
+                           a_n_se=se[0], theta_n_se=se[1], a_t_se=se[2], theta_t_se=se[3],
                            a_c=float(a_c), theta_c=float(theta_c), mean_fn=mean_fn,
                            strong_fraction=frac, strong_share=share,
                            n_contacts=n_contacts, n_independent=sample.n_independent)

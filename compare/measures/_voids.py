@@ -199,7 +199,7 @@ class VoidFraction:
         the model (its disks do not overlap).
     covered_area : float
         ΣA_cov over the cells, m².
-    se_nu : float
+    nu_se : float
         Standard error of ν: the ratio estimator's, treating the cells as
         independent, √(Σ(A_disk − (1 − ν)A_cell)² / (n(n − 1))) / mean(A_cell)
         (0 for identical cells; NaN for the model and for a single cell).
@@ -214,7 +214,7 @@ class VoidFraction:
     disk_area: float
     nu_true: float
     covered_area: float
-    se_nu: float = float("nan")
+    nu_se: float = float("nan")
     nu_true_se: float = float("nan")
 
 
@@ -310,5 +310,5 @@ def void_fraction(sample) -> VoidFraction:
     _, z_cov = ratio_estimate(cov, cell)
     return VoidFraction(nu=1.0 - a_disk / a_cell, e=a_cell / a_disk - 1.0, n_cells=n,
                         cell_area=a_cell, disk_area=a_disk, nu_true=1.0 - a_cov / a_cell,
-                        covered_area=a_cov, se_nu=float(np.sqrt(np.sum(z_disk**2))),
+                        covered_area=a_cov, nu_se=float(np.sqrt(np.sum(z_disk**2))),
                         nu_true_se=float(np.sqrt(np.sum(z_cov**2))))

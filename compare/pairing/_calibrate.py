@@ -62,7 +62,7 @@ __all__ = ["CALIBRATION_KEYS", "CALIBRATION_COLUMNS", "Calibration", "calibrate_
 #: The model inputs that can be calibrated, in the order of the table.
 CALIBRATION_KEYS = ("nu0", "chi", "m", "chi_star", "phi", "f_initial", "alpha_n", "alpha_t")
 #: Columns of :attr:`Calibration.table`.
-CALIBRATION_COLUMNS = ("parameter", "value", "se", "measure")
+CALIBRATION_COLUMNS = ("parameter", "value", "value_se", "measure")
 _FIELD = {"m": "m_angle"}          # key → ModelParams field where they differ
 #: m is calibrated only where a_c exceeds this many noise floors √(π/N): an
 #: isotropic sample exceeds 3 with probability exp(−9π/4) = 8e-4
@@ -118,20 +118,20 @@ def calibrate_model(params: continuum.ModelParams, snapshot, keys, *,
         force = force_anisotropy(sample)
     n_ind = f"{fab.n_independent:.0f} contacts" if fab is not None else ""
     if "chi" in wanted:
-        rows["chi"] = (fab.a_c, fab.se_a_c, f"contact-fabric anisotropy a_c of the interior ({n_ind})")
+        rows["chi"] = (fab.a_c, fab.a_c_se, f"contact-fabric anisotropy a_c of the interior ({n_ind})")
     if "m" in wanted:
         if fab.a_c > ISOTROPY_FLOORS * fab.noise_floor:
-            rows["m"] = (float(np.mod(fab.theta_c, np.pi)), fab.se_theta_c,
+            rows["m"] = (float(np.mod(fab.theta_c, np.pi)), fab.theta_c_se,
                          "major contact direction θ_c of the interior, rad from x1")
         else:  # an isotropic fabric has no direction: keep the given m
             rows["m"] = (params.m_angle, math.nan,
                          f"not determined: a_c = {fab.a_c:.3g} is within {ISOTROPY_FLOORS:g} "
                          f"noise floors ({fab.noise_floor:.3g}) of isotropy; the given m kept")
     if "chi_star" in wanted:
-        rows["chi_star"] = (force.a_n, force.se_a_n,
+        rows["chi_star"] = (force.a_n, force.a_n_se,
                             f"normal-force anisotropy a_n of the interior ({n_ind})")
     if "phi" in wanted:
-        se = 2.0 * math.hypot(fab.se_theta_c, force.se_theta_n)
+        se = 2.0 * math.hypot(fab.theta_c_se, force.theta_n_se)
         rows["phi"] = (2.0 * float(wrap_axial(fab.theta_c - force.theta_n)), se,  # (−π, π]
                        "2(θ_c − θ_n): contact against normal-force direction, rad")
     if "f_initial" in wanted:

@@ -37,9 +37,11 @@ from ._stages import stage_row
 __all__ = ["Comparison", "compare_runs", "COMPARISON_FORMAT", "STRAIN_FACTOR"]
 
 #: format of a saved comparison; :meth:`Comparison.load` refuses any other
-COMPARISON_FORMAT = "compare.comparison/6"  # /4: the DEM's q/p at the snapshot instants;
+COMPARISON_FORMAT = "compare.comparison/7"  # /4: the DEM's q/p at the snapshot instants;
 # /5: the attribution ladder (attribution.csv, attribution_alone.csv); /6: path_scores' status
-# (fn_mean scored only when the force scales are paired)
+# (fn_mean scored only when the force scales are paired); /7: one name per quantity
+# (stages.csv <m>_se, microslip_fraction, sliding_fraction; scores.csv error_se; moduli.json
+# K_dem_se ...; calibration.csv value_se)
 #: a stage whose DEM and model axial strains differ by more than this factor
 #: is reported as not comparable (not scored)
 STRAIN_FACTOR = 10.0

@@ -58,14 +58,14 @@ class ModuliComparison:
 
     K_dem: float
     G_dem: float
-    K_dem_err: float
-    G_dem_err: float
+    K_dem_se: float
+    G_dem_se: float
     K_model: float
     G_model: float
     K_ratio: float
     G_ratio: float
-    K_ratio_err: float
-    G_ratio_err: float
+    K_ratio_se: float
+    G_ratio_se: float
     N_model: float
     Z: float
     Z_mech: float
@@ -76,22 +76,22 @@ class ModuliComparison:
         return asdict(self)
 
 
-def compare_moduli(K_dem: float, G_dem: float, *, K_err: float, G_err: float, kn: float, kt: float,
+def compare_moduli(K_dem: float, G_dem: float, *, K_se: float, G_se: float, kn: float, kt: float,
                    R: float, nu: float, f_initial: float, mu: float, Z: float = float("nan"),
                    Z_mech: float = float("nan")) -> ModuliComparison:
     """The DEM's K, G (with errors, N/m) against :func:`model_moduli` with
     the model's inputs taken at the DEM's state (nu, f_initial = the DEM's
     mean normal force, kn, kt, R = the mean radius, mu).
 
-    >>> c = compare_moduli(2.0e7, 1.0e7, K_err=1e5, G_err=1e5, kn=4e7, kt=4e7, R=0.005,
+    >>> c = compare_moduli(2.0e7, 1.0e7, K_se=1e5, G_se=1e5, kn=4e7, kt=4e7, R=0.005,
     ...                    nu=1 - math.pi / (2 * math.sqrt(3)), f_initial=-1e4, mu=0.5, Z=4.0)
-    >>> round(c.K_ratio, 6), round(c.N_model, 9), round(c.G_ratio_err / c.G_ratio, 6)
+    >>> round(c.K_ratio, 6), round(c.N_model, 9), round(c.G_ratio_se / c.G_ratio, 6)
     (0.57735, 6.0, 0.01)
     """
     K_m, G_m = model_moduli(kn=kn, kt=kt, R=R, nu=nu, f_initial=f_initial, mu=mu)
-    return ModuliComparison(K_dem=float(K_dem), G_dem=float(G_dem), K_dem_err=float(K_err),
-                            G_dem_err=float(G_err), K_model=K_m, G_model=G_m,
+    return ModuliComparison(K_dem=float(K_dem), G_dem=float(G_dem), K_dem_se=float(K_se),
+                            G_dem_se=float(G_se), K_model=K_m, G_model=G_m,
                             K_ratio=float(K_dem) / K_m, G_ratio=float(G_dem) / G_m,
-                            K_ratio_err=float(K_err) / K_m, G_ratio_err=float(G_err) / G_m,
+                            K_ratio_se=float(K_se) / K_m, G_ratio_se=float(G_se) / G_m,
                             N_model=float(continuum.coordination_number(nu)), Z=float(Z),
                             Z_mech=float(Z_mech), nu=float(nu), f_initial=float(f_initial))

@@ -67,7 +67,7 @@ FORCES_UNPAIRED = ("not scored: the model's f_initial is not calibrated on the D
                    "force scales are set independently")
 #: direction bins of the empty fraction (10° each)
 EMPTY_BINS = 36
-_TOLERANCE_NAME = {"a_c": "fabric", "a_n": "normal_force", "sliding_fraction": "frac_GS"}
+_TOLERANCE_NAME = {"a_c": "fabric", "a_n": "normal_force"}
 _AMPLITUDE = {"theta_c": "a_c", "theta_n": "a_n"}
 #: the leading columns of :func:`path_table`: the snapshot and its strains
 _STRAIN_COLUMNS = ("snapshot", "eps11", "eps22", "eps12", "eps_vol", "eps11_boundary",
@@ -99,14 +99,14 @@ def path_measures(sample) -> dict:
         "q_over_p": sample_q_over_p(sample),
         "Z": (float(fab.Z), float(np.std(sample.degree) / math.sqrt(sample.n_particles))
               if dem else 0.0),
-        "a_c": (float(fab.a_c), float(fab.se_a_c)),
-        "theta_c": (float(fab.theta_c), float(fab.se_theta_c)),
+        "a_c": (float(fab.a_c), float(fab.a_c_se)),
+        "theta_c": (float(fab.theta_c), float(fab.theta_c_se)),
         "sliding_fraction": (slide, math.sqrt(slide * (1 - slide) / n_ind) if dem else 0.0),
         "empty_fraction": (float(np.mean(dd.density == 0)), 0.0),
-        "a_n": (fa.a_n, fa.se_a_n) if fa is not None else (nan, nan),
-        "theta_n": (fa.theta_n, fa.se_theta_n) if fa is not None else (nan, nan),
+        "a_n": (fa.a_n, fa.a_n_se) if fa is not None else (nan, nan),
+        "theta_n": (fa.theta_n, fa.theta_n_se) if fa is not None else (nan, nan),
         "fn_mean": (fn_mean, float(np.std(fn) / math.sqrt(n_ind)) if dem else 0.0),
-        "nu": (float(voids.nu), float(voids.se_nu) if dem else 0.0),
+        "nu": (float(voids.nu), float(voids.nu_se) if dem else 0.0),
         "nu_true": (float(voids.nu_true), float(voids.nu_true_se) if dem else 0.0),
         "Z_mech": (float(fab.Z_mech), 0.0),
     }

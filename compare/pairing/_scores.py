@@ -27,7 +27,7 @@ __all__ = ["DEFAULT_TOLERANCES", "TOLERANCE_DOCS", "SCORE_COLUMNS", "score_stage
 DEFAULT_TOLERANCES = {
     "fabric": 0.05, "normal_force": 0.05, "tangential_force": 0.05,
     "theta_c": math.radians(5.0), "theta_n": math.radians(5.0), "theta_t": math.radians(5.0),
-    "Z": 0.25, "frac_MS": 0.10, "frac_GS": 0.10, "nu": 0.01, "q_over_p": 0.05,
+    "Z": 0.25, "microslip_fraction": 0.10, "sliding_fraction": 0.10, "nu": 0.01, "q_over_p": 0.05,
     "empty_fraction": 0.10, "fn_mean": 0.10, "nu_true": 0.01,
 }
 #: (unit, meaning) of each tolerance of :data:`DEFAULT_TOLERANCES`, the
@@ -42,9 +42,8 @@ TOLERANCE_DOCS = {
     "theta_n": ("rad", "of the normal-force direction theta_n (stages, path)"),
     "theta_t": ("rad", "of the tangential-force direction theta_t (stages)"),
     "Z": ("", "of the coordination number Z (stages, path)"),
-    "frac_MS": ("", "of the fraction of contacts in microslip (stages)"),
-    "frac_GS": ("", "of the fraction of contacts in gross slip (stages; sliding_fraction "
-                    "along the path)"),
+    "microslip_fraction": ("", "of the fraction of contacts in microslip (stages)"),
+    "sliding_fraction": ("", "of the fraction of contacts in gross slip (stages, path)"),
     "nu": ("", "of the nominal void fraction nu (stages, path)"),
     "q_over_p": ("", "of the stress ratio q/p (stages, path)"),
     "empty_fraction": ("", "of the fraction of 10-degree direction bins without a contact "
@@ -52,11 +51,11 @@ TOLERANCE_DOCS = {
     "fn_mean": ("relative", "of the mean normal contact force, a relative error (path)"),
     "nu_true": ("", "of the true void fraction nu_true (stages, path)"),
 }
-SCORE_COLUMNS = ("stage", "measure", "unit", "dem", "model", "error", "tolerance", "sigma", "z",
+SCORE_COLUMNS = ("stage", "measure", "unit", "dem", "model", "error", "tolerance", "error_se", "z",
                  "score", "passed", "status")
 _PHASORS = (("fabric", "a_c", "theta_c"), ("normal_force", "a_n", "theta_n"),
             ("tangential_force", "a_t", "theta_t"))
-_SCALARS = ("Z", "frac_MS", "frac_GS", "nu", "nu_true", "q_over_p")
+_SCALARS = ("Z", "microslip_fraction", "sliding_fraction", "nu", "nu_true", "q_over_p")
 FLOOR_PER_SE = math.sqrt(math.pi / 2)  # noise floor / SE(a) for an isotropic sample: √(π/N) / √(2/N)
 
 
@@ -64,7 +63,7 @@ def _row(stage, measure, unit, d, m, err, tol, sigma):
     d, m, err, tol, sigma = (float(x) for x in (d, m, err, tol, sigma))
     z = err / math.sqrt(tol ** 2 + sigma ** 2) if np.isfinite(err) else float("nan")
     return {"stage": stage, "measure": measure, "unit": unit, "dem": d, "model": m,
-            "error": err, "tolerance": tol, "sigma": sigma, "z": z,
+            "error": err, "tolerance": tol, "error_se": sigma, "z": z,
             "score": math.exp(-0.5 * z * z) if np.isfinite(z) else float("nan"),
             "passed": bool(z <= 1.0) if np.isfinite(z) else None,
             "status": "scored" if np.isfinite(z) else "not scored"}
@@ -79,8 +78,8 @@ def score_stages(dem: pd.DataFrame, model: pd.DataFrame,
     one row per stage and measure, columns :data:`SCORE_COLUMNS`; ``dem`` and
     ``model`` of a phasor measure are its amplitudes a.
 
-    >>> d = pd.DataFrame([{"stage": 1, "a_c": 0.10, "theta_c": 0.0, "se_a_c": 0.01,
-    ...                    "se_theta_c": 0.05, "Z": 3.9}])
+    >>> d = pd.DataFrame([{"stage": 1, "a_c": 0.10, "theta_c": 0.0, "a_c_se": 0.01,
+    ...                    "theta_c_se": 0.05, "Z": 3.9}])
     >>> m = pd.DataFrame([{"stage": 1, "a_c": 0.10, "theta_c": np.pi / 2, "Z": 4.0}])
     >>> t = score_stages(d, m).set_index("measure")
     >>> [round(float(t.loc[k, "error"]), 12) for k in ("fabric", "theta_c")]
@@ -107,7 +106,7 @@ def score_stages(dem: pd.DataFrame, model: pd.DataFrame,
                 continue
             ad = d[a] * np.exp(2j * d[th])
             am = m[a] * np.exp(2j * m[th])
-            se_a, se_th = d.get(f"se_{a}", 0.0), d.get(f"se_{th}", 0.0)
+            se_a, se_th = d.get(f"{a}_se", 0.0), d.get(f"{th}_se", 0.0)
             # SE of the phasor per component: radial se_a, tangential 2 a se_θ
             sig = math.sqrt(0.5 * (se_a ** 2 + (2.0 * d[a] * se_th) ** 2)) if np.isfinite(se_th) else se_a
             rows.append(_row(stage, name, "-", d[a], m[a], abs(ad - am), tol[name], sig))

@@ -7,7 +7,7 @@ DEM's onset of localisation; 3 = the band centre at the end of the model's
 band stage vs the DEM band at the same accumulated band shear.  Which DEM
 snapshot stands for a stage is chosen in :mod:`compare.pairing._pairing`.
 
-Columns :data:`STAGE_COLUMNS`; the standard errors in ``se_<measure>``
+Columns :data:`STAGE_COLUMNS`; the standard errors in ``<measure>_se``
 columns (0 for the model, which has no sampling error).  Angles in radians
 from x1 (axial directions in (−π/2, π/2]); forces in N (per unit
 thickness), f0 < 0 in compression.
@@ -22,16 +22,16 @@ from ..measures._voids import void_fraction
 
 __all__ = ["STAGE_COLUMNS", "stage_row"]
 
-#: measures of a stage (and ``se_`` columns for a_c .. theta_t)
+#: measures of a stage (and ``_se`` columns for a_c .. theta_t)
 STAGE_COLUMNS = ("stage", "source", "Z", "a_c", "theta_c", "a_n", "theta_n", "a_t", "theta_t",
-                 "f0", "frac_MS", "frac_GS", "nu", "nu_true", "q_over_p")
+                 "f0", "microslip_fraction", "sliding_fraction", "nu", "nu_true", "q_over_p")
 _SE = ("a_c", "theta_c", "a_n", "theta_n", "a_t", "theta_t")
 _FORCES = ("a_n", "theta_n", "a_t", "theta_t", "f0")
 
 
 def stage_row(sample, stage: int) -> dict:
     """The measures of one stage of ``sample`` (:data:`STAGE_COLUMNS` and the
-    ``se_`` columns).
+    ``_se`` columns).
 
     Z, fabric (:func:`compare.fabric`), force anisotropy
     (:func:`compare.force_anisotropy`), the mode fractions (MS; GS+ and GS−
@@ -55,8 +55,8 @@ def stage_row(sample, stage: int) -> dict:
     voids = void_fraction(sample)
     return {"stage": int(stage), "source": sample.source, "Z": float(fab.Z),
             "a_c": float(fab.a_c), "theta_c": float(fab.theta_c),
-            **{k: force(k) for k in _FORCES}, "frac_MS": frac["MS"],
-            "frac_GS": frac["GS+"] + frac["GS-"], "nu": float(voids.nu),
+            **{k: force(k) for k in _FORCES}, "microslip_fraction": frac["MS"],
+            "sliding_fraction": frac["GS+"] + frac["GS-"], "nu": float(voids.nu),
             "nu_true": float(voids.nu_true),
-            "q_over_p": sample_q_over_p(sample)[0], "se_a_c": float(fab.se_a_c),
-            "se_theta_c": float(fab.se_theta_c), **{f"se_{k}": force(f"se_{k}") for k in _SE[2:]}}
+            "q_over_p": sample_q_over_p(sample)[0], "a_c_se": float(fab.a_c_se),
+            "theta_c_se": float(fab.theta_c_se), **{f"{k}_se": force(f"{k}_se") for k in _SE[2:]}}

@@ -82,7 +82,7 @@ def _inputs_table(inputs: pd.DataFrame) -> str:
             f'<td class="num">{esc(_shown(name, r["value"]))}</td><td>{esc(unit)}</td>'
             f"<td>{esc(r['source'])}</td><td>{esc(r['entry'])}</td>"
             f'<td class="num">{esc(_shown(name, r["scenario_value"]))}</td>'
-            f'<td class="num">{esc(_shown(name, r["se"]) if cal else DASH)}</td>'
+            f'<td class="num">{esc(_shown(name, r["value_se"]) if cal else DASH)}</td>'
             f"<td>{esc(r['measure'] if cal and isinstance(r['measure'], str) else DASH)}</td>"
             f'<td class="num">{esc(_shown(name, r["dem_value"]))}</td></tr>')
     return f'<table id="inputs-table">{head}{"".join(body)}</table>'
@@ -148,20 +148,20 @@ def _moduli(moduli: dict, kn: float) -> str:
     def pm(x, e, fmt=".4g"):
         return f"{num(x, fmt)} ± {num(e, '.2g')}" if finite(e) else num(x, fmt)
 
-    rows = [("K (N/m)", pm(c.get("K_dem"), c.get("K_dem_err")), num(c.get("K_model")),
-             pm(c.get("K_ratio"), c.get("K_ratio_err"), ".3f"), num(p.get("K_affine"))),
-            ("G (N/m)", pm(c.get("G_dem"), c.get("G_dem_err")), num(c.get("G_model")),
-             pm(c.get("G_ratio"), c.get("G_ratio_err"), ".3f"), num(p.get("G_affine")))]
+    rows = [("K (N/m)", pm(c.get("K_dem"), c.get("K_dem_se")), num(c.get("K_model")),
+             pm(c.get("K_ratio"), c.get("K_ratio_se"), ".3f"), num(p.get("K_affine"))),
+            ("G (N/m)", pm(c.get("G_dem"), c.get("G_dem_se")), num(c.get("G_model")),
+             pm(c.get("G_ratio"), c.get("G_ratio_se"), ".3f"), num(p.get("G_affine")))]
     body = "".join(f"<tr><th>{esc(a)}</th>" + "".join(f'<td class="num">{esc(x)}</td>'
                                                        for x in xs) + "</tr>"
                    for a, *xs in rows)
     pres = p.get("pressure")
-    kappa = kn / float(pres) if finite(pres) and float(pres) > 0 else np.nan
+    kn_over_p = kn / float(pres) if finite(pres) and float(pres) > 0 else np.nan
     state = (f"The probe's state (its measuring window): ν = {num(c.get('nu'), '.4f')}, "
              f"Z = {num(c.get('Z'), '.3f')}, Z_mech = {num(c.get('Z_mech'), '.3f')}, "
              f"N(ν) of (2.16) = {num(c.get('N_model'), '.3f')}, mean f_n = "
              f"{num(c.get('f_initial'), '.4g')} N, pressure p = {num(p.get('pressure'), '.4g')} "
-             f"N/m (κ = kn/p = {num(kappa, '.3g')}), largest sliding fraction "
+             f"N/m (kn/p = {num(kn_over_p, '.3g')}), largest sliding fraction "
              f"{num(p.get('sliding_max'), '.2g')}.")
     text = ("DEM: dem.strain_probe on the run's packing (four increments ±1e-4, volumetric and "
             "deviatoric, stress and strain measured in an interior window), K, G with the "

@@ -75,7 +75,7 @@ def format_scores(scores: pd.DataFrame) -> pd.DataFrame:
 
     >>> t = pd.DataFrame([{"stage": 2, "measure": "theta_c", "unit": "rad", "dem": np.pi / 2,
     ...                    "model": np.nan, "error": np.nan, "tolerance": np.radians(5),
-    ...                    "sigma": 0.0, "z": np.nan, "score": np.nan, "passed": None}])
+    ...                    "error_se": 0.0, "z": np.nan, "score": np.nan, "passed": None}])
     >>> format_scores(t).iloc[0].tolist()
     ['2', 'theta_c', 'deg', '90.0', '—', '—', '5.0', '0.0', '—', '—', '—', 'not scored']
     """
@@ -84,7 +84,7 @@ def format_scores(scores: pd.DataFrame) -> pd.DataFrame:
         ang = str(r.get("unit", "")) == "rad"
         out = {"stage": str(int(r["stage"])), "measure": str(r["measure"]),
                "unit": "deg" if ang else str(r.get("unit", ""))}
-        for c in ("dem", "model", "error", "tolerance", "sigma"):
+        for c in ("dem", "model", "error", "tolerance", "error_se"):
             v = r.get(c)
             if ang and finite(v):
                 out[c] = num(math.degrees(float(v)), ".1f")
@@ -103,7 +103,7 @@ def format_scores(scores: pd.DataFrame) -> pd.DataFrame:
         st = st if isinstance(st, str) else "scored"
         out["status"] = "not scored" if st == "scored" and out["passed"] == DASH else st
         rows.append(out)
-    cols = ["stage", "measure", "unit", "dem", "model", "error", "tolerance", "sigma", "z",
+    cols = ["stage", "measure", "unit", "dem", "model", "error", "tolerance", "error_se", "z",
             "score", "passed", "status"]
     return pd.DataFrame(rows, columns=cols)
 

@@ -2,17 +2,17 @@
 outputs (the bottom layer; imports continuum and dem, and of compare only its
 angle vocabulary).  A DEM snapshot region or the model at a state becomes a
 :class:`Sample`; a DEM run or a model result a loading path
-(:data:`HISTORY_COLUMNS`); a run directory on disk a :class:`dem.Run`
+(:data:`LOADING_PATH_COLUMNS`); a run directory on disk a :class:`dem.Run`
 (:func:`open_run`) and a ``--snapshots`` text its snapshot indices
 (:func:`parse_snapshots`)."""
 
 from ._region import DEFAULT_EXCLUDE, ids_to_index, region_mask
 from ._run_dir import open_run, parse_snapshots
-from ._samples import (CONTACT_MODES, HISTORY_COLUMNS, MODEL_GRID, ContactSides, Sample,
+from ._samples import (CONTACT_MODES, LOADING_PATH_COLUMNS, MODEL_GRID, ContactSides, Sample,
                        contact_sides, density_sample, dem_history, dem_sample, model_history, model_sample,
                        model_stage_sample, q_over_p)
 
-__all__ = ["DEFAULT_EXCLUDE", "ids_to_index", "region_mask", "CONTACT_MODES", "HISTORY_COLUMNS",
+__all__ = ["DEFAULT_EXCLUDE", "ids_to_index", "region_mask", "CONTACT_MODES", "LOADING_PATH_COLUMNS",
            "MODEL_GRID", "ContactSides", "contact_sides", "Sample", "density_sample", "dem_history", "dem_sample",
            "model_history", "model_sample", "model_stage_sample", "q_over_p",
            "open_run", "parse_snapshots"]

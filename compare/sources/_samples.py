@@ -13,7 +13,7 @@ Two types, the same for both sources:
   Σ w g / Σ w is the DEM's mean over contact sides and the model's
   ∫Φ g dθ / ∫Φ dθ (the midpoint rule on a periodic grid, spectrally
   accurate for smooth integrands).
-* :data:`HISTORY_COLUMNS` — a loading path, one row per state:
+* :data:`LOADING_PATH_COLUMNS` — a loading path, one row per state:
   :func:`dem_history` of a DEM run, :func:`model_history` of a model
   result.
 
@@ -35,7 +35,7 @@ import continuum
 from .._angles import TWO_PI
 from ._region import DEFAULT_EXCLUDE, ids_to_index, region_mask
 
-__all__ = ["Sample", "dem_sample", "model_sample", "density_sample", "q_over_p", "HISTORY_COLUMNS", "dem_history", "model_history", "MODEL_GRID",
+__all__ = ["Sample", "dem_sample", "model_sample", "density_sample", "q_over_p", "LOADING_PATH_COLUMNS", "dem_history", "model_history", "MODEL_GRID",
            "model_stage_sample", "CONTACT_MODES", "ContactSides", "contact_sides"]
 
 #: the modes of a contact in a sample (continuum's names without NC, dem's MODES)
@@ -48,7 +48,7 @@ MODEL_GRID = 720
 #: compression), ε11, ε22 (the specimen's / the homogeneous state's), q/p,
 #: ν (void area / total area, the paper's "void ratio", a porosity),
 #: Z (active contacts per particle)
-HISTORY_COLUMNS = ("axial_strain", "eps11", "eps22", "q_over_p", "nu", "Z")
+LOADING_PATH_COLUMNS = ("axial_strain", "eps11", "eps22", "q_over_p", "nu", "Z")
 
 
 def q_over_p(s11, s22):
@@ -275,7 +275,7 @@ def model_sample(params, eps, kappa=(0.0, 0.0), nu: float | None = None,
 
 def dem_history(run) -> pd.DataFrame:
     """The loading path of a DEM run (:class:`dem.Run`), columns
-    :data:`HISTORY_COLUMNS`: the specimen's (boundary) strains, q/p of the
+    :data:`LOADING_PATH_COLUMNS`: the specimen's (boundary) strains, q/p of the
     boundary stresses (time averages over the output interval that ends at
     each row, so half an interval behind the row's strain; the q/p at a
     snapshot's instant is :func:`compare.love_weber`'s), ν of the
@@ -284,17 +284,17 @@ def dem_history(run) -> pd.DataFrame:
     h = run.history
     return pd.DataFrame({"axial_strain": -h["eps22"].to_numpy(dtype=float) + 0.0,
                          "eps11": h["eps11"], "eps22": h["eps22"], "q_over_p": h["q_over_p"],
-                         "nu": h["void_fraction"], "Z": h["Z"]}, columns=list(HISTORY_COLUMNS))
+                         "nu": h["void_fraction"], "Z": h["Z"]}, columns=list(LOADING_PATH_COLUMNS))
 
 
 def model_history(result) -> pd.DataFrame:
     """The homogeneous stage of a model result (:class:`continuum.BiaxialResult`),
-    columns :data:`HISTORY_COLUMNS` (Z = N_active, ∫Φ over the contact regions)."""
+    columns :data:`LOADING_PATH_COLUMNS` (Z = N_active, ∫Φ over the contact regions)."""
     h = result.history
     return pd.DataFrame({"axial_strain": -h["eps22"].to_numpy(dtype=float) + 0.0,
                          "eps11": h["eps11"], "eps22": h["eps22"],
                          "q_over_p": q_over_p(h["sigma11"], h["sigma22"]), "nu": h["nu"],
-                         "Z": h["N_active"]}, columns=list(HISTORY_COLUMNS))
+                         "Z": h["N_active"]}, columns=list(LOADING_PATH_COLUMNS))
 
 
 def model_stage_sample(result, stage: int, grid: int = MODEL_GRID) -> Sample:

@@ -132,7 +132,7 @@ _HELP = {
               "                                  2 variants, two at a time\n"
               "  mpdem sweep like-for-like --set material.mu=0.1,0.5 \\\n"
               "        --set dem.confining_pressure=8.65e5,8.65e4 --jobs 2\n"
-              "                                  mu on both sides x kappa = 46, 462: about 1 h\n"
+              "                                  mu on both sides x kn/p = 46, 462: about 1 h\n"
               "  mpdem sweep paper --set model.mu=0.1,0.2 --only model\n"
               "                                  2 model runs, about 20 s\n"
               "  mpdem sweep quick --set dem.seed=0,1,2,3 --dask local --jobs 2\n"

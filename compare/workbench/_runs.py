@@ -292,7 +292,7 @@ def _moduli(out: Path, config, d: Path) -> None:
     (``probe``, :class:`dem.ProbeResult`) against the model's tangent at the
     probe's state (``comparison``, :class:`compare.ModuliComparison`)."""
     r = dem.strain_probe(dem.load_packing(d / "packing.npz"), config)
-    c = compare_moduli(r.K, r.G, K_err=r.K_se, G_err=r.G_se, kn=config.kn, kt=config.kt,
+    c = compare_moduli(r.K, r.G, K_se=r.K_se, G_se=r.G_se, kn=config.kn, kt=config.kt,
                        R=config.radius, nu=r.nu, f_initial=r.fn_mean, mu=config.mu,
                        Z=r.Z, Z_mech=r.Z_mech)
     both = {"comparison": c.to_dict(), "probe": r.to_dict()}

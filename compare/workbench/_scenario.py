@@ -50,7 +50,8 @@ from ..pairing._scores import DEFAULT_TOLERANCES
 
 __all__ = ["Scenario", "load_scenario", "scenario_from_dict", "dump_scenario", "shipped_scenarios",
            "model_inputs", "SCENARIO_DIR", "SCENARIO_TABLES", "MATERIAL_NAMES",
-           "CALIBRATION_FIELDS", "INPUT_COLUMNS", "PAPER_STATED", "COMPARE_OPTIONS"]
+           "CALIBRATION_FIELDS", "INPUT_COLUMNS", "PAPER_STATED", "COMPARE_OPTIONS",
+           "RENAMED_TOLERANCES"]
 
 #: the scenarios shipped with the package (:data:`continuum.SCENARIO_DIR`)
 SCENARIO_DIR = continuum.SCENARIO_DIR
@@ -62,6 +63,8 @@ SCENARIO_TABLES = (*continuum.MODEL_TABLES, "dem", "compare")
 #: the DEM's field has the key's name; the rolling stiffnesses map 1:1 (docs/dem.md,
 #: "The rolling mapping")
 MATERIAL_NAMES = {k: (f, k) for k, f in continuum.MATERIAL_KEYS.items()}
+#: the [compare] tolerances' older names (scenarios written before the rename): old -> new
+RENAMED_TOLERANCES = {"frac_GS": "sliding_fraction", "frac_MS": "microslip_fraction"}
 #: the ModelParams field of each model input [compare] calibrate may set
 #: from the DEM (:data:`compare.CALIBRATION_KEYS`)
 CALIBRATION_FIELDS = {k: "m_angle" if k == "m" else k for k in CALIBRATION_KEYS}
@@ -134,6 +137,9 @@ def scenario_from_dict(cfg: dict, name: str, path: Path | None = None,
         raise ValueError(f"{where}: unknown table(s) {unknown}; allowed: {list(SCENARIO_TABLES)}")
     if "dem" in cfg and "material" not in cfg:
         raise ValueError(_older_format(where, cfg))
+    if isinstance(cfg.get("compare"), dict):   # an older tolerance name read as the new
+        cfg = {**cfg, "compare": dem.renamed_fields(cfg["compare"], f"{where}: [compare]",
+                                                    RENAMED_TOLERANCES)}
     # [material], [model], [biaxial] checked; the model's [material] values read once, there
     params, biaxial = continuum.model_scenario_from_dict(cfg, where=where)
     cfg_dem = _dem_config(cfg, where) if "dem" in cfg else None
@@ -292,7 +298,7 @@ def dump_scenario(tables: dict) -> str:
 
 
 #: columns of a run's compare/model_inputs.csv (:func:`model_inputs`)
-INPUT_COLUMNS = ("parameter", "value", "unit", "source", "entry", "scenario_value", "se",
+INPUT_COLUMNS = ("parameter", "value", "unit", "source", "entry", "scenario_value", "value_se",
                  "measure", "dem_value")
 _UNITS = {"R": "m", "f_initial": "N", "kn": "N/m", "kt": "N/m", "k_gs": "N·m", "k_ms": "N·m",
           "phi": "rad", "m_angle": "rad"}
@@ -321,9 +327,9 @@ def model_inputs(sc: Scenario, params: continuum.ModelParams,
     itself, a string, is in the result's parameters).
 
     ``params``: the inputs the model ran with; ``calibration``: the table of
-    :func:`compare.calibrate_model` (parameter, value, se, measure).
+    :func:`compare.calibrate_model` (parameter, value, value_se, measure).
     ``source``: "calibrated" (a ``[compare] calibrate`` input: measured on
-    the DEM's first biaxial snapshot, with ``se`` and ``measure``), "paper"
+    the DEM's first biaxial snapshot, with ``value_se`` and ``measure``), "paper"
     (the scenario's value is the one the paper states, :data:`PAPER_STATED`),
     "scenario" (chosen by the scenario) or "default" (an optional field the
     scenario does not write: the affinities alpha_n = alpha_t = 1 of the
@@ -355,7 +361,7 @@ def model_inputs(sc: Scenario, params: continuum.ModelParams,
         key, dem_field = by_field.get(name, (None, None))
         given = float(getattr(sc.params, name))
         m = measured.get(name, {}) if name in calibrated else {}
-        if name in calibrated and math.isfinite(float(m.get("se", 0.0))):
+        if name in calibrated and math.isfinite(float(m.get("value_se", 0.0))):
             source = "calibrated"   # (an input the DEM does not determine keeps its source)
         elif name in defaulted:
             source = "default"      # not written: the field's default (alpha_n, alpha_t = 1)
@@ -367,7 +373,7 @@ def model_inputs(sc: Scenario, params: continuum.ModelParams,
         rows.append({"parameter": name, "value": float(getattr(params, name)),
                      "unit": _UNITS.get(name, ""), "source": source,
                      "entry": f"[material] {key}" if key in mat else f"[model] {name}",
-                     "scenario_value": given, "se": float(m.get("se", np.nan)),
+                     "scenario_value": given, "value_se": float(m.get("value_se", np.nan)),
                      "measure": str(m.get("measure", "")),
                      "dem_value": float(getattr(sc.dem, dem_field))
                      if _dem_uses(sc.dem, dem_field) else np.nan})
