@@ -57,13 +57,10 @@ def models():
 
 def best_run(params, opts, repeat: int):
     """The fastest of ``repeat`` runs: (wall s, BiaxialResult)."""
-    opts = dict(opts)
-    band_angle = opts.pop("band_angle_deg", None)
-    max_shear = opts.pop("max_band_shear", 0.8)
     best = None
     for _ in range(repeat):
         t0 = time.perf_counter()
-        r = continuum.biaxial(params, band_angle=band_angle, max_band_shear=max_shear, **opts)
+        r = continuum.biaxial(params, **opts)
         wall = time.perf_counter() - t0
         if best is None or wall < best[0]:
             best = (wall, r)

@@ -54,7 +54,7 @@ def band_state(result, increment: int | None = None) -> BandState:
     """The state across the band of ``result`` (a :class:`continuum.BiaxialResult`
     with a band stage) at profile ``increment`` (None: the last stored);
     ValueError without profiles or for an increment not stored."""
-    params = result.params if isinstance(result.params, ModelParams) else ModelParams(**result.params)
+    params = result.params
     prof = result.profiles
     if not len(prof):
         raise ValueError("the model result has no band profiles (no band stage)")
@@ -68,7 +68,7 @@ def band_state(result, increment: int | None = None) -> BandState:
     eps0 = np.array([[b0["eps11"], b0["eps12"]], [b0["eps21"], b0["eps22"]]], dtype=float)
     dU = p["shear_strain"].to_numpy()[:, None] * eb + p["normal_strain"].to_numpy()[:, None] * sn
     dH = dU[:, :, None] * sn[None, None, :]
-    eps = eps0 + dH + EPS * p["rotation"].to_numpy()[:, None, None]
-    kap = p["curvature"].to_numpy()[:, None] * sn
+    eps = eps0 + dH + EPS * p["theta_p"].to_numpy()[:, None, None]
+    kap = p["kappa"].to_numpy()[:, None] * sn
     return BandState(params=params, rows=p, eps=eps, kappa=kap,
                      nu=p["nu"].to_numpy(dtype=float), dH=dH, normal=sn)

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass, is_dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 import pandas as pd
@@ -106,8 +106,6 @@ class CoreMaterial:
     def regions_frame(self, eps, kappa):
         df = regions(self.params, eps, kappa).to_frame()
         off = np.degrees(self.params.m_angle)
-        df = df.rename(columns={"start": "start_from_m", "end": "end_from_m",
-                                "start_deg": "start_from_m_deg", "end_deg": "end_from_m_deg"})
         df["start_deg"] = (df["start_from_m_deg"] + off) % 360.0
         df["end_deg"] = df["start_deg"] + (df["end_from_m_deg"] - df["start_from_m_deg"])
         return df
@@ -196,14 +194,14 @@ class BiaxialSettings:
 # the driver
 # ----------------------------------------------------------------------------
 
-def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, progress=None,
+def biaxial(params, band_angle_deg=None, max_band_shear=0.8, *, material=None, progress=None,
             **options) -> BiaxialResult:
     """The paper's biaxial test: homogeneous path, Cosserat bifurcation, band evolution.
 
     Parameters
     ----------
     params : ModelParams (``continuum.paper_params(...)``)
-    band_angle : float or None, degrees
+    band_angle_deg : float or None, degrees
         None: the band forms at the critical angle of the first bifurcation;
         a number: the band angle is fixed (the paper shows θb = 65°) and the
         band forms when the localisation condition first holds at that angle.
@@ -226,7 +224,7 @@ def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, progr
     -------
     BiaxialResult
     """
-    s = BiaxialSettings(band_angle_deg=band_angle, max_band_shear=max_band_shear, **options)
+    s = BiaxialSettings(band_angle_deg=band_angle_deg, max_band_shear=max_band_shear, **options)
     mat = CoreMaterial(params) if material is None else material
     timing = {}
     t0 = time.perf_counter()
@@ -270,9 +268,8 @@ def biaxial(params, band_angle=None, max_band_shear=0.8, *, material=None, progr
             "n_increments": int(len(history) - 1),
             "n_band_increments": int(len(band)),
             "n_angles": int(theta.size)}
-    pdict = asdict(params) if is_dataclass(params) else dict(getattr(params, "__dict__", {}))
     return BiaxialResult(history=history, bifurcation=bifurcation, band=band, profiles=profiles,
-                         stages=stages, params=pdict, settings=asdict(s), info=info)
+                         stages=stages, params=params, settings=asdict(s), info=info)
 
 
 def _band_summary(band, final) -> dict:

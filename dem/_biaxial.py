@@ -31,7 +31,7 @@ MEMBRANE_GAP = 1.0  # membrane enters between two disks with a surface gap > 1 d
 MEMBRANE_DETECTION = "local"
 KE_RATIO_MAX = 1e-3  # kinetic energy / (p A) above this: blow-up
 # spring law: the contacts store elastic energy of order p / kappa per unit
-# area (0.06 p A at kappa = 46); a collapse of the peak releases a few % of it
+# area (0.06 p A at kn/p = 46); a collapse of the peak releases a few % of it
 # (KE/(p A) = 1.05e-3 measured at N = 4000), which is physics, not a blow-up
 KE_RATIO_MAX_SPRING = 1e-2
 INERTIAL_MAX = 1e-2
@@ -75,7 +75,7 @@ class Biaxial:
     def __init__(self, config: BiaxialConfig, packing: Packing,
                  state: dict[str, np.ndarray] | None = None) -> None:
         self.config = config
-        u = Units.from_si(config.radius_mean, config.density, config.confining_pressure)
+        u = Units.from_si(config.radius, config.density, config.confining_pressure)
         self.units = u
         L = u.length
         radii = packing.radii / L
@@ -88,12 +88,12 @@ class Biaxial:
             y_bot, y_top = box[2], box[3]
             x_l, x_r = box[0], box[1]
         else:
-            pos, ang, vel, om = state["pos"], state["angle"], state["vel"], state["omega"]
+            pos, ang, vel, om = state["pos"], state["theta_p"], state["vel"], state["spin"]
             y_bot, y_top = float(state["platens"][0]), float(state["platens"][1])
             x_l, x_r = float(state["walls"][0]), float(state["walls"][1])
         self.dt = config.time_step_scaled
         eng = Engine(radii, pos, dt=self.dt, iterations=config.solver_iterations,
-                     friction=config.friction, collide=not config.spring,
+                     friction=config.mu, collide=not config.spring,
                      angles=ang, velocities=vel, omegas=om)
         self.engine = eng
         rw = WALL_RADIUS
@@ -101,8 +101,8 @@ class Biaxial:
         h_box = y_top - y_bot
         half = 2.0 * max(w_box, h_box)
         xc = 0.5 * (x_l + x_r)
-        pf = config.platen_friction / math.sqrt(config.friction) if config.friction > 0 else 0.0
-        self.mu = config.friction
+        pf = config.platen_friction / math.sqrt(config.mu) if config.mu > 0 else 0.0
+        self.mu = config.mu
         self.mu_platen = config.platen_friction
         self.i_bot = eng.add_segment_body((-half, 0), (half, 0), rw, (xc, y_bot - rw), "kinematic",
                                           friction=pf)
@@ -131,7 +131,7 @@ class Biaxial:
                         Surface(self.i_top, 1, -1, rw, self.mu_platen)]
             if not self.flexible:  # frictionless, as under the rigid law
                 surfaces += [Surface(self.i_left, 0, 1, rw, 0.0), Surface(self.i_right, 0, -1, rw, 0.0)]
-            self.law = make_spring_law(config, eng, surfaces, mu=config.friction, rolling=True)
+            self.law = make_spring_law(config, eng, surfaces, mu=config.mu, rolling=True)
             if state is not None and "spring_keys" in state:
                 self.law.set_state(state)
         self.rolling: RollingSpring | None = None
@@ -413,8 +413,8 @@ class Biaxial:
         ct = self.contact_table(points=True)
         p = pd.DataFrame({"id": np.arange(n, dtype=np.int64), "x": self._pos[0, :n] * u.length,
                           "y": self._pos[1, :n] * u.length, "r": self.radii * u.length,
-                          "angle": self._ang[:n], "vx": self._vel[0, :n] * u.velocity,
-                          "vy": self._vel[1, :n] * u.velocity, "omega": self._om[:n] / u.time})
+                          "theta_p": self._ang[:n], "vx": self._vel[0, :n] * u.velocity,
+                          "vy": self._vel[1, :n] * u.velocity, "spin": self._om[:n] / u.time})
         c = pd.DataFrame({"i": ct["i"].astype(np.int64), "j": ct["j"].astype(np.int64),
                           "cx": ct["point"][0] * u.length, "cy": ct["point"][1] * u.length,
                           "nx": ct["n"][0], "ny": ct["n"][1], "fn": ct["fn"] * u.force,
@@ -472,8 +472,8 @@ class Biaxial:
         self._refresh_geometry(detect=False)
         n = self.n
         # (N, 2) rows in the checkpoint, as the Engine is built from
-        st = {"pos": self._pos[:, :n].T.copy(), "angle": self._ang[:n], "vel": self._vel[:, :n].T.copy(),
-              "omega": self._om[:n], "platens": np.array([self.y_bot, self.y_top]),
+        st = {"pos": self._pos[:, :n].T.copy(), "theta_p": self._ang[:n], "vel": self._vel[:, :n].T.copy(),
+              "spin": self._om[:n], "platens": np.array([self.y_bot, self.y_top]),
               "step": np.array(self.step_count), "platen_speed": np.array(self.platen_speed)}
         if self.flexible:  # the extent of the disks stands for the (absent) walls
             st["walls"] = np.array([np.min(self._pos[0, :n] - self.radii),

@@ -9,7 +9,7 @@ Layout of a run directory::
     snapshots/snapshot_00000.npz ...   one per history row (dem.Snapshot.load)
     checkpoint.npz     dynamic state at the last checkpoint (internal units)
     status.json        {"state": "running" | "completed" | "interrupted" | "failed", "message", ...}
-    stiffness.json     spring law only: kappa = kn / p and <delta>/R at the start of loading
+    stiffness.json     spring law only: kn_over_p = kn / p and <delta>/R at the start of loading
 
 Every file is written atomically (temporary file, then ``os.replace``) with the
 mode of ``open(path, "w")`` (0o666 & ~umask); JSON is strict (NaN written null).
@@ -34,7 +34,7 @@ from ._biaxial import INERTIAL_MAX, Biaxial, SimulationError
 from ._config import BiaxialConfig
 from ._io import DemFileError, atomic_save_npz, atomic_write_text, load_npz, strict_json
 from ._packing import Packing, load_packing, make_packing
-from ._snapshot import Snapshot
+from ._snapshot import RENAMED_PARTICLE_COLUMNS, Snapshot, renamed_arrays
 
 __all__ = ["run_biaxial", "load_run", "Run", "HISTORY_COLUMNS"]
 
@@ -89,7 +89,7 @@ class Run:
         if not cfg_file.is_file():
             raise FileNotFoundError(f"{cfg_file}: not a dem run directory (config.json missing)")
         try:
-            self.config = BiaxialConfig.from_json(cfg_file.read_text())
+            self.config = BiaxialConfig.from_json(cfg_file.read_text(), where=str(cfg_file))
         except (json.JSONDecodeError, TypeError, ValueError) as exc:
             raise DemFileError(f"{cfg_file}: corrupted run configuration ({exc})") from exc
         self.path = path
@@ -114,13 +114,15 @@ class Run:
 
     @property
     def stiffness(self) -> dict[str, float]:
-        """Spring law: kappa = kn / p, <delta>/R and R/<delta> at the start
-        of the biaxial stage, beside the model's R kn / |f_initial| = 20
-        (stiffness.json, where a NaN is written null: read back as NaN);
-        empty for the rigid law or before the hold ended."""
+        """Spring law: kn_over_p = kn / p, <delta>/R and R/<delta> at the
+        start of the biaxial stage, beside the model's R kn / |f_initial| =
+        20 (stiffness.json, where a NaN is written null: read back as NaN;
+        a file of before the rename has kn / p as ``kappa``, read as
+        kn_over_p); empty for the rigid law or before the hold ended."""
         f = self.path / "stiffness.json"
         info = json.loads(f.read_text()) if f.is_file() else {}
-        return {k: math.nan if v is None else v for k, v in info.items()}
+        return {"kn_over_p" if k == "kappa" else k: math.nan if v is None else v
+                for k, v in info.items()}
 
     @property
     def n_snapshots(self) -> int:
@@ -168,7 +170,7 @@ def _write_stiffness(path: Path, cfg: BiaxialConfig, row: dict[str, float]) -> N
     """stiffness.json: the dimensionless stiffness of a spring-law run at
     the start of the biaxial stage (history row 0)."""
     d = row["delta_mean_over_R"]
-    info = {"kappa": cfg.stiffness_number, "kn_N_per_m": cfg.kn,
+    info = {"kn_over_p": cfg.kn_over_p, "kn_N_per_m": cfg.kn,
             "confining_pressure_N_per_m": cfg.confining_pressure,
             "delta_mean_over_R": d, "R_over_delta_mean": 1.0 / d if d > 0 else float("nan"),
             "model_R_kn_over_abs_f_initial": MODEL_R_KN_OVER_F_INITIAL}
@@ -242,7 +244,11 @@ def _resume(config: BiaxialConfig, out: Path, progress: bool) -> Run:
         raise ValueError(f"{out}: cannot resume, the run was started with another configuration")
     if run.status.get("state") == "completed":
         return run
-    arrays, meta = load_npz(out / "checkpoint.npz", required=("pos", "angle", "vel", "omega"))
+    arrays, meta = load_npz(out / "checkpoint.npz")
+    arrays = renamed_arrays(arrays, RENAMED_PARTICLE_COLUMNS)   # a checkpoint of before the rename
+    missing = [k for k in ("pos", "theta_p", "vel", "spin") if k not in arrays]
+    if missing:
+        raise DemFileError(f"{out / 'checkpoint.npz'}: corrupted NPZ file, missing arrays {missing}")
     k_next = int(meta["k_next"])
     rows = run.history.to_dict("records")[:k_next]
     if len(rows) != k_next:

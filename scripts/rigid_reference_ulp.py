@@ -37,7 +37,7 @@ def _differences(a, b) -> list[tuple[str, float]]:
     rows = [(f"history {c}", _relative(a.history[c], b.history[c])) for c in a.history.columns]
     sa, sb = a.snapshot(-1), b.snapshot(-1)
     rows += [(f"particles {c}", _relative(sa.particles[c], sb.particles[c]))
-             for c in ("x", "y", "angle", "vx", "vy", "omega")]
+             for c in ("x", "y", "theta_p", "vx", "vy", "spin")]
     if len(sa.contacts) == len(sb.contacts):
         rows += [(f"contacts {c}", _relative(sa.contacts[c], sb.contacts[c])) for c in ("fn", "ft")]
     else:
@@ -49,7 +49,7 @@ def main() -> None:
     cfg = small_config(n_particles=200, axial_strain_max=0.002)
     pk = dem.make_packing(cfg, progress=False)
     moved = dataclasses.replace(pk, positions=np.nextafter(pk.positions, np.inf))
-    rougher = dataclasses.replace(cfg, friction=cfg.friction * 1.01)
+    rougher = dataclasses.replace(cfg, mu=cfg.mu * 1.01)
     with tempfile.TemporaryDirectory() as tmp:
         a = dem.run_biaxial(cfg, Path(tmp) / "a", progress=False, packing=pk)
         b = dem.run_biaxial(cfg, Path(tmp) / "b", progress=False, packing=moved)

@@ -4,6 +4,7 @@ Tolerances on the paper's statements are justified in docs/paper-reproduction.md
 """
 
 import json
+import dataclasses
 import math
 from pathlib import Path
 
@@ -27,9 +28,7 @@ def paper_scenario():
 @pytest.fixture(scope="module")
 def paper_run():
     params, opts = paper_scenario()
-    band_angle = opts.pop("band_angle_deg", None)
-    max_shear = opts.pop("max_band_shear", 0.8)
-    return params, biaxial(params, band_angle=band_angle, max_band_shear=max_shear, **opts)
+    return params, biaxial(params, **opts)
 
 
 def test_scenario_holds_the_papers_stated_parameters():
@@ -172,6 +171,28 @@ def test_save_load_roundtrip(paper_run, tmp_path):
                                       check_dtype=False, rtol=1e-12)
     assert back.bifurcation["theta_deg"] == pytest.approx(r.bifurcation["theta_deg"], rel=1e-15)
     assert (tmp_path / "run" / "result.json").exists()
+    assert isinstance(back.params, continuum.ModelParams) and back.params == r.params
+
+
+def test_the_parameters_of_an_older_result_file_are_read_as_model_params(paper_run, tmp_path):
+    """result.json stores the ModelParams fields as a dict; a file written
+    before the optional fields (the closures' alpha_n, alpha_t, the
+    coordination law) existed loads with their defaults, and an unknown
+    field is a corrupted file."""
+    import json
+
+    p, r = paper_run
+    d = r.save(tmp_path / "run")
+    meta = json.loads((d / "result.json").read_text())
+    assert meta["params"] == dataclasses.asdict(p)
+    for old in ("alpha_n", "alpha_t", "coordination", "z_c", "z0", "phi_c", "beta"):
+        del meta["params"][old]
+    (d / "result.json").write_text(json.dumps(meta))
+    assert BiaxialResult.load(d).params == p
+    meta["params"]["radius"] = 0.005
+    (d / "result.json").write_text(json.dumps(meta))
+    with pytest.raises(ValueError, match=r"corrupted result file: .*'radius'"):
+        BiaxialResult.load(d)
 
 
 def test_load_checks_the_format_tag(paper_run, tmp_path):
@@ -181,17 +202,38 @@ def test_load_checks_the_format_tag(paper_run, tmp_path):
     _, r = paper_run
     d = r.save(tmp_path / "run")
     meta = json.loads((d / "result.json").read_text())
-    assert meta["format"] == "micropolar-dem biaxial v2"
-    for bad in ("micropolar-dem biaxial v0", None):
+    assert meta["format"] == "micropolar-dem biaxial v3"
+    for bad in ("micropolar-dem biaxial v1", None):
         meta["format"] = bad
         (d / "result.json").write_text(json.dumps(meta))
         with pytest.raises(ValueError, match=r"result\.json: format = .*; expected "
-                                             r"'micropolar-dem biaxial v2'"):
+                                             r"'micropolar-dem biaxial v3'"):
             BiaxialResult.load(d)
     del meta["format"]
     (d / "result.json").write_text(json.dumps(meta))
     with pytest.raises(ValueError, match="format = None"):
         BiaxialResult.load(d)
+
+
+def test_a_v2_result_is_read_under_the_v3_names(paper_run, tmp_path):
+    """A result saved before the rename (format v2: profiles ``rotation``,
+    ``curvature``, band ``rotation_centre``) loads with the same values
+    under ``theta_p``, ``kappa``, ``theta_p_centre``."""
+    import json
+
+    _, r = paper_run
+    d = r.save(tmp_path / "run")
+    meta = json.loads((d / "result.json").read_text())
+    meta["format"] = "micropolar-dem biaxial v2"
+    (d / "result.json").write_text(json.dumps(meta))
+    for name, old in (("profiles", {"theta_p": "rotation", "kappa": "curvature"}),
+                      ("band", {"theta_p_centre": "rotation_centre"})):
+        getattr(r, name).rename(columns=old).to_csv(d / f"{name}.csv", index=False)
+    back = BiaxialResult.load(d)
+    for name in ("profiles", "band"):
+        assert list(getattr(back, name).columns) == list(getattr(r, name).columns)
+        pd.testing.assert_frame_equal(getattr(back, name), getattr(r, name), check_dtype=False,
+                                      rtol=1e-12)
 
 
 def test_paper_figures_are_written(paper_run, tmp_path):
@@ -234,12 +276,12 @@ def test_mirror_symmetric_bands():
     """Bands at θ and 180° − θ are mirror images: V1*, V2* and ω flip, thickness equal."""
     p, _ = paper_scenario()
     kw = dict(max_band_shear=0.02, d_eps22=-1e-3, bisection_steps=12)
-    a = biaxial(p, band_angle=60.0, **kw).band
-    b = biaxial(p, band_angle=120.0, **kw).band
+    a = biaxial(p, band_angle_deg=60.0, **kw).band
+    b = biaxial(p, band_angle_deg=120.0, **kw).band
     np.testing.assert_allclose(a.thickness_d, b.thickness_d, rtol=1e-9)
     np.testing.assert_allclose(a.V1_star, b.V1_star, rtol=1e-9, atol=1e-15)
     np.testing.assert_allclose(a.V2_star, -b.V2_star, rtol=1e-9, atol=1e-15)
-    np.testing.assert_allclose(a.rotation_centre, -b.rotation_centre, rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(a.theta_p_centre, -b.theta_p_centre, rtol=1e-9, atol=1e-15)
     # compression: the upper block moves down
     assert (a.V2_star.iloc[1:] < 0).all()
 
@@ -256,8 +298,8 @@ def test_settings_validation():
 @pytest.mark.slow
 def test_band_stage_converges_with_the_shear_increment():
     p, _ = paper_scenario()
-    r1 = biaxial(p, band_angle=65.0, max_band_shear=0.06, d_gamma=2e-3)
-    r2 = biaxial(p, band_angle=65.0, max_band_shear=0.06, d_gamma=1e-3)
+    r1 = biaxial(p, band_angle_deg=65.0, max_band_shear=0.06, d_gamma=2e-3)
+    r2 = biaxial(p, band_angle_deg=65.0, max_band_shear=0.06, d_gamma=1e-3)
     d1 = r1.band.set_index(r1.band.shear.round(6)).thickness_d.loc[0.05]
     d2 = r2.band.set_index(r2.band.shear.round(6)).thickness_d.loc[0.05]
     np.testing.assert_allclose(d1, d2, rtol=0.02)
@@ -302,7 +344,7 @@ def test_shooting_check_on_the_paper_band():
     """y-dependent coefficients widen the band against the centre formula: by < 10 %
     while D ≥ 2 d, by up to ~17 % just before the band mode is lost."""
     p, _ = paper_scenario()
-    r = biaxial(p, band_angle=65.0, shooting_check=True, d_eps22=-5e-4)
+    r = biaxial(p, band_angle_deg=65.0, shooting_check=True, d_eps22=-5e-4)
     b = r.band.dropna(subset=["thickness_shooting_d", "thickness_d"])
     b = b[b.thickness_d < r.settings["max_thickness_d"]]
     ratio = b.thickness_shooting_d / b.thickness_d

@@ -54,8 +54,8 @@ def lattice_contacts(xy):
 def snapshot(xy, angle, contacts=None, boundary=None, mr=None):
     """A snapshot of disks of radius R; ``mr`` the recorded rolling moments (N·m on i)."""
     n = len(xy)
-    p = pd.DataFrame({"id": np.arange(n), "x": xy[:, 0], "y": xy[:, 1], "r": R, "angle": angle,
-                      "vx": 0.0, "vy": 0.0, "omega": 0.0})
+    p = pd.DataFrame({"id": np.arange(n), "x": xy[:, 0], "y": xy[:, 1], "r": R, "theta_p": angle,
+                      "vx": 0.0, "vy": 0.0, "spin": 0.0})
     if contacts is None:
         c = pd.DataFrame(columns=["i", "j", "cx", "cy", "nx", "ny", "fn", "ft"])
     else:
@@ -71,7 +71,7 @@ def snapshot(xy, angle, contacts=None, boundary=None, mr=None):
 
 
 def fake_run(snaps, **config):
-    cfg = SimpleNamespace(radius_mean=R, **{"rolling": "none", **config})
+    cfg = SimpleNamespace(radius=R, **{"rolling": "none", **config})
     history = pd.DataFrame({"eps22": -1e-3 * np.arange(len(snaps))})
     return SimpleNamespace(config=cfg, snapshot=lambda k: snaps[k], n_snapshots=len(snaps),
                            history=history)
@@ -259,7 +259,7 @@ def test_replayed_rolling_moments_follow_the_spring_law():
 @pytest.fixture(scope="module")
 def model_result():
     p = dataclasses.replace(continuum.paper_params(), mu=0.1, k_gs=1700.0, k_ms=1700.0)
-    return continuum.biaxial(p, band_angle=65.0, max_band_shear=0.02, d_eps22=-1e-3, d_gamma=0.005,
+    return continuum.biaxial(p, band_angle_deg=65.0, max_band_shear=0.02, d_eps22=-1e-3, d_gamma=0.005,
                              profile_shears=(0.01,))
 
 
@@ -273,16 +273,16 @@ def test_model_profiles_rebuild_the_band_centre_state(model_result):
         assert df[name].iloc[c] == pytest.approx(row[name], rel=1e-9, abs=1e-6)
     np.testing.assert_array_equal(df["nu_true"], df["nu"])   # the model's disks do not overlap
     # rolling part against a direct quadrature of (1.2)'s M n_α Φ with continuum's laws
-    p = continuum.ModelParams(**res.params)
+    p = res.params
     prof = res.profiles[res.profiles["increment"] == inc].reset_index(drop=True)
-    k = int(np.argmax(np.abs(prof["curvature"])))
+    k = int(np.argmax(np.abs(prof["kappa"])))
     th_b = math.radians(65.0)
     sn, eb = continuum.band_normal(th_b), continuum.band_direction(th_b)
     b0 = res.band.iloc[0]
     eps = np.array([[b0["eps11"], b0["eps12"]], [b0["eps21"], b0["eps22"]]])
     du = prof["shear_strain"][k] * eb + prof["normal_strain"][k] * sn
-    eps = eps + np.outer(du, sn) + np.array([[0.0, 1.0], [-1.0, 0.0]]) * prof["rotation"][k]
-    kap = prof["curvature"][k] * sn
+    eps = eps + np.outer(du, sn) + np.array([[0.0, 1.0], [-1.0, 0.0]]) * prof["theta_p"][k]
+    kap = prof["kappa"][k] * sn
     # M jumps to 0 where contact is lost: the trapezoid rule errs by O(Δθ) there
     # (1.4e-4 of μ with 20 001 points), hence the fine grid
     th = np.linspace(0.0, 2 * np.pi, 400001)
@@ -299,7 +299,7 @@ def test_model_profiles_rebuild_the_band_centre_state(model_result):
     pc = prof.iloc[int(np.argmin(np.abs(prof["y"])))]
     du = pc["shear_strain"] * eb + pc["normal_strain"] * sn
     eps_c = (np.array([[b0["eps11"], b0["eps12"]], [b0["eps21"], b0["eps22"]]]) + np.outer(du, sn)
-             + np.array([[0.0, 1.0], [-1.0, 0.0]]) * pc["rotation"])
+             + np.array([[0.0, 1.0], [-1.0, 0.0]]) * pc["theta_p"])
     dk = 1e-6
     mu_k = continuum.stress(p, eps_c, dk * sn, pc["nu"], method="quadrature").couple @ sn
     mu_0 = continuum.stress(p, eps_c, 0.0 * sn, pc["nu"], method="quadrature").couple @ sn
@@ -385,14 +385,14 @@ def test_interior_pressure_of_a_planted_uniform_stress():
 
 def test_rolling_laws_like_for_like_only_when_one_uncapped_law():
     model = model_rolling_law(continuum.paper_params())         # k_MS = k_GS = 250 N·m
-    same = dem.BiaxialConfig(contact_law="spring", rolling="ms_gs", rolling_k_ms=250.0, rolling_k_gs=250.0)
+    same = dem.BiaxialConfig(contact_law="spring", rolling="ms_gs", k_ms=250.0, k_gs=250.0)
     assert dem_rolling_law(same) == {"law": "ms_gs", "k_ms": 250.0, "k_gs": 250.0, "eta": None}
     assert same_rolling_law(dem_rolling_law(same), model)
-    near = dataclasses.replace(same, rolling_k_ms=250.0 * (1 + 1e-12))
+    near = dataclasses.replace(same, k_ms=250.0 * (1 + 1e-12))
     assert same_rolling_law(dem_rolling_law(near), model)
     for bad in (dataclasses.replace(same, rolling="ms_gs_capped"),        # a cap
-                dataclasses.replace(same, rolling_k_ms=250.0 * (1 + 1e-6)),  # stiffness
-                dataclasses.replace(same, rolling_k_gs=100.0),
+                dataclasses.replace(same, k_ms=250.0 * (1 + 1e-6)),  # stiffness
+                dataclasses.replace(same, k_gs=100.0),
                 dem.BiaxialConfig(rolling="elastic_plastic", rolling_stiffness=250.0),  # always capped
                 dem.BiaxialConfig(rolling="none")):
         assert not same_rolling_law(dem_rolling_law(bad), model), bad.rolling
@@ -414,11 +414,11 @@ def test_comparison_against_a_model_without_band_stage_writes_both_moduli(tmp_pa
     c = (i, j, pt, nrm, np.full(len(i), -1.0), np.zeros(len(i)))
     run = fake_run([snapshot(xy, 0.0, c, mr=np.zeros(len(i))),
                     snapshot(xy, theta, c, mr=k * (theta[j] - theta[i]))],
-                   rolling="ms_gs", rolling_k_ms=k, rolling_k_gs=k, rolling_eta=0.1)
+                   rolling="ms_gs", k_ms=k, k_gs=k, rolling_eta=0.1)
     params = continuum.paper_params(k_ms=k, k_gs=k)
     model = continuum.BiaxialResult(history=pd.DataFrame(), bifurcation={}, band=pd.DataFrame(),
                                     profiles=pd.DataFrame(), stages={},
-                                    params=dataclasses.asdict(params))
+                                    params=params)
     ba = SimpleNamespace(band=SimpleNamespace(beta_deg=BETA, xi0=0.0, k0=0, k1=1))
     profiles, cos = _cosserat(run, model, ba, {1: 0, 2: None, 3: None})
     empty = pd.DataFrame()

@@ -103,8 +103,8 @@ def test_dem_stage_row_matches_history(run):
         s = run.snapshot(k)
         row = compare.stage_row(compare.dem_sample(s, exclude=0), 1)
         assert set(compare.STAGE_COLUMNS) <= set(row)
-        assert row["frac_MS"] + row["frac_GS"] == pytest.approx(1.0, rel=1e-12)
-        assert row["frac_GS"] == pytest.approx(h["sliding_fraction"][k], rel=1e-12, abs=1e-15)
+        assert row["microslip_fraction"] + row["sliding_fraction"] == pytest.approx(1.0, rel=1e-12)
+        assert row["sliding_fraction"] == pytest.approx(h["sliding_fraction"][k], rel=1e-12, abs=1e-15)
         assert row["Z"] == pytest.approx(h["Z"][k], rel=1e-12)
         # q/p at the snapshot's instant: its contacts' Love–Weber stress
         assert row["q_over_p"] == compare.love_weber(s, compare.region_mask(s, exclude=0)).q_over_p
@@ -117,7 +117,7 @@ def test_dem_stage_without_sliding_contacts(run):
     c = s.contacts.copy()
     c["mode"] = "MS"
     row = compare.stage_row(compare.dem_sample(dem.Snapshot(s.particles, c, s.boundary, s.meta)), 2)
-    assert (row["frac_MS"], row["frac_GS"]) == (1.0, 0.0)
+    assert (row["microslip_fraction"], row["sliding_fraction"]) == (1.0, 0.0)
 
 
 def test_dem_stage_of_a_tiny_region_gives_nan_forces(run):
@@ -136,7 +136,7 @@ def test_dem_stage_of_a_tiny_region_gives_nan_forces(run):
     s1 = dem.Snapshot(p, c, s.boundary, s.meta)
     row = compare.stage_row(compare.dem_sample(s1, particles=[pid], exclude=0), 1)
     assert row["a_c"] == pytest.approx(2.0, rel=1e-12)
-    assert all(np.isnan(row[k]) for k in ("a_n", "theta_n", "a_t", "theta_t", "f0", "se_a_n"))
+    assert all(np.isnan(row[k]) for k in ("a_n", "theta_n", "a_t", "theta_t", "f0", "a_n_se"))
     assert 0.0 < row["nu"] < 0.5
 
 
@@ -154,6 +154,46 @@ def test_a_run_written_before_the_rename_reads_its_q_over_p(run, tmp_path):
     assert "stress_ratio" not in back.history
     np.testing.assert_array_equal(back.history["q_over_p"], run.history["q_over_p"])
     np.testing.assert_array_equal(compare.dem_history(back)["q_over_p"], run.history["q_over_p"])
+
+
+def test_a_run_written_with_the_older_field_names_loads(run, tmp_path):
+    """config.json and the packing's key with the BiaxialConfig names of
+    before the rename (radius_mean, friction, rolling_k_ms, rolling_k_gs):
+    the run loads with one RenamedWarning naming the file and each old and
+    new name, to the same configuration, and its packing still matches it
+    (a resume would reuse it)."""
+    import json
+    import shutil
+
+    old = tmp_path / "old"
+    shutil.copytree(run.path, old)
+    cfg = json.loads((old / "config.json").read_text())
+    back_names = {new: o for o, new in dem.RENAMED_FIELDS.items()}
+    (old / "config.json").write_text(json.dumps({back_names.get(k, k): v for k, v in cfg.items()}))
+    with pytest.warns(dem.RenamedWarning) as w:
+        back = dem.load_run(old)
+    assert [str(x.message) for x in w] == [  # config.json's keys are sorted (new names)
+        f"{old / 'config.json'}: old name(s) read as the new: rolling_k_gs -> k_gs, "
+        "rolling_k_ms -> k_ms, friction -> mu, radius_mean -> radius"]
+    assert back.config == run.config
+    pk = run.packing()
+    key = {back_names.get(k, k): v for k, v in pk.key.items()}
+    assert "radius_mean" in key
+    dem.Packing(radii=pk.radii, positions=pk.positions, box=pk.box, key=key,
+                info=pk.info).save(old / "packing.npz")
+    assert back.packing().key == run.config.packing_key()
+
+
+def test_a_snapshot_written_before_the_rotation_rename_loads(run, tmp_path):
+    """A snapshot file whose particle arrays are the older ``angle`` and
+    ``omega`` (the disk's rotation and angular velocity): read as theta_p
+    and spin, the same values."""
+    with np.load(run.path / "snapshots" / "snapshot_00002.npz") as z:
+        arrays = {{"p_theta_p": "p_angle", "p_spin": "p_omega"}.get(k, k): z[k] for k in z.files}
+    np.savez_compressed(tmp_path / "old.npz", **arrays)
+    old, new = dem.Snapshot.load(tmp_path / "old.npz").particles, run.snapshot(2).particles
+    assert list(old.columns) == list(dem.PARTICLE_COLUMNS) == list(new.columns)
+    np.testing.assert_array_equal(old.to_numpy(), new.to_numpy())
 
 
 class _WithoutMr:

@@ -16,7 +16,7 @@ R = 0.005  # m
 def disk_snapshot(xy, r, boundary=None, contacts=None):
     xy = np.asarray(xy, dtype=float)
     p = pd.DataFrame({"id": np.arange(len(xy)), "x": xy[:, 0], "y": xy[:, 1], "r": r,
-                      "angle": 0.0, "vx": 0.0, "vy": 0.0, "omega": 0.0})
+                      "theta_p": 0.0, "vx": 0.0, "vy": 0.0, "spin": 0.0})
     c = contacts if contacts is not None else pd.DataFrame(
         columns=["i", "j", "cx", "cy", "nx", "ny", "fn", "ft"])
     return dem.Snapshot.from_frames(p, c, boundary)
@@ -202,7 +202,7 @@ def test_disjoint_disks_true_equals_nominal(spacing):
     v = compare.void_fraction(compare.dem_sample(disk_snapshot(xy, R, box_of(xy, R))))
     assert v.nu_true == pytest.approx(v.nu, abs=1e-12)
     assert v.covered_area == pytest.approx(v.disk_area, rel=1e-12)
-    assert v.nu_true_se == pytest.approx(v.se_nu, abs=1e-12)
+    assert v.nu_true_se == pytest.approx(v.nu_se, abs=1e-12)
 
 
 def lens_area(r1, r2, d):
@@ -302,7 +302,7 @@ def test_path_measures_give_the_dem_true_void_fraction():
     v = compare.void_fraction(s)
     m = compare.path_measures(s)
     assert m["nu_true"] == (v.nu_true, v.nu_true_se)
-    assert m["nu"] == (v.nu, v.se_nu)
+    assert m["nu"] == (v.nu, v.nu_se)
     assert "nu_true" in compare.PATH_MEASURES
     assert compare.DEFAULT_TOLERANCES["nu_true"] == compare.DEFAULT_TOLERANCES["nu"]
 
@@ -316,7 +316,7 @@ def test_band_profiles_true_void_fraction_per_strip():
     a = 1.9 * R
     xy = hex_lattice_spacing(a, rows=40, cols=40)
     s = disk_snapshot(xy, R, box_of(xy, R))
-    run = SimpleNamespace(config=SimpleNamespace(radius_mean=R, rolling="none"),
+    run = SimpleNamespace(config=SimpleNamespace(radius=R, rolling="none"),
                           snapshot=lambda k: s, n_snapshots=2)
     band = {"beta_deg": 30.0, "xi0": float(np.mean(xy @ [-0.5, np.sqrt(3) / 2])), "k0": 0}
     df = band_profiles(run, band, 0, 1, half_width=4.0)

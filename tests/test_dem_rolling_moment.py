@@ -54,7 +54,7 @@ def test_moments_are_matched_to_the_contacts_by_pair_key():
 @pytest.fixture(scope="module")
 def ms_gs_run(tmp_path_factory):
     cfg = spring_config(n_particles=100, axial_strain_max=0.001, output_every=0.0005,
-                        hold_steps=200, rolling="ms_gs", rolling_k_ms=50.0, rolling_k_gs=50.0,
+                        hold_steps=200, rolling="ms_gs", k_ms=50.0, k_gs=50.0,
                         rolling_damping=0.0)
     return dem.run_biaxial(cfg, tmp_path_factory.mktemp("ms_gs"), progress=False)
 
@@ -65,7 +65,7 @@ def test_ms_gs_run_records_k_times_the_relative_rotation(ms_gs_run):
     mr(k+1) − mr(k) = k Δ(θ_j − θ_i), the relative rotation of the disks'
     recorded angles (pymunk advances the angle by ω dt with the ω the law's
     φ is advanced with, so this is exact up to rounding); boundary rows 0."""
-    run, k = ms_gs_run, ms_gs_run.config.rolling_k_ms
+    run, k = ms_gs_run, ms_gs_run.config.k_ms
     checked = 0
     for a in range(run.n_snapshots - 1):
         s0, s1 = run.snapshot(a), run.snapshot(a + 1)
@@ -74,7 +74,7 @@ def test_ms_gs_run_records_k_times_the_relative_rotation(ms_gs_run):
         c0, c1 = (c[c["j"] >= 0].set_index(["i", "j"]) for c in (c0, c1))
         both = c0.index.intersection(c1.index)
         i, j = both.get_level_values(0), both.get_level_values(1)
-        a0, a1 = (s.particles.set_index("id")["angle"] for s in (s0, s1))
+        a0, a1 = (s.particles.set_index("id")["theta_p"] for s in (s0, s1))
         dphi = (a1[j].to_numpy() - a0[j].to_numpy()) - (a1[i].to_numpy() - a0[i].to_numpy())
         dm = c1.loc[both, "mr"].to_numpy() - c0.loc[both, "mr"].to_numpy()
         scale = float(np.abs(c1["mr"]).max())
@@ -115,8 +115,8 @@ def test_frames_and_older_files_without_mr_read_as_nan(tmp_path):
     written before the column existed (no c_mr array), give mr = NaN (not
     recorded), not 0."""
     p = pd.DataFrame({"id": [0, 1], "x": [0.0, 0.01], "y": [0.0, 0.0], "r": [0.005, 0.005],
-                      "angle": [0.0, 0.0], "vx": [0.0, 0.0], "vy": [0.0, 0.0],
-                      "omega": [0.0, 0.0]})
+                      "theta_p": [0.0, 0.0], "vx": [0.0, 0.0], "vy": [0.0, 0.0],
+                      "spin": [0.0, 0.0]})
     c = pd.DataFrame({"i": [0], "j": [1], "cx": [0.005], "cy": [0.0], "nx": [1.0], "ny": [0.0],
                       "fn": [-2.0], "ft": [0.5]})
     s = dem.Snapshot.from_frames(p, c)

@@ -226,19 +226,19 @@ def test_isotropic_state_overlap_and_stress(spring_run):
     the mean |f^n| / kn within 1 % (the dashpot part is small at rest), the
     time-averaged Love-Weber stress equals the boundary average and the
     membrane / platen stresses within 1 %, and the stiffness report is
-    kappa = kn / p."""
+    kn/p."""
     h, cfg = spring_run.history, spring_run.config
     snap = spring_run.snapshot(0)
     c = snap.contacts
     pp = c[c["kind"] == "particle"]
     d_mean = pp["delta"].mean()
     assert d_mean == pytest.approx((-pp["fn"]).mean() / cfg.kn, rel=0.01)
-    assert h.loc[0, "delta_mean_over_R"] == pytest.approx(d_mean / cfg.radius_mean, rel=1e-12)
+    assert h.loc[0, "delta_mean_over_R"] == pytest.approx(d_mean / cfg.radius, rel=1e-12)
     for a in ("11", "22"):
         assert h.loc[0, f"sigma{a}_lw"] == pytest.approx(h.loc[0, f"sigma{a}_b"], rel=0.01)
         assert h.loc[0, f"sigma{a}_lw"] == pytest.approx(h.loc[0, f"sigma{a}"], rel=0.01)
     st = spring_run.stiffness
-    assert st["kappa"] == pytest.approx(4e7 / 8.65e5, rel=1e-12)
+    assert st["kn_over_p"] == pytest.approx(4e7 / 8.65e5, rel=1e-12)
     assert st["delta_mean_over_R"] == h.loc[0, "delta_mean_over_R"]
     assert st["model_R_kn_over_abs_f_initial"] == 20.0
 
@@ -261,12 +261,12 @@ def test_snapshot_contacts_obey_the_law(spring_run):
         geo = np.where(pp, ri + rj - np.hypot(xj - xi, yj - yi),
                        np.where(c["kind"] == "platen_bottom", ri - (yi - s.boundary["y_bottom"]),
                                 ri - (s.boundary["y_top"] - yi)))
-        np.testing.assert_allclose(c["delta"], geo, rtol=0, atol=1e-12 * cfg.radius_mean)
+        np.testing.assert_allclose(c["delta"], geo, rtol=0, atol=1e-12 * cfg.radius)
         assert (c["delta"] > 0).all()
         np.testing.assert_allclose(c["fn"], -cfg.kn * c["delta"] + c["fn_dashpot"], rtol=1e-9)
         np.testing.assert_allclose(c["ft"], cfg.kt * c["us"] + c["ft_dashpot"], rtol=1e-9,
                                    atol=1e-12 * c["fn"].abs().max())
-        mu = np.where(pp, cfg.friction, cfg.platen_friction)
+        mu = np.where(pp, cfg.mu, cfg.platen_friction)
         cap = mu * c["fn"].abs().to_numpy()
         ft = c["ft"].abs().to_numpy()
         assert np.all(ft <= cap * (1 + 1e-12))

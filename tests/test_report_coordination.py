@@ -4,7 +4,6 @@ the jamming law when the model uses it."""
 
 from __future__ import annotations
 
-import dataclasses
 import html
 from types import SimpleNamespace
 
@@ -18,7 +17,7 @@ from compare.report._inputs import _coordination
 def _data(params):
     path = pd.DataFrame([{"snapshot": 0, "nu_dem": 0.116, "nu_true_dem": 0.122, "Z_dem": 4.7,
                           "Z_mech_dem": 4.8}])
-    model = SimpleNamespace(params=dataclasses.asdict(params))
+    model = SimpleNamespace(params=params)
     check = compare.coordination_check(model, path, pd.DataFrame())
     return SimpleNamespace(model=model, comparison=SimpleNamespace(path=path, coordination=check))
 

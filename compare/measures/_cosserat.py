@@ -194,11 +194,11 @@ def band_profiles(run, band, k0: int, k1: int, *, strip: float = 1.0, rolling="r
                   exclude: float = DEFAULT_EXCLUDE) -> pd.DataFrame:
     """Profiles of the Cosserat fields across a DEM band (module text).
 
-    ``run``: a :class:`dem.Run` (``snapshot(k)``, ``config.radius_mean``);
+    ``run``: a :class:`dem.Run` (``snapshot(k)``, ``config.radius``);
     ``band``: :class:`compare.ShearBand` or its dict (``beta_deg``, ``xi0``,
     ``k0``: the snapshot the band was scanned in); kinematic fields over
     snapshots ``k0`` → ``k1``, static ones at ``k1``; ``strip``: strip width
-    in mean diameters d = 2 radius_mean; ``rolling``: the rolling moments of
+    in mean diameters d = 2 radius; ``rolling``: the rolling moments of
     the contacts of snapshot ``k1``: "replay" (the snapshot's ``mr`` column
     where recorded, else :func:`replay_rolling_moments` for the
     elastic_plastic law, zero without rolling resistance, NaN for a rolling
@@ -216,7 +216,7 @@ def band_profiles(run, band, k0: int, k1: int, *, strip: float = 1.0, rolling="r
     beta, xi0, kref = _band_geometry(band)
     nrm = np.array([-math.sin(beta), math.cos(beta)])
     sdir = np.array([math.cos(beta), math.sin(beta)])
-    d = 2.0 * float(run.config.radius_mean)
+    d = 2.0 * float(run.config.radius)
     s0, s1, sref = run.snapshot(k0), run.snapshot(k1), run.snapshot(kref)
     x0, x1, a0, a1 = _aligned(s0, s1)
     ids0 = s0.particles["id"].to_numpy()
@@ -246,7 +246,7 @@ def band_profiles(run, band, k0: int, k1: int, *, strip: float = 1.0, rolling="r
     theta = a1 - a0
     K, u = centres.size, use
     ut = _without_stretch((x1 - x0) @ sdir, zeta, si, u, K)
-    kin = np.column_stack([ut, ls.gamma, theta, ls.rotation, theta - ls.rotation])
+    kin = np.column_stack([ut, ls.gamma, theta, ls.omega, theta - ls.omega])
     grid = {"origin": origin, "bin_width": h, "n_bins": K, "segment": seg[u], "n_segments": n_segs}
     ks = band_strips(xi[u], kin[u], **grid)
     kv, kse, cnt = ks.value, ks.se, ks.count
@@ -364,7 +364,7 @@ def replay_rolling_moments(run, k1: int, *, k_start: int = 0) -> np.ndarray:
         ids = P["id"].to_numpy()
         n_id = int(ids.max()) + 1
         angle = np.zeros(n_id)
-        angle[ids] = P["angle"].to_numpy(dtype=float)
+        angle[ids] = P["theta_p"].to_numpy(dtype=float)
         radius = np.zeros(n_id)
         radius[ids] = P["r"].to_numpy(dtype=float)
         pp = C["j"].to_numpy() >= 0

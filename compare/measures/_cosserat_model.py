@@ -71,10 +71,10 @@ def model_band_profiles(result, increment: int | None = None) -> pd.DataFrame:
     m_roll = a[:, None] * np.einsum("yap,yp->ya", t_roll, kap)
     sym = 0.5 * (dH + np.swapaxes(dH, 1, 2))
     omega = 0.5 * (dH[:, 1, 0] - dH[:, 0, 1])
-    theta = p["rotation"].to_numpy(dtype=float)
+    theta = p["theta_p"].to_numpy(dtype=float)
     out = {"xi_d": p["y_d"].to_numpy(dtype=float), "u_t": p["u_t"].to_numpy(dtype=float),
            "gamma": shear_strain(sym), "theta_p": theta, "omega": omega,
-           "theta_rel": theta - omega, "kappa": p["curvature"].to_numpy(dtype=float), "nu": nu,
+           "theta_rel": theta - omega, "kappa": p["kappa"].to_numpy(dtype=float), "nu": nu,
            "nu_true": nu,
            "sigma11": st.sigma[:, 0, 0], "sigma22": st.sigma[:, 1, 1],
            "sigma12": st.sigma[:, 0, 1], "sigma21": st.sigma[:, 1, 0],
@@ -139,7 +139,7 @@ def dem_rolling_law(config) -> dict:
         k = float(config.rolling_stiffness_resolved)
         return {"law": law, "k_ms": k, "k_gs": k, "eta": float(config.rolling_eta)}
     if law in ("ms_gs", "ms_gs_capped"):
-        return {"law": law, "k_ms": float(config.rolling_k_ms), "k_gs": float(config.rolling_k_gs),
+        return {"law": law, "k_ms": float(config.k_ms), "k_gs": float(config.k_gs),
                 "eta": float(config.rolling_eta) if law == "ms_gs_capped" else None}
     raise ValueError(f"rolling = {law!r}; expected none, elastic_plastic, ms_gs or ms_gs_capped")
 

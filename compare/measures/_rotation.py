@@ -103,9 +103,9 @@ def rotation_profile(s0, s1, d: float, band=None, reference=None, k0: int = 0, k
     ls, rel = snapshot_strain(s0, s1, d)
     ids = s0.particles["id"].to_numpy()
     rows1 = ids_to_index(s1.particles["id"].to_numpy(), ids, "snapshot k1")
-    theta = s1.particles["angle"].to_numpy(dtype=float)[rows1] - s0.particles["angle"].to_numpy(
+    theta = s1.particles["theta_p"].to_numpy(dtype=float)[rows1] - s0.particles["theta_p"].to_numpy(
         dtype=float)
-    disks = pd.DataFrame({"id": ids, "theta_p": theta, "omega": ls.rotation, "theta_rel": rel})
+    disks = pd.DataFrame({"id": ids, "theta_p": theta, "omega": ls.omega, "theta_rel": rel})
     cols = ["xi_d"] + [c for f in ROTATION_FIELDS for c in (f, f + "_se")] + ["n_particles"]
     if band is None or reference is None or not math.isfinite(band.beta_deg):
         return RotationProfile(int(k0), int(k1), disks, pd.DataFrame(columns=cols))
@@ -119,7 +119,7 @@ def rotation_profile(s0, s1, d: float, band=None, reference=None, k0: int = 0, k
     inner = region_mask(s0, exclude=exclude)[present]
     xi = np.where(inner & np.isfinite(rel[present]), xi, np.nan)  # a disk's fields together
     seg = np.floor((zeta - np.min(zeta)) / SEGMENT_LENGTH).astype(np.int64)
-    values = np.column_stack([np.abs(rel[present]), theta[present], ls.rotation[present]])
+    values = np.column_stack([np.abs(rel[present]), theta[present], ls.omega[present]])
     n_bins = int(round(2 * ROTATION_SPAN / ROTATION_STRIP))
     s = band_strips(xi, values, origin=-ROTATION_SPAN, bin_width=ROTATION_STRIP, n_bins=n_bins,
                     segment=seg, n_segments=int(seg.max()) + 1 if seg.size else 1,

@@ -199,7 +199,7 @@ class VoidFraction:
         the model (its disks do not overlap).
     covered_area : float
         ΣA_cov over the cells, m².
-    se_nu : float
+    nu_se : float
         Standard error of ν: the ratio estimator's, treating the cells as
         independent, √(Σ(A_disk − (1 − ν)A_cell)² / (n(n − 1))) / mean(A_cell)
         (0 for identical cells; NaN for the model and for a single cell).
@@ -214,7 +214,7 @@ class VoidFraction:
     disk_area: float
     nu_true: float
     covered_area: float
-    se_nu: float = float("nan")
+    nu_se: float = float("nan")
     nu_true_se: float = float("nan")
 
 
@@ -289,8 +289,8 @@ def void_fraction(sample) -> VoidFraction:
     >>> import numpy as np, pandas as pd, dem
     >>> g = np.arange(6) * 0.01
     >>> x, y = (a.ravel() for a in np.meshgrid(g, g))
-    >>> p = pd.DataFrame({"id": range(36), "x": x, "y": y, "r": 0.005, "angle": 0.0,
-    ...                   "vx": 0.0, "vy": 0.0, "omega": 0.0})
+    >>> p = pd.DataFrame({"id": range(36), "x": x, "y": y, "r": 0.005, "theta_p": 0.0,
+    ...                   "vx": 0.0, "vy": 0.0, "spin": 0.0})
     >>> c = pd.DataFrame(columns=["i", "j", "cx", "cy", "nx", "ny", "fn", "ft"])
     >>> from compare import dem_sample
     >>> v = void_fraction(dem_sample(dem.Snapshot.from_frames(p, c), exclude=0))
@@ -310,5 +310,5 @@ def void_fraction(sample) -> VoidFraction:
     _, z_cov = ratio_estimate(cov, cell)
     return VoidFraction(nu=1.0 - a_disk / a_cell, e=a_cell / a_disk - 1.0, n_cells=n,
                         cell_area=a_cell, disk_area=a_disk, nu_true=1.0 - a_cov / a_cell,
-                        covered_area=a_cov, se_nu=float(np.sqrt(np.sum(z_disk**2))),
+                        covered_area=a_cov, nu_se=float(np.sqrt(np.sum(z_disk**2))),
                         nu_true_se=float(np.sqrt(np.sum(z_cov**2))))

@@ -28,7 +28,7 @@ import dem
 from ..measures._band import BandAnalysis, analyse_band
 from ..measures._rotation import RotationProfile, rotation_profile
 from ..sources import cached_run
-from ..sources._samples import dem_sample, model_params, model_stage_sample
+from ..sources._samples import dem_sample, model_stage_sample
 from ._attribution import Attribution, attribute
 from ._coordination_check import coordination_check
 from ._cosserat import cosserat_comparison, cosserat_summary_line
@@ -45,8 +45,10 @@ __all__ = ["Comparison", "compare_runs", "COMPARISON_FORMAT", "STRAIN_FACTOR",
 #: format of a saved comparison; :meth:`Comparison.load` refuses any other
 COMPARISON_FORMAT = "compare.comparison/7"  # /4: the DEM's q/p at the snapshot instants;
 # /5: the attribution ladder (attribution.csv, attribution_alone.csv); /6: path_scores' status
-# (fn_mean scored only when the force scales are paired); /7: what the report draws
-# (directions.csv, kinematics.json/.csv, rotation*.csv)
+# (fn_mean scored only when the force scales are paired); /7: one name per quantity
+# (stages.csv <m>_se, microslip_fraction, sliding_fraction; scores.csv error_se; moduli.json
+# K_dem_se ...; calibration.csv value_se) and what the report draws (directions.csv,
+# kinematics.json/.csv, coordination.json, rotation*, reference*)
 #: a stage whose DEM and model axial strains differ by more than this factor
 #: is reported as not comparable (not scored)
 STRAIN_FACTOR = 10.0
@@ -357,7 +359,7 @@ def compare_runs(dem_run, model, tolerances: dict | None = None, seed: int = 0,
     peak = int(ba.band.k0)  # the snapshot of the peak of q/p at the snapshot instants
     ps = score_path(pt, peak, tolerances, forces_paired) if path else pd.DataFrame()
     attribution = attribute(dem_run, model) if path else Attribution.empty()
-    ref = (reference_comparison(pt, ps, reference, model_params(model.params).closures, peak, tolerances,
+    ref = (reference_comparison(pt, ps, reference, model.params.closures, peak, tolerances,
                                 forces_paired) if path and reference is not None else None)
     pairing = Pairing(snapshots={k: pairs[k] for k in (1, 2, 3)}, model_band_shear=target,
                       band_shear=tuple(pairs["band_shear"]), unreached=tuple(unreached),
@@ -368,7 +370,7 @@ def compare_runs(dem_run, model, tolerances: dict | None = None, seed: int = 0,
     rotation = None
     if pairs[2] is not None and pairs[3] is not None:
         rotation = rotation_profile(dem_run.snapshot(pairs[2]), dem_run.snapshot(pairs[3]),
-                                    2.0 * float(dem_run.config.radius_mean), ba.band,
+                                    2.0 * float(dem_run.config.radius), ba.band,
                                     dem_run.snapshot(ba.band.k0), pairs[2], pairs[3])
     return Comparison(stages=stages, scores=scores, path=pt, path_scores=ps, pairing=pairing,
                       band=ba, band_profiles=profiles, cosserat=cosserat,

@@ -14,8 +14,6 @@ import math
 
 import continuum
 
-from ..sources._samples import model_params
-
 __all__ = ["coordination_check"]
 
 
@@ -30,7 +28,7 @@ def coordination_check(model, path, history) -> dict:
     :class:`continuum.BiaxialResult`) against the DEM's first snapshot:
     the row of snapshot 0 of ``path`` (:func:`compare.path_table`) or,
     without it, row 0 of the DEM's ``history``."""
-    p = model_params(model.params)
+    p = model.params
     law = continuum.coordination_law(p)
     nan = math.nan
     if len(path) and (path["snapshot"] == 0).any():

@@ -200,7 +200,7 @@ def cosserat_comparison(dem_run, model, band, k0: int, k1: int, *, strip: float 
                                  "modulus_2_14_roll_over_p_d2": m["modulus_roll"] / (p * d * d)})
         frames.append(mod_df.assign(source="model"))
         band_roll = m["modulus_roll"]
-    summary["couple_stress"] = _couple_stress(dem_run, continuum.ModelParams(**model.params), dem_df,
+    summary["couple_stress"] = _couple_stress(dem_run, model.params, dem_df,
                                               k1, band_roll)
     df = pd.concat(frames, ignore_index=True)
     strict = dem.jsonable(summary)  # NaN → None, as in the saved cosserat.json

@@ -75,7 +75,7 @@ def gather(comparison, dem_run, model) -> Data:
     return Data(run=cached_run(dem_run), model=model, comparison=comparison,
                 snaps=dict(pairing.snapshots), unreached=sorted(pairing.unreached),
                 band=ba.band if ba is not None else None,
-                d=2.0 * float(dem_run.config.radius_mean))
+                d=2.0 * float(dem_run.config.radius))
 
 
 def esc(x) -> str:

@@ -30,6 +30,7 @@ Angles are in radians in the data and in degrees on the page.
 from __future__ import annotations
 
 import base64
+import dataclasses
 import math
 from pathlib import Path
 
@@ -70,7 +71,7 @@ def format_scores(scores: pd.DataFrame) -> pd.DataFrame:
 
     >>> t = pd.DataFrame([{"stage": 2, "measure": "theta_c", "unit": "rad", "dem": np.pi / 2,
     ...                    "model": np.nan, "error": np.nan, "tolerance": np.radians(5),
-    ...                    "sigma": 0.0, "z": np.nan, "score": np.nan, "passed": None}])
+    ...                    "error_se": 0.0, "z": np.nan, "score": np.nan, "passed": None}])
     >>> format_scores(t).iloc[0].tolist()
     ['2', 'theta_c', 'deg', '90.0', '—', '—', '5.0', '0.0', '—', '—', '—', 'not scored']
     """
@@ -79,7 +80,7 @@ def format_scores(scores: pd.DataFrame) -> pd.DataFrame:
         ang = str(r.get("unit", "")) == "rad"
         out = {"stage": str(int(r["stage"])), "measure": str(r["measure"]),
                "unit": "deg" if ang else str(r.get("unit", ""))}
-        for c in ("dem", "model", "error", "tolerance", "sigma"):
+        for c in ("dem", "model", "error", "tolerance", "error_se"):
             v = r.get(c)
             if ang and finite(v):
                 out[c] = num(math.degrees(float(v)), ".1f")
@@ -98,7 +99,7 @@ def format_scores(scores: pd.DataFrame) -> pd.DataFrame:
         st = st if isinstance(st, str) else "scored"
         out["status"] = "not scored" if st == "scored" and out["passed"] == DASH else st
         rows.append(out)
-    cols = ["stage", "measure", "unit", "dem", "model", "error", "tolerance", "sigma", "z",
+    cols = ["stage", "measure", "unit", "dem", "model", "error", "tolerance", "error_se", "z",
             "score", "passed", "status"]
     return pd.DataFrame(rows, columns=cols)
 
@@ -200,12 +201,12 @@ def _header(data: Data, prov: dict | None = None) -> str:
         ("run directory", str(getattr(run, "path", ""))),
         ("status", str((getattr(run, "status", {}) or {}).get("state", "unknown"))),
         ("N (disks)", cfg.n_particles),
-        ("friction μ", f"{cfg.friction:g}"),
+        ("friction μ", f"{cfg.mu:g}"),
         ("rolling resistance", rolling),
         ("platen friction μ", f"{cfg.platen_friction:g}"),
         ("lateral boundary", cfg.lateral_boundary),
         ("inertial number I", f"{cfg.inertial_number:g}"),
-        ("mean radius R", f"{cfg.radius_mean:g} m"),
+        ("mean radius R", f"{cfg.radius:g} m"),
         ("confining pressure p", f"{cfg.confining_pressure:g} N/m"),
         ("axial strain reached", pct(-h["eps22"].min() if len(h) else np.nan)),
         ("snapshots", f"{run.n_snapshots} (every {pct(cfg.output_every)} of axial strain)"),
@@ -217,7 +218,7 @@ def _header(data: Data, prov: dict | None = None) -> str:
               "kt": ("kt", "N/m"), "mu": ("μ", ""), "k_gs": ("k_GS", "N·m"),
               "k_ms": ("k_MS", "N·m")}
     model_rows = []
-    for key, v in (model.params or {}).items():
+    for key, v in dataclasses.asdict(model.params).items():
         if key == "m_angle" and finite(v):
             model_rows.append(("m (direction of max. contact probability)",
                                f"{math.degrees(float(v)):.1f}° from x1"))

@@ -5,6 +5,7 @@ fields across the band, the stages not scored (plain text, from the
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -98,7 +99,7 @@ def summary(comparison, dem_run, model) -> list[str]:
     """The summary paragraphs of the report, generated from the path scores
     and the two sides' materials (plain text)."""
     ps = comparison.path_scores
-    h, cfg, prm = dem_run.history, dem_run.config, model.params or {}
+    h, cfg, prm = dem_run.history, dem_run.config, dataclasses.asdict(model.params)
     out = []
     if len(ps):
         top = float(-h["eps22"].min())
@@ -128,8 +129,8 @@ def summary(comparison, dem_run, model) -> list[str]:
         out.append("No path comparison (the comparison was computed without it).")
     diffs = []
     mu = prm.get("mu")
-    if finite(mu) and abs(float(mu) - cfg.friction) > 1e-12:
-        diffs.append(f"friction μ = {cfg.friction:g} (DEM) vs {float(mu):g} (model): the "
+    if finite(mu) and abs(float(mu) - cfg.mu) > 1e-12:
+        diffs.append(f"friction μ = {cfg.mu:g} (DEM) vs {float(mu):g} (model): the "
                      "sliding fraction and the stress ratio at which contacts slide differ by "
                      "construction")
     s11 = float(model.history["sigma11"].iloc[0]) if len(model.history) else math.nan

@@ -13,7 +13,7 @@ Two types, the same for both sources:
   Σ w g / Σ w is the DEM's mean over contact sides and the model's
   ∫Φ g dθ / ∫Φ dθ (the midpoint rule on a periodic grid, spectrally
   accurate for smooth integrands).
-* :data:`HISTORY_COLUMNS` — a loading path, one row per state:
+* :data:`LOADING_PATH_COLUMNS` — a loading path, one row per state:
   :func:`dem_history` of a DEM run, :func:`model_history` of a model
   result.
 
@@ -35,8 +35,7 @@ import continuum
 from .._angles import TWO_PI
 from ._region import DEFAULT_EXCLUDE, ids_to_index, region_mask
 
-__all__ = ["Sample", "dem_sample", "model_sample", "density_sample", "model_params",
-           "q_over_p", "HISTORY_COLUMNS", "dem_history", "model_history", "MODEL_GRID",
+__all__ = ["Sample", "dem_sample", "model_sample", "density_sample", "q_over_p", "LOADING_PATH_COLUMNS", "dem_history", "model_history", "MODEL_GRID",
            "model_stage_sample", "CONTACT_MODES", "ContactSides", "contact_sides"]
 
 #: the modes of a contact in a sample (continuum's names without NC, dem's MODES)
@@ -49,7 +48,7 @@ MODEL_GRID = 720
 #: compression), ε11, ε22 (the specimen's / the homogeneous state's), q/p,
 #: ν (void area / total area, the paper's "void ratio", a porosity),
 #: Z (active contacts per particle)
-HISTORY_COLUMNS = ("axial_strain", "eps11", "eps22", "q_over_p", "nu", "Z")
+LOADING_PATH_COLUMNS = ("axial_strain", "eps11", "eps22", "q_over_p", "nu", "Z")
 
 
 def q_over_p(s11, s22):
@@ -250,14 +249,6 @@ def density_sample(phi, fn=None, ft=None, mode=None, *, nu: float = float("nan")
                   source="model", nu=float(nu), q_over_p=float(q_over_p))
 
 
-def model_params(params) -> "continuum.ModelParams":
-    """A :class:`continuum.ModelParams` from itself or from the parameter
-    dict of a saved :class:`continuum.BiaxialResult` (``result.params``)."""
-    if isinstance(params, continuum.ModelParams):
-        return params
-    return continuum.ModelParams(**params)
-
-
 def model_sample(params, eps, kappa=(0.0, 0.0), nu: float | None = None,
                  grid: int = MODEL_GRID, coordination: float | None = None) -> Sample:
     """The model's contacts at the state (ε, κ, ν): continuum's contact laws
@@ -269,8 +260,8 @@ def model_sample(params, eps, kappa=(0.0, 0.0), nu: float | None = None,
     :func:`density_sample` (``grid`` directions), its q/p from
     :func:`continuum.stress` (closed form (2.13)).
 
-    ``params`` a :class:`continuum.ModelParams` or a result's parameter
-    dict; ``eps`` (2, 2) ε_qr, ``kappa`` (2,) 1/m, ``nu`` (None: ν0);
+    ``params`` a :class:`continuum.ModelParams` (a result's
+    ``result.params``); ``eps`` (2, 2) ε_qr, ``kappa`` (2,) 1/m, ``nu`` (None: ν0);
     ``coordination`` None: N(ν), or the N of Φ and of a = (1 − ν)N/(2πR)
     (:func:`continuum.stress`).
 
@@ -278,24 +269,23 @@ def model_sample(params, eps, kappa=(0.0, 0.0), nu: float | None = None,
     >>> round(s.total, 6) == round(float(continuum.coordination_number(0.2)), 6), s.q_over_p
     (True, 0.0)
     """
-    p = model_params(params)
-    nu = p.nu0 if nu is None else float(nu)
+    nu = params.nu0 if nu is None else float(nu)
     eps = np.asarray(eps, dtype=float)
     kappa = np.asarray(kappa, dtype=float)
     th = (np.arange(grid) + 0.5) * TWO_PI / grid
-    fn, ft, _, mode = continuum.contact_force_levels(p, th - p.m_angle, eps, kappa)
-    n = continuum.coordination_law(p).n(nu) if coordination is None else float(coordination)
-    phi = continuum.contact_density(p, th - p.m_angle, n)
-    sig = continuum.stress(p, eps, kappa, nu, coordination=coordination).sigma
+    fn, ft, _, mode = continuum.contact_force_levels(params, th - params.m_angle, eps, kappa)
+    n = continuum.coordination_law(params).n(nu) if coordination is None else float(coordination)
+    phi = continuum.contact_density(params, th - params.m_angle, n)
+    sig = continuum.stress(params, eps, kappa, nu, coordination=coordination).sigma
     names = np.asarray(continuum.MODE_NAMES)[np.asarray(mode, dtype=int)]
     return density_sample(phi, fn, ft, names, nu=nu,
                           q_over_p=float(q_over_p(sig[0, 0], sig[1, 1])) + 0.0,
-                          level_weights=continuum.force_levels(p)[1])
+                          level_weights=continuum.force_levels(params)[1])
 
 
 def dem_history(run) -> pd.DataFrame:
     """The loading path of a DEM run (:class:`dem.Run`), columns
-    :data:`HISTORY_COLUMNS`: the specimen's (boundary) strains, q/p of the
+    :data:`LOADING_PATH_COLUMNS`: the specimen's (boundary) strains, q/p of the
     boundary stresses (time averages over the output interval that ends at
     each row, so half an interval behind the row's strain; the q/p at a
     snapshot's instant is :func:`compare.love_weber`'s), ν of the
@@ -304,17 +294,17 @@ def dem_history(run) -> pd.DataFrame:
     h = run.history
     return pd.DataFrame({"axial_strain": -h["eps22"].to_numpy(dtype=float) + 0.0,
                          "eps11": h["eps11"], "eps22": h["eps22"], "q_over_p": h["q_over_p"],
-                         "nu": h["void_fraction"], "Z": h["Z"]}, columns=list(HISTORY_COLUMNS))
+                         "nu": h["void_fraction"], "Z": h["Z"]}, columns=list(LOADING_PATH_COLUMNS))
 
 
 def model_history(result) -> pd.DataFrame:
     """The homogeneous stage of a model result (:class:`continuum.BiaxialResult`),
-    columns :data:`HISTORY_COLUMNS` (Z = N_active, ∫Φ over the contact regions)."""
+    columns :data:`LOADING_PATH_COLUMNS` (Z = N_active, ∫Φ over the contact regions)."""
     h = result.history
     return pd.DataFrame({"axial_strain": -h["eps22"].to_numpy(dtype=float) + 0.0,
                          "eps11": h["eps11"], "eps22": h["eps22"],
                          "q_over_p": q_over_p(h["sigma11"], h["sigma22"]), "nu": h["nu"],
-                         "Z": h["N_active"]}, columns=list(HISTORY_COLUMNS))
+                         "Z": h["N_active"]}, columns=list(LOADING_PATH_COLUMNS))
 
 
 def model_stage_sample(result, stage: int, grid: int = MODEL_GRID) -> Sample:

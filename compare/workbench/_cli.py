@@ -59,11 +59,13 @@ import signal
 import sys
 import threading
 import tomllib
+import warnings
 from pathlib import Path
 
 import pandas as pd
 
 import continuum
+import dem
 
 from ..pairing import Comparison
 from ..report import (ANIMATE_FIELDS, animate, attribution_text, diff_png, format_ensemble_scores,
@@ -130,7 +132,7 @@ _HELP = {
               "                                  2 variants, two at a time\n"
               "  mpdem sweep like-for-like --set material.mu=0.1,0.5 \\\n"
               "        --set dem.confining_pressure=8.65e5,8.65e4 --jobs 2\n"
-              "                                  mu on both sides x kappa = 46, 462: about 1 h\n"
+              "                                  mu on both sides x kn/p = 46, 462: about 1 h\n"
               "  mpdem sweep paper --set model.mu=0.1,0.2 --only model\n"
               "                                  2 model runs, about 20 s\n"
               "  mpdem sweep quick --set dem.seed=0,1,2,3 --dask local --jobs 2\n"
@@ -538,6 +540,20 @@ def _parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _show_warning(command: str):
+    """``warnings.showwarning`` of mpdem: a :class:`dem.RenamedWarning` (an
+    older file's field names) as one line ``mpdem <command>: <message>`` on
+    stderr, any other warning as Python shows it."""
+    default = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, dem.RenamedWarning):
+            print(f"mpdem {command}: {message}", file=sys.stderr)
+        else:
+            default(message, category, filename, lineno, file, line)
+    return show
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``mpdem`` console script; returns the exit status
     (2 with a one-line message for a bad scenario, ``--set`` or ``--out``, a
@@ -550,7 +566,9 @@ def main(argv: list[str] | None = None) -> int:
     if threading.current_thread() is threading.main_thread():
         old = signal.signal(signal.SIGTERM, _on_term)
     try:
-        status = args.func(args)
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning(args.command)
+            status = args.func(args)
         sys.stdout.flush()  # a closed pipe raises here, not at the interpreter's exit
         return status
     except KeyboardInterrupt as exc:

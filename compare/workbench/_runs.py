@@ -32,9 +32,10 @@ import dem
 
 from ..report import FIGURE_FORMATS, sweep_figure, write_report
 from ..pairing import Comparison, calibrate_model, compare_moduli, compare_runs
-from ..sources import cached_run, model_params, q_over_p
+from ..sources import cached_run, q_over_p
 from ._provenance import provenance, run_log, tables_sha256, utc_now
-from ._scenario import Scenario, dump_scenario, load_scenario, model_inputs, scenario_from_dict
+from ._scenario import (SCENARIO_TABLES, Scenario, dump_scenario, load_scenario, model_inputs,
+                        scenario_from_dict)
 from ._tasks import executor, failure
 
 __all__ = ["run_scenario", "compare_dir", "sweep", "run_state", "resume_command",
@@ -313,8 +314,8 @@ def _moduli(out: Path, config, d: Path) -> None:
     (``probe``, :class:`dem.ProbeResult`) against the model's tangent at the
     probe's state (``comparison``, :class:`compare.ModuliComparison`)."""
     r = dem.strain_probe(dem.load_packing(d / "packing.npz"), config)
-    c = compare_moduli(r.K, r.G, K_err=r.K_se, G_err=r.G_se, kn=config.kn, kt=config.kt,
-                       R=config.radius_mean, nu=r.nu, f_initial=r.fn_mean, mu=config.friction,
+    c = compare_moduli(r.K, r.G, K_se=r.K_se, G_se=r.G_se, kn=config.kn, kt=config.kt,
+                       R=config.radius, nu=r.nu, f_initial=r.fn_mean, mu=config.mu,
                        Z=r.Z, Z_mech=r.Z_mech)
     both = {"comparison": c.to_dict(), "probe": r.to_dict()}
     dem.atomic_write_text(out / "compare" / "moduli.json", dem.strict_json(both, indent=2))
@@ -337,7 +338,7 @@ def _compare(out: Path, model, run, sc: Scenario | None, progress: bool = False,
         inputs = None
         if sc is not None:
             cal = out / "compare" / "calibration.csv"
-            inputs = model_inputs(sc, model_params(model.params),
+            inputs = model_inputs(sc, model.params,
                                   pd.read_csv(cal) if cal.is_file() else None)
             inputs.to_csv(out / "compare" / "model_inputs.csv", index=False)
         mod = out / "compare" / "moduli.json"
@@ -418,9 +419,9 @@ def _variants(sc: Scenario, grid: dict) -> list[tuple[str, dict, Scenario]]:
     """(directory name, {param: value}, Scenario) per grid point, validated."""
     for key in grid:
         table, _, field = key.partition(".")
-        if not field or table not in continuum.SCENARIO_TABLES:
+        if not field or table not in SCENARIO_TABLES:
             raise ValueError(f"parameter {key!r}: expected TABLE.KEY with TABLE one of "
-                             f"{', '.join(continuum.SCENARIO_TABLES)}")
+                             f"{', '.join(SCENARIO_TABLES)}")
         if not grid[key]:
             raise ValueError(f"parameter {key!r} has no values")
     out = []

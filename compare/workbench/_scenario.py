@@ -3,10 +3,9 @@
 A scenario is a TOML file (``scenarios/*.toml``) with the tables
 
 * ``[material]`` — what both sides share, written once
-  (:data:`MATERIAL_NAMES`: ``radius`` = the model's R = the DEM's
-  radius_mean, ``mu`` = the model's mu = the DEM's friction, ``kn``, ``kt``,
-  ``k_ms`` = the DEM's rolling_k_ms, ``k_gs`` = rolling_k_gs, ``density``
-  the DEM's only); required with a ``[dem]`` table.  A value the two sides
+  (:data:`MATERIAL_NAMES`: ``radius`` = the model's R = the DEM's radius,
+  ``mu``, ``kn``, ``kt``, ``k_ms``, ``k_gs`` the fields of that name on
+  both sides, ``density`` the DEM's only); required with a ``[dem]`` table.  A value the two sides
   do not share (a pairing with deliberately different values, such as the
   paper's model μ = 0.1 against the DEM's μ = 0.5) is left out of
   ``[material]`` and written in each side's table;
@@ -14,8 +13,10 @@ A scenario is a TOML file (``scenarios/*.toml``) with the tables
 * ``[biaxial]`` — options of :func:`continuum.biaxial` (optional);
 * ``[dem]`` — the rest of :class:`dem.BiaxialConfig` (optional; omitted
   fields take their defaults; without the table the scenario is
-  model-only, run with ``mpdem run --only model``); the DEM's friction is
-  written ``mu`` as on the model side;
+  model-only, run with ``mpdem run --only model``); an older name of a
+  field (:data:`dem.RENAMED_FIELDS`: ``radius_mean``, ``friction``,
+  ``rolling_k_ms``, ``rolling_k_gs``) is read as the new one with a
+  one-line message;
 * ``[compare]`` — tolerances overriding :data:`compare.DEFAULT_TOLERANCES`,
   ``calibrate`` (model inputs set from the DEM's first biaxial snapshot
   before the model runs, any of :data:`compare.CALIBRATION_KEYS`) and ``moduli``
@@ -26,8 +27,7 @@ A scenario is a TOML file (``scenarios/*.toml``) with the tables
 
 A value in ``[material]`` and again in a side's table (under the material
 key or either side's name) is an error naming both; a file of the older
-format (no ``[material]``, the DEM's friction as ``friction``) gets one line
-saying what moved where.  The first comment line is the scenario's
+format (no ``[material]``) gets one line saying what moved where.  The first comment line is the scenario's
 description.  Errors name the file, the table and the key.
 """
 
@@ -49,22 +49,22 @@ from ..pairing._calibrate import CALIBRATION_KEYS
 from ..pairing._scores import DEFAULT_TOLERANCES
 
 __all__ = ["Scenario", "load_scenario", "scenario_from_dict", "dump_scenario", "shipped_scenarios",
-           "model_inputs", "SCENARIO_DIR", "MATERIAL_NAMES", "CALIBRATION_FIELDS",
-           "INPUT_COLUMNS", "PAPER_STATED", "COMPARE_OPTIONS"]
+           "model_inputs", "SCENARIO_DIR", "SCENARIO_TABLES", "MATERIAL_NAMES",
+           "CALIBRATION_FIELDS", "INPUT_COLUMNS", "PAPER_STATED", "COMPARE_OPTIONS",
+           "RENAMED_TOLERANCES"]
 
 #: the scenarios shipped with the package (:data:`continuum.SCENARIO_DIR`)
 SCENARIO_DIR = continuum.SCENARIO_DIR
 shipped_scenarios = continuum.shipped_scenarios
-_DEM_FIELDS = {"radius": "radius_mean", "mu": "friction", "kn": "kn", "kt": "kt",
-               "k_ms": "rolling_k_ms", "k_gs": "rolling_k_gs", "density": "density"}
-#: [material] key -> (the model's field or None, the DEM's BiaxialConfig field);
-#: the rolling stiffnesses map 1:1 (docs/dem.md, "The rolling mapping")
-MATERIAL_NAMES = {k: (f, _DEM_FIELDS[k]) for k, f in continuum.MATERIAL_KEYS.items()}
-#: the DEM's fields written under another name in a scenario's [dem] table
-_DEM_WRITTEN = {"friction": "mu"}
-#: [material] key -> its name in [model] (None: not a model input) and in [dem]
-_MODEL_NAMES = {k: v[0] for k, v in MATERIAL_NAMES.items()}
-_DEM_NAMES = {k: _DEM_WRITTEN.get(v[1], v[1]) for k, v in MATERIAL_NAMES.items()}
+#: the tables of a paired scenario: the model's (:data:`continuum.MODEL_TABLES`:
+#: the shared material, the model's and the biaxial test's), the DEM's and the comparison's
+SCENARIO_TABLES = (*continuum.MODEL_TABLES, "dem", "compare")
+#: [material] key -> (the model's field or None, the DEM's BiaxialConfig field):
+#: the DEM's field has the key's name; the rolling stiffnesses map 1:1 (docs/dem.md,
+#: "The rolling mapping")
+MATERIAL_NAMES = {k: (f, k) for k, f in continuum.MATERIAL_KEYS.items()}
+#: the [compare] tolerances' older names (scenarios written before the rename): old -> new
+RENAMED_TOLERANCES = {"frac_GS": "sliding_fraction", "frac_MS": "microslip_fraction"}
 #: the ModelParams field of each model input [compare] calibrate may set
 #: from the DEM (:data:`compare.CALIBRATION_KEYS`)
 CALIBRATION_FIELDS = {k: "m_angle" if k == "m" else k for k in CALIBRATION_KEYS}
@@ -96,7 +96,7 @@ class Scenario:
     biaxial: dict
     dem: dem.BiaxialConfig | None
     tolerances: dict
-    tables: dict  # the parsed tables, for variants (sweeps)
+    tables: dict  # the parsed tables ([dem] under the fields' names), for variants (sweeps)
     calibrate: tuple = ()  # CALIBRATION_KEYS set from the DEM before the model runs
     moduli: bool = False   # measure the DEM's small-strain moduli (dem.strain_probe)
     figure_files: tuple = ("png", "svg")  # the report's figure files (compare/figures/)
@@ -110,10 +110,10 @@ def load_scenario(path) -> Scenario:
     the file and the offending table or key otherwise.
 
     >>> s = load_scenario("paper")
-    >>> s.name, s.params.mu, s.dem.friction, s.dem.n_particles
+    >>> s.name, s.params.mu, s.dem.mu, s.dem.n_particles
     ('paper', 0.1, 0.5, 4000)
     >>> s = load_scenario("like-for-like")
-    >>> s.params.mu == s.dem.friction, s.params.R == s.dem.radius_mean, s.calibrate
+    >>> s.params.mu == s.dem.mu, s.params.R == s.dem.radius, s.calibrate
     (True, True, ('nu0', 'chi', 'm', 'f_initial'))
     """
     path = continuum.scenario_path(path)
@@ -132,16 +132,23 @@ def scenario_from_dict(cfg: dict, name: str, path: Path | None = None,
     if not cfg:
         raise ValueError(f"{where}: the scenario is empty (no tables); a scenario needs [model] "
                          "(the model alone), or [material], [model] and [dem] (model and DEM)")
+    unknown = sorted(set(cfg) - set(SCENARIO_TABLES))
+    if unknown:
+        raise ValueError(f"{where}: unknown table(s) {unknown}; allowed: {list(SCENARIO_TABLES)}")
     if "dem" in cfg and "material" not in cfg:
         raise ValueError(_older_format(where, cfg))
-    # the DEM's names are refused in [model] too ("given twice"); then continuum reads it
-    continuum.merge_material(cfg, "model", _MODEL_NAMES, where,
-                             also={k: (v[1], _DEM_NAMES[k]) for k, v in MATERIAL_NAMES.items()})
-    params, biaxial = continuum.model_scenario_from_dict(cfg, where=where)  # tables checked
+    if isinstance(cfg.get("compare"), dict):   # an older tolerance name read as the new
+        cfg = {**cfg, "compare": dem.renamed_fields(cfg["compare"], f"{where}: [compare]",
+                                                    RENAMED_TOLERANCES)}
+    # [material], [model], [biaxial] checked; the model's [material] values read once, there
+    params, biaxial = continuum.model_scenario_from_dict(cfg, where=where)
     cfg_dem = _dem_config(cfg, where) if "dem" in cfg else None
     calibrate, moduli, figure_files, tol = _compare_table(cfg, where, cfg_dem)
+    tables = dict(cfg)
+    if cfg_dem is not None:  # kept under the fields' names (an older name read as the new)
+        tables["dem"] = {dem.RENAMED_FIELDS.get(k, k): v for k, v in cfg["dem"].items()}
     return Scenario(name=name, path=path, description=description, params=params,
-                    biaxial=biaxial, dem=cfg_dem, tolerances=tol, tables=cfg,
+                    biaxial=biaxial, dem=cfg_dem, tolerances=tol, tables=tables,
                     calibrate=calibrate, moduli=moduli, figure_files=figure_files)
 
 
@@ -149,12 +156,12 @@ def _older_format(where: str, cfg: dict) -> str:
     """The one-line message for a paired scenario without [material]: what
     moves where."""
     model, dem_t = cfg.get("model", {}), cfg.get("dem", {})
+    written = {dem.RENAMED_FIELDS.get(k, k): k for k in dem_t}   # the field -> as written
     moves = []
     for key, (field, dem_field) in MATERIAL_NAMES.items():
-        if field in model and dem_field in dem_t and model[field] == dem_t[dem_field]:
-            moves.append(f"[model] {field} and [dem] {dem_field} -> [material] {key}")
-        elif dem_field == "friction" and "friction" in dem_t:
-            moves.append("[dem] friction -> [dem] mu (the DEM's own friction)")
+        as_written = written.get(dem_field)
+        if field in model and as_written is not None and model[field] == dem_t[as_written]:
+            moves.append(f"[model] {field} and [dem] {as_written} -> [material] {key}")
     todo = ("move " + "; ".join(moves) if moves else
             "add one (empty if the sides share nothing)")
     return (f"{where}: no [material] table (an older scenario format): what both sides share "
@@ -162,27 +169,46 @@ def _older_format(where: str, cfg: dict) -> str:
             f"its side's table; {todo}")
 
 
+def _dem_table(cfg: dict, where: str) -> tuple[dict, dict]:
+    """The ``[dem]`` table, its older names read as the new ones
+    (:func:`dem.renamed_fields`, a one-line :class:`dem.RenamedWarning`
+    each), with the ``[material]`` values (checked by
+    :func:`continuum.model_scenario_from_dict`) added, and {field:
+    "[material] key" or "[dem] <older name>"} of the fields not written
+    under their own name in ``[dem]``.  A value given in ``[material]`` and
+    again in ``[dem]`` (under the field's name, an older one or the
+    model's) raises ValueError naming the file, both tables and both keys.
+
+    >>> _dem_table({"material": {"radius": 0.005}, "dem": {"seed": 1}}, "f.toml")
+    ({'seed': 1, 'radius': 0.005}, {'radius': '[material] radius'})
+    """
+    for key, value in cfg["material"].items():
+        field = continuum.MATERIAL_KEYS[key]
+        given = [n for n in cfg["dem"] if n in (key, field) or dem.RENAMED_FIELDS.get(n) == key]
+        if given:
+            raise ValueError(f"{where}: {key} is given twice, [material] {key} = {value!r} and "
+                             f"[dem] {given[0]} = {cfg['dem'][given[0]]!r}; give it once: in "
+                             "[material] for both sides, or in each side's table")
+    table = dem.renamed_fields(cfg["dem"], f"{where}: [dem]")
+    origin = {new: f"[dem] {old}" for old, new in dem.RENAMED_FIELDS.items() if old in cfg["dem"]}
+    table.update(cfg["material"])
+    origin.update({key: f"[material] {key}" for key in cfg["material"]})
+    return table, origin
+
+
 def _dem_config(cfg: dict, where: str) -> dem.BiaxialConfig:
-    """The [dem] table with [material] merged in, as a BiaxialConfig."""
+    """The [dem] table with [material] merged in, as a BiaxialConfig; a
+    field's error is located where its value was written (``[material]
+    mu (the DEM's mu): ...``)."""
     if not isinstance(cfg["dem"], dict):
         raise ValueError(f"{where}: dem = {cfg['dem']!r}: expected a [dem] table")
-    for field, written in _DEM_WRITTEN.items():
-        if field in cfg["dem"]:
-            raise ValueError(f"{where}: [dem] {field} = {cfg['dem'][field]!r}: the DEM's "
-                             f"{field} is written {written} in a scenario ([material] {written} "
-                             f"for both sides, [dem] {written} for the DEM alone)")
-    table, origin = continuum.merge_material(cfg, "dem", _DEM_NAMES, where,
-                                             also={k: (n,) for k, n in _MODEL_NAMES.items() if n})
-    read_as = {w: f for f, w in _DEM_WRITTEN.items()}
-    continuum.check_table_types(where, "dem", cfg["dem"], dem.BiaxialConfig, fields_of=read_as)
-    fields = {read_as.get(k, k): v for k, v in table.items()}
-    origin = {read_as.get(k, k): o for k, o in origin.items()}
-    origin.update({f: f"[dem] {w}" for f, w in _DEM_WRITTEN.items()
-                   if w in cfg["dem"]})
+    table, origin = _dem_table(cfg, where)
     try:
-        return dem.BiaxialConfig.from_dict(fields)
+        return dem.BiaxialConfig.from_dict(table)
     except (ValueError, TypeError) as err:
-        raise continuum.located_error(where, err, origin, "DEM's", "[dem]:") from None
+        field = str(err).split(" ", 1)[0]   # the field's error starts "<field> = ..."
+        at = f"{origin[field]} (the DEM's {field}):" if field in origin else "[dem]:"
+        raise ValueError(f"{where}: {at} {err}") from None
 
 
 def _compare_table(cfg: dict, where: str, cfg_dem) -> tuple[tuple, bool, dict]:
@@ -272,7 +298,7 @@ def dump_scenario(tables: dict) -> str:
 
 
 #: columns of a run's compare/model_inputs.csv (:func:`model_inputs`)
-INPUT_COLUMNS = ("parameter", "value", "unit", "source", "entry", "scenario_value", "se",
+INPUT_COLUMNS = ("parameter", "value", "unit", "source", "entry", "scenario_value", "value_se",
                  "measure", "dem_value")
 _UNITS = {"R": "m", "f_initial": "N", "kn": "N/m", "kt": "N/m", "k_gs": "N·m", "k_ms": "N·m",
           "phi": "rad", "m_angle": "rad"}
@@ -287,7 +313,7 @@ def _dem_uses(config, field: str | None) -> bool:
         return False
     if field in ("kn", "kt"):
         return config.spring
-    if field in ("rolling_k_ms", "rolling_k_gs"):
+    if field in ("k_ms", "k_gs"):
         return config.rolling.startswith("ms_gs")
     return True
 
@@ -302,9 +328,9 @@ def model_inputs(sc: Scenario, params: continuum.ModelParams,
     distribution and its table are in the result's parameters).
 
     ``params``: the inputs the model ran with; ``calibration``: the table of
-    :func:`compare.calibrate_model` (parameter, value, se, measure).
+    :func:`compare.calibrate_model` (parameter, value, value_se, measure).
     ``source``: "calibrated" (a ``[compare] calibrate`` input: measured on
-    the DEM's first biaxial snapshot, with ``se`` and ``measure``), "paper"
+    the DEM's first biaxial snapshot, with ``value_se`` and ``measure``), "paper"
     (the scenario's value is the one the paper states, :data:`PAPER_STATED`),
     "scenario" (chosen by the scenario) or "default" (an optional field the
     scenario does not write: the affinities alpha_n = alpha_t = 1 of the
@@ -338,7 +364,7 @@ def model_inputs(sc: Scenario, params: continuum.ModelParams,
         key, dem_field = by_field.get(name, (None, None))
         given = float(getattr(sc.params, name))
         m = measured.get(name, {}) if name in calibrated else {}
-        if name in calibrated and math.isfinite(float(m.get("se", 0.0))):
+        if name in calibrated and math.isfinite(float(m.get("value_se", 0.0))):
             source = "calibrated"   # (an input the DEM does not determine keeps its source)
         elif name in defaulted:
             source = "default"      # not written: the field's default (alpha_n, alpha_t = 1)
@@ -350,7 +376,7 @@ def model_inputs(sc: Scenario, params: continuum.ModelParams,
         rows.append({"parameter": name, "value": float(getattr(params, name)),
                      "unit": _UNITS.get(name, ""), "source": source,
                      "entry": f"[material] {key}" if key in mat else f"[model] {name}",
-                     "scenario_value": given, "se": float(m.get("se", np.nan)),
+                     "scenario_value": given, "value_se": float(m.get("value_se", np.nan)),
                      "measure": str(m.get("measure", "")),
                      "dem_value": float(getattr(sc.dem, dem_field))
                      if _dem_uses(sc.dem, dem_field) else np.nan})
