@@ -34,7 +34,7 @@ def test_strip_means_of_a_linear_field_are_its_values_at_the_strip_means():
     assert s.count.tolist() == [3, 2, 4]
     np.testing.assert_allclose(s.value, 2 + 3 * np.array([1.4 / 3, 1.25, 2.65]), rtol=1e-14)
     np.testing.assert_allclose(s.centre, [0.5, 1.5, 2.5], rtol=0, atol=1e-15)
-    assert np.all(np.isnan(s.se))  # one segment: no error from the spread along the band
+    assert np.all(np.isnan(s.value_se))  # one segment: no error from the spread along the band
 
 
 def test_weighted_strips_and_the_segment_standard_error():
@@ -52,7 +52,7 @@ def test_weighted_strips_and_the_segment_standard_error():
     s = compare.band_strips(xi, q * w, origin=0.0, bin_width=1.0, n_bins=1, weights=w,
                             segment=seg, n_segments=3)
     assert s.value[0] == pytest.approx(10.0, rel=1e-14)
-    assert s.se[0] == pytest.approx(1.0, rel=1e-14)
+    assert s.value_se[0] == pytest.approx(1.0, rel=1e-14)
     np.testing.assert_allclose(s.segment_value[0, :2], [1.0, 3.0], rtol=1e-14)
     assert math.isnan(s.segment_value[0, 2])
 
@@ -92,8 +92,8 @@ def _lattice(nx=40, ny=40):
 
 def _snapshot(xy, angle):
     n = len(xy)
-    p = pd.DataFrame({"id": np.arange(n), "x": xy[:, 0], "y": xy[:, 1], "r": R, "angle": angle,
-                      "vx": 0.0, "vy": 0.0, "omega": 0.0})
+    p = pd.DataFrame({"id": np.arange(n), "x": xy[:, 0], "y": xy[:, 1], "r": R, "theta_p": angle,
+                      "vx": 0.0, "vy": 0.0, "spin": 0.0})
     c = pd.DataFrame(columns=["i", "j", "cx", "cy", "nx", "ny", "fn", "ft"])
     return dem.Snapshot.from_frames(p, c)
 
@@ -133,7 +133,7 @@ def test_direction_table_of_a_planted_snapshot():
     sides), 4 N at 90° and 270°, NaN elsewhere; the densities integrate to
     Z = 2·3/3 = 2."""
     p = pd.DataFrame({"id": [0, 1, 2], "x": [0.0, 0.01, 0.0], "y": [0.0, 0.0, 0.01], "r": R,
-                      "angle": 0.0, "vx": 0.0, "vy": 0.0, "omega": 0.0})
+                      "theta_p": 0.0, "vx": 0.0, "vy": 0.0, "spin": 0.0})
     c = pd.DataFrame({"i": [0, 0, 0], "j": [1, 1, 2], "cx": 0.0, "cy": 0.0,
                       "nx": [1.0, 1.0, 0.0], "ny": [0.0, 0.0, 1.0], "fn": [-2.0, -6.0, -4.0],
                       "ft": 0.0})

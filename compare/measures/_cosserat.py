@@ -249,14 +249,14 @@ def band_profiles(run, band, k0: int, k1: int, *, strip: float = 1.0, rolling="r
     kin = np.column_stack([ut, ls.gamma, theta, ls.omega, theta - ls.omega])
     grid = {"origin": origin, "bin_width": h, "n_bins": K, "segment": seg[u], "n_segments": n_segs}
     ks = band_strips(xi[u], kin[u], **grid)
-    kv, kse, cnt = ks.value, ks.se, ks.count
+    kv, kse, cnt = ks.value, ks.value_se, ks.count
     st_num = np.concatenate([sums.stress_area.reshape(-1, 4)[rows1],
                              sums.couple_roll[rows1] + sums.couple_force[rows1],
                              sums.couple_roll[rows1], (area - math.pi * r * r)[:, None]], axis=1)
     st_num = np.column_stack([st_num, 0.5 * (st_num[:, 1] - st_num[:, 2]),  # ½(σ12 − σ21)
                               area - cells.covered[rows1]])
     ss = band_strips(xi[u], st_num[u], weights=area[u], **grid)
-    sv, sse = ss.value, ss.se
+    sv, sse = ss.value, ss.value_se
     kap, kap_seg, _ = curvature_fit(xi[u], theta[u], centres * d, CURVATURE_HALF_WINDOW * d,
                                     seg[u], n_segs)
     out = {"xi_d": centres}

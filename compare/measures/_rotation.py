@@ -126,6 +126,6 @@ def rotation_profile(s0, s1, d: float, band=None, reference=None, k0: int = 0, k
                     min_count=ROTATION_MIN_DISKS)
     out = {"xi_d": s.centre}
     for c, f in enumerate(ROTATION_FIELDS):
-        out[f], out[f + "_se"] = s.value[:, c], s.se[:, c]
+        out[f], out[f + "_se"] = s.value[:, c], s.value_se[:, c]
     out["n_particles"] = s.count
     return RotationProfile(int(k0), int(k1), disks, pd.DataFrame(out)[cols])

@@ -47,7 +47,7 @@ class Strips:
 
     centre : (K,) strip centres (the unit of ξ)
     value : (K, ...) Σ v / Σ w over each strip (NaN below ``min_count`` points)
-    se : (K, ...) standard error over the segments (NaN below two segments)
+    value_se : (K, ...) standard error over the segments (NaN below two segments)
     count : (K,) points in each strip
     segment_value : (K, G, ...) the ratio in each segment (NaN where a
         segment holds fewer than :data:`MIN_PER_SEGMENT` of the strip's points)
@@ -55,7 +55,7 @@ class Strips:
 
     centre: np.ndarray
     value: np.ndarray
-    se: np.ndarray
+    value_se: np.ndarray
     count: np.ndarray
     segment_value: np.ndarray
 
@@ -139,5 +139,5 @@ def band_strips(xi, values, *, origin: float, bin_width: float, n_bins: int, win
     tail = v.shape[1:]
     return Strips(centre=origin + (np.arange(strips) + 0.5 * window) * bin_width,
                   value=value.reshape((strips,) + tail),
-                  se=segment_se(segv).reshape((strips,) + tail), count=count,
+                  value_se=segment_se(segv).reshape((strips,) + tail), count=count,
                   segment_value=segv.reshape((strips, n_segments) + tail))
