@@ -2,6 +2,9 @@
 
     python scripts/check_attribution.py runs/like-for-like
 
+Small: any completed run, e.g. one of 200 disks to 0.3 % (seconds;
+tests/test_scripts.py runs it on ``loading_rate_study.py run --small``'s).
+
 Prints, from the run's compare/ files and its DEM snapshots:
 
 * the largest change of q/p, a_n, a_t and the sliding fraction made by the

@@ -4,6 +4,9 @@ with both, each calibrated on the DEM run it is scored against.
 
     python scripts/corrected_model.py RUN_DIR [RUN_DIR ...] --out DIR
 
+Small: one run of 200 disks to 0.3 % (seconds; tests/test_scripts.py runs it
+on ``loading_rate_study.py run --small``'s).
+
 Each RUN_DIR is a completed ``mpdem run`` directory (scenario.toml, dem/,
 compare/); nothing is written into it.  For every run, four models:
 

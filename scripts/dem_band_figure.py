@@ -5,6 +5,9 @@ Usage::
     python scripts/dem_band_figure.py RUN_DIR [--out docs/figures/dem_band.png]
         [--window 0.01] [--json band.json]
 
+Small: a short run with a window below its strain, e.g. ``--window 0.001``
+on 200 disks to 0.3 % (seconds; tests/test_scripts.py).
+
 Reads a run directory written by ``dem.run_biaxial``, runs
 ``compare.analyse_band`` (windows of axial strain ``window``, default
 1 %: incremental best-fit local strain of Falk & Langer over neighbours

@@ -1,16 +1,21 @@
 """The jamming coordination law Z(φ) = Z_c + z0 (φ − φ_c)^β fitted to a
 series of frictionless spring-law DEM packings (issue #16 item 1).
 
-    python scripts/jamming_fit.py run [--n 1000] [--packings DIR]
+    python scripts/jamming_fit.py run [--n 1000] [--packings DIR] [--small] [--out DIR]
         compacts the series (:data:`KAPPAS` × :data:`SEEDS`, N disks,
         friction 0, spring law, kn = kt = 4e7 N/m, the confining pressure
         p = kn/κ), measures each packing (:func:`measure_packing`), writes
         docs/data/jamming_series.csv, then does ``fit``.  ``--packings``
-        keeps the packings there (and reuses them).
-    python scripts/jamming_fit.py fit
+        keeps the packings there (and reuses them).  ``--small``: 200 disks,
+        seed 0 only (:data:`SMALL`; six packings, about 30 s).
+    python scripts/jamming_fit.py fit [--out DIR]
         fits Z_mech(φ) of docs/data/jamming_series.csv (:func:`fit_series`),
         writes docs/data/jamming_fit.json and docs/figures/jamming_fit.png
         (the data, the fit, (2.16)) and prints the fit.
+
+``--out DIR`` reads and writes DIR/data/ and DIR/figures/ instead of the
+repository's docs/ (``fit --out DIR`` of a copy of the series takes a
+second; tests/test_scripts.py runs that and ``run --small``).
 
 The measures are compare's, on the interior of the packing (2 mean
 diameters from the compaction walls, :data:`compare.DEFAULT_EXCLUDE`):
@@ -40,13 +45,16 @@ import continuum
 import dem
 
 REPO = Path(__file__).resolve().parents[1]
-SERIES_CSV = REPO / "docs" / "data" / "jamming_series.csv"
-FIT_JSON = REPO / "docs" / "data" / "jamming_fit.json"
-FIGURE = REPO / "docs" / "figures" / "jamming_fit.png"
+DOCS = REPO / "docs"
+SERIES_CSV, FIT_JSON, FIGURE = (DOCS / "data" / "jamming_series.csv",
+                                DOCS / "data" / "jamming_fit.json",
+                                DOCS / "figures" / "jamming_fit.png")
 
 #: stiffness numbers κ = kn/p of the series (p = KN/κ) and the seeds of each
 KAPPAS = (20.0, 46.0, 100.0, 220.0, 460.0, 1000.0)
 SEEDS = (0, 1, 2)
+#: ``run --small``: disks per packing and the seeds
+SMALL = {"n": 200, "seeds": (0,)}
 KN = 4.0e7  # N/m, kn = kt (the paper's)
 #: the columns of docs/data/jamming_series.csv
 SERIES_COLUMNS = ("kappa", "seed", "n_particles", "confining_pressure", "phi", "nu_true",
@@ -128,12 +136,13 @@ def measure_packing(packing: dem.Packing, kn: float) -> dict:
             "delta_mean_over_R": float(np.mean(delta) / np.mean(packing.radii))}
 
 
-def run_series(n: int, packings: Path | None = None) -> pd.DataFrame:
-    """Compact and measure every packing of the series; one row each
-    (:data:`SERIES_COLUMNS`; ``cpu_s`` the compaction's process time)."""
+def run_series(n: int, packings: Path | None = None, seeds=SEEDS) -> pd.DataFrame:
+    """Compact and measure every packing of the series (:data:`KAPPAS` ×
+    ``seeds``); one row each (:data:`SERIES_COLUMNS`; ``cpu_s`` the
+    compaction's process time)."""
     rows = []
     for kappa in KAPPAS:
-        for seed in SEEDS:
+        for seed in seeds:
             cfg = series_config(kappa, seed, n)
             path = None if packings is None else packings / f"k{kappa:g}_s{seed}_n{n}.npz"
             t0 = time.process_time()
@@ -201,13 +210,19 @@ def fit_series(table: pd.DataFrame, fixed: dict | None = None) -> dict:
     return out
 
 
-def fits(table: pd.DataFrame) -> dict:
+def _shown(path: Path) -> str:
+    """``path`` relative to the repository when inside it."""
+    return str(path.relative_to(REPO)) if path.is_relative_to(REPO) else str(path)
+
+
+def fits(table: pd.DataFrame, series: Path = SERIES_CSV) -> dict:
     """The free fit (:func:`fit_series`) with what jamming_fit.json records
-    beside it: the fits with Z_c = 4 and with β = 1/2 held (the literature's)."""
+    beside it: the fits with Z_c = 4 and with β = 1/2 held (the literature's)
+    and the file of the series."""
     return {**fit_series(table), "fit_z_c_4": fit_series(table, {"z_c": 4.0}),
             "fit_beta_half": fit_series(table, {"beta": 0.5}),
             "quantity": "Z_mech", "x": "phi = 1 - nu_true", "literature": LITERATURE,
-            "series": str(SERIES_CSV.relative_to(REPO))}
+            "series": _shown(series)}
 
 
 def figure(table: pd.DataFrame, fit: dict, out: Path = FIGURE) -> None:
@@ -234,12 +249,21 @@ def figure(table: pd.DataFrame, fit: dict, out: Path = FIGURE) -> None:
     plt.close(fig)
 
 
-def do_fit() -> dict:
+def _files(docs: Path) -> tuple[Path, Path, Path]:
+    """The series, the fit and the figure under ``docs`` (default :data:`DOCS`)."""
+    return (docs / SERIES_CSV.relative_to(DOCS), docs / FIT_JSON.relative_to(DOCS),
+            docs / FIGURE.relative_to(DOCS))
+
+
+def do_fit(docs: Path = DOCS) -> dict:
     """``fit``: the fit of the stored series, its JSON, its figure, printed."""
-    table = pd.read_csv(SERIES_CSV)
-    fit = fits(table)
-    FIT_JSON.write_text(json.dumps(fit, indent=2) + "\n", encoding="utf-8")
-    figure(table, fit)
+    series, fit_json, fig = _files(docs)
+    table = pd.read_csv(series)
+    fit = fits(table, series)
+    fit_json.parent.mkdir(parents=True, exist_ok=True)
+    fit_json.write_text(json.dumps(fit, indent=2) + "\n", encoding="utf-8")
+    fig.parent.mkdir(parents=True, exist_ok=True)
+    figure(table, fit, fig)
     for k in NAMES:
         print(f"{k:6s} = {fit['values'][k]:.5f} ± {fit['se'][k]:.5f}   "
               f"(rounded: {fit['rounded'][k]:g})")
@@ -248,7 +272,7 @@ def do_fit() -> dict:
     for name, f in (("Z_c = 4 held", fit["fit_z_c_4"]), ("beta = 1/2 held", fit["fit_beta_half"])):
         print(f"{name}: " + ", ".join(f"{k} = {f['values'][k]:.4f} ± {f['se'][k]:.4f}"
                                       for k in f["se"]) + f"; RMS {f['rms_residual']:.4f}")
-    print(f"wrote {FIT_JSON.relative_to(REPO)}, {FIGURE.relative_to(REPO)}")
+    print(f"wrote {_shown(fit_json)}, {_shown(fig)}")
     return fit
 
 
@@ -256,22 +280,30 @@ def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
     run = sub.add_parser("run", help="compact and measure the series, then fit")
-    run.add_argument("--n", type=int, default=1000, help="disks per packing (default 1000)")
+    run.add_argument("--n", type=int, default=None,
+                     help="disks per packing (default 1000; 200 with --small)")
     run.add_argument("--packings", type=Path, default=None, help="keep the packings here")
-    sub.add_parser("fit", help="fit the stored series")
+    run.add_argument("--small", action="store_true", help="200 disks, seed 0 only")
+    fit = sub.add_parser("fit", help="fit the stored series")
+    for p in (run, fit):
+        p.add_argument("--out", type=Path, default=DOCS,
+                       help="read and write OUT/data/ and OUT/figures/ (default docs/)")
     a = ap.parse_args(argv)
+    series = _files(a.out)[0]
     if a.cmd == "run":
         if a.packings is not None:
             a.packings.mkdir(parents=True, exist_ok=True)
         t0 = time.process_time()
-        table = run_series(a.n, a.packings)
-        SERIES_CSV.parent.mkdir(parents=True, exist_ok=True)
-        table.to_csv(SERIES_CSV, index=False, float_format="%.10g")
+        n = a.n or (SMALL["n"] if a.small else 1000)
+        table = run_series(n, a.packings, SMALL["seeds"] if a.small else SEEDS)
+        series.parent.mkdir(parents=True, exist_ok=True)
+        table.to_csv(series, index=False, float_format="%.10g")
         print(f"series: {len(table)} packings, {time.process_time() - t0:.0f} s CPU; "
-              f"wrote {SERIES_CSV.relative_to(REPO)}")
-    do_fit()
+              f"wrote {_shown(series)}")
+    elif not series.is_file():
+        ap.exit(2, f"jamming_fit.py fit: {series} does not exist (jamming_fit.py run writes it)\n")
+    do_fit(a.out)
     return 0
-
 
 if __name__ == "__main__":
     sys.exit(main(sys.argv[1:]))

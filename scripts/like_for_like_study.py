@@ -17,6 +17,11 @@ contact law, stiffness, friction and rolling law (issue 10; docs/findings.md).
         The numbers of docs/findings.md: prints them as Markdown tables,
         writes OUT_DIR/summary.csv.
 
+``--small`` (after the command, for ``run`` and ``model``): the cases with
+200 disks to 0.3 % in 3 snapshots (:data:`SMALL`) and the model coarse
+(:data:`SMALL_MODEL`), a case in under a minute; tests/test_scripts.py runs
+``run``, ``model``, ``figures`` and ``summary`` of ``mu0.5_k46`` so.
+
 Timing: the DEM history's stresses average the output interval that ends at
 a snapshot, half an interval behind its strain; every DEM q/p here is the
 interior's Love–Weber q/p at the snapshot's instant (:func:`compare.love_weber`,
@@ -79,11 +84,19 @@ def _cases() -> dict[str, dict]:
 
 #: The DEM configurations of the study, by case name.
 CASES = _cases()
+#: ``--small``: what changes in a DEM case, and the model's options (continuum.biaxial)
+SMALL = dict(n_particles=200, hold_steps=200, axial_strain_max=0.003, output_every=0.001)
+SMALL_MODEL = dict(max_band_shear=0.02, d_eps22=-1.0e-3, angle_step_deg=0.5)
 
 
-def run(out_dir: str, names: list[str]) -> None:
+def _case(name: str, small: bool) -> dict:
+    """The DEM configuration of a case (``small``: with :data:`SMALL`)."""
+    return dict(CASES[name], **SMALL) if small else CASES[name]
+
+
+def run(out_dir: str, names: list[str], small: bool = False) -> None:
     for name in names or list(CASES):
-        cfg = dem.BiaxialConfig(**CASES[name])
+        cfg = dem.BiaxialConfig(**_case(name, small))
         t0 = time.monotonic()
         r = dem.run_biaxial(cfg, Path(out_dir) / name / "dem", progress=False, resume=True)
         print(f"{name}: {time.monotonic() - t0:.0f} s, status {r.status.get('state')}", flush=True)
@@ -191,11 +204,12 @@ def _attribution_at(table: pd.DataFrame, peak: int) -> list[dict]:
     return out
 
 
-def _model_run(run, params, out: Path):
-    """continuum.biaxial of ``params``, compared with the DEM run (path
-    comparison, stages, attribution ladder, report) into out/model and
-    out/compare; (its study.json entry, the :class:`compare.Comparison`)."""
-    model = continuum.biaxial(params)
+def _model_run(run, params, out: Path, options: dict):
+    """continuum.biaxial of ``params`` (with ``options``), compared with the
+    DEM run (path comparison, stages, attribution ladder, report) into
+    out/model and out/compare; (its study.json entry, the
+    :class:`compare.Comparison`)."""
+    model = continuum.biaxial(params, **options)
     model.save(out / "model")
     c = compare.compare_runs(run, model, forces_paired="f_initial" in MODEL_KEYS)
     c.save(out / "compare")
@@ -215,7 +229,7 @@ def _model_run(run, params, out: Path):
     return entry, c
 
 
-def model_side(out_dir: str, names: list[str]) -> None:
+def model_side(out_dir: str, names: list[str], small: bool = False) -> None:
     """The model side of each finished DEM case (module docstring), plus the
     diagnostic variant ``nu0_from_Z`` (:data:`NU0_FROM_Z`; out/nuZ).  Every
     DEM stress set against a snapshot's strain is the interior's Love–Weber
@@ -236,8 +250,9 @@ def model_side(out_dir: str, names: list[str]) -> None:
         sample0 = compare.dem_sample(s0)
         sf, vf = compare.fabric(sample0), compare.void_fraction(sample0)
         nu0_z = nu_of_coordination(sf.Z)
-        cal_entry, c = _model_run(run, cal.params, case)
-        z_entry, cz = _model_run(run, cal.params.replace(nu0=nu0_z), case / "nuZ")
+        options = SMALL_MODEL if small else {}
+        cal_entry, c = _model_run(run, cal.params, case, options)
+        z_entry, cz = _model_run(run, cal.params.replace(nu0=nu0_z), case / "nuZ", options)
         z_entry.pop("couple_stress", None)   # the calibrated model's is the one reported
         z_entry["what_it_isolates"] = NU0_FROM_Z
         z_entry["ratio_check"] = _ratio_check(c.path, cz.path)
@@ -257,7 +272,7 @@ def model_side(out_dir: str, names: list[str]) -> None:
                             axial_strain=float(-h["eps22"].iloc[k]))
                        for k in range(1, run.n_snapshots)]
         band_dict = {k: v for k, v in c.band.items() if k != "windows"}
-        out = {"case": name, "dem_config": CASES[name], "calibrated": MODEL_KEYS,
+        out = {"case": name, "dem_config": _case(name, small), "calibrated": MODEL_KEYS,
                "calibration": measured.to_dict("records"),
                "dem_start": {**_instant(c.path, 0), "Z": sf.Z, "Z_mech": sf.Z_mech,
                              "nu_nominal": vf.nu, "nu_nominal_se": vf.se_nu,
@@ -754,11 +769,19 @@ def _split_shares(out_dir: str, name: str) -> list[str]:
 def main(argv: list[str]) -> None:
     if len(argv) < 2 or argv[0] not in ("run", "model", "figures", "summary"):
         sys.exit(__doc__)
-    cmd, out, names = argv[0], argv[1], argv[2:]
+    small = "--small" in argv
+    cmd, out, *names = [a for a in argv if a != "--small"]
+    if small and cmd not in ("run", "model"):
+        print(f"like_for_like_study.py {cmd}: --small is an option of run and model only",
+              file=sys.stderr)
+        sys.exit(2)
     unknown = [n for n in names if n not in CASES]
     if unknown:
         sys.exit(f"unknown case(s) {unknown}; allowed: {list(CASES)}")
-    {"run": run, "model": model_side, "figures": figures, "summary": summary}[cmd](out, names)
+    if cmd in ("run", "model"):
+        {"run": run, "model": model_side}[cmd](out, names, small)
+    else:
+        {"figures": figures, "summary": summary}[cmd](out, names)
 
 
 if __name__ == "__main__":

@@ -6,12 +6,15 @@ springs, friction and rolling law) at three inertial numbers
 I ∈ {1e-3, 3e-4, 1e-4} and three seeds each, every other input the same:
 
     python scripts/loading_rate_study.py run DIR [--n 2000] [--jobs 2]
-           [--rates 1e-3,3e-4,1e-4] [--seeds 0,1,2]
+           [--rates 1e-3,3e-4,1e-4] [--seeds 0,1,2] [--small]
     python scripts/loading_rate_study.py summary DIR [DIR ...] [--out OUT]
 
 ``run`` is one ``mpdem sweep`` (seeds × inertial numbers; the moduli probe
 off, since it does not depend on the loading; a packing per seed, shared by
-the rates).  ``summary`` reads the variants' run directories of every DIR
+the rates; ``--small``: the sweep of DIR/like-for-like-small.toml, the
+scenario with 200 disks to 0.3 % in 3 snapshots and the model coarse,
+:data:`SMALL`, about 15 s a variant; tests/test_scripts.py runs
+``run --small --rates 1e-3,3e-4 --seeds 0`` and ``summary``).  ``summary`` reads the variants' run directories of every DIR
 (several sweeps pooled, e.g. a slower rate run later with ``--rates 3e-5``)
 and writes OUT (default: the first DIR)/rate_path.csv, rate_band.csv,
 rate_verdict.csv and loading_rate.png, and prints the verdict table and
@@ -43,6 +46,7 @@ apart", not "equal".
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import sys
 from pathlib import Path
@@ -57,11 +61,27 @@ SEEDS = (0, 1, 2)
 #: path measures compared (the path table's DEM columns) and ε_vol
 MEASURES = ("q_over_p", "Z", "sliding_fraction", "a_c", "a_n", "nu_true", "eps_vol")
 BAND = ("peak_q_over_p", "peak_axial_strain", "onset_strain", "angle_to_x1_deg", "thickness_d")
+#: ``run --small``: the number of disks and what else changes in the scenario's tables
+SMALL_N = 200
+SMALL = {"dem": {"hold_steps": 200, "axial_strain_max": 0.003, "output_every": 0.001},
+         "biaxial": {"max_band_shear": 0.02, "d_eps22": -1.0e-3, "angle_step_deg": 0.5},
+         "compare": {"figure_files": ["png"]}}
 
 
-def run(out: Path, n: int, jobs: int, rates=RATES, seeds=SEEDS) -> int:
+def small_scenario(out: Path) -> Path:
+    """like-for-like with :data:`SMALL`, written to out/like-for-like-small.toml."""
+    from compare.workbench import dump_scenario
+    tables = copy.deepcopy(compare.load_scenario("like-for-like").tables)
+    for table, values in SMALL.items():
+        tables.setdefault(table, {}).update(values)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "like-for-like-small.toml").write_text(dump_scenario(tables), encoding="utf-8")
+    return out / "like-for-like-small.toml"
+
+
+def run(out: Path, n: int, jobs: int, rates=RATES, seeds=SEEDS, small: bool = False) -> int:
     from compare.workbench._cli import main
-    return main(["sweep", "like-for-like",
+    return main(["sweep", str(small_scenario(out)) if small else "like-for-like",
                  "--set", "dem.seed=" + ",".join(map(str, seeds)),
                  "--set", "dem.inertial_number=" + ",".join(f"{r:g}" for r in rates),
                  "--set", f"dem.n_particles={n}", "--set", "compare.moduli=false",
@@ -100,8 +120,12 @@ def _stats(paths: dict, column: str) -> tuple[np.ndarray, np.ndarray, np.ndarray
 
 def summary(dirs: list[Path], out: Path | None = None) -> pd.DataFrame:
     out = dirs[0] if out is None else out
-    out.mkdir(parents=True, exist_ok=True)
     v = pd.concat([_variants(d) for d in dirs], ignore_index=True)
+    if v["rate"].nunique() < 2:
+        raise ValueError(f"{', '.join(map(str, dirs))}: completed variants at "
+                         f"{sorted(set(v['rate']))} only; the summary compares two inertial "
+                         "numbers or more")
+    out.mkdir(parents=True, exist_ok=True)
     ref_rate = float(v["rate"].min())
     paths = {rate: {int(s): _path(d) for s, d in zip(g["seed"], g["dir"])}
              for rate, g in v.groupby("rate")}
@@ -188,18 +212,24 @@ def main(argv=None) -> int:
     sub = ap.add_subparsers(dest="what", required=True)
     r = sub.add_parser("run")
     r.add_argument("out", type=Path)
-    r.add_argument("--n", type=int, default=2000)
+    r.add_argument("--n", type=int, default=None, help=f"disks (default 2000; {SMALL_N} with --small)")
     r.add_argument("--jobs", type=int, default=2)
     r.add_argument("--rates", default=",".join(f"{x:g}" for x in RATES))
     r.add_argument("--seeds", default=",".join(map(str, SEEDS)))
+    r.add_argument("--small", action="store_true", help="variants of seconds (SMALL)")
     s = sub.add_parser("summary")
     s.add_argument("dirs", type=Path, nargs="+")
     s.add_argument("--out", type=Path, default=None)
     a = ap.parse_args(argv)
     if a.what == "run":
-        return run(a.out, a.n, a.jobs, [float(x) for x in a.rates.split(",")],
-                   [int(x) for x in a.seeds.split(",")])
-    summary(a.dirs, a.out)
+        return run(a.out, a.n or (SMALL_N if a.small else 2000), a.jobs,
+                   [float(x) for x in a.rates.split(",")], [int(x) for x in a.seeds.split(",")],
+                   a.small)
+    try:
+        summary(a.dirs, a.out)
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"loading_rate_study.py summary: {exc}", file=sys.stderr)
+        return 2
     return 0
 
 

@@ -4,6 +4,8 @@ and save a screenshot.
 
     python scripts/report_screenshot.py [REPORT] [--out PNG] [--height PX] [--from ID]
 
+Small: any run's report, e.g. of 200 disks to 0.3 % (seconds; tests/test_scripts.py).
+
 Defaults: ``runs/quick/compare/report.html`` (written by ``mpdem run
 quick``) and ``docs/figures/report.png``.  Needs Debian's ``chromium``
 (``apt-get install chromium``).  The browser is driven over the Chrome

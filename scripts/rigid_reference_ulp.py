@@ -7,7 +7,8 @@ column and per snapshot field, the largest difference over the largest
 magnitude of the column; then the same for a run whose interparticle
 friction is 1 % higher (the smallest change of the contact law the test
 must see).  tests/test_dem_rigid_reference.py derives its tolerance from
-this.  About 15 s.
+this.  About 15 s; it is its own small configuration, run as is by
+tests/test_scripts.py.
 
     python scripts/rigid_reference_ulp.py
 """

@@ -19,6 +19,8 @@ the seeds' rows and the mean, 95 % confidence half-width and n rows of
 x1, its FWHM and erf thicknesses in mean diameters, the peak q/p and its
 strain against N, each seed and the mean ± 95 % interval), and prints the
 table.  A variant that did not complete is left out with a line on stderr.
+Small: the same sweeps with a few hundred disks and ``--set dem.axial_strain_max=0.01``
+(tests/test_study_scripts.py runs the script on planted sweep directories).
 """
 
 from __future__ import annotations
@@ -51,7 +53,7 @@ def band_by_size(dirs: list[Path]) -> pd.DataFrame:
             n, seed = int(r["dem.n_particles"]), int(r["dem.seed"])
             seeds = bands.setdefault(n, {})
             if seed in seeds:
-                raise SystemExit(f"size_study: {d}: a second variant with N = {n} and seed {seed} "
+                raise ValueError(f"size_study: {d}: a second variant with N = {n} and seed {seed} "
                                  "(the sweeps must differ only in N and the seed)")
             seeds[seed] = json.loads((d / "compare" / "band.json").read_text())
     return pd.concat([compare.ensemble_band(b).assign(n_particles=n)
@@ -89,7 +91,11 @@ def main(argv=None) -> int:
     ap.add_argument("dirs", type=Path, nargs="+", help="mpdem sweep directories")
     ap.add_argument("--out", type=Path, required=True)
     a = ap.parse_args(argv)
-    table = band_by_size(a.dirs)
+    try:
+        table = band_by_size(a.dirs)
+    except (ValueError, FileNotFoundError) as exc:
+        print(exc if isinstance(exc, ValueError) else f"size_study: {exc}", file=sys.stderr)
+        return 2
     a.out.mkdir(parents=True, exist_ok=True)
     table.to_csv(a.out / "size_band.csv", index=False)
     figure(table, a.out / "size_band.png")

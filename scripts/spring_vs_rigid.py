@@ -1,12 +1,13 @@
 """The spring-law DEM biaxial test at the model's stiffness number, and its
 figure beside the rigid-law run at the same friction.
 
-    python scripts/spring_vs_rigid.py run OUT_DIR
+    python scripts/spring_vs_rigid.py run OUT_DIR [--small]
         N = 4000, kn = kt = 4e7 N/m, R = 5 mm, confining stress 8.65e5 N/m
         (the model's isotropic stress: kappa = kn / p = 46), mu = 0.5,
         everything else as the shipped ``paper`` scenario's DEM (rolling
         resistance eta = 0.1, platen friction 0.1, flexible membrane,
-        I = 1e-4) to 15 % axial strain.
+        I = 1e-4) to 15 % axial strain.  ``--small``: the same with 200 disks
+        to 0.3 % in 3 snapshots (:data:`SMALL`, seconds; tests/test_scripts.py).
     python scripts/spring_vs_rigid.py figure SPRING_RUN RIGID_RUN [OUT_PNG] [JSON]
         q/p and volumetric strain against axial strain for both runs, and
         each run's shear-strain map after the peak (compare.analyse_band:
@@ -33,9 +34,12 @@ SPRING_4000 = dict(n_particles=4000, radius_mean=0.005, friction=0.5, rolling="e
                    lateral_boundary="flexible", inertial_number=1.0e-4, axial_strain_max=0.15,
                    output_every=0.0025, seed=0, contact_law="spring", kn=4.0e7, kt=4.0e7)
 
+#: ``run --small``: what changes for a run of seconds
+SMALL = dict(n_particles=200, hold_steps=200, axial_strain_max=0.003, output_every=0.001)
 
-def run(out: str) -> None:
-    cfg = dem.BiaxialConfig(**SPRING_4000)
+
+def run(out: str, small: bool = False) -> None:
+    cfg = dem.BiaxialConfig(**(dict(SPRING_4000, **SMALL) if small else SPRING_4000))
     t0 = time.monotonic()
     r = dem.run_biaxial(cfg, out, progress=True, resume=True)
     print(f"wall time {time.monotonic() - t0:.0f} s; status {r.status}; stiffness {r.stiffness}")
@@ -120,6 +124,6 @@ def figure(spring_dir: str, rigid_dir: str, out: str = "docs/figures/dem_spring_
 
 if __name__ == "__main__":
     if sys.argv[1] == "run":
-        run(sys.argv[2])
+        run(sys.argv[2], small=sys.argv[3:] == ["--small"])
     else:
         figure(*sys.argv[2:])
