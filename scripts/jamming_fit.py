@@ -15,7 +15,8 @@ series of frictionless spring-law DEM packings (issue #16 item 1).
 
 ``--out DIR`` reads and writes DIR/data/ and DIR/figures/ instead of the
 repository's docs/ (``fit --out DIR`` of a copy of the series takes a
-second; tests/test_scripts.py runs that and ``run --small``).
+second; tests/test_scripts.py runs that, and ``run --small`` as a slow
+test).
 
 The measures are compare's, on the interior of the packing (2 mean
 diameters from the compaction walls, :data:`compare.DEFAULT_EXCLUDE`):
@@ -304,6 +305,7 @@ def main(argv: list[str]) -> int:
         ap.exit(2, f"jamming_fit.py fit: {series} does not exist (jamming_fit.py run writes it)\n")
     do_fit(a.out)
     return 0
+
 
 if __name__ == "__main__":
     sys.exit(main(sys.argv[1:]))

@@ -5,13 +5,14 @@ call: a closed form, a limit case, a published value, or a recomputation
 from the files the script or the run wrote, by another route
 (docs/architecture.md "scripts/ and how they are tested").
 
-The DEM-running scripts share one module fixture: the loading-rate sweep
-(two 200-disk like-for-like runs to 0.3 % at I = 1e-3 and 3e-4, the first
-the ``mpdem run`` directory that corrected_model, check_attribution,
-dem_band_figure and report_screenshot read), the like-for-like study of one case and the spring run of
-spring_vs_rigid, the three side by side.  size_study's and
-loading_rate_study's pooling over seeds are tested on planted sweeps in
-tests/test_study_scripts.py."""
+The DEM-running scripts and those that read their runs share one module
+fixture (:func:`made`): three chains of commands run side by side, the
+loading-rate sweep (two 200-disk like-for-like runs to 0.3 % at I = 1e-3
+and 3e-4, the first the ``mpdem run`` directory that corrected_model,
+check_attribution, dem_band_figure and report_screenshot read), the
+like-for-like study of one case, and spring_vs_rigid with
+rigid_reference_ulp.  size_study's and loading_rate_study's pooling over
+seeds are tested on planted sweeps in tests/test_study_scripts.py."""
 
 from __future__ import annotations
 
@@ -44,11 +45,17 @@ SMALL_STRAIN, SMALL_SNAPSHOTS = 0.003, 4
 KN, P_MODEL = 4.0e7, 8.65e5   # N/m: the like-for-like springs and confining stress
 
 
-def _run(script: str, cwd: Path, *args: str) -> str:
-    """``python scripts/<script>.py args`` in ``cwd``; its stdout (exit 0 asserted)."""
+def _script(script: str, cwd: Path, *args: str) -> subprocess.CompletedProcess:
+    """``python scripts/<script>.py args`` in ``cwd`` (made if missing)."""
+    cwd.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, PYTHONPATH=str(REPO), MPLBACKEND="Agg")
-    r = subprocess.run([sys.executable, str(REPO / "scripts" / f"{script}.py"), *args], cwd=cwd,
-                       env=env, capture_output=True, text=True, timeout=900)
+    return subprocess.run([sys.executable, str(REPO / "scripts" / f"{script}.py"), *args],
+                          cwd=cwd, env=env, capture_output=True, text=True, timeout=900)
+
+
+def _run(script: str, cwd: Path, *args: str) -> str:
+    """:func:`_script`'s stdout, exit 0 asserted."""
+    r = _script(script, cwd, *args)
     assert r.returncode == 0, f"{script} {args}: {r.stderr}"
     return r.stdout
 
@@ -78,38 +85,79 @@ def _assert_reached(history: pd.DataFrame, strain_max: float, n_outputs: int) ->
     assert abs(end - strain_max) <= end / (2 * steps[0]) * (1 + 1e-9)
 
 
-def _rate_sweep(cwd: Path) -> list[str]:
-    return [_run("loading_rate_study", cwd, "run", "sweep", "--small", "--rates", "1e-3,3e-4",
-                 "--seeds", "0", "--jobs", "1"),
-            _run("loading_rate_study", cwd, "summary", "sweep", "--out", "summary")]
+CHROMIUM = next((shutil.which(n) for n in ("chromium", "chromium-browser", "google-chrome")
+                 if shutil.which(n)), None)
 
 
-def _study(cwd: Path) -> list[str]:
-    return [_run("like_for_like_study", cwd, cmd, "out", "mu0.5_k46", *small)
-            for cmd, small in (("run", ["--small"]), ("model", ["--small"]), ("figures", []),
-                               ("summary", []))]
-
-
-def _spring(cwd: Path) -> list[str]:
-    return [_run("spring_vs_rigid", cwd, "run", "spring", "--small")]
+def _chain(steps) -> dict:
+    """Run ``steps`` [(name, directory, script, args)] in order, stopping at
+    the first that fails (the later ones read what it writes); {name:
+    (directory, subprocess.CompletedProcess)}."""
+    done = {}
+    for name, cwd, script, args in steps:
+        done[name] = (cwd, _script(script, cwd, *args))
+        if done[name][1].returncode:
+            break
+    return done
 
 
 @pytest.fixture(scope="module")
-def made(tmp_path_factory) -> dict[str, tuple[Path, list[str]]]:
-    """{name: (its directory, the stdout of each command)} of the three DEM
-    producers, run side by side, each in its own empty directory."""
-    jobs = {"rate": _rate_sweep, "study": _study, "spring": _spring}
-    dirs = {name: tmp_path_factory.mktemp(name) for name in jobs}
-    with ThreadPoolExecutor(max_workers=len(jobs)) as pool:
-        futures = {name: pool.submit(job, dirs[name]) for name, job in jobs.items()}
-        return {name: (dirs[name], f.result()) for name, f in futures.items()}
+def made(tmp_path_factory, small_run_dir) -> dict:
+    """{name: (its directory, its subprocess.CompletedProcess)} of the
+    commands of the DEM-running scripts and of those that read their runs,
+    in three chains run side by side, each command in an empty directory
+    (or in its producer's).  The rate chain: the loading-rate sweep (like-
+    for-like, 200 disks to 0.3 % at I = 1e-3 and 3e-4), its summary, then
+    the analyses of its variant 000 (``run_dir``); the study chain: the
+    like-for-like study of mu0.5_k46; the spring chain: spring_vs_rigid's
+    spring run and figure beside ``small_run_dir`` (200 rigid disks to
+    0.4 %), and rigid_reference_ulp."""
+    root = tmp_path_factory.mktemp("scripts")
+    run = root / "rate" / "sweep" / "000"
+    rate = [("rate", root / "rate", "loading_rate_study",
+             ["run", "sweep", "--small", "--rates", "1e-3,3e-4", "--seeds", "0", "--jobs", "1"]),
+            ("rate_summary", root / "rate", "loading_rate_study",
+             ["summary", "sweep", "--out", "summary"]),
+            ("corrected", root / "corrected", "corrected_model", [str(run), "--out", "c"]),
+            ("check", root / "check", "check_attribution", [str(run)]),
+            ("band", root / "band", "dem_band_figure",
+             [str(run / "dem"), "--window", "0.001", "--json", "band.json", "--out", "band.png"])]
+    if CHROMIUM:
+        rate.append(("shot", root / "shot", "report_screenshot",
+                     [str(run / "compare" / "report.html"), "--out", "shot.png", "--height", "600"]))
+    study = [(f"study_{cmd}", root / "study", "like_for_like_study", [cmd, "out", "mu0.5_k46", *small])
+             for cmd, small in (("run", ["--small"]), ("model", ["--small"]), ("figures", []),
+                                ("summary", []))]
+    spring = [("spring", root / "spring", "spring_vs_rigid", ["run", "spring", "--small"]),
+              ("spring_figure", root / "spring_figure", "spring_vs_rigid",
+               ["figure", str(root / "spring" / "spring"), str(small_run_dir / "dem"), "f.png",
+                "f.json"]),
+              ("ulp", root / "ulp", "rigid_reference_ulp", [])]
+    with ThreadPoolExecutor(max_workers=3) as pool:
+        done = {}
+        for chain in pool.map(_chain, (rate, study, spring)):
+            done.update(chain)
+    return done
+
+
+def _made(made: dict, *names: str) -> tuple[Path, list[str]]:
+    """The directory of the first of ``names`` and the stdout of each, each
+    asserted to have run and exited 0."""
+    outs = []
+    for name in names:
+        if name not in made:
+            pytest.fail(f"{name}: not run, an earlier command of its chain failed")
+        cwd, r = made[name]
+        assert r.returncode == 0, f"{name} {r.args[2:]}: {r.stderr}"
+        outs.append(r.stdout)
+    return made[names[0]][0], outs
 
 
 @pytest.fixture(scope="module")
 def run_dir(made) -> Path:
     """The sweep's variant 000: a completed ``mpdem run`` directory (like-for-like,
     200 disks to 0.3 %, I = 1e-3, calibrated)."""
-    return made["rate"][0] / "sweep" / "000"
+    return _made(made, "rate")[0] / "sweep" / "000"
 
 
 def test_every_script_is_tested_and_says_how_it_runs_small():
@@ -121,7 +169,7 @@ def test_every_script_is_tested_and_says_how_it_runs_small():
 
 
 def test_loading_rate_study_small(made):
-    cwd, (run_out, summary_out) = made["rate"]
+    cwd, (run_out, summary_out) = _made(made, "rate", "rate_summary")
     sweep = cwd / "sweep"
     variants = pd.read_csv(sweep / "sweep.csv").drop_duplicates("variant").set_index("variant")
     assert [(r["dem.inertial_number"], r["status"], r["dem.n_particles"])
@@ -164,7 +212,8 @@ def test_loading_rate_study_small(made):
 
 
 def test_like_for_like_study_small(made):
-    cwd, (run_out, model_out, figures_out, summary_out) = made["study"]
+    cwd, (run_out, model_out, figures_out, summary_out) = _made(
+        made, "study_run", "study_model", "study_figures", "study_summary")
     case = cwd / "out" / "mu0.5_k46"
     cfg = json.loads((case / "dem" / "config.json").read_text())
     assert (cfg["n_particles"], cfg["axial_strain_max"]) == (200, SMALL_STRAIN)
@@ -187,11 +236,10 @@ def test_like_for_like_study_small(made):
         assert str(png.relative_to(cwd)) in figures_out and png.read_bytes()[:4] == b"\x89PNG"
 
 
-def test_spring_vs_rigid_small(made, small_run_dir, tmp_path):
-    spring = made["spring"][0] / "spring"
-    rigid = small_run_dir / "dem"   # 200 rigid disks to 0.4 %
-    _run("spring_vs_rigid", tmp_path, "figure", str(spring), str(rigid), "f.png", "f.json")
-    s, r = json.loads((tmp_path / "f.json").read_text())
+def test_spring_vs_rigid_small(made):
+    _made(made, "spring")
+    cwd, _ = _made(made, "spring_figure")
+    s, r = json.loads((cwd / "f.json").read_text())
     assert (s["contact_law"], r["contact_law"]) == ("spring", "rigid")
     assert s["stiffness"]["kappa"] == pytest.approx(KN / P_MODEL, rel=1e-12)   # κ = kn/p = 46
     for summary, strain_max in ((s, SMALL_STRAIN), (r, 0.004)):
@@ -201,13 +249,13 @@ def test_spring_vs_rigid_small(made, small_run_dir, tmp_path):
         assert summary["q_over_p_at_end"] == pytest.approx(
             _q_over_p(h["sigma11"].iloc[-1], h["sigma22"].iloc[-1]), rel=1e-9)
         assert summary["status"] == "completed"
-    assert (tmp_path / "f.png").read_bytes()[:4] == b"\x89PNG"
+    assert (cwd / "f.png").read_bytes()[:4] == b"\x89PNG"
 
 
-def test_corrected_model(run_dir, tmp_path):
-    out = _run("corrected_model", tmp_path, str(run_dir), "--out", "c")
+def test_corrected_model(made, run_dir):
+    cwd, (out,) = _made(made, "corrected")
     assert "wrote c/corrected_scores.csv" in out
-    scores = pd.read_csv(tmp_path / "c" / "corrected_scores.csv")
+    scores = pd.read_csv(cwd / "c" / "corrected_scores.csv")
     # the paper variant is the run's own model, calibrated and scored as mpdem run did
     own = pd.read_csv(run_dir / "compare" / "path_scores.csv").set_index(
         ["measure", "model", "part"])
@@ -216,7 +264,7 @@ def test_corrected_model(run_dir, tmp_path):
     for r in paper.itertuples():
         assert r.rms_error == pytest.approx(own.loc[(r.measure, r.model, "pre-peak"), "rms_error"],
                                             rel=1e-12), (r.measure, r.model)
-    bif = pd.read_csv(tmp_path / "c" / "corrected_bifurcation.csv").set_index("variant")
+    bif = pd.read_csv(cwd / "c" / "corrected_bifurcation.csv").set_index("variant")
     cal = pd.read_csv(run_dir / "compare" / "calibration.csv").set_index("parameter")
     assert np.allclose(bif["nu0"], cal.loc["nu0", "value"], rtol=1e-12, atol=0)
     # +alpha: the affinities of the first increment, the ladder's α at snapshot 1
@@ -231,11 +279,11 @@ def test_corrected_model(run_dir, tmp_path):
     assert bif.loc["paper", "dem_peak_q_over_p"] == pytest.approx(path["q_over_p_dem"][k], rel=1e-12)
     assert bif.loc["paper", "dem_eps_vol_at_peak"] == pytest.approx(
         path["eps11_boundary"][k] + path["eps22_boundary"][k], rel=1e-12)
-    assert (tmp_path / "c" / "corrected_model.png").read_bytes()[:4] == b"\x89PNG"
+    assert (cwd / "c" / "corrected_model.png").read_bytes()[:4] == b"\x89PNG"
 
 
-def test_check_attribution(run_dir, tmp_path):
-    out = _run("check_attribution", tmp_path, str(run_dir))
+def test_check_attribution(made, run_dir):
+    _, (out,) = _made(made, "check")
     # N(ν) is one scalar factor of (2.13)–(2.14): the coordination step moves no ratio
     for m in ("q_over_p", "a_n", "a_t", "sliding_fraction"):
         (d,) = _num(rf"^  {m} +(\S+)  \(\d+ snapshots\)", out)
@@ -258,13 +306,12 @@ def test_check_attribution(run_dir, tmp_path):
         assert rows["q/p dem"][i] == round(q[k], 4)
 
 
-def test_dem_band_figure(run_dir, tmp_path):
-    out = _run("dem_band_figure", tmp_path, str(run_dir / "dem"), "--window", "0.001",
-               "--json", "band.json", "--out", "band.png")
+def test_dem_band_figure(made, run_dir):
+    cwd, (out,) = _made(made, "band")
     windows = re.findall(r"^-eps22 +(\S+) -> +(\S+) %", out, flags=re.M)
     # 0.3 % in windows of 0.1 %: three, tiling the loading
     assert [(float(a), float(b)) for a, b in windows] == [(0.0, 0.1), (0.1, 0.2), (0.2, 0.3)]
-    band = json.loads((tmp_path / "band.json").read_text())
+    band = json.loads((cwd / "band.json").read_text())
     assert len(band["windows"]) == 3
     path = pd.read_csv(run_dir / "compare" / "path.csv")
     k = int(path["q_over_p_dem"].idxmax())   # the peak at the snapshot instants
@@ -272,7 +319,7 @@ def test_dem_band_figure(run_dir, tmp_path):
     q, strain = _num(r"^peak q/p (\S+) at -eps22 (\S+)$", out)
     assert q == round(path["q_over_p_dem"][k], 4)
     assert strain == pytest.approx(-path["eps22_boundary"][k], rel=1e-12)
-    assert (tmp_path / "band.png").read_bytes()[:4] == b"\x89PNG"
+    assert (cwd / "band.png").read_bytes()[:4] == b"\x89PNG"
 
 
 def _png_size(data: bytes) -> tuple[int, int]:
@@ -281,19 +328,17 @@ def _png_size(data: bytes) -> tuple[int, int]:
     return struct.unpack(">II", data[16:24])
 
 
-@pytest.mark.skipif(shutil.which("chromium") is None and shutil.which("chromium-browser") is None
-                    and shutil.which("google-chrome") is None,
-                    reason="no chromium on PATH (.ci/run installs Debian's chromium)")
-def test_report_screenshot(run_dir, tmp_path):
-    out = _run("report_screenshot", tmp_path, str(run_dir / "compare" / "report.html"),
-               "--out", "shot.png", "--height", "600")
+@pytest.mark.skipif(CHROMIUM is None, reason="no chromium on PATH (.ci/run installs Debian's "
+                    "chromium)")
+def test_report_screenshot(made):
+    cwd, (out,) = _made(made, "shot")
     assert out.strip() == f"{len(compare.REPORT_FIGURES)} figures decoded, 0 errors; wrote shot.png"
-    assert _png_size((tmp_path / "shot.png").read_bytes()) == (1200, 600)   # the clip asked for
+    assert _png_size((cwd / "shot.png").read_bytes()) == (1200, 600)   # the clip asked for
 
 
-def test_rigid_reference_ulp(tmp_path):
+def test_rigid_reference_ulp(made):
     from test_dem_rigid_reference import RTOL_SCALE
-    out = _run("rigid_reference_ulp", tmp_path)
+    _, (out,) = _made(made, "ulp")
     rows = {" ".join(line.split()[:-2]): (float(line.split()[-2]), float(line.split()[-1]))
             for line in out.splitlines()[1:]}
     ulp, law = rows.pop("largest")
