@@ -14,9 +14,9 @@ off, since it does not depend on the loading; a packing per seed, shared by
 the rates; ``--small``: the sweep of DIR/like-for-like-small.toml, the
 scenario with 200 disks to 0.3 % in 3 snapshots and the model coarse,
 :data:`SMALL`, about 15 s a variant; tests/test_scripts.py runs
-``run --small --rates 1e-3,3e-4 --seeds 0`` and ``summary``).  ``summary`` reads the variants' run directories of every DIR
-(several sweeps pooled, e.g. a slower rate run later with ``--rates 3e-5``)
-and writes OUT (default: the first DIR)/rate_path.csv, rate_band.csv,
+``run --small --rates 1e-3,3e-4 --seeds 0`` and ``summary``).  ``summary``
+reads the variants' run directories of every DIR (several sweeps pooled,
+e.g. a slower rate run later with ``--rates 3e-5``) and writes OUT (default: the first DIR)/rate_path.csv, rate_band.csv,
 rate_verdict.csv and loading_rate.png, and prints the verdict table and
 the largest inertial number whose every measure stays within the spread.
 
@@ -212,7 +212,8 @@ def main(argv=None) -> int:
     sub = ap.add_subparsers(dest="what", required=True)
     r = sub.add_parser("run")
     r.add_argument("out", type=Path)
-    r.add_argument("--n", type=int, default=None, help=f"disks (default 2000; {SMALL_N} with --small)")
+    r.add_argument("--n", type=int, default=None,
+                   help=f"disks (default 2000; {SMALL_N} with --small)")
     r.add_argument("--jobs", type=int, default=2)
     r.add_argument("--rates", default=",".join(f"{x:g}" for x in RATES))
     r.add_argument("--seeds", default=",".join(map(str, SEEDS)))

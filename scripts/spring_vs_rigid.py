@@ -123,7 +123,12 @@ def figure(spring_dir: str, rigid_dir: str, out: str = "docs/figures/dem_spring_
 
 
 if __name__ == "__main__":
-    if sys.argv[1] == "run":
-        run(sys.argv[2], small=sys.argv[3:] == ["--small"])
+    cmd, args = sys.argv[1:2], sys.argv[2:]
+    if cmd == ["run"] and len(args) in (1, 2) and args[1:] in ([], ["--small"]):
+        run(args[0], small=args[1:] == ["--small"])
+    elif cmd == ["figure"] and 2 <= len(args) <= 4:
+        figure(*args)
     else:
-        figure(*sys.argv[2:])
+        print(f"spring_vs_rigid.py {' '.join(sys.argv[1:])}: expected run OUT_DIR [--small] "
+              "or figure SPRING_RUN RIGID_RUN [OUT_PNG] [JSON]", file=sys.stderr)
+        sys.exit(2)

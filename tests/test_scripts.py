@@ -225,7 +225,8 @@ def test_like_for_like_study_small(made):
     assert dq < 1e-12
     s = pd.read_csv(cwd / "out" / "summary.csv").set_index("case").loc["mu0.5_k46"]
     assert s["N_of_nu0"] == pytest.approx(_n_of_nu(s["nu0"]), rel=1e-12)
-    assert _n_of_nu(s["nu0_from_Z"]) == pytest.approx(s["Z"], abs=1e-9)   # brentq's root
+    # brentq's root: to xtol 2e-12 in ν, |dN/dν| ≈ 25 there
+    assert _n_of_nu(s["nu0_from_Z"]) == pytest.approx(s["Z"], abs=1e-9)
     _assert_reached(pd.read_csv(case / "dem" / "history.csv"), SMALL_STRAIN, 3)
     path = pd.read_csv(case / "compare" / "path.csv")
     assert s["peak_q_over_p"] == pytest.approx(path["q_over_p_dem"].max(), rel=1e-12)
@@ -375,8 +376,10 @@ def test_jamming_fit_of_a_copy_of_the_series(tmp_path):
     out = _run("jamming_fit", tmp_path, "fit", "--out", "d")
     stored = json.loads((REPO / "docs" / "data" / "jamming_fit.json").read_text())
     for k in ("z_c", "z0", "phi_c", "beta"):
-        v, se, rounded = _num(rf"^{k} += (\S+) ± (\S+) +\(rounded: (\S+)\)", out)
-        assert v == round(stored["values"][k], 5) and rounded == continuum.JAMMING_FIT[k]
+        v, _, rounded = _num(rf"^{k} += (\S+) ± (\S+) +\(rounded: (\S+)\)", out)
+        # printed to 5 decimals; a refit reproduces the stored one to 1e-6 (test_jamming_fit.py)
+        assert abs(v - stored["values"][k]) <= 5e-6 + 1e-6 * abs(stored["values"][k]), k
+        assert rounded == continuum.JAMMING_FIT[k]   # the law's shipped defaults
     fit = json.loads((tmp_path / "d" / "data" / "jamming_fit.json").read_text())
     table = pd.read_csv(series)
     assert fit["rms_residual"] == pytest.approx(_jamming_rms(table, fit["values"]), rel=1e-9)
@@ -401,3 +404,18 @@ def test_jamming_fit_small_series(tmp_path):
     # a softer packing (smaller κ) overlaps more and is denser
     assert (np.diff(t["delta_mean_over_R"]) < 0).all() and (np.diff(t["phi"]) < 0).all()
     assert "over 6 packings" in out
+
+
+@pytest.mark.parametrize("script, args, message", [
+    ("spring_vs_rigid", ["run", "out", "--smal"],
+     "spring_vs_rigid.py run out --smal: expected run OUT_DIR [--small] or figure SPRING_RUN "
+     "RIGID_RUN [OUT_PNG] [JSON]"),
+    ("like_for_like_study", ["summary", "out", "--small"],
+     "like_for_like_study.py summary: --small is an option of run and model only"),
+])
+def test_a_mistyped_small_option_runs_nothing(tmp_path, script, args, message):
+    """A small configuration asked for wrongly is refused (one line, exit 2),
+    not run at full size."""
+    r = _script(script, tmp_path, *args)
+    assert (r.returncode, r.stderr.strip().splitlines()) == (2, [message])
+    assert not any(tmp_path.iterdir())   # nothing written
