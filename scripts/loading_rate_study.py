@@ -16,9 +16,10 @@ scenario with 200 disks to 0.3 % in 3 snapshots and the model coarse,
 :data:`SMALL`, about 15 s a variant; tests/test_scripts.py runs
 ``run --small --rates 1e-3,3e-4 --seeds 0`` and ``summary``).  ``summary``
 reads the variants' run directories of every DIR (several sweeps pooled,
-e.g. a slower rate run later with ``--rates 3e-5``) and writes OUT (default: the first DIR)/rate_path.csv, rate_band.csv,
-rate_verdict.csv and loading_rate.png, and prints the verdict table and
-the largest inertial number whose every measure stays within the spread.
+e.g. a slower rate run later with ``--rates 3e-5``) and writes OUT
+(default: the first DIR)/rate_path.csv, rate_band.csv, rate_verdict.csv
+and loading_rate.png, and prints the verdict table and the largest
+inertial number whose every measure stays within the spread.
 
 What is compared, per inertial number I against the slowest present,
 I_ref: for every path measure of path.csv
