@@ -18,9 +18,10 @@ contact law, stiffness, friction and rolling law (issue 10; docs/findings.md).
         writes OUT_DIR/summary.csv.
 
 ``--small`` (after the command, for ``run`` and ``model``): the cases with
-200 disks to 0.3 % in 3 snapshots (:data:`SMALL`) and the model coarse
-(:data:`SMALL_MODEL`), a case in under a minute; tests/test_scripts.py runs
-``run``, ``model``, ``figures`` and ``summary`` of ``mu0.5_k46`` so.
+200 disks to 0.3 % in 3 snapshots (:data:`SMALL`), the model coarse
+(:data:`SMALL_MODEL`) and no HTML report, a case in about 20 s;
+tests/test_scripts.py runs ``run``, ``model``, ``figures`` and ``summary``
+of ``mu0.5_k46`` so.
 
 Timing: the DEM history's stresses average the output interval that ends at
 a snapshot, half an interval behind its strain; every DEM q/p here is the
@@ -204,16 +205,17 @@ def _attribution_at(table: pd.DataFrame, peak: int) -> list[dict]:
     return out
 
 
-def _model_run(run, params, out: Path, options: dict):
+def _model_run(run, params, out: Path, options: dict, report: bool = True):
     """continuum.biaxial of ``params`` (with ``options``), compared with the
-    DEM run (path comparison, stages, attribution ladder, report) into
-    out/model and out/compare; (its study.json entry, the
-    :class:`compare.Comparison`)."""
+    DEM run (path comparison, stages, attribution ladder, and the report
+    unless not ``report``) into out/model and out/compare; (its study.json
+    entry, the :class:`compare.Comparison`)."""
     model = continuum.biaxial(params, **options)
     model.save(out / "model")
     c = compare.compare_runs(run, model, forces_paired="f_initial" in MODEL_KEYS)
     c.save(out / "compare")
-    compare.write_report(out / "compare" / "report.html", c, run, model)
+    if report:
+        compare.write_report(out / "compare" / "report.html", c, run, model)
     h = model.history
     entry = {"params": dict(vars(params)), "bifurcation": model.bifurcation,
              "homogeneous_end": {"axial_strain": float(-h["eps22"].iloc[-1]),
@@ -251,8 +253,9 @@ def model_side(out_dir: str, names: list[str], small: bool = False) -> None:
         sf, vf = compare.fabric(sample0), compare.void_fraction(sample0)
         nu0_z = nu_of_coordination(sf.Z)
         options = SMALL_MODEL if small else {}
-        cal_entry, c = _model_run(run, cal.params, case, options)
-        z_entry, cz = _model_run(run, cal.params.replace(nu0=nu0_z), case / "nuZ", options)
+        cal_entry, c = _model_run(run, cal.params, case, options, report=not small)
+        z_entry, cz = _model_run(run, cal.params.replace(nu0=nu0_z), case / "nuZ", options,
+                                 report=not small)
         z_entry.pop("couple_stress", None)   # the calibrated model's is the one reported
         z_entry["what_it_isolates"] = NU0_FROM_Z
         z_entry["ratio_check"] = _ratio_check(c.path, cz.path)
