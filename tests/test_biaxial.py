@@ -184,7 +184,7 @@ def test_the_parameters_of_an_older_result_file_are_read_as_model_params(paper_r
     p, r = paper_run
     d = r.save(tmp_path / "run")
     meta = json.loads((d / "result.json").read_text())
-    assert meta["params"] == dataclasses.asdict(p)
+    assert meta["params"] == json.loads(json.dumps(dataclasses.asdict(p)))  # tuples as lists
     for old in ("alpha_n", "alpha_t", "coordination", "z_c", "z0", "phi_c", "beta"):
         del meta["params"][old]
     (d / "result.json").write_text(json.dumps(meta))

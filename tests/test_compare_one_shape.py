@@ -278,12 +278,24 @@ def test_the_paper_model_beside_a_model_with_closures(small_run_dir, closure_pai
     pd.testing.assert_frame_equal(ref.path, own)
     scores = compare.score_path(own, c.pairing.peak_snapshot)
     pd.testing.assert_frame_equal(ref.path_scores, scores)
-    r = ref.ratios.merge(c.path_scores, on=["measure", "model", "part"], suffixes=("", "_own"))
-    np.testing.assert_array_equal(r["rms_error"], r["rms_error_own"])
-    ok = r["rms_error_reference"].notna() & (r["rms_error_reference"] > 0)
-    assert ok.any()
-    np.testing.assert_allclose(r.loc[ok, "error_ratio"],
-                               r.loc[ok, "rms_error"] / r.loc[ok, "rms_error_reference"], rtol=1e-15)
+    # q/p on the DEM's kinematics before the peak, recomputed from the two path tables
+    # over the snapshots where both models are defined
+    pre = c.path["snapshot"].to_numpy() <= c.pairing.peak_snapshot
+    dem_q = c.path["q_over_p_dem"].to_numpy()
+    mod_q, ref_q = (t["q_over_p_model_kinematic"].to_numpy() for t in (c.path, own))
+    both = pre & np.isfinite(mod_q) & np.isfinite(ref_q)
+    row = ref.ratios.query("measure == 'q_over_p' and model == 'kinematic' and part == 'pre-peak'")
+    assert int(row["n"].iloc[0]) == both.sum() > 0
+    a = math.sqrt(np.mean((dem_q - mod_q)[both] ** 2))
+    b = math.sqrt(np.mean((dem_q - ref_q)[both] ** 2))
+    assert float(row["rms_error"].iloc[0]) == pytest.approx(a, rel=1e-12)
+    assert float(row["rms_error_reference"].iloc[0]) == pytest.approx(b, rel=1e-12)
+    assert float(row["error_ratio"].iloc[0]) == pytest.approx(a / b, rel=1e-12)
+    # the common snapshots are no more than either model's own scored ones
+    key = ["measure", "model", "part"]
+    n = ref.ratios.merge(c.path_scores[key + ["n"]], on=key, suffixes=("", "_model")).merge(
+        ref.path_scores[key + ["n"]].rename(columns={"n": "n_reference"}), on=key)
+    assert (n["n"] <= n["n_model"]).all() and (n["n"] <= n["n_reference"]).all()
     back = compare.Comparison.load(c.save(tmp_path / "compare")).reference
     assert back.closures == ("alpha_t",)
     pd.testing.assert_frame_equal(back.ratios, ref.ratios, check_dtype=False)

@@ -51,7 +51,7 @@ from ..sources._region import DEFAULT_EXCLUDE, region_mask
 from ..sources._samples import dem_sample, model_sample
 from ._scores import DEFAULT_TOLERANCES, FLOOR_PER_SE
 
-__all__ = ["PATH_MEASURES", "PATH_CURVES", "PATH_SCORE_COLUMNS", "FORCES_UNPAIRED", "EMPTY_BINS", "path_measures",
+__all__ = ["TOLERANCE_NAME", "path_errors", "PATH_MEASURES", "PATH_CURVES", "PATH_SCORE_COLUMNS", "FORCES_UNPAIRED", "EMPTY_BINS", "path_measures",
            "path_table", "dem_path_table", "model_path_curves", "score_path"]
 
 #: measures along the path (columns ``<measure>_<curve>``)
@@ -67,7 +67,8 @@ FORCES_UNPAIRED = ("not scored: the model's f_initial is not calibrated on the D
                    "force scales are set independently")
 #: direction bins of the empty fraction (10° each)
 EMPTY_BINS = 36
-_TOLERANCE_NAME = {"a_c": "fabric", "a_n": "normal_force"}
+#: the tolerance key of a path measure whose name differs (compare.DEFAULT_TOLERANCES)
+TOLERANCE_NAME = {"a_c": "fabric", "a_n": "normal_force"}
 _AMPLITUDE = {"theta_c": "a_c", "theta_n": "a_n"}
 #: the leading columns of :func:`path_table`: the snapshot and its strains
 _STRAIN_COLUMNS = ("snapshot", "eps11", "eps22", "eps12", "eps_vol", "eps11_boundary",
@@ -196,8 +197,10 @@ def model_path_curves(path: pd.DataFrame, model, *, grid: int = 720) -> pd.DataF
     return pd.DataFrame(rows)
 
 
-def _errors(path: pd.DataFrame, m: str, curve: str, tol: float):
-    """(error, z) arrays of measure ``m`` of the DEM against a model curve."""
+def path_errors(path: pd.DataFrame, m: str, curve: str, tol: float):
+    """(error, z) arrays, one per row of ``path``, of measure ``m`` of the DEM
+    against the model curve ``curve`` with tolerance ``tol``: the rule of
+    :func:`score_path` (NaN where either side is undefined)."""
     d = path[f"{m}_dem"].to_numpy(dtype=float)
     se = path[f"{m}_dem_se"].to_numpy(dtype=float)
     mod = path[f"{m}_model_{curve}"].to_numpy(dtype=float)
@@ -241,9 +244,9 @@ def score_path(path: pd.DataFrame, peak_snapshot: int,
     ax = -path["eps22_boundary"].to_numpy(dtype=float) + 0.0
     rows = []
     for m in PATH_MEASURES:
-        tau = float(tol[_TOLERANCE_NAME.get(m, m)])
+        tau = float(tol[TOLERANCE_NAME.get(m, m)])
         for curve in ("kinematic", "test"):
-            err, z = _errors(path, m, curve, tau)
+            err, z = path_errors(path, m, curve, tau)
             for part, sel in (("pre-peak", k <= peak_snapshot), ("post-peak", k > peak_snapshot)):
                 unpaired = m == "fn_mean" and not forces_paired
                 ok = sel & np.isfinite(z) & (not unpaired)

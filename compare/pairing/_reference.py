@@ -7,7 +7,8 @@ inputs and every closure off (``ModelParams.without_closures``) on the same
 DEM path (the same DEM rows, :func:`compare.model_path_curves`), scores it
 the same way (:func:`compare.score_path`) and gives, per measure, model
 curve and part of the path, the ratio of the two RMS errors against the
-DEM: below 1 where the closures bring the model nearer the DEM.
+DEM over the snapshots where both models are defined: below 1 where the
+closures bring the model nearer the DEM.
 """
 
 from __future__ import annotations
@@ -22,7 +23,8 @@ import pandas as pd
 
 import dem
 
-from ._path import model_path_curves, score_path
+from ._path import TOLERANCE_NAME, model_path_curves, path_errors, score_path
+from ._scores import DEFAULT_TOLERANCES
 
 __all__ = ["REFERENCE_COLUMNS", "ReferenceModel", "reference_comparison"]
 
@@ -46,8 +48,9 @@ class ReferenceModel:
         Its :func:`compare.score_path`.
     ratios : DataFrame
         :data:`REFERENCE_COLUMNS`: per measure, model curve and part, the
-        model's RMS error, the paper model's, and their ratio (NaN where
-        either is not scored or the reference's is 0).
+        snapshots where both models are scored (``n``), the model's RMS error
+        over them, the paper model's, and their ratio (NaN without such a
+        snapshot or where the reference's error is 0).
     """
 
     closures: tuple
@@ -84,18 +87,30 @@ def reference_comparison(path: pd.DataFrame, path_scores: pd.DataFrame, referenc
                          forces_paired: bool = False) -> ReferenceModel:
     """The paper's model ``reference`` (a :class:`continuum.BiaxialResult` with
     every closure off) on the DEM rows of ``path`` (the compared model's
-    path table) and its RMS errors against those of ``path_scores`` (the
-    compared model's :func:`compare.score_path`); ``closures`` the compared
+    path table): its path table and :func:`compare.score_path`, and per
+    measure, model curve and part the RMS errors against the DEM of both
+    models over the snapshots where BOTH are defined (the paper's model
+    often ends its homogeneous stage earlier: a ratio over different
+    snapshots would compare different strains), ``n`` those snapshots.
+    ``path_scores`` the compared model's :func:`compare.score_path` (the
+    measures, curves and parts to tabulate); ``closures`` the compared
     model's; the other arguments as :func:`compare.score_path`'s."""
     ref_path = model_path_curves(path, reference)
     ref_scores = score_path(ref_path, peak_snapshot, tolerances, forces_paired)
-    keys = ["measure", "model", "part"]
-    both = path_scores[keys + ["n", "rms_error"]].merge(
-        ref_scores[keys + ["rms_error"]].rename(columns={"rms_error": "rms_error_reference"}),
-        on=keys, how="left")
-    a = both["rms_error"].to_numpy(dtype=float)
-    b = both["rms_error_reference"].to_numpy(dtype=float)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        both["error_ratio"] = np.where(np.isfinite(a) & np.isfinite(b) & (b > 0), a / b, math.nan)
+    tol = {**DEFAULT_TOLERANCES, **(tolerances or {})}
+    k = path["snapshot"].to_numpy()
+    rows = []
+    for r in path_scores[["measure", "model", "part"]].to_dict("records"):
+        m, curve = r["measure"], r["model"]
+        tau = float(tol[TOLERANCE_NAME.get(m, m)])
+        err, z = path_errors(path, m, curve, tau)
+        err_ref, z_ref = path_errors(ref_path, m, curve, tau)
+        part = (k <= peak_snapshot) if r["part"] == "pre-peak" else (k > peak_snapshot)
+        both = part & np.isfinite(z) & np.isfinite(z_ref) & (m != "fn_mean" or forces_paired)
+        n = int(both.sum())
+        a = float(np.sqrt(np.mean(err[both] ** 2))) if n else math.nan
+        b = float(np.sqrt(np.mean(err_ref[both] ** 2))) if n else math.nan
+        rows.append({**r, "n": n, "rms_error": a, "rms_error_reference": b,
+                     "error_ratio": a / b if n and b > 0 else math.nan})
     return ReferenceModel(tuple(closures), ref_path, ref_scores,
-                          both[list(REFERENCE_COLUMNS)].reset_index(drop=True))
+                          pd.DataFrame(rows, columns=list(REFERENCE_COLUMNS)))

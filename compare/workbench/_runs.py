@@ -239,9 +239,9 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
         res["model"] = continuum.biaxial_from_scenario(params, sc.biaxial, progress=progress)
         res["model"].save(out / "model")
         continuum.paper_figures(res["model"], out / "model" / "figures")
+        log(f"model: wrote {out / 'model'}")
         run_reference(params)
         base["model_sha256"] = model_sha256(sc)
-        log(f"model: wrote {out / 'model'}")
 
     def run_dem():
         start("dem")
