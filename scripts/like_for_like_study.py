@@ -589,11 +589,11 @@ def _summary_row(name: str, run, st: dict, path, path_z, models) -> dict:
     early = kin[kin["axial_strain"] <= 0.0101]
     bs = st["dem_band_state"]
     r = {"case": name, "strain_reached": end["axial_strain"],
-         "nu0": cal["nu0"]["value"], "nu0_se": cal["nu0"]["se"],
+         "nu0": cal["nu0"]["value"], "nu0_se": cal["nu0"]["value_se"],
          "nu_nominal": start["nu_nominal"], "nu_nominal_se": start["nu_nominal_se"],
-         "chi": cal["chi"]["value"], "chi_se": cal["chi"]["se"],
-         "chi_star": cal["chi_star"]["value"], "chi_star_se": cal["chi_star"]["se"],
-         "f_initial": cal["f_initial"]["value"], "f_initial_se": cal["f_initial"]["se"],
+         "chi": cal["chi"]["value"], "chi_se": cal["chi"]["value_se"],
+         "chi_star": cal["chi_star"]["value"], "chi_star_se": cal["chi_star"]["value_se"],
+         "f_initial": cal["f_initial"]["value"], "f_initial_se": cal["f_initial"]["value_se"],
          "Z": start["Z"], "Z_mech": start["Z_mech"], "N_of_nu0": start["N_of_nu0"],
          "nu0_from_Z": start["nu0_from_Z"],
          "start_q_over_p": start["q_over_p"], "start_q_over_p_se": start["q_over_p_se"],

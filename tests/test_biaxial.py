@@ -15,6 +15,7 @@ import pytest
 import continuum
 from continuum import _band
 from continuum._biaxial import BiaxialResult, BiaxialSettings, biaxial
+from continuum._biaxial_result import _RENAMED_IN_V3
 from continuum._void_ratio import void_ratio, void_ratio_gradient
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -384,9 +385,7 @@ def _reference_models():
 
 
 def _run(params, opts):
-    opts = dict(opts)
-    return biaxial(params, band_angle=opts.pop("band_angle_deg", None),
-                   max_band_shear=opts.pop("max_band_shear", 0.8), **opts)
+    return biaxial(params, **opts)
 
 
 def _assert_columns_agree(new: pd.DataFrame, ref: pd.DataFrame, name: str, skip=()) -> None:
@@ -457,7 +456,9 @@ def assert_matches_reference(r, params, name: str) -> None:
     at_new = _indicator_at(params, ref_h[fin], th[fin], r.settings["nu_form"])
     np.testing.assert_allclose(at_new, ref_h["indicator"][fin], rtol=0, atol=RTOL_SCALE * scale)
     if (d / "band.csv.gz").exists():
-        _assert_columns_agree(r.band, pd.read_csv(d / "band.csv.gz"), "band")
+        # the reference predates the one name per rotation (result format v3)
+        ref_band = pd.read_csv(d / "band.csv.gz").rename(columns=_RENAMED_IN_V3["band"])
+        _assert_columns_agree(r.band, ref_band, "band")
     else:
         assert r.band.empty
     _assert_columns_agree(r.stages["states"], pd.read_csv(d / "stage_states.csv"), "stages")

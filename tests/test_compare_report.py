@@ -162,7 +162,7 @@ def _synthetic(run, model):
     # the run's band scan has no strain (peak at the end): plant one from snapshot 2
     planted = dataclasses.replace(ba, band=dataclasses.replace(ba.band, k0=2))
     profiles, cosserat = _cosserat(run, model, planted, pairs)
-    d_mean = 2.0 * float(run.config.radius_mean)
+    d_mean = 2.0 * float(run.config.radius)
     return compare.Comparison(stages=pd.concat([d, m], ignore_index=True),
                               scores=compare.score_stages(d, m), path=path,
                               path_scores=compare.score_path(path, 3), pairing=pairing,

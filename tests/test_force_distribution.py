@@ -369,7 +369,7 @@ def test_biaxial_weak_contacts_slide_first(biaxial_pair, tmp_path):
                                ["weight"].sum(), 1.0, rtol=1e-14)
     expo.save(tmp_path / "r")
     back = continuum.BiaxialResult.load(tmp_path / "r")
-    assert continuum.ModelParams(**back.params) == continuum.ModelParams(**expo.params)
+    assert back.params == expo.params
     import matplotlib
     matplotlib.use("Agg")
     from continuum._figures import fig6_contact_modes

@@ -242,7 +242,7 @@ def test_spring_vs_rigid_small(made):
     cwd, _ = _made(made, "spring_figure")
     s, r = json.loads((cwd / "f.json").read_text())
     assert (s["contact_law"], r["contact_law"]) == ("spring", "rigid")
-    assert s["stiffness"]["kappa"] == pytest.approx(KN / P_MODEL, rel=1e-12)   # κ = kn/p = 46
+    assert s["stiffness"]["kn_over_p"] == pytest.approx(KN / P_MODEL, rel=1e-12)   # kn/p = 46
     for summary, strain_max in ((s, SMALL_STRAIN), (r, 0.004)):
         h = pd.read_csv(Path(summary["path"]) / "history.csv")
         _assert_reached(h, strain_max, round(strain_max / 0.001))
@@ -274,7 +274,9 @@ def test_corrected_model(made, run_dir):
         assert bif.loc[v, "alpha_n"] == pytest.approx(lad.loc[1, "alpha_n"], rel=1e-12)
         assert bif.loc[v, "alpha_t"] == pytest.approx(lad.loc[1, "alpha_t"], rel=1e-12)
     assert (bif.loc["paper", "alpha_n"], bif.loc["paper", "alpha_t"]) == (1.0, 1.0)
-    assert list(bif["coordination"]) == ["paper", "paper", "jamming", "jamming"]
+    # the coordination law of each variant (scripts/corrected_model.py VARIANTS)
+    assert list(bif["coordination"]) == ["paper", "paper", "jamming", "jamming", "paper",
+                                         "paper", "jamming", "jamming"]
     path = pd.read_csv(run_dir / "compare" / "path.csv")
     k = int(path["q_over_p_dem"].idxmax())
     assert bif.loc["paper", "dem_peak_q_over_p"] == pytest.approx(path["q_over_p_dem"][k], rel=1e-12)
@@ -397,11 +399,11 @@ def test_jamming_fit_small_series(tmp_path):
     """``run --small``: six frictionless packings of 200 disks (about 30 s)."""
     out = _run("jamming_fit", tmp_path, "run", "--small", "--out", "d")
     t = pd.read_csv(tmp_path / "d" / "data" / "jamming_series.csv")
-    assert list(t["kappa"]) == [20.0, 46.0, 100.0, 220.0, 460.0, 1000.0]
+    assert list(t["kn_over_p"]) == [20.0, 46.0, 100.0, 220.0, 460.0, 1000.0]
     assert set(t["seed"]) == {0} and set(t["n_particles"]) == {200}
-    np.testing.assert_allclose(t["confining_pressure"], KN / t["kappa"], rtol=1e-9)   # p = kn/κ
+    np.testing.assert_allclose(t["confining_pressure"], KN / t["kn_over_p"], rtol=1e-9)
     np.testing.assert_allclose(t["phi"], 1.0 - t["nu_true"], rtol=0, atol=1e-9)
-    # a softer packing (smaller κ) overlaps more and is denser
+    # a softer packing (smaller kn/p) overlaps more and is denser
     assert (np.diff(t["delta_mean_over_R"]) < 0).all() and (np.diff(t["phi"]) < 0).all()
     assert "over 6 packings" in out
 
