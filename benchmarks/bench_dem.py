@@ -29,6 +29,11 @@ pymunk's step (integration only: the bodies have no shapes), and the ratio
 of its particle-steps/s to the rigid law's at the same N measured in the
 same run (goal >= 0.5).  Its time step is ``dt_fraction * sqrt(m_min / kn)``,
 0.52 of the rigid law's: the "per unit of strain" column divides by that.
+Each spring block is followed by one with the full membrane detection
+(every disk triangulated each time): the rows "local" and "full", the
+detection's share of the step ("detect") and the ratio of the step times
+are of one run; at N = 8000 also the step time per particle-step against
+issue #17's 743 ns.
 
 Usage: python benchmarks/bench_dem.py [--quick] [--spring-only]
 Packings are cached in $TMPDIR/dem_bench (compaction is not timed).
@@ -54,6 +59,7 @@ _BATCH_IO = ("get_space_arbiters", "get_space_bodies", "set_space_bodies")
 
 
 SPRING = dict(contact_law="spring", kn=4.0e7, kt=4.0e7, confining_pressure=8.65e5)
+ISSUE_NS_8000 = 743.0  # ns per particle-step of the spring law at N = 8000 when issue #17 was opened
 
 
 def _specimen(n: int, rolling: str, cache: Path, **law) -> Biaxial:
@@ -146,11 +152,11 @@ def bench_spring(n: int, steps: int, rounds: int, cache: Path) -> dict[str, floa
             (law, "compute", timed(law, "compute", "law")), (eng, "step", timed(eng, "step", "step")),
             (mem, "detect", timed(mem, "detect", "mem"))]
     rows = {"local": [], "full": []}
-    fallbacks = 0
+    fallbacks = completions = 0
     for _ in range(rounds):
         for mode in ("local", "full"):
             mem.detection = mode
-            full0 = mem.full_detections
+            full0, done0 = mem.full_detections, mem.completions
             spent.update(nl=0.0, law=0.0, step=0.0, mem=0.0)
             builds = law.neighbours.builds
             t0 = time.perf_counter()
@@ -162,10 +168,11 @@ def bench_spring(n: int, steps: int, rounds: int, cache: Path) -> dict[str, floa
                                law.neighbours.builds - builds))
             if mode == "local":
                 fallbacks += mem.full_detections - full0
+                completions += mem.completions - done0
     mem.detection = "local"
     for obj, name, f in orig:
         setattr(obj, name, f)
-    out = {"dt": sim.dt, "fallbacks": fallbacks,
+    out = {"dt": sim.dt, "fallbacks": fallbacks, "completions": completions,
            "detections": rounds * len(range(0, steps, sim.config.membrane_update_steps))}
     for mode, pre in (("local", ""), ("full", "full_")):
         total, nl, force, step, m, builds = (float(np.median(x)) for x in zip(*rows[mode]))
@@ -221,7 +228,14 @@ def main() -> None:
                   f"{100 * r[pre + 'membrane']:>6.1f}% {100 * r[pre + 'rest']:>5.0f}% "
                   f"{r[pre + 'builds_per_1000']:>13.1f} {r[pre + 'ms']:>8.2f}", flush=True)
         print(f"{n:>6} spring step full / local membrane detection: {r['full_ms'] / r['ms']:.2f}x; "
-              f"{r['fallbacks']} of about {r['detections']} local detections fell back to the full one")
+              f"{r['fallbacks']} of about {r['detections']} local detections fell back to the full one, "
+              f"{r['completions']} completion steps")
+        if n == 8000:
+            ns = 1e6 * r["ms"] / n  # ns per particle-step
+            print(f"{n:>6} spring step {ns:.0f} ns per particle-step (full detection "
+                  f"{1e6 * r['full_ms'] / n:.0f}): {ISSUE_NS_8000 / ns:.2f}x the issue's "
+                  f"{ISSUE_NS_8000:.0f} ns (a figure of another load on this shared machine; "
+                  f"the in-run ratio above is the robust one)")
     print("spring rows: rolling on, kappa = kn / p = 46; membrane = how the membrane is detected "
           "(blocks alternate); '/ rigid' = particle-steps/s over the "
           "rigid law's (rolling on) measured just before; 'per strain' also counts the shorter "

@@ -14,12 +14,21 @@ wholly to the disk, with the platen end at the platen surface, so the
 horizontal membrane force on each side is exactly ``p H`` (H the platen
 gap) whatever the shape of the side.
 
-A local detection triangulates only the disks within :data:`BAND_WIDTH`
-of the last full detection's membrane and detached disks (and all platen
-points), and keeps the result only when it is provably the full one
-(:meth:`Membrane._certified`); otherwise it triangulates every disk and
-takes a new band.  Both give the same arrays, in the same order, and the
-same area to the last bit.
+The local detection (:meth:`Membrane._local`) gets the same membrane
+without triangulating every disk.  It keeps a *pool* of triangles near the
+last membrane and, at each detection, keeps those that are still Delaunay
+triangles of all the points (their circumcircles empty: the nearest points
+of a k-d tree of earlier positions checked one by one, the others by how
+far they can have moved), adds the platen rows' own triangles, and peels
+that set from the convex hull of all the points.  The result is the full
+detection's when every removed triangle has, across each edge, a triangle
+of the set or the hull, and every hull edge has its triangle: the set then
+holds every triangle the peeling of the full triangulation looks at.  Where
+that fails, the missing triangles are completed from the points near their
+edge (:meth:`Membrane._fill`); if that does not close the set, a full
+detection.  The pool also holds the flips of its nearly cocircular edges,
+the likeliest next triangles.  Both detections give the same arrays, in the
+same order, and the same area to the last bit.
 """
 
 from __future__ import annotations
@@ -32,7 +41,17 @@ from scipy.spatial import ConvexHull, Delaunay, QhullError, cKDTree
 __all__ = ["Membrane", "PLATEN_POINT_SPACING"]
 
 PLATEN_POINT_SPACING = 0.25  # internal length units (mean diameters)
-BAND_WIDTH = 2.0  # disks within this of the membrane are triangulated (mean diameters)
+PLATEN_ZIG = 0.01  # every second platen point lies this far outside the platen surface
+SLACK = 0.15  # displacement since the reference positions covered by the bound (mean diameters)
+MAX_FAST = 64  # points beyond SLACK checked one by one; more: new reference positions
+LOOKUP = 16  # most points listed per pool triangle (those near its circumcircle)
+MARGIN = 0.25  # the listed points: within the circumradius plus SLACK + MARGIN (mean diameters)
+SEARCH_RADIUS = (2.0, 4.0, 8.0)  # distances from an edge searched for a missing triangle's third vertex
+MAX_PEELS = 4  # peelings of one local detection
+MAX_FILL = 16  # completion steps between two peelings
+STALE = 64  # detections a pool triangle may fail its check before it is dropped
+FLIP = 0.1  # a flip of a pool edge is added when the far vertex is this near the circumcircle
+EPS = 1e-9  # relative margin of the geometric tests
 
 
 class Membrane:
@@ -46,10 +65,11 @@ class Membrane:
     gap : float
         Surface gap above which the membrane enters between two disks.
     detection : {"local", "full"}
-        How :meth:`detect` triangulates: ``"full"`` every disk each time;
-        ``"local"`` only the disks within :data:`BAND_WIDTH` of the
-        membrane of the last full detection, with a proof that the result
-        is the full one (else a full detection and a new band).
+        How :meth:`detect` finds the triangles it peels: ``"full"``
+        triangulates every disk each time; ``"local"`` checks and completes
+        the pool of triangles near the last membrane (:meth:`_local`), with a
+        proof that the result is the full one (else a full detection and a
+        new pool).
 
     Examples
     --------
@@ -74,16 +94,34 @@ class Membrane:
             raise ValueError(f"detection = {detection!r}; expected 'local' or 'full'")
         self.detection = detection
         self.full_detections = 0  # detections that triangulated every disk
-        self._band: np.ndarray | None = None  # disk ids triangulated by a local detection
-        self._off = np.zeros(0, bool)  # (N,) True off the band
-        self._tree: cKDTree | None = None  # of the disks off the band at positions _tree_x
-        self._tree_x: np.ndarray | None = None
-        self._hull_x = np.zeros((0, 2))  # hull vertices of the off-band disks at _tree_x
-        self._row_ends = np.zeros(0, np.int64)  # point ids of the platen rows' ends
+        self.completions = 0  # completion steps of local detections (Membrane._fill)
         self.radii = np.asarray(radii, float)
         self.n = self.radii.shape[0]
         self.pressure = float(pressure)
         self.gap = float(gap)
+        # the pool (point ids, counter-clockwise) and, per triangle, the
+        # circumcentre c_a its neighbours were looked up at, the reference
+        # distance ``far`` from c_a within which all other points are listed,
+        # and its failed checks in a row; the listed points (``_nid``) with
+        # their pool triangle (``_nrow``)
+        self._pool = np.zeros((0, 3), np.int64)
+        self._anchor = np.zeros((0, 2))
+        self._far = np.zeros(0)
+        self._stale = np.zeros(0, np.int64)
+        self._centre = np.zeros((0, 2))  # circumcentre and radius at the last check
+        self._radius = np.zeros(0)
+        self._keys = np.zeros(0, np.int64)  # _triangle_keys of the pool
+        self._nid = np.zeros(0, np.int64)
+        self._nrow = np.zeros(0, np.int64)
+        # reference positions of all points, their k-d tree and convex hull
+        # (vertex ids), each disk's depth inside that hull, the row lengths
+        self._ref: np.ndarray | None = None
+        self._tree: cKDTree | None = None
+        self._ref_hull = np.zeros(0, np.int64)
+        self._depth = np.zeros(0)
+        self._ref_rows = (0, 0)
+        self._hull_v = np.zeros(0, np.int64)  # the last convex hull's vertices (counter-clockwise)
+        self._scale = 1.0  # largest coordinate at the reference (+ 1): EPS times it is the tolerance
         self.pp_a = np.zeros(0, np.int64)
         self.pp_b = np.zeros(0, np.int64)
         self.area = float("nan")
@@ -98,10 +136,9 @@ class Membrane:
         platen surfaces ``y_bot`` < ``y_top``; sets the membrane edges,
         :attr:`area` (specimen area, outer surface) and :attr:`detached`.
 
-        ``detection="local"`` first peels the triangulation of the band of
-        the last full detection and keeps it only if :meth:`_certified`
-        proves it equal to the full one; else (and at the first call) it
-        triangulates every disk and takes a new band."""
+        ``detection="local"`` first tries :meth:`_local`; where it cannot
+        prove its result (and at the first call) every disk is triangulated
+        and the pool taken anew."""
         n = self.n
         pos = np.ascontiguousarray(np.asarray(pos, float)[:, :n].T)  # (N, 2) rows here
         # a row of points on each platen surface, spanning the disks that
@@ -113,23 +150,23 @@ class Membrane:
             x0, x1 = xs.min(), xs.max()
             nq = max(int(np.ceil((x1 - x0) / PLATEN_POINT_SPACING)) + 1, 2)
             xq = np.linspace(x0, x1, nq)
-            zig = 0.01 * (np.arange(nq) % 2)  # avoid exactly collinear points
+            zig = PLATEN_ZIG * (np.arange(nq) % 2)  # avoid exactly collinear points
             rows.append(np.column_stack([xq, y_s + sgn * zig]))
         pts = np.vstack([pos] + rows)
         nqb, nqt = rows[0].shape[0], rows[1].shape[0]
         rad = np.concatenate([self.radii, np.zeros(nqb + nqt)])
         ptype = np.concatenate([np.zeros(n, np.int8), np.full(nqb, 1, np.int8),
                                 np.full(nqt, 2, np.int8)])  # 0 disk, 1 bottom, 2 top
-        self._row_ends = n + np.array([0, nqb - 1, nqb, nqb + nqt - 1])
         peel = None
-        if self.detection == "local" and self._band is not None:
-            peel = _peel(pts, rad, ptype, self.gap, n, self._band)
-            if not self._certified(pts, peel):
-                peel = None
-        full = peel is None
-        if full:
-            peel = _peel(pts, rad, ptype, self.gap, n, None)
+        if self.detection == "local" and self._ref is not None:
+            peel = self._local(pts, rad, ptype, (nqb, nqt), y_bot, y_top)
+        if peel is None:
+            tri = Delaunay(pts)
+            s, nb = _counter_clockwise(pts, tri.simplices, tri.neighbors)
+            peel = _peel(pts, rad, ptype, self.gap, n, s, nb, nb < 0)
             self.full_detections += 1
+            if self.detection == "local":
+                self._seed(pts, peel, (nqb, nqt))
         ea, eb, length, keep, outside = peel.ea, peel.eb, peel.length, peel.keep, peel.outside
         bnd = keep[:, None] & outside
         a, b = ea[bnd], eb[bnd]
@@ -154,7 +191,7 @@ class Membrane:
         self._left = pos[self._idx, 0] < 0.5 * (pos[:, 0].min() + pos[:, 0].max())
         # specimen area: the polygon of the kept triangles' outer edges
         # (shoelace, edges in (a, b) order about the first platen point: the
-        # same sum whichever triangulation found them) plus the outer strip
+        # same sum whichever triangles found them) plus the outer strip
         # along the membrane (edge length x mean radius of its disk ends)
         o = np.lexsort((b, a))
         ra, rb = pts[a[o]] - pts[n], pts[b[o]] - pts[n]
@@ -165,7 +202,7 @@ class Membrane:
         lc = np.hypot(pos[self.c_p, 0] - self.c_qx, pos[self.c_p, 1] - qy)
         strip += np.sum(lc * self.radii[self.c_p])
         self.area = float(poly + strip)
-        in_kept = np.ones(pts.shape[0], bool)  # disks off the band are inside
+        in_kept = np.ones(pts.shape[0], bool)  # disks in no peeled triangle are inside
         in_kept[ea.ravel()] = False
         in_kept[ea[keep].ravel()] = True
         det = np.nonzero(~in_kept[:n])[0]
@@ -181,73 +218,407 @@ class Membrane:
             self.detached_gap = gaps[det]
         else:
             self.detached_gap = np.zeros(0)
-        if full and self.detection == "local":
-            # the next band: every disk within BAND_WIDTH of a membrane or detached disk
-            outer = np.concatenate([self.boundary, det])
-            dist, _ = cKDTree(pos[outer]).query(pos, distance_upper_bound=BAND_WIDTH)
-            self._band = np.nonzero(np.isfinite(dist))[0]
-            self._off = np.ones(n, bool)
-            self._off[self._band] = False
-            self._tree_x = None
 
-    def _certified(self, pts: np.ndarray, peeled: _Peeled) -> bool:
-        """True if the peeled triangulation of the band (:func:`_peel`) has the
-        membrane, area and detached disks of the full one.
+    def _local(self, pts: np.ndarray, rad: np.ndarray, ptype: np.ndarray,
+               rows: tuple[int, int], y_bot: float, y_top: float) -> _Peeled | None:
+        """The peeled triangles of the full detection, from the pool, or None.
 
-        Sufficient conditions (points in general position): (a) every disk off
-        the band lies strictly inside the band's convex hull, so both have the
-        same hull triangles; (b) no disk off the band lies in the circumcircle
-        of a removed triangle or of a kept one with an outer edge.  Those
-        triangles are then Delaunay triangles of all the points, with the same
-        neighbours across their edges, and the peeling, which only looks at
-        them, removes the same triangles from both."""
+        The set peeled is the pool's triangles that :meth:`_check` proves
+        Delaunay triangles of all the points ``pts`` (M, 2), plus the
+        platens' row triangles (:func:`_row_triangles`, Delaunay while every
+        disk lies strictly between the platens), peeled from the hull edges
+        of :meth:`_hull`.  Let R be the triangles it removes.  If every edge
+        of every triangle of R has a triangle of the set or the hull on its
+        other side and every hull edge has its triangle in the set, then R is
+        the full triangulation's removed set: each removal of the set's
+        peeling is one of the full peeling (the set's neighbours are the
+        full triangulation's), and the first triangle the full peeling
+        removed beyond R would be the neighbour, across an open edge, of a
+        triangle of R or of the hull, hence in the set and removed there
+        too.  The triangles kept with an edge facing R or the hull (the
+        membrane's), and the disks in no kept triangle (detached; all their
+        triangles are in R), are then also the full detection's.  Else the
+        missing triangles are completed (:meth:`_fill`) and the set peeled
+        again, MAX_PEELS times at most."""
         n = self.n
-        ea, eb, keep, outside, hull = peeled.ea, peeled.eb, peeled.keep, peeled.outside, peeled.hull
-        x = pts[:n][self._off]
-        if x.shape[0] == 0:
-            return True
-        # (a) inside the convex polygon of the hull vertices that are disks or
-        # platen row ends (a part of the hull: a platen row's zig-zag is
-        # replaced by its chord)
-        hv = np.unique(ea[hull])
-        hv = hv[(hv < n) | np.isin(hv, self._row_ends)]
-        q = pts[hv]
-        q = q[np.argsort(np.arctan2(*(q - q.mean(axis=0)).T[::-1]))]  # counter-clockwise
-        # (b) empty circumcircles of the removed triangles and the kept ones with an outer edge
-        t = ~keep | outside.any(axis=1)
-        a = pts[ea[t, 2]]  # = vertex 0 (edge 2 runs vertex 0 -> 1)
-        u, v = pts[ea[t, 0]] - a, pts[eb[t, 0]] - a  # vertices 1, 2 relative to 0
-        den = 2.0 * (u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
-        uu, vv = np.sum(u * u, axis=1), np.sum(v * v, axis=1)
-        c = np.column_stack([v[:, 1] * uu - u[:, 1] * vv, u[:, 0] * vv - v[:, 0] * uu]) / den[:, None]
-        rho = np.hypot(c[:, 0], c[:, 1])
-        if self._tree_x is not None:
-            # the off-band disks' tree and hull of earlier positions: each disk
-            # has moved by at most shift since
-            shift = float(np.sqrt(np.max(np.sum((x - self._tree_x) ** 2, axis=1))))
-            if self._inside(q, c + a, rho, shift):
-                return True
-        self._tree_x = x
-        self._tree = cKDTree(x, balanced_tree=False, compact_nodes=False)
-        try:
-            self._hull_x = x[ConvexHull(x).vertices]
-        except QhullError:  # fewer than 3 or collinear disks off the band
-            self._hull_x = x
-        return self._inside(q, c + a, rho, 0.0)
+        tol = EPS * (y_top - y_bot)
+        if not (pts[:n, 1].min() > y_bot + tol and pts[:n, 1].max() < y_top - tol):
+            return None  # a disk centre at or beyond a platen: no row triangles
+        if rows != self._ref_rows:  # the platen points are numbered anew
+            self._renumber(rows)
+            disp = np.full(pts.shape[0], np.inf)  # a new reference, below
+        else:
+            disp = np.hypot(*(pts - self._ref).T)
+        fast = np.nonzero(disp > SLACK)[0]
+        if fast.size > MAX_FAST:
+            if not self._reference(pts, rows):
+                return None
+            disp = np.zeros(pts.shape[0])
+            fast = np.zeros(0, np.int64)
+        hull_keys = self._hull(pts, disp, rows)
+        if hull_keys is None:
+            return None
+        m = pts.shape[0]
+        ok = self._check(pts, fast, np.arange(self._pool.shape[0]))
+        synth = _row_triangles(n, rows)
+        for _ in range(MAX_PEELS):
+            tris = np.concatenate([self._pool[ok], synth])
+            ea, eb = tris[:, [1, 2, 0]], tris[:, [2, 0, 1]]  # edge k opposite vertex k
+            key = (ea * m + eb).ravel()
+            order = np.argsort(key)
+            sk = key[order]
+            if np.any(sk[1:] == sk[:-1]):
+                return None  # overlapping triangles: not all Delaunay
+            at = np.minimum(np.searchsorted(sk, (eb * m + ea).ravel()), sk.size - 1)
+            partner = np.where(sk[at] == (eb * m + ea).ravel(), order[at] // 3, -1).reshape(-1, 3)
+            on_hull = _within(hull_keys, key).reshape(-1, 3)
+            peel = _peel(pts, rad, ptype, self.gap, n, tris, partner, on_hull)
+            gap = peel.missing & ~peel.keep[:, None]
+            bare = hull_keys[~_within(sk, hull_keys)]  # hull edges without a triangle
+            if not gap.any() and bare.size == 0:
+                self._prune(pts, ok, peel, partner)
+                return peel
+            # the triangles wanted: across the removed ones' sides, inside the bare hull edges
+            a, b = np.concatenate([eb[gap], bare // m]), np.concatenate([ea[gap], bare % m])
+            ok = self._fill(pts, rad, ptype, fast, hull_keys, sk, ok, a, b)
+            if ok is None:
+                return None
+        return None
 
-    def _inside(self, q: np.ndarray, centre: np.ndarray, rho: np.ndarray, shift: float) -> bool:
-        """Conditions (a) and (b) of :meth:`_certified` for the off-band disks
-        at the positions of :attr:`_tree_x` moved by up to ``shift``: every
-        disk left of each edge of the counter-clockwise polygon ``q`` (by a
-        margin of 1e-9 |e|; a linear function's minimum over the disks is at
-        a vertex of their hull), and farther than ``rho`` (1 + 1e-9) from
-        each circumcentre ``centre``."""
+    def _fill(self, pts: np.ndarray, rad: np.ndarray, ptype: np.ndarray, fast: np.ndarray,
+              hull_keys: np.ndarray, have: np.ndarray, ok: np.ndarray, a: np.ndarray,
+              b: np.ndarray) -> np.ndarray | None:
+        """Complete the pool's triangles left of directed edges ``a`` -> ``b``
+        (:meth:`_complete`, then :meth:`_check`), and on beyond those
+        completed across an open edge (the peeling removes them, so their
+        other sides need triangles too), the search widened through
+        SEARCH_RADIUS for an edge whose triangle is not found; ``have`` holds
+        the directed edges (a M + b, sorted) already in the set.  Returns
+        ``ok`` extended to the new triangles, None if an edge still has none."""
+        m = pts.shape[0]
+        level = np.zeros(a.size, np.int64)
+        for _ in range(MAX_FILL):
+            if a.size == 0:
+                return ok
+            if level.max() >= len(SEARCH_RADIUS):
+                return None
+            new = self._complete(pts, a, b, np.asarray(SEARCH_RADIUS)[level])
+            found = self._check(pts, fast, new)
+            self._stale[new[~found]] = STALE  # not Delaunay: dropped at the next prune
+            ok = np.concatenate([ok, found])
+            t = self._pool[new[found]]  # (a, b, c), completed across a -> b
+            done = _within(np.sort(t[:, 0] * m + t[:, 1]), a * m + b)
+            a, b, level = a[~done], b[~done], level[~done] + 1
+            have = np.sort(np.concatenate([have, (t * m + np.roll(t, -1, axis=1)).ravel()]))
+            d = np.hypot(*(pts[t[:, 1]] - pts[t[:, 0]]).T)
+            across = (d - rad[t[:, 0]] - rad[t[:, 1]] > self.gap) & ~(
+                (t[:, 0] >= self.n) & (t[:, 1] >= self.n) & (ptype[t[:, 0]] == ptype[t[:, 1]]))
+            t = t[across]
+            wa, wb = np.concatenate([t[:, 2], t[:, 0]]), np.concatenate([t[:, 1], t[:, 2]])
+            want = ~_within(have, wa * m + wb) & ~_within(hull_keys, wb * m + wa)
+            a, b = np.concatenate([a, wa[want]]), np.concatenate([b, wb[want]])
+            level = np.concatenate([level, np.zeros(int(want.sum()), np.int64)])
+        return ok if a.size == 0 else None
+
+    def _seed(self, pts: np.ndarray, peel: _Peeled, rows: tuple[int, int]) -> None:
+        """The pool from a full detection: the triangles with a vertex in a
+        removed triangle or a kept one with an outer edge (the row triangles
+        left out), checked against new reference positions ``pts``."""
+        tris = peel.ea[:, [2, 0, 1]]
+        m = pts.shape[0]
+        mark = np.zeros(m, bool)
+        synth = _is_row_triangle(tris, self.n, rows)
+        mark[tris[(~peel.keep | peel.outside.any(axis=1)) & ~synth]] = True
+        self._keep(np.zeros(self._pool.shape[0], bool))
+        self._append(tris[mark[tris].any(axis=1) & ~synth])
+        self._ref = None
+        self._reference(pts, rows)
+
+    def _renumber(self, rows: tuple[int, int]) -> None:
+        """The pool's platen points in rows of ``rows`` points (the top row's
+        numbers shift with the bottom row's length; triangles with a point
+        beyond a row's end are dropped)."""
+        n = self.n
+        ob, (nb, nt) = self._ref_rows[0], rows
+        p = self._pool
+        bottom, top = (p >= n) & (p < n + ob), p >= n + ob
+        keep = ~((bottom & (p - n >= nb)) | (top & (p - n - ob >= nt))).any(axis=1)
+        self._pool = np.where(top, p + nb - ob, p)
+        self._keys = _triangle_keys(self._pool)
+        self._keep(keep)
+
+    def _reference(self, pts: np.ndarray, rows: tuple[int, int]) -> bool:
+        """New reference positions ``pts``: their k-d tree, convex hull and
+        each disk's depth inside it (its smallest distance to a hull edge's
+        line); the pool's neighbours looked up anew.  False (and no local
+        detection until the next full one) if there are too few points or
+        no hull."""
+        self._ref = None
+        if pts.shape[0] < 4:
+            return False
+        try:
+            h = ConvexHull(pts)
+        except QhullError:
+            return False
+        q = pts[h.vertices]  # counter-clockwise
         e = np.roll(q, -1, axis=0) - q
         le = np.hypot(e[:, 0], e[:, 1])
-        side = self._hull_x @ np.stack([-e[:, 1], e[:, 0]]) - (q[:, 1] * e[:, 0] - q[:, 0] * e[:, 1])
-        if not np.all(side > le * (1e-9 * le + shift)):
-            return False
-        return bool(np.all(self._tree.query(centre, k=1)[0] - shift > rho * (1.0 + 1e-9)))
+        side = (pts[:self.n] @ np.stack([-e[:, 1], e[:, 0]]) + (q[:, 0] * e[:, 1] - q[:, 1] * e[:, 0])) / le
+        self._depth = side.min(axis=1)
+        self._ref_hull = h.vertices
+        self._ref = pts.copy()
+        self._ref_rows = rows
+        self._scale = float(np.max(np.abs(pts))) + 1.0
+        self._tree = cKDTree(pts, balanced_tree=False, compact_nodes=False)
+        self._far[:] = -np.inf  # every pool triangle looked up at its next check
+        self._nid = self._nrow = np.zeros(0, np.int64)
+        self._hull_v = np.zeros(0, np.int64)
+        return True
+
+    def _hull(self, pts: np.ndarray, disp: np.ndarray,
+              rows: tuple[int, int]) -> np.ndarray | None:
+        """Directed edges (a M + b, sorted) of the convex hull of all the
+        points ``pts`` (M, 2) (of the Delaunay triangulation: the odd platen
+        points along a platen's line of them included); None if a vertex is
+        not clearly convex or a point not clearly inside (then the full
+        triangulation decides).
+
+        A disk whose depth inside the reference hull exceeds its own
+        displacement ``disp`` plus the largest one of the reference hull's
+        vertices lies inside the hull now in every direction, so the hull is
+        that of the other disks and the platen rows' end and extreme odd
+        points."""
+        n = self.n
+        nqb, nqt = rows
+        cand = np.nonzero(self._depth <= disp[self._ref_hull].max() + disp[:n] + EPS)[0]
+        last_b, last_t = nqb - 2 + (nqb - 1) % 2, nqt - 2 + (nqt - 1) % 2  # last odd points
+        ends = np.unique(n + np.array([0, 1, last_b, nqb - 1, nqb, nqb + 1, nqb + last_t,
+                                       nqb + nqt - 1]))
+        c = np.concatenate([cand, ends])
+        keys = None
+        if self._hull_v.size and np.isin(self._hull_v, c).all():
+            keys = self._cycle(pts, self._hull_v, cand, rows)  # the last hull, if still one
+        if keys is None:
+            try:
+                v = c[ConvexHull(pts[c]).vertices]  # counter-clockwise
+            except QhullError:
+                return None
+            keys = self._cycle(pts, v, cand, rows)
+            if keys is None:
+                return None
+            self._hull_v = v
+        return keys
+
+    def _cycle(self, pts: np.ndarray, v: np.ndarray, cand: np.ndarray,
+               rows: tuple[int, int]) -> np.ndarray | None:
+        """The sorted directed Delaunay hull edges if the counter-clockwise
+        cycle of points ``v`` is the convex hull of the disks ``cand`` and
+        all platen points, clearly (every vertex clearly convex, every other
+        of those points clearly inside each edge, a platen's own points on the
+        edges along its line of odd points apart); else None."""
+        n = self.n
+        m = pts.shape[0]
+        nqb = rows[0]
+        q = pts[v]
+        w = np.roll(v, -1)
+        e = np.roll(q, -1, axis=0) - q
+        le = np.hypot(e[:, 0], e[:, 1])
+        scale = EPS * float(np.max(np.abs(q)) + 1.0)
+        # convex vertices: each clearly off the line through its neighbours
+        turn = (np.roll(e, 1, axis=0)[:, 0] * e[:, 1] - np.roll(e, 1, axis=0)[:, 1] * e[:, 0])
+        if not np.all(turn > scale * (le + np.roll(le, 1))):
+            return None
+        # the candidates and all platen points inside every edge (not its ends),
+        # but a platen's own points on the edge along its line of odd points
+        test = np.concatenate([cand, np.arange(n, m)])
+        side = (pts[test] @ np.stack([-e[:, 1], e[:, 0]]) + (q[:, 0] * e[:, 1] - q[:, 1] * e[:, 0])) / le
+        local = np.where(v < n + nqb, v - n, v - n - nqb)  # platen point numbers
+        along = (v >= n) & (w >= n) & ((v < n + nqb) == (w < n + nqb)) & (local % 2 == 1) & (
+            np.roll(local, -1) % 2 == 1)
+        row_of = np.where(test < n, 0, np.where(test < n + nqb, 1, 2))
+        edge_row = np.where(v < n + nqb, 1, 2)
+        skip = (test[:, None] == v) | (test[:, None] == w) | (along & (row_of[:, None] == edge_row))
+        if not np.all(side[~skip] > scale):
+            return None
+        # the Delaunay hull edges: along a platen, every odd point in turn
+        a, b = v[~along], w[~along]
+        chains = [a, b]
+        for top in (False, True):
+            sel = along & ((v >= n + nqb) == top)
+            if sel.any():
+                ends_ = np.concatenate([local[sel], np.roll(local, -1)[sel]])
+                lo, hi = ends_.min(), ends_.max()
+                k = np.arange(lo, hi, 2)
+                base = n + nqb if top else n
+                if top:  # the top platen runs right to left
+                    chains += [base + k + 2, base + k]
+                else:
+                    chains += [base + k, base + k + 2]
+        a = np.concatenate(chains[0::2])
+        b = np.concatenate(chains[1::2])
+        return np.sort(a * m + b)
+
+    def _check(self, pts: np.ndarray, fast: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        """For pool triangles ``idx``: True if counter-clockwise (clearly)
+        with no other point of ``pts`` within (1 + EPS) of its circumradius
+        of its circumcentre c.  Checked one by one: the points listed for it
+        (those within ``far`` of the anchor c_a at the reference positions)
+        and the ``fast`` ones (moved more than SLACK since the reference);
+        every other point lay beyond far of c_a and has moved less than
+        SLACK, so it is beyond far - |c - c_a| - SLACK of c.  Where that
+        bound does not suffice the points are looked up again at c
+        (:meth:`_lookup`).  Counts failed checks
+        (:meth:`_prune` drops stale triangles)."""
+        v = self._pool[idx]
+        x, y = pts[v, 0], pts[v, 1]  # (K, 3)
+        ux, uy = x[:, 1] - x[:, 0], y[:, 1] - y[:, 0]
+        vx, vy = x[:, 2] - x[:, 0], y[:, 2] - y[:, 0]
+        cr = ux * vy - uy * vx
+        uu, vv = ux * ux + uy * uy, vx * vx + vy * vy
+        ok = cr > EPS * (uu + vv)
+        den = np.where(ok, 2.0 * cr, 1.0)
+        cx, cy = (vy * uu - uy * vv) / den, (ux * vv - vx * uu) / den
+        rho = np.hypot(cx, cy) + EPS * self._scale
+        cx += x[:, 0]
+        cy += y[:, 0]
+        if fast.size:
+            d = np.hypot(pts[fast, 0] - cx[:, None], pts[fast, 1] - cy[:, None])
+            own = (v[:, :, None] == fast).any(axis=1)
+            ok &= np.where(own, np.inf, d).min(axis=1) > rho
+        where = np.full(self._pool.shape[0], -1)
+        where[idx] = np.arange(idx.size)
+        at = where[self._nrow]
+        sel = at >= 0
+        at, nid = at[sel], self._nid[sel]
+        ok[at[np.hypot(pts[nid, 0] - cx[at], pts[nid, 1] - cy[at]) <= rho[at]]] = False
+        bound = self._far[idx] - np.hypot(cx - self._anchor[idx, 0], cy - self._anchor[idx, 1]) - SLACK
+        redo = np.nonzero(ok & ~(bound > rho))[0]
+        if redo.size:
+            c = np.column_stack([cx[redo], cy[redo]])
+            r, nid = self._lookup(idx[redo], c, rho[redo])
+            ok[redo[r[np.hypot(pts[nid, 0] - c[r, 0], pts[nid, 1] - c[r, 1]) <= rho[redo][r]]]] = False
+        self._stale[idx] = np.where(ok, 0, self._stale[idx] + 1)
+        self._centre[idx] = np.column_stack([cx, cy])
+        self._radius[idx] = rho
+        return ok
+
+    def _lookup(self, j: np.ndarray, c: np.ndarray, rho: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """List anew, for pool triangles ``j`` with circumcentres ``c`` and
+        radii ``rho`` (tolerance included), the other points within
+        far = rho + SLACK + MARGIN of c at the reference positions (the
+        LOOKUP nearest, else the 8 LOOKUP nearest, with far shrunk to the last
+        of them if they all lie within it); c is the new anchor.  Returns the
+        listed points (their triangle's place in ``j``, their ids)."""
+        far = rho + SLACK + MARGIN
+        dist, ids = self._tree.query(c, k=LOOKUP, distance_upper_bound=float(far.max()))
+        full = np.nonzero(dist[:, -1] < far)[0]
+        if full.size:  # more points within far
+            d2, i2 = self._tree.query(c[full], k=8 * LOOKUP, distance_upper_bound=float(far[full].max()))
+            far[full] = np.minimum(far[full], d2[:, -1])
+            dist = np.pad(dist, ((0, 0), (0, 7 * LOOKUP)), constant_values=np.inf)
+            ids = np.pad(ids, ((0, 0), (0, 7 * LOOKUP)))
+            dist[full], ids[full] = d2, i2
+        listed = (dist < far[:, None]) & ~(ids[:, :, None] == self._pool[j][:, None, :]).any(axis=2)
+        r, k = np.nonzero(listed)
+        ids = ids[r, k]
+        drop = np.zeros(self._pool.shape[0], bool)
+        drop[j] = True
+        keep = ~drop[self._nrow]
+        self._nrow = np.concatenate([self._nrow[keep], j[r]])
+        self._nid = np.concatenate([self._nid[keep], ids])
+        self._anchor[j] = c
+        self._far[j] = far
+        return r, ids
+
+    def _complete(self, pts: np.ndarray, a: np.ndarray, b: np.ndarray, radius: np.ndarray) -> np.ndarray:
+        """Add to the pool, for each directed edge ``a`` -> ``b``, the triangle
+        (a, b, c) with c to the left whose circumcircle is the first to meet a
+        point as it grows from the edge to the left (the Delaunay triangle
+        there if c is the right point): c minimises the circumcentre's offset
+        along the edge's left normal among the points within ``radius`` (plus
+        SLACK, at the reference positions) of the edge.  Returns the new
+        triangles' pool ids (their circumcircles still to be checked)."""
+        pa, pb = pts[a], pts[b]
+        steps = np.ceil(np.hypot(*(pb - pa).T) / radius).astype(np.int64) + 1
+        seg = np.repeat(np.arange(a.size), steps)
+        f = (np.arange(seg.size) - np.repeat(np.cumsum(steps) - steps, steps)) / (steps[seg] - 1)
+        centres = pa[seg] + f[:, None] * (pb[seg] - pa[seg])  # at most radius apart along each edge
+        r = radius[seg] + SLACK
+        dist, c = self._tree.query(centres, k=LOOKUP, distance_upper_bound=float(r.max()))
+        e = np.broadcast_to(seg[:, None], c.shape)
+        near = dist <= r[:, None]
+        e, c = e[near], c[near]
+        other = (c != a[e]) & (c != b[e])
+        e, c = e[other], c[other]
+        mid = 0.5 * (pa + pb)
+        d = pb - pa
+        nx, ny = -d[:, 1], d[:, 0]  # left normal (length |d|)
+        rx, ry = pts[c, 0] - mid[e, 0], pts[c, 1] - mid[e, 1]
+        h = rx * nx[e] + ry * ny[e]  # > 0: left of the edge
+        left = h > EPS * self._scale * np.hypot(nx[e], ny[e])
+        e, c, h, rx, ry = e[left], c[left], h[left], rx[left], ry[left]
+        t = (rx * rx + ry * ry - 0.25 * (d[e, 0] ** 2 + d[e, 1] ** 2)) / h
+        o = np.lexsort((t, e))
+        first = np.r_[True, e[o][1:] != e[o][:-1]]
+        e, c = e[o][first], c[o][first]
+        s = np.column_stack([a[e], b[e], c])
+        # a pool triangle with edge a -> b is not in the set (not Delaunay
+        # now): only two edges of one new triangle can give it twice
+        s = s[np.unique(_triangle_keys(s), return_index=True)[1]]
+        s = s[~_is_row_triangle(s, self.n, self._ref_rows)]
+        self.completions += 1
+        return self._append(s)
+
+    def _prune(self, pts: np.ndarray, ok: np.ndarray, peel: _Peeled, partner: np.ndarray) -> None:
+        """Keep the pool triangles with a vertex in a removed triangle or a
+        kept one with an outer edge of ``peel`` (the row triangles left
+        out), unless they failed STALE checks in a row; add, for each edge
+        of those relevant ones shared with another pool triangle whose far
+        vertex lies within FLIP of the circumcircle, the two triangles of its
+        flip (the likeliest next Delaunay triangles there)."""
+        m = pts.shape[0]
+        k = int(np.count_nonzero(ok))
+        tris = peel.ea[:k, [2, 0, 1]]
+        rel = ~peel.keep[:k] | peel.outside[:k].any(axis=1)
+        mark = np.zeros(m, bool)
+        mark[tris[rel]] = True
+        # flips: t = (.., a, b, ..) with c opposite edge a -> b, u across it with d
+        t, e = np.nonzero(rel[:, None] & (partner[:k] >= 0) & (partner[:k] < k))
+        u = partner[t, e]
+        t, e, u = t[t < u], e[t < u], u[t < u]
+        a, b, c = peel.ea[t, e], peel.eb[t, e], tris[t, e]
+        d = tris[u, np.argmax(partner[u] == t[:, None], axis=1)]
+        # only where d lies within FLIP of t's circumcircle: the next flips
+        row = np.nonzero(ok)[0][t]
+        near = np.hypot(*(pts[d] - self._centre[row]).T) - self._radius[row] < FLIP
+        a, b, c, d = a[near], b[near], c[near], d[near]
+        flips = np.concatenate([np.column_stack([a, d, c]), np.column_stack([d, b, c])])
+        fk, first = np.unique(_triangle_keys(flips), return_index=True)
+        flips = flips[first[~np.isin(fk, self._keys)]]
+        self._keep(mark[self._pool].any(axis=1) & (self._stale < STALE))
+        self._append(flips)
+
+    def _append(self, tris: np.ndarray) -> np.ndarray:
+        """Add triangles ``tris`` to the pool (looked up at their first
+        check); returns their pool ids."""
+        k0, k = self._pool.shape[0], tris.shape[0]
+        self._pool = np.concatenate([self._pool, tris])
+        self._anchor = np.concatenate([self._anchor, np.zeros((k, 2))])
+        self._far = np.concatenate([self._far, np.full(k, -np.inf)])
+        self._stale = np.concatenate([self._stale, np.zeros(k, np.int64)])
+        self._centre = np.concatenate([self._centre, np.zeros((k, 2))])
+        self._radius = np.concatenate([self._radius, np.zeros(k)])
+        self._keys = np.concatenate([self._keys, _triangle_keys(tris)])
+        return np.arange(k0, k0 + k)
+
+    def _keep(self, keep: np.ndarray) -> None:
+        """Keep the pool triangles where ``keep`` (and their listed points)."""
+        self._pool, self._anchor, self._far, self._stale, self._centre, self._radius, self._keys = (
+            a[keep] for a in (self._pool, self._anchor, self._far, self._stale, self._centre,
+                              self._radius, self._keys))
+        new = np.cumsum(keep) - 1
+        sel = keep[self._nrow]
+        self._nid, self._nrow = self._nid[sel], new[self._nrow[sel]]
 
     def forces(self, pos: np.ndarray, y_bot: float, y_top: float) -> tuple[np.ndarray, np.ndarray]:
         """Membrane forces for current positions ``pos`` (2, N) (topology of
@@ -297,51 +668,94 @@ class Membrane:
 
 
 class _Peeled(NamedTuple):
-    """A peeled triangulation (:func:`_peel`): edges ``ea`` -> ``eb`` (T, 3)
-    as indices of the points (edge k opposite vertex k, counter-clockwise),
+    """Peeled triangles (:func:`_peel`): edges ``ea`` -> ``eb`` (T, 3) as
+    indices of the points (edge k opposite vertex k, counter-clockwise),
     their ``length``, ``keep`` (T,), ``outside`` (T, 3: the edge faces the
-    hull or a removed triangle), ``hull`` (T, 3: a hull edge)."""
+    hull or a removed triangle), ``missing`` (T, 3: neither a hull edge nor
+    one with a triangle on its other side in the set)."""
 
     ea: np.ndarray
     eb: np.ndarray
     length: np.ndarray
     keep: np.ndarray
     outside: np.ndarray
-    hull: np.ndarray
+    missing: np.ndarray
 
 
 def _peel(pts: np.ndarray, rad: np.ndarray, ptype: np.ndarray, gap: float, n: int,
-          band: np.ndarray | None) -> _Peeled:
-    """Delaunay triangulation of the disks ``band`` (None: all ``n``) and the
-    platen points (rows ``n:`` of ``pts``), peeled from the outside."""
-    idx = np.arange(pts.shape[0]) if band is None else np.concatenate(
-        [band, np.arange(n, pts.shape[0])])
-    tri = Delaunay(pts[idx])
-    s = idx[tri.simplices]
-    nb = tri.neighbors.copy()
+          tris: np.ndarray, partner: np.ndarray, hull: np.ndarray) -> _Peeled:
+    """Peel triangles ``tris`` (T, 3, counter-clockwise) from the outside:
+    ``partner`` (T, 3) the triangle across edge k (opposite vertex k) or -1,
+    ``hull`` (T, 3) True for hull edges: a triangle is removed while one of
+    its open edges faces the hull or a removed triangle."""
+    ea = tris[:, [1, 2, 0]]
+    eb = tris[:, [2, 0, 1]]
+    d = pts[eb] - pts[ea]
+    length = np.hypot(d[..., 0], d[..., 1])
+    both_q = (ea >= n) & (eb >= n) & (ptype[ea] == ptype[eb])  # along one platen
+    open_ = (length - rad[ea] - rad[eb] > gap) & ~both_q
+    face = partner >= 0
+    nbc = np.where(face, partner, tris.shape[0])  # one past the end, marked removed: never a candidate
+    removed_ = np.zeros(tris.shape[0] + 1, bool)
+    removed_[-1] = True
+    # remove a wave at a time; only the neighbours of the last wave can join
+    # the next (the same least fixed point as sweeping all triangles)
+    new = np.nonzero(np.any(hull & open_, axis=1))[0]
+    while new.size:
+        removed_[new] = True
+        t = nbc[new].ravel()
+        t = t[~removed_[t]]
+        new = t[np.any(open_[t] & (hull[t] | removed_[nbc[t]]), axis=1)]
+    removed = removed_[:-1]
+    outside = hull | (face & removed_[nbc])
+    return _Peeled(ea, eb, length, ~removed, outside, (partner < 0) & ~hull)
+
+
+def _counter_clockwise(pts: np.ndarray, s: np.ndarray, nb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Triangles ``s`` (T, 3) and their neighbours ``nb`` (neighbour k
+    opposite vertex k) reordered counter-clockwise."""
+    s, nb = s.astype(np.int64), nb.astype(np.int64)
     p0, p1, p2 = pts[s[:, 0]], pts[s[:, 1]], pts[s[:, 2]]
     cr = (p1[:, 0] - p0[:, 0]) * (p2[:, 1] - p0[:, 1]) - (p1[:, 1] - p0[:, 1]) * (p2[:, 0] - p0[:, 0])
     flip = cr < 0
     s[flip, 1], s[flip, 2] = s[flip, 2].copy(), s[flip, 1].copy()
     nb[flip, 1], nb[flip, 2] = nb[flip, 2].copy(), nb[flip, 1].copy()
-    ea = s[:, [1, 2, 0]]
-    eb = s[:, [2, 0, 1]]  # edge k opposite vertex k, CCW, neighbour nb[:, k]
-    d = pts[eb] - pts[ea]
-    length = np.hypot(d[..., 0], d[..., 1])
-    both_q = (ea >= n) & (eb >= n) & (ptype[ea] == ptype[eb])  # along one platen
-    open_ = (length - rad[ea] - rad[eb] > gap) & ~both_q
-    removed = np.zeros(s.shape[0], bool)
-    hull = nb < 0
-    nbc = np.where(hull, 0, nb)
-    # remove a wave at a time; only the neighbours of the last wave can join
-    # the next (the same least fixed point as sweeping all triangles)
-    new = np.nonzero(np.any(hull & open_, axis=1))[0]
-    while new.size:
-        removed[new] = True
-        t = np.unique(nb[new].ravel())
-        t = t[t >= 0]
-        t = t[~removed[t]]
-        new = t[np.any(open_[t] & (hull[t] | removed[nbc[t]]), axis=1)]
-    outside = hull | removed[nbc]
-    return _Peeled(ea, eb, length, ~removed, outside, hull)
+    return s, nb
 
+
+def _row_triangles(n: int, rows: tuple[int, int]) -> np.ndarray:
+    """The triangles of three consecutive platen points odd, even, odd
+    (counter-clockwise; points n.. the bottom row, n + nqb.. the top one).
+    With the odd points PLATEN_ZIG outside the platen surface and the even
+    one on it, the circumcircle lies beyond the surface (it meets it only at
+    the even point) and the platen's other points lie outside it, so these
+    are Delaunay triangles while every disk centre lies strictly between the
+    platens; all their edges run along one platen (never open)."""
+    nqb, nqt = rows
+    i = np.arange(2, nqb - 1, 2)
+    j = np.arange(2, nqt - 1, 2)
+    return np.concatenate([n + np.column_stack([i - 1, i + 1, i]),
+                           n + nqb + np.column_stack([j + 1, j - 1, j])]).astype(np.int64)
+
+
+def _is_row_triangle(tris: np.ndarray, n: int, rows: tuple[int, int]) -> np.ndarray:
+    """True for the triangles of :func:`_row_triangles` among ``tris``."""
+    nqb = rows[0]
+    s = np.sort(tris, axis=1)
+    one_row = (s[:, 0] >= n) & ((s[:, 2] < n + nqb) | (s[:, 0] >= n + nqb))
+    local = s[:, 1] - np.where(s[:, 1] < n + nqb, n, n + nqb)
+    return one_row & (s[:, 0] + 1 == s[:, 1]) & (s[:, 1] + 1 == s[:, 2]) & (local % 2 == 0)
+
+
+def _within(sorted_keys: np.ndarray, keys: np.ndarray) -> np.ndarray:
+    """True for each of ``keys`` that is in ``sorted_keys`` (sorted)."""
+    if sorted_keys.size == 0:
+        return np.zeros(keys.shape, bool)
+    at = np.minimum(np.searchsorted(sorted_keys, keys), sorted_keys.size - 1)
+    return sorted_keys[at] == keys
+
+
+def _triangle_keys(tris: np.ndarray) -> np.ndarray:
+    """One integer per triangle (of fewer than 2**20 points), whatever its vertex order."""
+    s = np.sort(tris, axis=1)
+    return (s[:, 0] << 40) | (s[:, 1] << 20) | s[:, 2]

@@ -1,15 +1,18 @@
 """The local membrane detection (Membrane(detection="local")) against the
 full one: the same membrane, order, area and detached disks on the
-positions of real spring-law runs, a fall-back to the full triangulation
-when the band's proof fails, and bit-identical runs with either."""
+positions of real spring-law runs (past the peak too), under planted moves
+at the displacement bound's limit and planted wrong pool triangles, and
+bit-identical runs with either."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.spatial import Delaunay
 
 import dem
 import dem._biaxial as biaxial
+import dem._boundary as boundary
 from dem._boundary import Membrane
 from dem_helpers import assert_runs_bit_identical, small_config
 
@@ -31,8 +34,8 @@ class Checked:
 
     def __init__(self, monkeypatch) -> None:
         self.calls = 0
-        self.local = 0  # detections the band's proof accepted
-        self.off = 0  # most disks off the band
+        self.local = 0  # detections the pool's proof accepted
+        self.off = 0  # fewest disks in no pool triangle
         self.ref: Membrane | None = None
         detect = Membrane.detect
 
@@ -47,7 +50,10 @@ class Checked:
             assert_same(m, self.ref, f"detection {self.calls}")
             self.calls += 1
             self.local += m.full_detections == before
-            self.off = max(self.off, int(np.count_nonzero(m._off)))
+            if self.calls > 1:
+                self.off = min(self.off, m.n - np.unique(m._pool[m._pool < m.n]).size)
+            else:
+                self.off = m.n
 
         monkeypatch.setattr(Membrane, "detect", wrapped)
 
@@ -63,15 +69,16 @@ def _spring(**kw) -> dem.BiaxialConfig:
 def test_short_run_bit_identical_local_and_full(tmp_path, monkeypatch):
     """A short spring-law run (400 disks) with the local detection equals,
     detection by detection, a full detection on the same positions (so the
-    band's proof is exercised: over 50 of the 400 disks lie off the band), and
-    its history and snapshots are bitwise those of the run with the full
-    detection (same process, same code path once the sets are the same)."""
+    pool's proof is exercised: over 100 of the 400 disks are in no pool
+    triangle), and its history and snapshots are bitwise those of the run
+    with the full detection (same process, same code path once the sets are
+    the same)."""
     check = Checked(monkeypatch)
     cfg = _spring()
     pk = dem.make_packing(cfg)
     a = dem.run_biaxial(cfg, tmp_path / "local", progress=False, packing=pk)
     assert check.calls > 20 and check.local == check.calls - 1  # the first one is full
-    assert check.off > 50
+    assert check.off > 100
     monkeypatch.setattr(biaxial, "MEMBRANE_DETECTION", "full")
     b = dem.run_biaxial(cfg, tmp_path / "full", progress=False, packing=pk)
     assert_runs_bit_identical(a, b)
@@ -90,22 +97,25 @@ def _block(nx: int, ny: int, rng: np.random.Generator) -> tuple[np.ndarray, np.n
     return pos, np.full(nx * ny, 0.5)
 
 
-def test_falls_back_after_a_large_rearrangement():
-    """The first detection and one after a disk from the middle has jumped
-    out of the specimen are full ones (the disk was off the band, so the
-    band's proof must fail: it is a new membrane disk); slow drifts stay
-    local, the detached disk's too (its gap: to its nearest disk); every
+def _both(radii: np.ndarray) -> tuple[Membrane, Membrane]:
+    return Membrane(radii, 1.0, 1.0, detection="local"), Membrane(radii, 1.0, 1.0, detection="full")
+
+
+def test_large_rearrangement_and_drift():
+    """A bulge growing by 0.2 d a time stays local; a disk from the middle
+    jumping out of the specimen (a new hull vertex, detached: far beyond the
+    displacement bound) and drifting on gives the full detection's
+    membrane, the detached disk and its gap (to its nearest disk); every
     result equals the full detection's."""
     rng = np.random.default_rng(1)
     pos, radii = _block(30, 40, rng)
-    local = Membrane(radii, 1.0, 1.0, detection="local")
-    full = Membrane(radii, 1.0, 1.0, detection="full")
+    local, full = _both(radii)
     top = 1.05 * 40 - 0.05  # the top row's surface
     for m in (local, full):
         m.detect(pos, 0.0, top)
     assert_same(local, full, "first")
-    assert local.full_detections == 1 and 0 < local._band.size < radii.size
-    for k in range(5):  # a bulge growing by 0.2 d a time
+    assert local.full_detections == 1 and 0 < local._pool.shape[0]
+    for k in range(5):
         p = pos.copy()
         p[0] += 0.2 * (k + 1) * np.sin(np.pi * p[1] / top) * (p[0] - 15.75) / 15.75
         for m in (local, full):
@@ -113,41 +123,111 @@ def test_falls_back_after_a_large_rearrangement():
         assert_same(local, full, f"bulge {k}")
     assert local.full_detections == 1
     middle = int(np.argmin(np.hypot(pos[0] - 15.75, pos[1] - 21.0)))
-    assert middle not in local._band
+    assert middle not in local._pool
     p[:, middle] = [-3.5, 21.0]  # > 2 d left of the left side (bulged by < 1 d), alone
     for m in (local, full):
         m.detect(p, 0.0, top)
     assert_same(local, full, "jump")
-    assert local.full_detections == 2 and middle in local.detached
-    assert middle in local._band  # the new band holds it
-    p[0, middle] += 0.1  # drifts on, detached: a local detection again
+    assert full.detached.tolist() == [middle]
+    p[0, middle] += 0.1  # drifts on, detached
     for m in (local, full):
         m.detect(p, 0.0, top)
     assert_same(local, full, "detached")
-    assert local.full_detections == 2 and local.detached.tolist() == [middle]
-    # its smallest surface gap: to the nearest disk (all radii 0.5)
     gap = np.min(np.hypot(*(np.delete(p, middle, axis=1) - p[:, [middle]]))) - 1.0
     assert local.detached_gap[0] == pytest.approx(gap, rel=1e-12)
 
 
-def test_narrow_band_is_not_trusted():
-    """A band of only the membrane disks: the kept triangles along the
-    membrane span the band's hole, their circumcircles hold disks off the
-    band, and the proof sends it to the full detection, which gives the
-    true membrane: the two side columns."""
+def _circle(m: Membrane, pts: np.ndarray, t: int) -> tuple[np.ndarray, float]:
+    """Circumcentre and radius of pool triangle ``t`` at positions ``pts``."""
+    a, b, c = pts[m._pool[t]]
+    d = 2.0 * (a[0] * (b[1] - c[1]) + b[0] * (c[1] - a[1]) + c[0] * (a[1] - b[1]))
+    sa, sb, sc = a @ a, b @ b, c @ c
+    centre = np.array([sa * (b[1] - c[1]) + sb * (c[1] - a[1]) + sc * (a[1] - b[1]),
+                       sa * (c[0] - b[0]) + sb * (a[0] - c[0]) + sc * (b[0] - a[0])]) / d
+    return centre, float(np.hypot(*(a - centre)))
+
+
+def test_moves_at_the_displacement_bound():
+    """The check of a pool triangle's circumcircle (Membrane._check) against
+    planted moves of one disk: a listed disk (near the circle at the
+    reference positions) moved by just under SLACK into the circle, and an
+    unlisted one (beyond ``far``) moved by just over SLACK + MARGIN into it
+    (a fast point), fail the check; the same disks moved as far but away
+    from the circle pass.  Each planted state's detection equals the full
+    one's."""
+    rng = np.random.default_rng(3)
+    pos, radii = _block(20, 24, rng)
+    top = 1.05 * 24 - 0.05
+    local, _ = _both(radii)
+    local.detect(pos, 0.0, top)
+    ref = local._ref
+    n = radii.size
+    ok = local._check(ref, np.zeros(0, np.int64), np.arange(local._pool.shape[0]))
+    # a pool triangle of disks with a listed disk within SLACK of its circle
+    listed = None
+    for t in np.nonzero(ok & (local._pool < n).all(axis=1))[0]:
+        centre, rho = _circle(local, ref, t)
+        ids = local._nid[local._nrow == t]
+        d = np.hypot(*(ref[ids] - centre).T) - rho
+        near = ids[(d > 0.2 * boundary.SLACK) & (d < 0.8 * boundary.SLACK) & (ids < n)]
+        if near.size:
+            listed = (t, centre, rho, int(near[0]))
+            break
+    assert listed is not None
+    t, centre, rho, j = listed
+    u = (ref[j] - centre) / np.hypot(*(ref[j] - centre))
+    for sign, expect in ((-1.0, False), (1.0, True)):  # into the circle / away from it
+        p = ref.copy()
+        p[j] += sign * 0.999 * boundary.SLACK * u
+        assert local._check(p, np.zeros(0, np.int64), np.array([t]))[0] == expect, sign
+    # an unlisted disk, moved into the circle: it moves more than SLACK (a fast point)
+    far = local._far[t]
+    others = np.setdiff1d(np.arange(n), np.concatenate([local._nid[local._nrow == t], local._pool[t]]))
+    j = int(others[np.argmin(np.hypot(*(ref[others] - centre).T))])
+    dist = np.hypot(*(ref[j] - centre))
+    assert dist >= far
+    u = (ref[j] - centre) / dist
+    for sign, expect in ((-1.0, False), (1.0, True)):
+        p = ref.copy()
+        p[j] += sign * (dist - rho + 1e-3) * u
+        moved = np.hypot(*(p - ref).T)
+        fast = np.nonzero(moved > boundary.SLACK)[0]
+        assert fast.tolist() == [j]
+        assert local._check(p, fast, np.array([t]))[0] == expect, sign
+    # the detections of states with one disk moved by just under and just over SLACK
+    for scale in (0.999, 1.001):
+        loc, full = _both(radii)
+        for m in (loc, full):
+            m.detect(pos, 0.0, top)
+        p = pos.copy()
+        p[:, j] -= scale * boundary.SLACK * u
+        for m in (loc, full):
+            m.detect(p, 0.0, top)
+        assert_same(loc, full, f"moved by {scale} SLACK")
+
+
+def test_wrong_pool_triangles_are_not_trusted():
+    """A pool planted with the triangles of the membrane disks alone (they
+    span the specimen: not Delaunay triangles of all the disks) and nothing
+    else: every one fails its check, the missing triangles are completed or
+    the detection is redone in full, and the result is the true membrane,
+    the two side columns."""
     rng = np.random.default_rng(2)
     pos, radii = _block(20, 20, rng)
-    local = Membrane(radii, 1.0, 1.0, detection="local")
-    full = Membrane(radii, 1.0, 1.0, detection="full")
+    local, full = _both(radii)
     top = 1.05 * 20 - 0.05
     for m in (local, full):
         m.detect(pos, 0.0, top)
-    local._band = full.boundary.copy()  # one disk wide
-    local._off = np.ones(radii.size, bool)
-    local._off[local._band] = False
-    local._tree_x = None
-    local.detect(pos, 0.0, top)
-    assert local.full_detections == 2
+    pts = local._ref
+    ids = full.boundary
+    tri = Delaunay(pts[ids])
+    wrong = ids[boundary._counter_clockwise(pts[ids], tri.simplices, tri.neighbors)[0]]
+    local._keep(np.zeros(local._pool.shape[0], bool))
+    k = local._append(wrong).size
+    spans = ~local._check(pts, np.zeros(0, np.int64), np.arange(k))
+    assert spans.sum() > 0.5 * k
+    for m in (local, full):
+        m.detect(pos, 0.0, top)
     assert_same(local, full)
     ids = np.arange(400)
     np.testing.assert_array_equal(full.boundary, ids[(ids % 20 == 0) | (ids % 20 == 19)])
