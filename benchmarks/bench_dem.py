@@ -33,7 +33,9 @@ Each spring block is followed by one with the full membrane detection
 (every disk triangulated each time): the rows "local" and "full", the
 detection's share of the step ("detect") and the ratio of the step times
 are of one run; at N = 8000 also the step time per particle-step against
-issue #17's 743 ns.
+issue #17's 743 ns.  The spring blocks are 300 (N = 2000) and 200 steps
+(N = 8000) long, 15 and 10 detections: only a block's first local
+detection follows full ones (its pool is a block old).
 
 Usage: python benchmarks/bench_dem.py [--quick] [--spring-only]
 Packings are cached in $TMPDIR/dem_bench (compaction is not timed).
@@ -210,7 +212,9 @@ def main() -> None:
           "of it spent in pymunk.batch's own get/set calls (the floor of any bulk-numpy "
           f"coupling); pid {os.getpid()}")
     rigid_rate = {}
-    spring_sizes = {2000: 150, 8000: 40} if not a.quick else {2000: 100}
+    # blocks of 15 and 10 membrane detections: a local block's first detection
+    # catches up with the full block before it, the others run as in a run
+    spring_sizes = {2000: 300, 8000: 200} if not a.quick else {2000: 100}
     print(f"\n{'N':>6} {'law':>7} {'membrane':>8} {'p-steps/s':>11} {'/ rigid':>8} {'per strain':>10} "
           f"{'neighbours':>10} {'forces':>7} {'pymunk':>7} {'detect':>7} {'rest':>6} "
           f"{'rebuilds/1000':>13} {'ms/step':>8}")

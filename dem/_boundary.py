@@ -309,7 +309,7 @@ class Membrane:
             t = self._pool[new[found]]  # (a, b, c), completed across a -> b
             done = _within(np.sort(t[:, 0] * m + t[:, 1]), a * m + b)
             a, b, level = a[~done], b[~done], level[~done] + 1
-            have = np.sort(np.concatenate([have, (t * m + np.roll(t, -1, axis=1)).ravel()]))
+            have = np.sort(np.concatenate([have, (t * m + t[:, [1, 2, 0]]).ravel()]))
             d = np.hypot(*(pts[t[:, 1]] - pts[t[:, 0]]).T)
             across = (d - rad[t[:, 0]] - rad[t[:, 1]] > self.gap) & ~(
                 (t[:, 0] >= self.n) & (t[:, 1] >= self.n) & (ptype[t[:, 0]] == ptype[t[:, 1]]))
@@ -360,11 +360,7 @@ class Membrane:
             h = ConvexHull(pts)
         except QhullError:
             return False
-        q = pts[h.vertices]  # counter-clockwise
-        e = np.roll(q, -1, axis=0) - q
-        le = np.hypot(e[:, 0], e[:, 1])
-        side = (pts[:self.n] @ np.stack([-e[:, 1], e[:, 0]]) + (q[:, 0] * e[:, 1] - q[:, 1] * e[:, 0])) / le
-        self._depth = side.min(axis=1)
+        self._depth = _inside(pts[:self.n], pts[h.vertices]).min(axis=1)
         self._ref_hull = h.vertices
         self._ref = pts.copy()
         self._ref_rows = rows
@@ -419,22 +415,24 @@ class Membrane:
         n = self.n
         m = pts.shape[0]
         nqb = rows[0]
+        nxt = np.r_[1:v.size, 0]  # the next vertex
+        prv = np.r_[v.size - 1, 0:v.size - 1]
         q = pts[v]
-        w = np.roll(v, -1)
-        e = np.roll(q, -1, axis=0) - q
+        w = v[nxt]
+        e = q[nxt] - q
         le = np.hypot(e[:, 0], e[:, 1])
         scale = EPS * float(np.max(np.abs(q)) + 1.0)
         # convex vertices: each clearly off the line through its neighbours
-        turn = (np.roll(e, 1, axis=0)[:, 0] * e[:, 1] - np.roll(e, 1, axis=0)[:, 1] * e[:, 0])
-        if not np.all(turn > scale * (le + np.roll(le, 1))):
+        turn = e[prv, 0] * e[:, 1] - e[prv, 1] * e[:, 0]
+        if not np.all(turn > scale * (le + le[prv])):
             return None
         # the candidates and all platen points inside every edge (not its ends),
         # but a platen's own points on the edge along its line of odd points
         test = np.concatenate([cand, np.arange(n, m)])
-        side = (pts[test] @ np.stack([-e[:, 1], e[:, 0]]) + (q[:, 0] * e[:, 1] - q[:, 1] * e[:, 0])) / le
+        side = _inside(pts[test], q)
         local = np.where(v < n + nqb, v - n, v - n - nqb)  # platen point numbers
         along = (v >= n) & (w >= n) & ((v < n + nqb) == (w < n + nqb)) & (local % 2 == 1) & (
-            np.roll(local, -1) % 2 == 1)
+            local[nxt] % 2 == 1)
         row_of = np.where(test < n, 0, np.where(test < n + nqb, 1, 2))
         edge_row = np.where(v < n + nqb, 1, 2)
         skip = (test[:, None] == v) | (test[:, None] == w) | (along & (row_of[:, None] == edge_row))
@@ -446,7 +444,7 @@ class Membrane:
         for top in (False, True):
             sel = along & ((v >= n + nqb) == top)
             if sel.any():
-                ends_ = np.concatenate([local[sel], np.roll(local, -1)[sel]])
+                ends_ = np.concatenate([local[sel], local[nxt][sel]])
                 lo, hi = ends_.min(), ends_.max()
                 k = np.arange(lo, hi, 2)
                 base = n + nqb if top else n
@@ -745,6 +743,15 @@ def _is_row_triangle(tris: np.ndarray, n: int, rows: tuple[int, int]) -> np.ndar
     one_row = (s[:, 0] >= n) & ((s[:, 2] < n + nqb) | (s[:, 0] >= n + nqb))
     local = s[:, 1] - np.where(s[:, 1] < n + nqb, n, n + nqb)
     return one_row & (s[:, 0] + 1 == s[:, 1]) & (s[:, 1] + 1 == s[:, 2]) & (local % 2 == 0)
+
+
+def _inside(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Signed distances (P, E) of points ``p`` (P, 2) from the line of each
+    edge q_k -> q_k+1 of the counter-clockwise polygon ``q`` (E, 2),
+    positive inside."""
+    e = np.roll(q, -1, axis=0) - q
+    return (p @ np.stack([-e[:, 1], e[:, 0]]) + (q[:, 0] * e[:, 1] - q[:, 1] * e[:, 0])) / np.hypot(
+        e[:, 0], e[:, 1])
 
 
 def _within(sorted_keys: np.ndarray, keys: np.ndarray) -> np.ndarray:
