@@ -593,8 +593,11 @@ class Membrane:
         flips = np.concatenate([np.column_stack([a, d, c]), np.column_stack([d, b, c])])
         fk, first = np.unique(_triangle_keys(flips), return_index=True)
         flips = flips[first[~np.isin(fk, self._keys)]]
-        self._keep(mark[self._pool].any(axis=1) & (self._stale < STALE))
-        self._append(flips)
+        keep = mark[self._pool].any(axis=1) & (self._stale < STALE)
+        if not keep.all():
+            self._keep(keep)
+        if flips.size:
+            self._append(flips)
 
     def _append(self, tris: np.ndarray) -> np.ndarray:
         """Add triangles ``tris`` to the pool (looked up at their first
