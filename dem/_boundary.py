@@ -236,8 +236,9 @@ class Membrane:
         removed beyond R would be the neighbour, across an open edge, of a
         triangle of R or of the hull, hence in the set and removed there
         too.  The triangles kept with an edge facing R or the hull (the
-        membrane's), and the disks in no kept triangle (detached; all their
-        triangles are in R), are then also the full detection's.  Else the
+        membrane's), and the disks in a triangle of the set but in no kept
+        one (detached: walking round such a disk from a triangle of R, the
+        first kept one faces R), are then also the full detection's.  Else the
         missing triangles are completed (:meth:`_fill`) and the set peeled
         again, MAX_PEELS times at most."""
         n = self.n
