@@ -13,7 +13,7 @@ docs/band-method.md).
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -32,8 +32,8 @@ class _Centre(NamedTuple):
     eps: np.ndarray      # Cosserat strain ε = H + e ω (2, 2)
     kappa: np.ndarray    # curvature κ (2,), 1/m
     nu: float            # void ratio
-    state: object        # the material's evaluated state (σ, μ, tangent)
-    char: object         # _band.Characteristic of (3.5) at the band angle
+    state: Any           # the material's evaluated state (σ, μ, tangent)
+    char: _band.Characteristic  # of (3.5) at the band angle
 
 
 class _BandFields:

@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -267,7 +267,7 @@ class _Block(NamedTuple):
 
     e11: np.ndarray       # (n,)
     nu: np.ndarray        # (n,) void ratio
-    state: object         # the material's states there (a stack of n)
+    state: Any            # the material's states there (a stack of n)
     dnu: np.ndarray       # (n, 2, 2) ∂ν/∂H
     steps: np.ndarray     # (n,) Newton steps
     final: int
@@ -441,6 +441,7 @@ def locate_bifurcation(hom: Homogeneous, path: HomogeneousPath, theta, user_th, 
     onset_info = None
     if onset is not None:
         onset_info = crit if user_th is None else refined["onset"]
+        assert onset_info is not None       # an onset bracket sets the bifurcation's
         bifurcation["band_angle_deg"] = (bifurcation.get("theta_deg") if user_th is None
                                          else s.band_angle_deg)
         bifurcation["onset_eps22"] = onset_info["eps22"]

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields, replace
+from typing import Any
 
 import numpy as np
 
@@ -304,7 +305,7 @@ class ModelParams:
 
 
 #: the closures of ModelParams and the value that switches each off (the paper's model)
-CLOSURES_OFF = {"alpha_n": 1.0, "alpha_t": 1.0, "coordination": "paper",
+CLOSURES_OFF: dict[str, Any] = {"alpha_n": 1.0, "alpha_t": 1.0, "coordination": "paper",
                 "force_distribution": "uniform"}
 
 

@@ -85,6 +85,7 @@ class Regions:
         """
         b, m = self.bounds[index], self.modes[index]
         if self.weights is not None and b.ndim == 2:
+            assert self.levels is not None      # set with the weights (force_levels)
             frames = [Regions(b[j], m[j]).to_frame() for j in range(len(self.weights))]
             for j, df in enumerate(frames):
                 df.insert(0, "weight", float(self.weights[j]))
@@ -93,7 +94,7 @@ class Regions:
             return pd.concat(frames, ignore_index=True)
         if b.ndim != 1:
             raise ValueError(f"to_frame needs one state; bounds.shape = {b.shape}, pass index=")
-        rows = []
+        rows: list[list] = []
         for lo, hi, code in zip(b[:-1], b[1:], m):
             if hi <= lo:
                 continue

@@ -116,6 +116,7 @@ def _boundary_terms(p: ModelParams, eps, kappa, reg: Regions):
                     np.where((left == GS_PLUS) | (right == GS_PLUS), 1, 2))
     cond = np.where(active, cond, 0)
     n, t = directions(p, lo)
+    assert reg.harmonics is not None        # set by mode_regions
     h = reg.harmonics[..., :3, :]                            # (..., 3, 5)
     dg = np.stack([eval_harmonics(h[..., i, :], lo, derivative=True) for i in range(3)], -1)
     dg_theta = np.take_along_axis(dg, cond[..., None], -1)[..., 0]

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -149,7 +150,7 @@ class Biaxial:
         self._contacts = Contacts.empty()
         self._force = np.zeros((2, self.nb))
         self._torque = np.zeros(self.nb)
-        self._mforce = None  # membrane force on each disk (2, N), last step
+        self._mforce: np.ndarray | None = None  # membrane force on each disk (2, N), last step
         self._origin = np.zeros(2)
         self._stepped = False  # no contacts read yet (fresh or resumed)
         # (pair keys, rolling moment on i) of the disk-disk contacts of the last step
@@ -191,7 +192,7 @@ class Biaxial:
         pos = self._pos  # (2, B)
         self.y_bot = pos[1, self.i_bot] + rw
         self.y_top = pos[1, self.i_top] - rw
-        if self.flexible:
+        if self.membrane is not None:      # flexible
             if detect:
                 self.membrane.detect(pos, self.y_bot, self.y_top)
                 self.area = self.membrane.area
@@ -231,7 +232,7 @@ class Biaxial:
         torque = self._torque
         force[:] = 0.0
         torque[:] = 0.0
-        if self.flexible:
+        if self.membrane is not None:      # flexible
             self._mforce, f_entries = self.membrane.forces(pos, self.y_bot, self.y_top)
             force[:, :n] = self._mforce
             if sample:
@@ -314,7 +315,7 @@ class Biaxial:
         y = pos[1]
         tol = 0.5
         out = (y - self.radii < self.y_bot - tol) | (y + self.radii > self.y_top + tol)
-        if not self.flexible:
+        if self.membrane is None:          # not flexible
             x = pos[0]
             out |= (x - self.radii < self.x_left - tol) | (x + self.radii > self.x_right + tol)
         else:
@@ -348,7 +349,11 @@ class Biaxial:
         keep = fn < 0.0
         i, j = c.i[keep], c.j[keep]
         nrm, fn, ft = c.n[:, keep], fn[keep], ft[keep]
-        pt = c.point[:, keep] if points else pos[:, i] + self.radii[i] * nrm
+        if points:
+            assert c.point is not None          # requested (rigid law) or the spring law's
+            pt = c.point[:, keep]
+        else:
+            pt = pos[:, i] + self.radii[i] * nrm
         jj = j.copy()
         kind = np.full(i.shape[0], "particle", dtype="U13")
         for name, idx in (("platen_bottom", self.i_bot), ("platen_top", self.i_top),
@@ -424,7 +429,7 @@ class Biaxial:
                           "ft_dashpot": ct["ft_dashpot"] * u.force, "mr": ct["mr"] * u.torque})
         b = {"y_bottom": self.y_bot * u.length, "y_top": self.y_top * u.length,
              "area": self.area * u.length ** 2}
-        if self.flexible:
+        if self.membrane is not None:      # flexible
             b["membrane_ids"] = self.membrane.boundary.astype(np.int64)
         else:
             b["x_left"] = self.x_left * u.length
@@ -455,7 +460,7 @@ class Biaxial:
             return float("nan")
         return float(np.mean(ct["delta"][pp]) / 0.5)  # internal mean radius 0.5
 
-    def take_interval(self) -> dict[str, float]:
+    def take_interval(self) -> dict[str, Any]:
         """Averages over the steps since the last call (internal units), reset:
         the stresses of a history row average the output interval that ends
         at its snapshot (not the snapshot's instant)."""

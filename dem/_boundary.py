@@ -127,7 +127,7 @@ class Membrane:
             if not self._certified(pts, peel):
                 peel = None
         full = peel is None
-        if full:
+        if peel is None:
             peel = _peel(pts, rad, ptype, self.gap, n, None)
             self.full_detections += 1
         ea, eb, length, keep, outside = peel.ea, peel.eb, peel.length, peel.keep, peel.outside
@@ -247,6 +247,7 @@ class Membrane:
         side = self._hull_x @ np.stack([-e[:, 1], e[:, 0]]) - (q[:, 1] * e[:, 0] - q[:, 0] * e[:, 1])
         if not np.all(side > le * (1e-9 * le + shift)):
             return False
+        assert self._tree is not None           # built by _certified before any _inside
         return bool(np.all(self._tree.query(centre, k=1)[0] - shift > rho * (1.0 + 1e-9)))
 
     def forces(self, pos: np.ndarray, y_bot: float, y_top: float) -> tuple[np.ndarray, np.ndarray]:

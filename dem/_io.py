@@ -79,7 +79,7 @@ def atomic_save_npz(path: str | os.PathLike, arrays: dict[str, np.ndarray],
     if meta is not None:
         out["_meta"] = np.array(strict_json(meta, sort_keys=True))
     with _atomic(path, "wb") as fh:
-        np.savez_compressed(fh, **out)
+        np.savez_compressed(fh, **out)  # type: ignore[arg-type]  # numpy's stub binds **kwds to allow_pickle
 
 
 def jsonable(x: Any) -> Any:

@@ -310,6 +310,7 @@ def _compact(config: BiaxialConfig, progress: bool = False) -> Packing:
             v = b.velocity
             b.velocity = (v.x, 0.0) if k < 2 else (0.0, v.y)
         c = _advance(eng, law, force)
+        assert c is not None                    # _advance returns the contacts by default
         steps += 1
         jw = c.j[c.n_pp:]  # wall contacts come last
         # force of the disks on each wall = -(force of the wall on the disk)

@@ -363,6 +363,7 @@ def _network(c: Contacts, pos: np.ndarray, in_s: np.ndarray, kn: float, kt: floa
     i, j, nrm, fn = i[keep], j[keep], nrm[:, keep], fn[keep]
     t = np.stack([-nrm[1], nrm[0]])
     d = np.hypot(*(pos[:, j] - pos[:, i]))
+    assert c.point is not None              # the spring law records the contact points
     pt = c.point[:, :k][:, keep]
     # lever lengths of the sides in S (0 outside)
     lev = (in_s[i] * np.hypot(*(pt - pos[:, i])) + in_s[j] * np.hypot(*(pt - pos[:, j])))
@@ -479,6 +480,7 @@ def strain_probe(packing: Packing, config: BiaxialConfig,
         ke_max = max(ke_max, ke_k)
         k = sp.contacts.n_pp
         nc = int(np.count_nonzero(sp.contacts.fn[:k] < 0))
+        assert sp.contacts.slide is not None    # the spring law records sliding
         slide_max = max(slide_max, float(np.count_nonzero(sp.contacts.slide[:k]) / max(nc, 1)))
         if progress:
             print(f"probe {key}: relax {steps[key]} steps, strain {np.round(strains[key].ravel() / settings.strain, 4)}"

@@ -256,9 +256,9 @@ def _resume(config: BiaxialConfig, out: Path, progress: bool) -> Run:
     for f in (out / "snapshots").glob("snapshot_*.npz"):
         if int(f.stem.split("_")[1]) >= k_next:
             f.unlink()
-    missing = [k for k in range(k_next) if not (out / "snapshots" / _snap_name(k)).is_file()]
-    if missing:
-        raise DemFileError(f"{out / 'snapshots'}: snapshots {missing} missing before the checkpoint")
+    absent = [k for k in range(k_next) if not (out / "snapshots" / _snap_name(k)).is_file()]
+    if absent:
+        raise DemFileError(f"{out / 'snapshots'}: snapshots {absent} missing before the checkpoint")
     _write_history(out, rows)
     packing = run.packing()
     sim = Biaxial(config, packing, state=arrays)
@@ -335,6 +335,7 @@ class _Loop:
 
     def _load(self, progress: bool) -> None:
         cfg, sim, ref = self.cfg, self.sim, self.ref
+        assert ref is not None                  # set by _run's hold or by the resumed checkpoint
         spo, n_out = ref["steps_per_output"], ref["n_outputs"]
         total = spo * n_out
         done0 = sim.step_count - ref["hold_end"]
@@ -369,6 +370,7 @@ class _Loop:
     def _output(self) -> None:
         """Measure, write snapshot k and the history, advance k."""
         cfg, sim, ref = self.cfg, self.sim, self.ref
+        assert ref is not None                  # set by _run's hold or by the resumed checkpoint
         u = sim.units
         k = self.k_next
         ke_ratio = sim.check()

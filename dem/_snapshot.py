@@ -153,8 +153,8 @@ class Snapshot:
         if len(c):
             norm = np.hypot(c["nx"].to_numpy(), c["ny"].to_numpy())
             if not np.allclose(norm, 1.0, rtol=0, atol=1e-9):
-                k = int(np.argmax(np.abs(norm - 1.0)))
-                raise ValueError(f"contacts normal row {k} has |n| = {norm[k]!r}; expected 1")
+                row = int(np.argmax(np.abs(norm - 1.0)))
+                raise ValueError(f"contacts normal row {row} has |n| = {norm[row]!r}; expected 1")
         if not np.all(p["r"].to_numpy() > 0):
             raise ValueError("particles.r must be > 0")
         return cls(p, c, boundary, meta)

@@ -313,6 +313,7 @@ class SpringLaw:
     def _rolling_moment(self, pp: dict[str, np.ndarray], omega: np.ndarray) -> np.ndarray:
         """Moment on i (-M on j) of the ms_gs law for the disk-disk contacts."""
         rp = self.rolling
+        assert rp is not None                   # called only with a rolling law
         i, j = pp["i"], pp["j"]
         w_rel = omega.take(j) - omega.take(i)
         phi = self._phi.take(pp["touch"]) + w_rel * self.dt
