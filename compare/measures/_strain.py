@@ -185,7 +185,7 @@ def _aligned(s0, s1) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     p0, p1 = s0.particles, s1.particles
     id0, id1 = p0["id"].to_numpy(), p1["id"].to_numpy()
     if id0.shape == id1.shape and np.array_equal(id0, id1):
-        rows = slice(None)
+        rows: slice | np.ndarray = slice(None)
     else:
         if id1.size != id0.size:
             raise ValueError(f"the snapshots hold {id0.size} and {id1.size} particles; expected the same disks")

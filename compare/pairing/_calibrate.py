@@ -118,8 +118,10 @@ def calibrate_model(params: continuum.ModelParams, snapshot, keys, *,
         force = force_anisotropy(sample)
     n_ind = f"{fab.n_independent:.0f} contacts" if fab is not None else ""
     if "chi" in wanted:
+        assert fab is not None                  # measured for every wanted key that needs it
         rows["chi"] = (fab.a_c, fab.a_c_se, f"contact-fabric anisotropy a_c of the interior ({n_ind})")
     if "m" in wanted:
+        assert fab is not None
         if fab.a_c > ISOTROPY_FLOORS * fab.noise_floor:
             rows["m"] = (float(np.mod(fab.theta_c, np.pi)), fab.theta_c_se,
                          "major contact direction θ_c of the interior, rad from x1")
@@ -128,9 +130,11 @@ def calibrate_model(params: continuum.ModelParams, snapshot, keys, *,
                          f"not determined: a_c = {fab.a_c:.3g} is within {ISOTROPY_FLOORS:g} "
                          f"noise floors ({fab.noise_floor:.3g}) of isotropy; the given m kept")
     if "chi_star" in wanted:
+        assert force is not None
         rows["chi_star"] = (force.a_n, force.a_n_se,
                             f"normal-force anisotropy a_n of the interior ({n_ind})")
     if "phi" in wanted:
+        assert fab is not None and force is not None
         se = 2.0 * math.hypot(fab.theta_c_se, force.theta_n_se)
         rows["phi"] = (2.0 * float(wrap_axial(fab.theta_c - force.theta_n)), se,  # (−π, π]
                        "2(θ_c − θ_n): contact against normal-force direction, rad")

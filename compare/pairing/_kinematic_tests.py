@@ -93,10 +93,10 @@ class KinematicTest:
     def from_dict(cls, d: dict, table: pd.DataFrame | None = None) -> "KinematicTest":
         nan = {k: math.nan for k in ("affinity_n", "affinity_t", "affinity_n_se", "affinity_t_se")
                if d.get(k) is None}
+        given = {} if table is None else {"table": table}    # else the field's default
         return cls(**{**d, **nan, "model_no_contact_deg": [tuple(s) for s in
                                                            d.get("model_no_contact_deg", [])]},
-                   table=table if table is not None else cls.__dataclass_fields__[
-                       "table"].default_factory())
+                   **given)
 
 
 @dataclass(frozen=True, eq=False)

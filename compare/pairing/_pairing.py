@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -119,7 +120,7 @@ def stage_snapshots(run, band_analysis, target_shear: float) -> dict:
     last entry the band particles' mean γ since the onset at each snapshot
     scanned for stage 3 (m/m).
     """
-    out = {1: 0, 2: None, 3: None, "band_shear": []}
+    out: dict[int | str, Any] = {1: 0, 2: None, 3: None, "band_shear": []}
     onset = band_analysis.onset
     if onset is None:
         return out

@@ -88,7 +88,7 @@ def provenance(scenario=None, argv: list[str] | None = None) -> dict:
     args = list(sys.argv if argv is None else argv)
     if args and Path(args[0]).name == "__main__.py":  # python -m PACKAGE
         args[:1] = ["python", "-m", Path(args[0]).parent.name]
-    packages = {}
+    packages: dict[str, str | None] = {}
     for name in PINNED:
         try:
             packages[name] = metadata.version(name)

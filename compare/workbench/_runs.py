@@ -22,6 +22,7 @@ import shlex
 import shutil
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -517,10 +518,10 @@ def sweep(sc: Scenario, grid: dict, out, jobs: int = 1, only: str | None = None,
             for tag, _, v in variants}
     with executor(jobs, dask) as tasks:
         out.mkdir(parents=True, exist_ok=True)
-        packings: dict[str, str] = {}        # packing key -> path
-        packing_failed: dict[str, str] = {}  # packing key -> status of its variants
+        packings: dict[str | None, str] = {}        # packing key -> path
+        packing_failed: dict[str | None, str] = {}  # packing key -> status of its variants
         if only in (None, "dem"):
-            made = {}
+            made: dict[str | None, Any] = {}          # packing key -> future
             for tag, _, v in variants:
                 if keys[tag] is not None and keys[tag] not in made:
                     path = out / "packings" / f"packing_{len(made):03d}.npz"

@@ -38,6 +38,7 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 import pandas as pd
@@ -70,7 +71,7 @@ RENAMED_TOLERANCES = {"frac_GS": "sliding_fraction", "frac_MS": "microslip_fract
 CALIBRATION_FIELDS = {k: "m_angle" if k == "m" else k for k in CALIBRATION_KEYS}
 #: the [compare] keys besides the tolerances: {key: (type, default, meaning)}
 #: (docs/scenario-keys.md)
-COMPARE_OPTIONS = {
+COMPARE_OPTIONS: dict[str, tuple[str, Any, str]] = {
     "calibrate": ("list of strings: " + ", ".join(CALIBRATION_KEYS), [],
                   "Model inputs measured on the DEM's first biaxial snapshot before the model "
                   "runs (compare.calibrate_model); needs [dem]"),
@@ -211,7 +212,7 @@ def _dem_config(cfg: dict, where: str) -> dem.BiaxialConfig:
         raise ValueError(f"{where}: {at} {err}") from None
 
 
-def _compare_table(cfg: dict, where: str, cfg_dem) -> tuple[tuple, bool, dict]:
+def _compare_table(cfg: dict, where: str, cfg_dem) -> tuple[tuple, bool, tuple, dict]:
     """(calibrate, moduli, figure_files, tolerances) of the [compare] table, checked."""
     tab = cfg.get("compare", {})
     if not isinstance(tab, dict):
@@ -266,7 +267,7 @@ def _toml_value(v) -> str | None:
     if isinstance(v, list):
         items = [_toml_value(x) for x in v]
         if all(x is not None and not isinstance(y, list) for x, y in zip(items, v)):
-            return "[" + ", ".join(items) + "]"
+            return "[" + ", ".join(cast(list[str], items)) + "]"
     return None
 
 
@@ -379,5 +380,5 @@ def model_inputs(sc: Scenario, params: continuum.ModelParams,
                      "scenario_value": given, "value_se": float(m.get("value_se", np.nan)),
                      "measure": str(m.get("measure", "")),
                      "dem_value": float(getattr(sc.dem, dem_field))
-                     if _dem_uses(sc.dem, dem_field) else np.nan})
+                     if dem_field is not None and _dem_uses(sc.dem, dem_field) else np.nan})
     return pd.DataFrame(rows, columns=list(INPUT_COLUMNS))

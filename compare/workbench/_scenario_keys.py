@@ -166,7 +166,7 @@ def scenario_keys() -> tuple[ScenarioKey, ...]:
                  + dem_rows + compare)
 
 
-def _value_text(v) -> str:
+def _value_text(v) -> str | None:
     """A value as TOML (tuples as lists)."""
     return _toml_value(list(v) if isinstance(v, tuple) else v)
 
@@ -224,7 +224,7 @@ def default_tables() -> dict:
         if field is None or getattr(paper, field) == getattr(cfg, dem_field):
             shared[key] = getattr(cfg, dem_field)
     tables["material"] = shared
-    set_by = {"model": {f for k, (f, _) in MATERIAL_NAMES.items() if k in shared},
+    set_by: dict[str, set] = {"model": {f for k, (f, _) in MATERIAL_NAMES.items() if k in shared},
               "dem": {dem_f for k, (_, dem_f) in MATERIAL_NAMES.items() if k in shared}}
     values = {"model": dataclasses.asdict(paper), "biaxial": dataclasses.asdict(
         continuum.BiaxialSettings()), "dem": cfg.to_dict()}
