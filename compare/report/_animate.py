@@ -138,7 +138,11 @@ def colour_limits(frames: list[Frame], field: str) -> tuple[float, float]:
     ``force``) over the frames; L = 1 where that is 0 or undefined."""
     per = []
     for f in frames:
-        v = f.chains.fn if field == "force" else np.abs(f.values)
+        if field == "force":
+            v = f.chains.fn
+        else:
+            assert f.values is not None         # None for force only
+            v = np.abs(f.values)
         v = v[np.isfinite(v)]
         if v.size:
             per.append(float(np.percentile(v, LIMIT_PERCENTILE)))
@@ -151,8 +155,8 @@ def _writer(out: Path, fps: float):
     from matplotlib import animation
 
     if out.suffix.lower() == ".gif":
-        return animation.PillowWriter(fps=fps)
-    return animation.FFMpegWriter(fps=fps)
+        return animation.PillowWriter(fps=fps)  # type: ignore[arg-type]  # stub says int; a float rate works
+    return animation.FFMpegWriter(fps=fps)  # type: ignore[arg-type]  # stub says int; a float rate works
 
 
 def _check_out(out: Path) -> None:

@@ -7,11 +7,13 @@ from __future__ import annotations
 import html
 import math
 from dataclasses import dataclass
+from typing import TypeGuard
 
 import continuum
 
-from ..pairing import STRAIN_FACTOR
-from ..sources import CONTACT_MODES, cached_run
+from ..measures import ShearBand
+from ..pairing import STRAIN_FACTOR, Comparison
+from ..sources import CONTACT_MODES, CachedRun, cached_run
 
 __all__ = ["MODES", "MODE_COLOURS", "DEM_COLOUR", "MODEL_COLOUR", "REFERENCE_COLOUR", "STAGE_RULES", "DASH",
            "MEASURE_LABELS", "ANGLE_MEASURES", "Data", "gather", "verdict", "why_not", "esc", "finite", "num", "pct", "stage_list", "reason",
@@ -47,12 +49,12 @@ class Data:
     """The comparison with its two runs: the report draws what ``comparison``
     holds; ``run`` (a :class:`compare.CachedRun`) only for pictures of particles."""
 
-    run: object
-    model: object
-    comparison: object
+    run: CachedRun
+    model: continuum.BiaxialResult
+    comparison: Comparison
     snaps: dict          # stage -> DEM snapshot index or None
     unreached: list
-    band: object         # the DEM's compare.ShearBand, or None
+    band: ShearBand | None  # the DEM's
     d: float             # DEM mean diameter (m)
 
     def snapshot(self, k: int):
@@ -82,7 +84,8 @@ def esc(x) -> str:
     return html.escape(str(x), quote=True)
 
 
-def finite(x) -> bool:
+def finite(x) -> TypeGuard[float]:
+    """Whether ``x`` is a finite number (not None, NaN or ±inf)."""
     try:
         return x is not None and math.isfinite(float(x))
     except (TypeError, ValueError):

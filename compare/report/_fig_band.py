@@ -118,6 +118,7 @@ def fig_rotation(data: Data):
         _note(ax_dp, msg, 8)
     else:
         rot = data.comparison.rotation
+        assert rot is not None                  # measured when stages 2 and 3 are reached
         s1 = data.snapshot(k3)
         ids = rot.disks["id"].to_numpy()
         rel = rot.disks["theta_rel"].to_numpy(dtype=float)

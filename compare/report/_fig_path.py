@@ -45,7 +45,7 @@ def fig_path(data: Data):
     fig = _figure(13, 13.5)
     axes = fig.subplots(4, 3).ravel()
     x = 100 * -path["eps22_boundary"].to_numpy(dtype=float) + 0.0
-    lines = {}
+    lines: dict[str, tuple[float, dict]] = {}   # name: (−ε22 %, line style)
     peak = data.comparison.pairing.peak_snapshot
     if peak is not None:
         lines["DEM peak of q/p"] = (x[int(peak)], {"color": "0.45", "ls": "-", "lw": 0.8})
@@ -109,8 +109,8 @@ def fig_path(data: Data):
     if ref is not None:
         handles.append(Line2D([], [], color=REFERENCE_COLOUR, ls="-.", lw=1.2))
         labels.append("the paper's model (closures off), DEM's kinematics")
-    for name, (_, style) in lines.items():
-        handles.append(Line2D([], [], **style))
+    for name, (_, line_style) in lines.items():
+        handles.append(Line2D([], [], **line_style))
         labels.append(name)
     leg.legend(handles, labels, loc="center", fontsize=8, frameon=False)
     for ax in axes[:-1]:
@@ -127,7 +127,7 @@ def fig_path(data: Data):
            "x1; the model's θ_n and a_n are undefined (not drawn) where a_c ≥ 1."
            + (f" Dash-dot: the paper's model with the same inputs and its closures "
               f"({', '.join(reference.closures)}) off, on the DEM's kinematics."
-              if ref is not None else "") + out)
+              if reference is not None and ref is not None else "") + out)
     return fig, cap
 
 
@@ -177,6 +177,7 @@ def fig_kinematics(data: Data):
             for ax in row:
                 _note(ax, f"{label}: {why}", 8)
             continue
+        assert not isinstance(item, str)        # a note has its why
         _kinematics_row(row, item, label, item.model_no_contact_deg)
     fig.tight_layout()
     cap = ("The kinematic test of the model: for the disk–disk contacts present at both ends "

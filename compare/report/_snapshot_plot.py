@@ -72,7 +72,7 @@ def draw_force_chains(ax, chains: ForceChains, mean_width: float = MEAN_WIDTH, *
     (N) through ``cmap`` and ``norm`` when given.  Returns the collection."""
     from matplotlib.collections import LineCollection
 
-    lc = LineCollection(chains.segments, linewidths=chains.widths(mean_width),
+    lc = LineCollection(chains.segments, linewidths=chains.widths(mean_width),  # type: ignore[arg-type]  # stub: a (C, 2, 2) array is documented
                         capstyle="round", zorder=3)
     if cmap is None:
         lc.set_color(CHAIN_COLOUR)

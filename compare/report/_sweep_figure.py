@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from numbers import Real
+from typing import Literal
 
 import pandas as pd
 
@@ -29,7 +30,8 @@ __all__ = ["fig_sweep", "sweep_figure"]
 
 _COLUMNS = 4
 _STAGE_COLOURS = {1: "#1f77b4", 2: "#ff7f0e", 3: "#2ca02c"}
-_SIDES = (("dem", "-", "o", "full"), ("model", "--", "s", "none"))
+_SIDES: tuple[tuple[str, str, str, Literal["full", "none"]], ...] = (
+    ("dem", "-", "o", "full"), ("model", "--", "s", "none"))
 
 
 def _positions(values: pd.Series) -> tuple[dict, list | None]:
