@@ -125,7 +125,7 @@ class Coefficients:
     Gc: np.ndarray
 
 
-def coefficients(p: ModelParams, bounds, modes) -> Coefficients:
+def coefficients(p: ModelParams, bounds: np.ndarray, modes: np.ndarray) -> Coefficients:
     """P, Q, R, S, T of the Appendix (and U, Pc, Gc of E3) on mode intervals.
 
     bounds (..., K+1): sorted interval ends (rad from m); modes (..., K) codes.

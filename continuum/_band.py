@@ -54,6 +54,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._tensors import EPS
 
@@ -74,7 +75,7 @@ __all__ = [
 
 
 
-def band_normal(theta_b):
+def band_normal(theta_b: ArrayLike) -> np.ndarray:
     """Band normal ``s = (−sin θb, cos θb)`` (the paper's ``s_λ``, below (3.5)).
 
     Parameters
@@ -90,13 +91,13 @@ def band_normal(theta_b):
     return np.stack([-np.sin(th), np.cos(th)], axis=-1)
 
 
-def band_direction(theta_b):
+def band_direction(theta_b: ArrayLike) -> np.ndarray:
     """Unit vector along the band ``(cos θb, sin θb)``, shape ``(..., 2)``."""
     th = np.asarray(theta_b, dtype=float)
     return np.stack([np.cos(th), np.sin(th)], axis=-1)
 
 
-def geometric_matrix(sigma, s):
+def geometric_matrix(sigma: np.ndarray, s: np.ndarray) -> np.ndarray:
     """Initial-stress (geometric) matrix of the rate equilibrium, any σ.
 
     From the nominal stress rate with the Jaumann rate and the macroscopic
@@ -171,7 +172,8 @@ def _broadcast_blocks(L, K, G, H, sigma, theta_b):
     return L, K, G, H, sigma, s
 
 
-def a_coefficients(L, K, G, H, sigma, theta_b) -> BandCoefficients:
+def a_coefficients(L: np.ndarray, K: np.ndarray, G: np.ndarray, H: np.ndarray, sigma: np.ndarray,
+                   theta_b: float | np.ndarray) -> BandCoefficients:
     """Generic coefficients of (3.1)–(3.2) from the tangent blocks and σ.
 
     With ``σ̊ = L ε̇ + K κ̇``, ``μ̊ = G ε̇ + H κ̇`` ((3.3)–(3.4), ``K`` added),
@@ -238,7 +240,8 @@ def a_coefficients(L, K, G, H, sigma, theta_b) -> BandCoefficients:
     )
 
 
-def a_coefficients_printed(L, G, H, sigma_diff, theta_b) -> BandCoefficients:
+def a_coefficients_printed(L: np.ndarray, G: np.ndarray, H: np.ndarray, sigma_diff: float | np.ndarray,
+                           theta_b: float | np.ndarray) -> BandCoefficients:
     """The paper's printed (3.5), transcribed term by term (``A_α31 = 0``).
 
     Kept separate from :func:`a_coefficients` so the two can be compared;
@@ -330,7 +333,7 @@ class Characteristic:
     roots: np.ndarray
 
     @property
-    def localised(self):
+    def localised(self) -> np.ndarray:
         """``disc < 0``: the oscillatory (band) mode exists (bool array)."""
         return self.disc < 0
 
@@ -371,7 +374,7 @@ def characteristic(coef: BandCoefficients) -> Characteristic:
     return Characteristic(a2=a2, a1=a1, a0=a0, disc=disc, detP=detP, alpha=alpha, k=k, b=b, c=c, roots=roots)
 
 
-def symbol_matrix(coef: BandCoefficients, lam):
+def symbol_matrix(coef: BandCoefficients, lam: complex | np.ndarray) -> np.ndarray:
     """The 3×3 symbol ``K(λ)`` of (3.1)–(3.2) for ``(V, ω̇) ∝ exp(λ y)``.
 
     Rows: (3.1) α = 1, 2 and (3.2); columns: V1, V2, ω̇.
@@ -400,7 +403,7 @@ def symbol_matrix(coef: BandCoefficients, lam):
     return out
 
 
-def band_thickness(k, reading: str = "half"):
+def band_thickness(k: float | np.ndarray, reading: str = "half") -> np.ndarray:
     """Band thickness ``D`` from the wavenumber ``k`` of the band mode.
 
     ``reading="half"``: ``ω̇(±d_b) = 0`` with zero traction rate outside,
@@ -429,7 +432,8 @@ def band_thickness(k, reading: str = "half"):
         return np.where(k > 0, factor / np.where(k > 0, k, 1.0), np.inf)
 
 
-def eigenmode(ch: Characteristic, y, d_b, reading: str = "half"):
+def eigenmode(ch: Characteristic, y: np.ndarray, d_b: float | np.ndarray, reading: str = "half"
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Shape of the band mode on a y-grid (unit amplitude ``Ω = 1``).
 
     ``reading="half"``: ``ω̇ = e^{αy} cos k y`` on ``|y| ≤ d_b``;
@@ -471,7 +475,8 @@ def eigenmode(ch: Characteristic, y, d_b, reading: str = "half"):
     return w, dw, dV
 
 
-def isotropic_cosserat_tangent(lam: float, G: float, Gc: float, B: float):
+def isotropic_cosserat_tangent(lam: float, G: float, Gc: float, B: float
+                               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Tangent blocks of the isotropic linear-elastic Cosserat solid.
 
     ``σ_ab = λ δ_ab ε_qq + (G + Gc) ε_ab + (G − Gc) ε_ba``, ``μ_l = B κ_l``

@@ -21,6 +21,7 @@ import numpy as np
 import pandas as pd
 
 from ._band import band_direction, band_normal
+from ._biaxial_result import BiaxialResult
 from ._params import ModelParams
 from ._tensors import EPS
 
@@ -50,7 +51,7 @@ class BandState:
     normal: np.ndarray
 
 
-def band_state(result, increment: int | None = None) -> BandState:
+def band_state(result: BiaxialResult, increment: int | None = None) -> BandState:
     """The state across the band of ``result`` (a :class:`continuum.BiaxialResult`
     with a band stage) at profile ``increment`` (None: the last stored);
     ValueError without profiles or for an increment not stored."""

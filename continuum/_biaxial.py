@@ -34,9 +34,12 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 import pandas as pd
 
 from ._band_stage import band_stage
@@ -46,7 +49,8 @@ from ._coordination import coordination_law
 from ._homogeneous import Homogeneous, homogeneous_path, locate_bifurcation
 from ._regions import regions
 from ._stress import active_contacts
-from ._tangent import tangent
+from ._params import ModelParams
+from ._tangent import Tangent, tangent
 
 __all__ = ["BiaxialSettings", "BiaxialResult", "CoreMaterial", "biaxial"]
 
@@ -69,41 +73,42 @@ class CoreMaterial:
     passed to :func:`biaxial` as ``material=`` (tests use toy laws).
     """
 
-    def __init__(self, params):
+    def __init__(self, params: ModelParams) -> None:
         self.params = params
         self.law = coordination_law(params)
         self.n_tangent = 0
         self.n_states = 0
 
-    def evaluate(self, eps, kappa, nu):
+    def evaluate(self, eps: ArrayLike, kappa: ArrayLike, nu: ArrayLike) -> Tangent:
         self.n_tangent += 1
         self.n_states += int(np.prod(np.shape(eps)[:-2], dtype=int))
         return tangent(self.params, eps, kappa, nu=nu)
 
-    def admissible(self, eps, nu):
+    def admissible(self, eps: ArrayLike, nu: ArrayLike) -> np.ndarray:
         """Where ``evaluate`` accepts the states (bool array): ε and ν finite and
         ν in the range of the coordination law (its ValueError elsewhere)."""
         eps, nu = np.asarray(eps, dtype=float), np.asarray(nu, dtype=float)
         finite = np.isfinite(eps).all(axis=(-2, -1)) & np.isfinite(nu)
         return finite & ~self.law.out_of_range(np.where(finite, nu, self.params.nu0))
 
-    def mode_widths(self, state):
+    def mode_widths(self, state: Tangent) -> np.ndarray:
         """Widths (rad) of NC, MS, GS+, GS− of evaluated states, shape (..., 4)."""
         return state.regions.mode_widths()
 
-    def coordination_number(self, nu):
+    def coordination_number(self, nu: ArrayLike) -> np.ndarray:
         """N(ν) of the coordination law of the parameters (2.16 or the jamming law)."""
         return self.law.n(nu)
 
-    def n_active(self, state, nu):
+    def n_active(self, state: Tangent, nu: ArrayLike) -> np.ndarray:
         """Active contacts per particle ∫Φ over the contact regions, shape (...)."""
         return active_contacts(self.params, state.regions, np.asarray(nu, dtype=float))
 
-    def forces(self, theta_x1, eps, kappa):
+    def forces(self, theta_x1: ArrayLike, eps: ArrayLike, kappa: ArrayLike
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """fn, ft, M, mode at directions measured from x1 (rad)."""
         return contact_forces(self.params, np.asarray(theta_x1) - self.params.m_angle, eps, kappa)
 
-    def regions_frame(self, eps, kappa):
+    def regions_frame(self, eps: ArrayLike, kappa: ArrayLike) -> pd.DataFrame:
         df = regions(self.params, eps, kappa).to_frame()
         off = np.degrees(self.params.m_angle)
         df["start_deg"] = (df["start_from_m_deg"] + off) % 360.0
@@ -194,8 +199,9 @@ class BiaxialSettings:
 # the driver
 # ----------------------------------------------------------------------------
 
-def biaxial(params, band_angle_deg=None, max_band_shear=0.8, *, material=None, progress=None,
-            **options) -> BiaxialResult:
+def biaxial(params: ModelParams, band_angle_deg: float | None = None, max_band_shear: float = 0.8,
+            *, material: Any = None, progress: Callable[..., None] | None = None,
+            **options: Any) -> BiaxialResult:
     """The paper's biaxial test: homogeneous path, Cosserat bifurcation, band evolution.
 
     Parameters

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -80,7 +81,7 @@ class BiaxialResult:
 
     _TABLES = ("history", "band", "profiles")
 
-    def save(self, directory) -> Path:
+    def save(self, directory: str | os.PathLike) -> Path:
         """Write CSV files and ``result.json`` into ``directory`` (created)."""
         d = Path(directory)
         d.mkdir(parents=True, exist_ok=True)
@@ -95,7 +96,7 @@ class BiaxialResult:
         return d
 
     @classmethod
-    def load(cls, directory) -> "BiaxialResult":
+    def load(cls, directory: str | os.PathLike) -> "BiaxialResult":
         """Read a directory written by :meth:`save`."""
         d = Path(directory)
         if not (d / "result.json").is_file():

@@ -11,6 +11,7 @@ and (2.6) (a general, non-symmetric Cosserat strain), ``kappa`` has shape
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._force_distribution import force_levels, level_states, level_sum, uniform_params
 from ._params import ModelParams
@@ -27,12 +28,12 @@ NC, MS, GS_PLUS, GS_MINUS = 0, 1, 2, 3
 MODE_NAMES = ("NC", "MS", "GS+", "GS-")
 
 
-def contact_density(p: ModelParams, theta_m, N):
+def contact_density(p: ModelParams, theta_m: float | np.ndarray, N: float | np.ndarray) -> np.ndarray:
     """Φ(θ) = N/(2π) (1 + χ cos 2θ), eq. (1.3), contacts per radian."""
     return N / (2 * np.pi) * (1 + p.chi * np.cos(2 * theta_m))
 
 
-def directions(p: ModelParams, theta_m):
+def directions(p: ModelParams, theta_m: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Global unit normal n and tangent t = (−n2, n1) for angles θ from m.
 
     Returns (n, t), each of shape theta_m.shape + (2,).
@@ -42,13 +43,14 @@ def directions(p: ModelParams, theta_m):
     return n, np.stack([-n[..., 1], n[..., 0]], -1)
 
 
-def initial_normal_force(p: ModelParams, theta_m):
+def initial_normal_force(p: ModelParams, theta_m: float | np.ndarray) -> np.ndarray:
     """f_initial (1 + χ* cos(2θ + φ)), the initial normal force of (2.3), N,
     at angles θ (rad) from m."""
     return p.f_initial * (1 + p.chi_star * np.cos(2 * theta_m + p.phi))
 
 
-def contact_forces(p: ModelParams, theta_m, eps, kappa):
+def contact_forces(p: ModelParams, theta_m: float | np.ndarray, eps: ArrayLike, kappa: ArrayLike
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Normal force, tangential force, rolling moment and mode per direction.
 
     (2.3)+(2.4): f^n = f_init(1 + χ* cos(2θ + φ)) + kn Δu^n, Δu^n = 2R ε_αβ n_α n_β,
@@ -82,7 +84,8 @@ def contact_forces(p: ModelParams, theta_m, eps, kappa):
             np.argmax(share, axis=-1))
 
 
-def contact_force_levels(p: ModelParams, theta_m, eps, kappa):
+def contact_force_levels(p: ModelParams, theta_m: float | np.ndarray, eps: ArrayLike, kappa: ArrayLike
+                         ) -> tuple[np.ndarray, ...]:
     """The contacts of each force level of direction θ (rad from m):
     fn (N), ft (N), M (N·m), mode of the contacts of initial normal force
     x_j f_initial(1 + χ* cos(2θ + φ)) at the state (ε, κ), each of shape
@@ -111,7 +114,8 @@ def _level_laws(p: ModelParams, theta_m, eps, kappa):
     return tuple(np.moveaxis(a, -2, -1) for a in (scale * fn, scale * ft, scale * M, mode))
 
 
-def contact_law(fn_initial, du_n, du_t, kn, kt, mu):
+def contact_law(fn_initial: float | np.ndarray, du_n: ArrayLike, du_t: ArrayLike, kn: float, kt: float,
+                mu: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The model's contact law for given relative displacements, elementwise.
 
     (2.2)–(2.3): f^n = f_initial + kn Δu^n where that is < 0, else no

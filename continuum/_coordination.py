@@ -24,6 +24,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._jamming import jamming_coordination, jamming_dcoordination_dnu
 from ._params import (ModelParams, a_factor, coordination_number, da_factor_dnu,
@@ -45,26 +46,26 @@ class Coordination:
     jamming: tuple[float, float, float, float]
     nu_range: tuple[float, float]
 
-    def n(self, nu):
+    def n(self, nu: ArrayLike) -> np.ndarray:
         """N(ν), contacts per particle (dimensionless)."""
         if self.law == "paper":
             return coordination_number(nu)
         return jamming_coordination(nu, *self.jamming)
 
-    def dn_dnu(self, nu):
+    def dn_dnu(self, nu: ArrayLike) -> np.ndarray:
         """dN/dν (dimensionless)."""
         if self.law == "paper":
             return dcoordination_number_dnu(nu)
         return jamming_dcoordination_dnu(nu, *self.jamming)
 
-    def a(self, nu):
+    def a(self, nu: ArrayLike) -> np.ndarray:
         """a(ν) = (1 − ν) N(ν)/(2πR) of (2.15), 1/m."""
         if self.law == "paper":
             return a_factor(nu, self.R)
         nu = np.asarray(nu, dtype=float)
         return (1.0 - nu) * self.n(nu) / (2.0 * math.pi * self.R)
 
-    def da_dnu(self, nu):
+    def da_dnu(self, nu: ArrayLike) -> np.ndarray | float:
         """da/dν, 1/m: (2.16)'s constant :func:`continuum.da_factor_dnu`, or
         [(1 − ν) dN/dν − N]/(2πR) for the jamming law."""
         if self.law == "paper":
@@ -72,7 +73,7 @@ class Coordination:
         nu = np.asarray(nu, dtype=float)
         return ((1.0 - nu) * self.dn_dnu(nu) - self.n(nu)) / (2.0 * math.pi * self.R)
 
-    def out_of_range(self, nu) -> np.ndarray:
+    def out_of_range(self, nu: ArrayLike) -> np.ndarray:
         """Where ν (array) lies outside the law's range (bool array)."""
         lo, hi = self.nu_range
         nu = np.asarray(nu, dtype=float)

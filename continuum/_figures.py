@@ -14,9 +14,17 @@ writes all five as PNG files.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+from ._biaxial_result import BiaxialResult
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.projections.polar import PolarAxes
 
 __all__ = ["MODE_COLOURS", "fig5_thickness", "fig6_contact_modes", "fig7_normal_force",
            "fig8_void_ratio", "fig9_rotation", "paper_figures"]
@@ -42,7 +50,7 @@ def _new(ax, polar=False):
     return fig.add_subplot(111, projection="polar" if polar else None)
 
 
-def fig5_thickness(result, ax=None):
+def fig5_thickness(result: BiaxialResult, ax: Axes | None = None) -> Axes:
     """Fig. 5: band thickness D/d vs band-centre shear strain."""
     ax = _new(ax)
     b = result.band
@@ -63,7 +71,7 @@ def fig5_thickness(result, ax=None):
     return ax
 
 
-def fig6_contact_modes(result, ax=None):
+def fig6_contact_modes(result: BiaxialResult, ax: Axes | None = None) -> Axes:
     """Fig. 6: contact modes of stages 1–3 as rings (inner = stage 1), θ from x1;
     with a force distribution each ring is split radially into its levels,
     weakest innermost, each as thick as its share of the contacts."""
@@ -91,7 +99,7 @@ def fig6_contact_modes(result, ax=None):
     return ax
 
 
-def fig7_normal_force(result, ax=None):
+def fig7_normal_force(result: BiaxialResult, ax: PolarAxes | None = None) -> PolarAxes:
     """Fig. 7: |f^n(θ)| at the three stages (θ from x1, kN), at most four
     radial ticks, their labels small and clear of each other."""
     from matplotlib.ticker import MaxNLocator
@@ -110,7 +118,7 @@ def fig7_normal_force(result, ax=None):
     return ax
 
 
-def fig8_void_ratio(result, ax=None):
+def fig8_void_ratio(result: BiaxialResult, ax: Axes | None = None) -> Axes:
     """Fig. 8: global void ratio vs axial strain (stage 1 → 2), band void ratio vs shear."""
     ax = _new(ax)
     h = result.history
@@ -126,7 +134,7 @@ def fig8_void_ratio(result, ax=None):
     return ax
 
 
-def fig9_rotation(result, ax=None):
+def fig9_rotation(result: BiaxialResult, ax: Axes | None = None) -> Axes:
     """Fig. 9: the accumulated particle rotation θ_p across the band (last
     stored profile; the paper's Cosserat rotation ω, ``profiles.theta_p``)."""
     ax = _new(ax)
@@ -141,7 +149,8 @@ def fig9_rotation(result, ax=None):
     return ax
 
 
-def paper_figures(result, directory, prefix: str = "paper_fig", dpi: int = 120) -> list[Path]:
+def paper_figures(result: BiaxialResult, directory: str | os.PathLike, prefix: str = "paper_fig",
+                  dpi: int = 120) -> list[Path]:
     """Write Figs 5–9 as PNG files ``{prefix}{5..9}.png`` into ``directory``."""
     plt = _plt()
     d = Path(directory)

@@ -52,9 +52,13 @@ states, :func:`level_sum` adds the levels up.
 from __future__ import annotations
 
 import functools
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.special import xlogy
+
+if TYPE_CHECKING:   # _params imports this module
+    from ._params import ModelParams
 
 __all__ = ["FORCE_DISTRIBUTIONS", "force_levels", "level_states", "level_sum",
            "uniform_params"]
@@ -63,7 +67,7 @@ __all__ = ["FORCE_DISTRIBUTIONS", "force_levels", "level_states", "level_sum",
 FORCE_DISTRIBUTIONS = ("uniform", "exponential", "table")
 
 
-def force_levels(p):
+def force_levels(p: ModelParams) -> tuple[np.ndarray, np.ndarray]:
     """(x, w): the levels x_j = f_n⁰/⟨f_n⁰⟩ (conditional means of the cells)
     and their weights w_j (probabilities) of the force distribution of
     ModelParams ``p``, each of shape (J,), x increasing, Σ w = Σ w x = 1

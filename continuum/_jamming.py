@@ -18,6 +18,7 @@ when ν reaches it, as it stops where N of (2.16) leaves [0, 6].
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["JAMMING_FIT", "jamming_coordination", "jamming_dcoordination_dnu",
            "jamming_nu_range"]
@@ -27,7 +28,8 @@ __all__ = ["JAMMING_FIT", "jamming_coordination", "jamming_dcoordination_dnu",
 JAMMING_FIT = {"z_c": 3.9, "z0": 7.2, "phi_c": 0.834, "beta": 0.7}
 
 
-def jamming_coordination(nu, z_c, z0, phi_c, beta):
+def jamming_coordination(nu: ArrayLike, z_c: float, z0: float, phi_c: float,
+                         beta: float) -> np.ndarray:
     """Z = Z_c + z0 (φ − φ_c)^β, φ = 1 − ν, dimensionless; NaN for φ < φ_c.
 
     >>> float(jamming_coordination(0.16, 4.0, 3.5, 0.84, 0.5))
@@ -40,7 +42,8 @@ def jamming_coordination(nu, z_c, z0, phi_c, beta):
         return np.where(x >= 0.0, z_c + z0 * np.maximum(x, 0.0) ** beta, np.nan)
 
 
-def jamming_dcoordination_dnu(nu, z_c, z0, phi_c, beta):
+def jamming_dcoordination_dnu(nu: ArrayLike, z_c: float, z0: float, phi_c: float,
+                              beta: float) -> np.ndarray:
     """dZ/dν = −β z0 (φ − φ_c)^(β − 1), φ = 1 − ν; NaN for φ < φ_c (and
     −∞ at φ = φ_c for β < 1).  ``z_c`` is unused (the law's parameters in
     one order).
@@ -53,7 +56,7 @@ def jamming_dcoordination_dnu(nu, z_c, z0, phi_c, beta):
         return np.where(x >= 0.0, -beta * z0 * np.maximum(x, 0.0) ** (beta - 1.0), np.nan)
 
 
-def jamming_nu_range(z_c, z0, phi_c, beta) -> tuple[float, float]:
+def jamming_nu_range(z_c: float, z0: float, phi_c: float, beta: float) -> tuple[float, float]:
     """(lo, hi): the void fractions lo ≤ ν < hi = 1 − φ_c where the law is
     defined with a finite dZ/dν and Z ≤ 6, lo = max(0, 1 − φ_6),
     φ_6 = φ_c + ((6 − Z_c)/z0)^(1/β) (Z(φ_6) = 6).

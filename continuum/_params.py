@@ -17,6 +17,7 @@ from dataclasses import dataclass, fields, replace
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._force_distribution import FORCE_DISTRIBUTIONS
 from ._jamming import JAMMING_FIT, jamming_nu_range
@@ -29,7 +30,7 @@ _DEN = 6.0 - _SQ3PI          # 6 − π√3
 _C36 = 36.0 - 4.0 * _SQ3PI   # 36 − 4π√3
 
 
-def coordination_number(nu):
+def coordination_number(nu: ArrayLike) -> np.ndarray:
     """Contacts per particle N(ν), eq. (2.16) (Hinrichsen et al.).
 
     N = [36 − 4π√3 − π²/(1 − ν)] / (6 − π√3), dimensionless; ν is the void
@@ -42,7 +43,7 @@ def coordination_number(nu):
     return (_C36 - math.pi**2 / (1.0 - nu)) / _DEN
 
 
-def a_factor(nu, R):
+def a_factor(nu: ArrayLike, R: float) -> np.ndarray:
     """a(ν) = (1 − ν) N(ν) / (2πR), eq. (2.15), in 1/m.
 
     Equivalently (1/2πR)[(1 − ν)(36 − 4π√3) − π²]/(6 − π√3). It is the
@@ -55,12 +56,12 @@ def a_factor(nu, R):
     return ((1.0 - nu) * _C36 - math.pi**2) / (_DEN * 2.0 * math.pi * R)
 
 
-def da_factor_dnu(R):
+def da_factor_dnu(R: float) -> float:
     """da/dν = −(36 − 4π√3)/((6 − π√3) 2πR), in 1/m (a is linear in ν)."""
     return -_C36 / (_DEN * 2.0 * math.pi * R)
 
 
-def dcoordination_number_dnu(nu):
+def dcoordination_number_dnu(nu: ArrayLike) -> np.ndarray:
     """dN/dν of (2.16), −π²/((6 − π√3)(1 − ν)²), dimensionless.
 
     >>> round(float(dcoordination_number_dnu(0.2)), 6)
@@ -288,7 +289,7 @@ class ModelParams:
         (see :attr:`kn_eff`)."""
         return self.alpha_t * self.kt
 
-    def replace(self, **changes) -> "ModelParams":
+    def replace(self, **changes: Any) -> "ModelParams":
         """A copy with some fields changed (validated again)."""
         return replace(self, **changes)
 
@@ -314,7 +315,7 @@ def _check(name, value, ok, allowed):
         raise ValueError(f"{name} = {value!r} is out of range; allowed: {allowed}")
 
 
-def paper_params(**overrides) -> ModelParams:
+def paper_params(**overrides: Any) -> ModelParams:
     """The paper's section-4 parameters, with overrides.
 
     χ = χ* = 0, m = (0, 1) (m_angle = π/2), ν0 = 0.2, φ = 0,

@@ -20,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 import pandas as pd
 
 from ._contact import (MODE_NAMES, contact_laws, eval_harmonics,
@@ -71,7 +72,7 @@ class Regions:
         widths = np.stack([np.where(self.modes == k, w, 0.0).sum(-1) for k in range(4)], -1)
         return widths if self.weights is None else level_sum(self.weights, widths, 1)
 
-    def to_frame(self, index=()) -> pd.DataFrame:
+    def to_frame(self, index: int | tuple = ()) -> pd.DataFrame:
         """The regions of one state as a table: ``start_from_m``,
         ``end_from_m`` (rad), ``start_from_m_deg``, ``end_from_m_deg``, mode:
         the angles measured from m, as the contact laws take them (a
@@ -177,7 +178,7 @@ def transition_harmonics(p: ModelParams, eps, kappa) -> np.ndarray:
     return np.stack([fn, p.kt * dut + p.mu * fn, p.kt * dut - p.mu * fn, dut], -2)
 
 
-def transition_angles(p: ModelParams, eps, kappa) -> np.ndarray:
+def transition_angles(p: ModelParams, eps: ArrayLike, kappa: ArrayLike) -> np.ndarray:
     """Roots on [0, 2π) of each transition condition, shape (..., 4, 4), NaN-padded.
 
     Row order: f^n = 0; k^tΔu^t + μ f^n = 0 (GS+ limit); k^tΔu^t − μ f^n = 0
@@ -189,7 +190,7 @@ def transition_angles(p: ModelParams, eps, kappa) -> np.ndarray:
     return harmonic_roots(transition_harmonics(p, eps, kappa))
 
 
-def regions(p: ModelParams, eps, kappa) -> Regions:
+def regions(p: ModelParams, eps: ArrayLike, kappa: ArrayLike) -> Regions:
     """Ordered contact-mode regions covering [0, 2π) for states (eps, kappa).
 
     eps (..., 2, 2), kappa (..., 2). Returns Regions with bounds (..., 18)
@@ -209,7 +210,7 @@ def regions(p: ModelParams, eps, kappa) -> Regions:
     return Regions(r.bounds, r.modes, r.harmonics, x, w)
 
 
-def mode_regions(p: ModelParams, eps, kappa) -> Regions:
+def mode_regions(p: ModelParams, eps: np.ndarray, kappa: np.ndarray) -> Regions:
     """regions() without the input checks, for callers that validated
     already; the paper's single force level (the uniform law, whatever
     ``p.force_distribution``: f_initial(1 + χ* cos(2θ + φ)) of (2.3))."""

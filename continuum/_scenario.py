@@ -21,6 +21,7 @@ installed with the package; in the repository a link to the top-level
 
 from __future__ import annotations
 
+import os
 import tempfile
 import tomllib
 import typing
@@ -57,7 +58,7 @@ def shipped_scenarios() -> list[Path]:
     return sorted(SCENARIO_DIR.glob("*.toml"), key=lambda p: p.stem)
 
 
-def scenario_path(name) -> Path:
+def scenario_path(name: str | os.PathLike) -> Path:
     """``name`` if it is a file, else the shipped scenario of that name
     (``"paper"`` or ``"paper.toml"``); FileNotFoundError naming the missing
     file, or for a bare name the shipped ones."""
@@ -74,7 +75,7 @@ def scenario_path(name) -> Path:
                             f"(shipped: {names})")
 
 
-def load_model_scenario(path) -> tuple[ModelParams, dict]:
+def load_model_scenario(path: str | os.PathLike) -> tuple[ModelParams, dict]:
     """Read a scenario file, or a shipped scenario by name; return
     (ModelParams, biaxial options).
 
@@ -90,7 +91,7 @@ def load_model_scenario(path) -> tuple[ModelParams, dict]:
     return model_scenario_from_dict(read_scenario_tables(path), where=str(path))
 
 
-def read_scenario_tables(path) -> dict:
+def read_scenario_tables(path: str | os.PathLike) -> dict:
     """The parsed TOML tables of a scenario file; FileNotFoundError if it is
     missing, ValueError naming the file for bad TOML."""
     path = Path(path)
@@ -214,7 +215,7 @@ def model_scenario_from_dict(cfg: dict, where: str = "scenario") -> tuple[ModelP
     return params, dict(opts)
 
 
-def check_output_dir(path, what: str = "--out") -> Path:
+def check_output_dir(path: str | os.PathLike, what: str = "--out") -> Path:
     """Check, before any work, that directory ``path`` can be created or
     written; return it.  Writes nothing that stays (a temporary file in the
     nearest existing ancestor is created and removed).  ValueError

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._coordination import coordination_law
 from ._params import ModelParams
@@ -10,7 +11,7 @@ from ._params import ModelParams
 __all__ = ["as_state", "as_strain"]
 
 
-def as_strain(p: ModelParams, eps, kappa):
+def as_strain(p: ModelParams, eps: ArrayLike, kappa: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Validate (eps (..., 2, 2), kappa (..., 2)): shapes and finiteness.
 
     Raises TypeError for a wrong params object, ValueError naming the argument.
@@ -29,7 +30,8 @@ def as_strain(p: ModelParams, eps, kappa):
     return eps, kappa
 
 
-def as_state(p: ModelParams, eps, kappa, nu, n_given: bool = False):
+def as_state(p: ModelParams, eps: ArrayLike, kappa: ArrayLike, nu: ArrayLike | None,
+             n_given: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Validate and broadcast (eps (..., 2, 2), kappa (..., 2), nu (...)).
 
     nu=None means p.nu0.  ν must lie in the range of the coordination law

@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._appendix import coefficients
 from ._contact import NC, contact_density, contact_laws, directions
@@ -50,8 +51,8 @@ class StressState:
     regions: Regions
 
 
-def stress(params: ModelParams, eps, kappa, nu=None, method: str = "closed",
-           coordination=None) -> StressState:
+def stress(params: ModelParams, eps: ArrayLike, kappa: ArrayLike, nu: ArrayLike | None = None,
+           method: str = "closed", coordination: ArrayLike | None = None) -> StressState:
     """σ and μ of the model for strain ε_qr (eps[..., q, r]) and curvature κ (1/m).
 
     ``coordination`` None: N(ν) of the law of ``params`` (its

@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._appendix import coefficients
 from ._contact import GS_PLUS, NC, directions, eval_harmonics
@@ -58,7 +59,8 @@ class Tangent:
     regions: Regions
 
 
-def tangent(params: ModelParams, eps, kappa, nu=None) -> Tangent:
+def tangent(params: ModelParams, eps: ArrayLike, kappa: ArrayLike,
+            nu: ArrayLike | None = None) -> Tangent:
     """Analytical tangent moduli of (2.13)–(2.14) (corrected) at (ε, κ, ν).
 
     >>> import numpy as np, continuum

@@ -8,11 +8,12 @@ N(ν) and a(ν) of (2.15)–(2.16) by the biaxial driver.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["void_ratio", "void_ratio_gradient"]
 
 
-def void_ratio(nu0: float, H, form: str = "exact"):
+def void_ratio(nu0: float, H: ArrayLike, form: str = "exact") -> np.ndarray:
     """Void ratio ν from the displacement gradient, the Appendix's last formula.
 
     ``form="exact"``: ``ν = 1 − (1 − ν0)/J``, ``J = det(I + H)`` — the exact
@@ -46,7 +47,7 @@ def void_ratio(nu0: float, H, form: str = "exact"):
     raise ValueError(f"nu_form = {form!r}; expected 'exact', 'approx' or 'log'")
 
 
-def void_ratio_gradient(nu0: float, H, form: str = "exact"):
+def void_ratio_gradient(nu0: float, H: ArrayLike, form: str = "exact") -> np.ndarray:
     """``∂ν/∂H_qr`` (symmetrised), shape ``(..., 2, 2)``, for the tangent feedback.
 
     Exact: ``(1 − ν0)/J · sym((I + H)^{-T})``; approximate: ``(1 − ν0) I``;
