@@ -10,7 +10,7 @@ __all__ = ["wrap_axial", "axial_from_phasor", "periodic_grid", "periodic_integra
 TWO_PI = 2.0 * np.pi
 
 
-def wrap_axial(theta):
+def wrap_axial(theta: float | np.ndarray) -> np.ndarray:
     """An axial direction (rad) mapped into (−π/2, π/2].
 
     >>> float(wrap_axial(-np.pi / 2)), float(wrap_axial(2.0))

@@ -45,14 +45,21 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, fields
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import curve_fit
 from scipy.special import erf
 
 from ._strain import NEIGHBOUR_RADIUS, _aligned, local_strain
 from ._strips import band_strips
 from ._stress import run_q_over_p
+
+if TYPE_CHECKING:
+    import dem
+
+    from ..sources._snapshot_cache import CachedRun
 
 __all__ = ["LOCALISATION_ONSET", "PERSIST_ANGLE", "PERSIST_SHIFT", "STRIP_WIDTH",
            "BAND_STRIP_WIDTH", "PLATEN_EXCLUSION", "FWHM_PER_SIGMA", "SHUFFLES",
@@ -185,7 +192,7 @@ class StrainWindow:
         return _as_dict(self)
 
     @classmethod
-    def from_dict(cls, d: dict):
+    def from_dict(cls, d: dict) -> "StrainWindow":
         return _from_dict(cls, d)
 
 
@@ -224,7 +231,7 @@ class ShearBand:
         return _as_dict(self)
 
     @classmethod
-    def from_dict(cls, d: dict):
+    def from_dict(cls, d: dict) -> "ShearBand":
         return _from_dict(cls, d)
 
 
@@ -277,7 +284,7 @@ class BandAnalysis:
                                 "band": ShearBand.from_dict(d["band"])})
 
 
-def strip_profile(xi, value, d: float, width: int) -> tuple[np.ndarray, np.ndarray]:
+def strip_profile(xi: np.ndarray, value: np.ndarray, d: float, width: int) -> tuple[np.ndarray, np.ndarray]:
     """Mean of ``value`` (N,) in strips ``width`` mean diameters wide across
     coordinates ``xi`` (N,) m: moving windows of ``width`` whole 1 d bins
     starting at min ξ (:func:`compare.band_strips`).
@@ -337,8 +344,8 @@ def _check_field(x, value, keep) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return x, value, keep
 
 
-def band_scan(x, value, d: float, keep=None, strip: int = STRIP_WIDTH,
-              betas_deg=None) -> BandScan:
+def band_scan(x: np.ndarray, value: np.ndarray, d: float, keep: np.ndarray | None = None, strip: int = STRIP_WIDTH,
+              betas_deg: ArrayLike | None = None) -> BandScan:
     """Direction, position and thickness of the band of ``value``.
 
     ``x`` ((N, 2) ndarray, m): positions; ``value`` (N,): the field (nan
@@ -405,7 +412,7 @@ def _concentration(xi: np.ndarray, v: np.ndarray, centre: float, d: float, width
     return float(v[inside].mean() / out) if out > 0 else float("nan")
 
 
-def shuffled_scan(x, value, d: float, keep, rng: np.random.Generator,
+def shuffled_scan(x: np.ndarray, value: np.ndarray, d: float, keep: np.ndarray | None, rng: np.random.Generator,
                   strip: int = STRIP_WIDTH) -> BandScan:
     """:func:`band_scan` of ``value`` with its values on the ``keep`` disks
     permuted by ``rng`` (one ``rng.permutation`` call): the contrast and
@@ -416,13 +423,13 @@ def shuffled_scan(x, value, d: float, keep, rng: np.random.Generator,
     return band_scan(x, shuffled, d, keep, strip=strip)
 
 
-def shuffled_contrast(x, value, d: float, keep, rng: np.random.Generator,
+def shuffled_contrast(x: np.ndarray, value: np.ndarray, d: float, keep: np.ndarray | None, rng: np.random.Generator,
                       strip: int = STRIP_WIDTH) -> float:
     """The contrast of :func:`shuffled_scan` (one permutation)."""
     return shuffled_scan(x, value, d, keep, rng, strip).contrast
 
 
-def displacement_width(x0, x1, d: float, keep, beta_deg: float, xi0: float) -> float:
+def displacement_width(x0: np.ndarray, x1: np.ndarray, d: float, keep: np.ndarray, beta_deg: float, xi0: float) -> float:
     """Band thickness from the tangential displacement across the band.
 
     Fits
@@ -473,7 +480,7 @@ def displacement_width(x0, x1, d: float, keep, beta_deg: float, xi0: float) -> f
         return float("nan")
 
 
-def away_from_platens(x, boundary: dict, d: float, exclude: float = PLATEN_EXCLUSION) -> np.ndarray:
+def away_from_platens(x: np.ndarray, boundary: dict, d: float, exclude: float = PLATEN_EXCLUSION) -> np.ndarray:
     """Mask (N,) of the disks whose centre is more than ``exclude`` mean
     diameters d (m) from both platens (``boundary['y_bottom']``,
     ``boundary['y_top']``, m; positions ``x`` (N, 2) m).  Only the platens
@@ -489,8 +496,9 @@ def away_from_platens(x, boundary: dict, d: float, exclude: float = PLATEN_EXCLU
     return (x[:, 1] > yb + exclude * d) & (x[:, 1] < yt - exclude * d)
 
 
-def localisation_onset(windows, d: float, threshold: float = LOCALISATION_ONSET,
-                       angle_deg: float = PERSIST_ANGLE, shift: float = PERSIST_SHIFT):
+def localisation_onset(windows: list[StrainWindow], d: float, threshold: float = LOCALISATION_ONSET,
+                       angle_deg: float = PERSIST_ANGLE, shift: float = PERSIST_SHIFT
+                       ) -> StrainWindow | None:
     """The first of ``windows`` (a sequence of :class:`StrainWindow`, in
     order of strain) that starts two consecutive windows, each with
     ``localisation`` ≥ ``threshold``, whose directions differ by at most
@@ -504,7 +512,8 @@ def localisation_onset(windows, d: float, threshold: float = LOCALISATION_ONSET,
     return None
 
 
-def analyse_band(run, window: float = 0.01, seed: int = 0, q_over_p=None) -> BandAnalysis:
+def analyse_band(run: dem.Run | CachedRun, window: float = 0.01, seed: int = 0,
+                 q_over_p: np.ndarray | None = None) -> BandAnalysis:
     """Band scans of a whole biaxial run.
 
     ``run``: a :class:`dem.Run` or anything with ``history`` (a DataFrame

@@ -79,15 +79,23 @@ Ehlers, Ramm, Diebels & d'Addetta (2003), Int. J. Solids Struct. 40,
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
+from numpy.typing import ArrayLike
+
+import dem
 
 from ..sources._region import DEFAULT_EXCLUDE, ids_to_index, region_mask
 from ._contact_sums import contact_sums, recorded_rolling_moments
 from ._strain import _aligned, local_strain
 from ._strips import SEGMENT_LENGTH, band_strips, segment_se, strip_index
 from ._voids import interior_cells, power_tessellation
+
+if TYPE_CHECKING:
+    from ..sources._snapshot_cache import CachedRun
+    from ._band import ShearBand
 
 __all__ = ["CURVATURE_HALF_WINDOW", "PROFILE_HALF_WIDTH", "PROFILE_COLUMNS", "curvature_fit",
            "band_profiles", "cosserat_modulus", "affine_rolling_modulus", "rolling_moments",
@@ -103,7 +111,9 @@ PROFILE_COLUMNS = ("xi_d", "u_t", "gamma", "theta_p", "omega", "theta_rel", "kap
                    "m1", "m2", "m1_roll", "m2_roll", "n_particles")
 
 
-def curvature_fit(xi, theta, centres, half_window, group=None, n_groups: int = 1):
+def curvature_fit(xi: np.ndarray, theta: np.ndarray, centres: ArrayLike, half_window: float,
+                  group: ArrayLike | None = None, n_groups: int = 1
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """∂θ/∂ξ at ``centres``: slope of the least-squares line through the
     points (ξ, θ) with |ξ − centre| ≤ ``half_window`` (all in the same
     length unit; θ in rad → slope in rad per that unit).
@@ -166,7 +176,8 @@ def _band_geometry(band):
     return math.radians(float(get("beta_deg"))), float(get("xi0")), int(get("k0"))
 
 
-def rolling_moments(run, k1: int, rolling):
+def rolling_moments(run: dem.Run | CachedRun, k1: int, rolling: str | ArrayLike
+                    ) -> tuple[np.ndarray, str]:
     """(moments on i of snapshot k1's contacts (C,), label) for ``rolling``:
     "replay" (the recorded ``mr`` column, else :func:`replay_rolling_moments`
     for the elastic_plastic law, zero without a rolling law, NaN for another
@@ -189,7 +200,8 @@ def rolling_moments(run, k1: int, rolling):
             f"not available (rolling law {run.config.rolling!r}, not recorded, not replayable)")
 
 
-def band_profiles(run, band, k0: int, k1: int, *, strip: float = 1.0, rolling="replay",
+def band_profiles(run: dem.Run | CachedRun, band: ShearBand | dict, k0: int, k1: int, *, strip: float = 1.0,
+                  rolling: str | np.ndarray = "replay",
                   half_width: float = PROFILE_HALF_WIDTH,
                   exclude: float = DEFAULT_EXCLUDE) -> pd.DataFrame:
     """Profiles of the Cosserat fields across a DEM band (module text).
@@ -285,7 +297,7 @@ def band_profiles(run, band, k0: int, k1: int, *, strip: float = 1.0, rolling="r
     return df
 
 
-def affine_rolling_modulus(snapshot, mask, normal, law: dict) -> float:
+def affine_rolling_modulus(snapshot: dem.Snapshot, mask: np.ndarray, normal: np.ndarray, law: dict) -> float:
     """The rolling modulus of the DEM's own contact network under an affine
     rotation field (N·m): every disk turned by θ = κ x·s (s the unit
     ``normal``), so that the rolling spring of a compressive disk–disk
@@ -337,7 +349,7 @@ def cosserat_modulus(profiles: pd.DataFrame, beta_deg: float, *, part: str = "to
     return B, float(math.sqrt(np.sum(res * res) / (mn.size - 1) / skk))
 
 
-def replay_rolling_moments(run, k1: int, *, k_start: int = 0) -> np.ndarray:
+def replay_rolling_moments(run: dem.Run | CachedRun, k1: int, *, k_start: int = 0) -> np.ndarray:
     """Estimated rolling moment (on i, N·m) of every contact row of snapshot
     ``k1``, replaying the elastic-perfectly-plastic springs of dem's
     ``rolling = "elastic_plastic"`` law on the snapshots ``k_start`` … ``k1``:

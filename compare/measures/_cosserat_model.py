@@ -17,8 +17,10 @@ from dataclasses import replace
 
 import numpy as np
 import pandas as pd
+from numpy.typing import ArrayLike
 
 import continuum
+import dem
 from continuum import coefficients
 
 from ._cosserat import PROFILE_COLUMNS
@@ -47,7 +49,7 @@ def _over_levels(T, reg):
     return np.tensordot(np.moveaxis(T, -3, -1), reg.weights, axes=([-1], [0]))
 
 
-def model_band_profiles(result, increment: int | None = None) -> pd.DataFrame:
+def model_band_profiles(result: continuum.BiaxialResult, increment: int | None = None) -> pd.DataFrame:
     """The model's band profile (continuum's band stage) in the columns of
     :func:`band_profiles` (``_se`` nan, n_particles nan), at ``increment``
     (default: the last stored, the model's stage 3).
@@ -90,7 +92,7 @@ def model_band_profiles(result, increment: int | None = None) -> pd.DataFrame:
     return df
 
 
-def model_cosserat_modulus(result, increment: int | None = None) -> dict:
+def model_cosserat_modulus(result: continuum.BiaxialResult, increment: int | None = None) -> dict:
     """The model's (2.14) modulus across its band at the band centre of
     ``increment`` (default the last profile): B = a(ν) s_λ·T·s_λ (N·m), and
     its rolling part (k_MS, k_GS only, without the R²k^t term of T)."""
@@ -105,7 +107,8 @@ def model_cosserat_modulus(result, increment: int | None = None) -> dict:
             "nu": float(nu[c]), "increment": int(p["increment"].iloc[0])}
 
 
-def model_rolling_modulus(params, eps, nu: float, normal, coordination: float | None = None) -> float:
+def model_rolling_modulus(params: continuum.ModelParams, eps: ArrayLike, nu: float, normal: ArrayLike,
+                          coordination: float | None = None) -> float:
     """The model's rolling modulus B_roll = a(ν) s·T_roll·s of (2.14) (N·m)
     at strain ``eps`` (2, 2), κ = 0, void ratio ``nu`` along the unit
     ``normal`` s (a band normal): T_roll the Appendix's T without its R²k^t
@@ -124,7 +127,7 @@ def model_rolling_modulus(params, eps, nu: float, normal, coordination: float | 
     return a * float(s @ _t_roll(params, reg) @ s)
 
 
-def dem_rolling_law(config) -> dict:
+def dem_rolling_law(config: dem.BiaxialConfig) -> dict:
     """The DEM's rolling law (a :class:`dem.BiaxialConfig`, docs/dem.md) as
     ``{"law", "k_ms", "k_gs", "eta"}``: k in N·m/rad on a sticking
     (``k_ms``) and a sliding (``k_gs``) contact, ``eta`` the cap
@@ -144,7 +147,7 @@ def dem_rolling_law(config) -> dict:
     raise ValueError(f"rolling = {law!r}; expected none, elastic_plastic, ms_gs or ms_gs_capped")
 
 
-def model_rolling_law(params) -> dict:
+def model_rolling_law(params: continuum.ModelParams) -> dict:
     """The model's rolling law (2.11)–(2.12) in the form of :func:`dem_rolling_law`:
     ``ms_gs`` with its k_MS, k_GS (N·m), uncapped."""
     return {"law": "ms_gs", "k_ms": float(params.k_ms), "k_gs": float(params.k_gs), "eta": None}

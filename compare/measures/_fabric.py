@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._angles import TWO_PI, axial_from_phasor
-from ..sources._samples import CONTACT_MODES
+from ..sources._samples import CONTACT_MODES, Sample
 
 __all__ = ["Fabric", "fabric", "DirectionDensity", "direction_density", "mode_fractions"]
 
@@ -110,7 +110,7 @@ def _coordination(sample) -> tuple[float, float, int, int]:
     return z, zm, n0, n1
 
 
-def fabric(sample) -> Fabric:
+def fabric(sample: Sample) -> Fabric:
     """Contact fabric of a :class:`compare.Sample` (a DEM region or the model
     at a state; SI, angles in rad from x1).
 
@@ -202,7 +202,7 @@ def _bins(bins: int) -> tuple[np.ndarray, float]:
     return TWO_PI * np.arange(bins) / bins, TWO_PI / bins
 
 
-def direction_density(sample, bins: int = 36, *, by_mode: bool = False) -> DirectionDensity:
+def direction_density(sample: Sample, bins: int = 36, *, by_mode: bool = False) -> DirectionDensity:
     """Histogram of the contact directions of a :class:`compare.Sample`,
     normalised as Φ: density_k = Σ_bin w / (N Δ), N the sample's particles,
     so ∫ density dθ = Z (comparable to the model's Φ, ∫Φ dθ = contacts per
@@ -246,7 +246,7 @@ def direction_density(sample, bins: int = 36, *, by_mode: bool = False) -> Direc
                             counts=counts, density_se=se, fn_mean=fn_mean)
 
 
-def mode_fractions(sample) -> dict:
+def mode_fractions(sample: Sample) -> dict:
     """Fraction of the sample's contacts in each mode, {``MS``, ``GS+``,
     ``GS-``}: Σ w·1[mode] / Σ w (DEM: of the contact sides; model: of ∫Φ
     over the active directions); absent modes count 0, NaN for an empty

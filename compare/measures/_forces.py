@@ -10,10 +10,14 @@ stress–force–fabric relation; Radjai et al. (1998) strong network
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .._angles import axial_from_phasor, wrap_axial
+
+if TYPE_CHECKING:
+    from ..sources._samples import Sample
 
 __all__ = ["ForceAnisotropy", "force_anisotropy", "q_over_p_from_anisotropy"]
 
@@ -106,7 +110,7 @@ def _strong(fn, weight_of) -> tuple[float, float, float]:
     return mean_fn, float(weight_of(strong)), float(weight_of(strong * np.abs(fn)) / total)
 
 
-def force_anisotropy(sample, *, a_c: float | None = None,
+def force_anisotropy(sample: Sample, *, a_c: float | None = None,
                      theta_c: float | None = None) -> ForceAnisotropy:
     """Normal and tangential force anisotropy of a :class:`compare.Sample`
     (a DEM region or the model at a state).
@@ -146,7 +150,7 @@ def force_anisotropy(sample, *, a_c: float | None = None,
         a_c = a2 if a_c is None else a_c
         theta_c = t2 if theta_c is None else theta_c
     w = _weights(th, a_c, theta_c)
-    f0 = float(mean(fn / w))
+    f0 = float(mean(fn / w).real)           # real fn: the mean is real
     zn = complex(mean(fn * e2 / w) / f0)
     zt = complex(mean(ft * e2 / w) / f0)
     a_n, theta_n = axial_from_phasor(zn)

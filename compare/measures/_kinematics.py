@@ -22,6 +22,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
+from numpy.typing import ArrayLike
+
+import dem
 
 from ..sources._region import DEFAULT_EXCLUDE, ids_to_index, region_mask
 from ._strain import _aligned, homogeneous_strain
@@ -91,8 +94,8 @@ def _axial_bins(x0, xi, xj, bins):
     return np.minimum((th / (np.pi / bins)).astype(np.int64), bins - 1)
 
 
-def contact_kinematics(s0, s1, *, exclude: float = DEFAULT_EXCLUDE, bins: int = 18,
-                       particles=None) -> ContactKinematics:
+def contact_kinematics(s0: dem.Snapshot, s1: dem.Snapshot, *, exclude: float = DEFAULT_EXCLUDE,
+                       bins: int = 18, particles: ArrayLike | None = None) -> ContactKinematics:
     """The relative motion at the DEM's contacts over the increment from
     snapshot ``s0`` to ``s1`` against the affine prediction of the model's
     kinematic assumption (module docstring).

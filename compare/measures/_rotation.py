@@ -18,6 +18,7 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -27,6 +28,9 @@ import dem
 from ..sources._region import DEFAULT_EXCLUDE, ids_to_index, region_mask
 from ._strain import snapshot_strain
 from ._strips import SEGMENT_LENGTH, band_strips
+
+if TYPE_CHECKING:
+    from ._band import ShearBand
 
 __all__ = ["ROTATION_STRIP", "ROTATION_SPAN", "ROTATION_MIN_DISKS", "ROTATION_FIELDS",
            "RotationProfile", "rotation_profile"]
@@ -93,7 +97,8 @@ class RotationProfile:
             (out / name).unlink(missing_ok=True)
 
 
-def rotation_profile(s0, s1, d: float, band=None, reference=None, k0: int = 0, k1: int = 1,
+def rotation_profile(s0: dem.Snapshot, s1: dem.Snapshot, d: float, band: ShearBand | None = None,
+                     reference: dem.Snapshot | None = None, k0: int = 0, k1: int = 1,
                      exclude: float = DEFAULT_EXCLUDE) -> RotationProfile:
     """Rotations from DEM snapshot ``s0`` to ``s1`` (module text); ``d`` the
     mean diameter (m); ``band`` (:class:`compare.ShearBand`) and

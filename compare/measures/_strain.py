@@ -24,7 +24,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.spatial import cKDTree
+
+import dem
 
 from ..sources._region import ids_to_index
 
@@ -83,7 +86,7 @@ class LocalStrain:
         return self.strain[:, 0, 0] + self.strain[:, 1, 1]
 
 
-def shear_strain(strain) -> np.ndarray:
+def shear_strain(strain: ArrayLike) -> np.ndarray:
     """Deviatoric (maximum) shear strain γ = √(((ε₁₁ − ε₂₂)/2)² + ε₁₂²) of
     small-strain tensors ``strain`` (..., 2, 2) (symmetric; ε₁₂ is read).
     The same measure for DEM and model strains.
@@ -108,7 +111,7 @@ def _pair_sum(i: np.ndarray, j: np.ndarray, w: np.ndarray, n: int) -> np.ndarray
     return out.reshape((n,) + w.shape[1:])
 
 
-def local_strain(x0, x1, d: float, radius: float = NEIGHBOUR_RADIUS) -> LocalStrain:
+def local_strain(x0: np.ndarray, x1: np.ndarray, d: float, radius: float = NEIGHBOUR_RADIUS) -> LocalStrain:
     """Best-fit incremental strain of each disk from positions ``x0`` to ``x1``.
 
     ``x0``, ``x1`` ((N, 2) ndarray, m): the same disks in the same row order
@@ -164,7 +167,7 @@ def local_strain(x0, x1, d: float, radius: float = NEIGHBOUR_RADIUS) -> LocalStr
                        omega=_readonly(rot), d2min=_readonly(d2), n_neighbours=_readonly(cnt))
 
 
-def relative_rotation(theta_p0, theta_p1, omega) -> np.ndarray:
+def relative_rotation(theta_p0: np.ndarray, theta_p1: np.ndarray, omega: float | np.ndarray) -> np.ndarray:
     """Disk rotation relative to the local continuum rotation, rad:
     (θ₁ − θ₀) − ω, with θ₀, θ₁ (N,) the disks' accumulated (never wrapped)
     rotations θ_p in the two configurations and ω (N,) the continuum rotation
@@ -197,7 +200,7 @@ def _aligned(s0, s1) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     return x0, x1, a0, a1
 
 
-def snapshot_strain(s0, s1, d: float | None = None,
+def snapshot_strain(s0: dem.Snapshot, s1: dem.Snapshot, d: float | None = None,
                     radius: float = NEIGHBOUR_RADIUS) -> tuple[LocalStrain, np.ndarray]:
     """:func:`local_strain` between two :class:`dem.Snapshot` s (anything with
     a ``particles`` table holding id, x, y (m) and angle (rad)), with
@@ -214,7 +217,7 @@ def snapshot_strain(s0, s1, d: float | None = None,
     return ls, relative_rotation(a0, a1, ls.omega)
 
 
-def homogeneous_strain(x0, x1) -> np.ndarray:
+def homogeneous_strain(x0: np.ndarray, x1: np.ndarray) -> np.ndarray:
     """The best-fit homogeneous displacement gradient H = F − I (2, 2) of a
     set of disks from positions ``x0`` to ``x1`` ((N, 2), m, same rows, N ≥ 3
     not collinear): F minimises Σ_k |(x1_k − x̄1) − F (x0_k − x̄0)|² over the
@@ -238,7 +241,7 @@ def homogeneous_strain(x0, x1) -> np.ndarray:
     return (r1.T @ r0) @ np.linalg.inv(r0.T @ r0) - np.eye(2)
 
 
-def region_strain(s0, s1, mask0) -> np.ndarray:
+def region_strain(s0: dem.Snapshot, s1: dem.Snapshot, mask0: np.ndarray) -> np.ndarray:
     """:func:`homogeneous_strain` of the disks ``mask0`` (a boolean mask over
     ``s0.particles``) from snapshot ``s0`` to ``s1`` (matched by id)."""
     x0, x1, _, _ = _aligned(s0, s1)

@@ -22,6 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import dem
+
 from ..sources._region import DEFAULT_EXCLUDE, region_mask
 from ..sources._samples import q_over_p as _q_over_p
 from ._contact_sums import contact_sums
@@ -57,7 +59,7 @@ class SnapshotStress:
     n_particles: int
 
 
-def love_weber(snapshot, mask) -> SnapshotStress:
+def love_weber(snapshot: dem.Snapshot, mask: np.ndarray) -> SnapshotStress:
     """The Love–Weber stress of a region of a DEM snapshot at its instant
     (module text; (1.1) of the paper summed over the region's cells), N/m.
 

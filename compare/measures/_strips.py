@@ -76,7 +76,7 @@ def segment_se(segment_value: np.ndarray) -> np.ndarray:
         return np.where(m >= 2, np.sqrt(var / m), np.nan)
 
 
-def strip_index(xi, origin: float, bin_width: float) -> np.ndarray:
+def strip_index(xi: np.ndarray, origin: float, bin_width: float) -> np.ndarray:
     """The bin ⌊(ξ − origin)/h⌋ of each point (float; NaN for a NaN ξ): the
     binning rule of :func:`band_strips`."""
     with np.errstate(invalid="ignore"):
@@ -93,8 +93,9 @@ def _window_sums(a: np.ndarray, window: int) -> np.ndarray:
     return out.reshape((out.shape[0],) + a.shape[1:])
 
 
-def band_strips(xi, values, *, origin: float, bin_width: float, n_bins: int, window: int = 1,
-                weights=None, segment=None, n_segments: int = 1, min_count: int = 0) -> Strips:
+def band_strips(xi: np.ndarray, values: np.ndarray, *, origin: float, bin_width: float, n_bins: int,
+                window: int = 1, weights: np.ndarray | None = None, segment: np.ndarray | None = None,
+                n_segments: int = 1, min_count: int = 0) -> Strips:
     """Strip means of ``values`` across a band (module text).
 
     ``xi`` (N,): the coordinate across the band (any length unit; NaN points

@@ -29,9 +29,13 @@ included (no circular segments added or removed by hand).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.spatial import ConvexHull
+
+if TYPE_CHECKING:
+    from ..sources._samples import Sample
 
 
 __all__ = ["PowerCells", "power_tessellation", "interior_cells", "ratio_estimate",
@@ -64,7 +68,7 @@ class PowerCells:
     triangles: np.ndarray
     vertices: np.ndarray
 
-    def cell_max(self, values) -> np.ndarray:
+    def cell_max(self, values: np.ndarray) -> np.ndarray:
         """Max over each cell's vertices of ``values`` (M,), per disk (N,)
         (−inf for a disk in no triangle)."""
         out = np.full(self.area.shape, -np.inf)
@@ -102,7 +106,7 @@ def _disk_in_triangle(a, b, rad):
     return sector(a, p1) + 0.5 * _cross(p1, p2) + sector(p2, b)
 
 
-def power_tessellation(points, radii) -> PowerCells:
+def power_tessellation(points: np.ndarray, radii: np.ndarray) -> PowerCells:
     """Radical (power) tessellation with weights r² of disks at ``points``.
 
     ``points`` (N, 2) m, ``radii`` (N,) m, N ≥ 3 not all collinear.
@@ -277,7 +281,7 @@ def ratio_estimate(num, den):
     return ratio, resid / scale
 
 
-def void_fraction(sample) -> VoidFraction:
+def void_fraction(sample: Sample) -> VoidFraction:
     """Void fraction of a :class:`compare.Sample`: the model's ν at its state
     (n_cells 0, areas NaN), or, for a DEM region, from the power tessellation
     of all the snapshot's disks (weights r²; :func:`power_tessellation`).
@@ -301,6 +305,7 @@ def void_fraction(sample) -> VoidFraction:
         nu = float(sample.nu)
         return VoidFraction(nu=nu, e=nu / (1.0 - nu), n_cells=0, cell_area=float("nan"),
                             disk_area=float("nan"), nu_true=nu, covered_area=float("nan"))
+    assert sample.snapshot is not None          # a DEM sample holds its snapshot
     cells, use = interior_cells(sample.snapshot, sample.mask)
     n = int(np.count_nonzero(use))
     r = sample.snapshot.particles["r"].to_numpy(dtype=float)

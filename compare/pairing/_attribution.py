@@ -239,6 +239,7 @@ def _dem_measures(s, exclude) -> tuple[dict, float]:
     """The DEM's measures at snapshot ``s`` and its nominal void fraction
     1 − Σπr²/ΣA_cell (the disks per unit area of the (1 − ν) of (1.1))."""
     sample = dem_sample(s, None, exclude)
+    assert sample.mask is not None              # a DEM sample holds its region
     lw = love_weber(s, sample.mask)
     out = _stress_measures(lw.sigma, sample)
     out["q_over_p"], out["p"] = float(lw.q_over_p), float(lw.p)

@@ -8,7 +8,10 @@ documented in :class:`dem.Snapshot`.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.spatial import cKDTree
+
+import dem
 
 __all__ = ["region_mask", "ids_to_index", "DEFAULT_EXCLUDE"]
 
@@ -28,7 +31,8 @@ def ids_to_index(ids: np.ndarray, query: np.ndarray, what: str) -> np.ndarray:
     return order[pos]
 
 
-def region_mask(snapshot, particles=None, exclude: float = DEFAULT_EXCLUDE) -> np.ndarray:
+def region_mask(snapshot: dem.Snapshot, particles: ArrayLike | None = None,
+                exclude: float = DEFAULT_EXCLUDE) -> np.ndarray:
     """Boolean mask (N,) over ``snapshot.particles`` rows: the region a measure sees.
 
     ``particles``: None (all disks), a boolean mask (N,) in the row order of

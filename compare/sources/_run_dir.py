@@ -5,6 +5,7 @@ argument of ``mpdem export`` and ``mpdem animate`` (:func:`open_run`: an
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -55,7 +56,7 @@ def parse_snapshots(text: str | None, n: int) -> list[int]:
     return sorted(chosen)
 
 
-def open_run(path) -> dem.Run:
+def open_run(path: str | os.PathLike) -> dem.Run:
     """The DEM run of ``path``: an ``mpdem run`` directory (its ``dem/``) or
     a DEM run directory itself; FileNotFoundError naming ``path`` otherwise."""
     path = Path(path)

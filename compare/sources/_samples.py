@@ -24,16 +24,20 @@ x1; the paper's sign (tension positive, compression f_n < 0).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 import pandas as pd
 
 import continuum
+import dem
 
 from .._angles import TWO_PI
 from ._region import DEFAULT_EXCLUDE, ids_to_index, region_mask
+from ._snapshot_cache import CachedRun
 
 __all__ = ["Sample", "dem_sample", "model_sample", "density_sample", "q_over_p", "LOADING_PATH_COLUMNS", "dem_history", "model_history", "MODEL_GRID",
            "model_stage_sample", "CONTACT_MODES", "ContactSides", "contact_sides"]
@@ -51,7 +55,7 @@ MODEL_GRID = 720
 LOADING_PATH_COLUMNS = ("axial_strain", "eps11", "eps22", "q_over_p", "nu", "Z")
 
 
-def q_over_p(s11, s22):
+def q_over_p(s11: float | np.ndarray, s22: float | np.ndarray) -> np.ndarray:
     """q/p = (σ11 − σ22)/(−σ11 − σ22) (N/m over N/m), > 0 when the axial
     stress σ22 is the larger compression; scalars or arrays.
 
@@ -104,7 +108,7 @@ class Sample:
     source: str
     nu: float = float("nan")
     q_over_p: float = float("nan")
-    snapshot: object = None
+    snapshot: dem.Snapshot | None = None
     mask: np.ndarray | None = None
 
     @property
@@ -117,7 +121,7 @@ class Sample:
         """Σ weight (DEM: contact sides; model: Z)."""
         return float(np.sum(self.weight))
 
-    def mean(self, g) -> float | complex:
+    def mean(self, g: ArrayLike) -> float | complex:
         """Σ w g / Σ w: the DEM's mean over contact sides, the model's
         ∫Φ g dθ / ∫Φ dθ (NaN for an empty sample)."""
         if self.n_sides == 0:
@@ -126,7 +130,8 @@ class Sample:
         return complex(r) if np.iscomplexobj(r) else float(r)
 
 
-def dem_sample(snapshot, particles=None, exclude: float = DEFAULT_EXCLUDE) -> Sample:
+def dem_sample(snapshot: dem.Snapshot, particles: ArrayLike | None = None,
+               exclude: float = DEFAULT_EXCLUDE) -> Sample:
     """The contacts of a region of a DEM snapshot (:class:`dem.Snapshot`).
 
     Region as in :func:`compare.region_mask` (``particles``, boundary layer
@@ -185,7 +190,7 @@ class ContactSides(NamedTuple):
         return s * s / float(np.sum(m * m)) if s else 0.0
 
 
-def contact_sides(snapshot, mask) -> ContactSides:
+def contact_sides(snapshot: dem.Snapshot, mask: np.ndarray) -> ContactSides:
     """The contacts :func:`dem_sample` counts and their sides in the region
     ``mask`` (N,) over ``snapshot.particles``: disk–disk (``kind ==
     "particle"``) with f_n < 0, a side for each of the two disks in the
@@ -200,8 +205,10 @@ def contact_sides(snapshot, mask) -> ContactSides:
     return ContactSides(contacts=C, i=ii, j=jj, in_i=mask[ii], in_j=mask[jj], degree=degree)
 
 
-def density_sample(phi, fn=None, ft=None, mode=None, *, nu: float = float("nan"),
-                   q_over_p: float = float("nan"), level_weights=None) -> Sample:
+def density_sample(phi: ArrayLike | Callable, fn: ArrayLike | Callable | None = None,
+                   ft: ArrayLike | Callable | None = None, mode: ArrayLike | None = None, *,
+                   nu: float = float("nan"), q_over_p: float = float("nan"),
+                   level_weights: ArrayLike | None = None) -> Sample:
     """A sample of a continuous contact density on the uniform grid
     θ_k = (k + ½) 2π/K, k = 0 … K−1 (rad from x1): ``phi`` (K,) contacts per
     particle per radian at θ_k (∫Φ dθ = Z), or a function of θ; ``fn``,
@@ -228,7 +235,7 @@ def density_sample(phi, fn=None, ft=None, mode=None, *, nu: float = float("nan")
     share = np.ones(1) if level_weights is None else np.asarray(level_weights, dtype=float)
     shape = (k,) if level_weights is None else (k, share.size)
 
-    def values(v, default):
+    def values(v: ArrayLike | Callable | None, default: float | str) -> np.ndarray:
         v = np.full(shape, default) if v is None else np.asarray(v(th) if callable(v) else v)
         if v.shape != shape:
             raise ValueError(f"values.shape = {v.shape}; expected {shape} like phi"
@@ -249,7 +256,8 @@ def density_sample(phi, fn=None, ft=None, mode=None, *, nu: float = float("nan")
                   source="model", nu=float(nu), q_over_p=float(q_over_p))
 
 
-def model_sample(params, eps, kappa=(0.0, 0.0), nu: float | None = None,
+def model_sample(params: continuum.ModelParams, eps: ArrayLike, kappa: ArrayLike = (0.0, 0.0),
+                 nu: float | None = None,
                  grid: int = MODEL_GRID, coordination: float | None = None) -> Sample:
     """The model's contacts at the state (ε, κ, ν): continuum's contact laws
     (eqs (2.3)–(2.7), :func:`continuum.contact_force_levels`: with a force
@@ -283,7 +291,7 @@ def model_sample(params, eps, kappa=(0.0, 0.0), nu: float | None = None,
                           level_weights=continuum.force_levels(params)[1])
 
 
-def dem_history(run) -> pd.DataFrame:
+def dem_history(run: dem.Run | CachedRun) -> pd.DataFrame:
     """The loading path of a DEM run (:class:`dem.Run`), columns
     :data:`LOADING_PATH_COLUMNS`: the specimen's (boundary) strains, q/p of the
     boundary stresses (time averages over the output interval that ends at
@@ -297,7 +305,7 @@ def dem_history(run) -> pd.DataFrame:
                          "nu": h["void_fraction"], "Z": h["Z"]}, columns=list(LOADING_PATH_COLUMNS))
 
 
-def model_history(result) -> pd.DataFrame:
+def model_history(result: continuum.BiaxialResult) -> pd.DataFrame:
     """The homogeneous stage of a model result (:class:`continuum.BiaxialResult`),
     columns :data:`LOADING_PATH_COLUMNS` (Z = N_active, ∫Φ over the contact regions)."""
     h = result.history
@@ -307,7 +315,7 @@ def model_history(result) -> pd.DataFrame:
                          "Z": h["N_active"]}, columns=list(LOADING_PATH_COLUMNS))
 
 
-def model_stage_sample(result, stage: int, grid: int = MODEL_GRID) -> Sample:
+def model_stage_sample(result: continuum.BiaxialResult, stage: int, grid: int = MODEL_GRID) -> Sample:
     """:func:`model_sample` at the state of stage ``stage`` (1, 2, 3) of a
     :class:`continuum.BiaxialResult` (its ``stages["states"]`` row: ε_qr,
     κ, ν)."""

@@ -13,6 +13,8 @@ and C contacts holds about 8 (8 N + 13 C) bytes (N = 8000: about 2 MB; a
 
 from __future__ import annotations
 
+import dem
+
 __all__ = ["CachedRun", "cached_run"]
 
 
@@ -20,7 +22,7 @@ class CachedRun:
     """``run`` (a :class:`dem.Run`) with :meth:`snapshot` memoised; every
     other attribute is the run's own."""
 
-    def __init__(self, run) -> None:
+    def __init__(self, run: dem.Run) -> None:
         self._run = run
         self._snapshots: dict = {}
         #: number of snapshot files read from disk so far
@@ -29,7 +31,7 @@ class CachedRun:
     def __getattr__(self, name):
         return getattr(self._run, name)
 
-    def snapshot(self, k: int):
+    def snapshot(self, k: int) -> dem.Snapshot:
         """Snapshot ``k`` (negative from the end), read from disk the first
         time only (IndexError out of range, as :meth:`dem.Run.snapshot`)."""
         n = self._run.n_snapshots
@@ -45,6 +47,6 @@ class CachedRun:
         return f"CachedRun({self._run!r}, loaded={sorted(self._snapshots)})"
 
 
-def cached_run(run) -> CachedRun:
+def cached_run(run: dem.Run | CachedRun) -> CachedRun:
     """``run`` as a :class:`CachedRun` (itself if it is one already)."""
     return run if isinstance(run, CachedRun) else CachedRun(run)
