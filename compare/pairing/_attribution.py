@@ -91,7 +91,11 @@ interaction of the two slopes).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import math
+import os
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -99,11 +103,15 @@ import numpy as np
 import pandas as pd
 
 import continuum
+import dem
 
 from .._angles import TWO_PI
 from ..measures import (contact_kinematics, fabric, force_anisotropy, love_weber,
                         mode_fractions, region_strain, void_fraction)
 from ..measures._voids import interior_cells
+
+if TYPE_CHECKING:
+    from ..sources import CachedRun
 from ..sources import (DEFAULT_EXCLUDE, MODEL_GRID, Sample, contact_sides, dem_sample,
                        model_sample, q_over_p, region_mask)
 
@@ -330,7 +338,7 @@ class Attribution:
         cols = list(ATTRIBUTION_COLUMNS)
         return cls(pd.DataFrame(columns=cols), pd.DataFrame(columns=cols))
 
-    def save(self, out_dir) -> Path:
+    def save(self, out_dir: str | os.PathLike) -> Path:
         """``attribution.csv`` and ``attribution_alone.csv`` in ``out_dir``."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
@@ -339,14 +347,15 @@ class Attribution:
         return out
 
     @classmethod
-    def load(cls, out_dir) -> "Attribution":
+    def load(cls, out_dir: str | os.PathLike) -> "Attribution":
         """Read what :meth:`save` wrote."""
         out = Path(out_dir)
         return cls(pd.read_csv(out / "attribution.csv"),
                    pd.read_csv(out / "attribution_alone.csv"))
 
 
-def attribute(dem_run, model, *, snapshots=None, exclude: float = DEFAULT_EXCLUDE,
+def attribute(dem_run: dem.Run | CachedRun, model: continuum.BiaxialResult, *, snapshots: Sequence[int] | None = None,
+              exclude: float = DEFAULT_EXCLUDE,
               grid: int = MODEL_GRID) -> Attribution:
     """The attribution ladder of a DEM run (:class:`dem.Run`, or anything
     with ``snapshot(k)``, ``n_snapshots`` and ``history`` with ``eps22``)

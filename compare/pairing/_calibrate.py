@@ -46,12 +46,14 @@ with the delta method treating the measured terms as independent.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 
 import continuum
+import dem
 
 from .._angles import wrap_axial
 from ..measures import contact_kinematics, fabric, force_anisotropy, void_fraction
@@ -84,8 +86,9 @@ class Calibration:
     table: pd.DataFrame
 
 
-def calibrate_model(params: continuum.ModelParams, snapshot, keys, *,
-                    exclude: float = 2.0, next_snapshot=None) -> Calibration:
+def calibrate_model(params: continuum.ModelParams, snapshot: dem.Snapshot, keys: str | Sequence[str],
+                    *, exclude: float = 2.0, next_snapshot: dem.Snapshot | None = None
+                    ) -> Calibration:
     """Calibrate ``keys`` ⊆ :data:`CALIBRATION_KEYS` of ``params`` from the
     interior of a DEM snapshot (:class:`dem.Snapshot`; boundary layer
     ``exclude`` mean diameters, as :func:`compare.dem_sample`).  See the
@@ -141,6 +144,7 @@ def calibrate_model(params: continuum.ModelParams, snapshot, keys, *,
     if "f_initial" in wanted:
         rows["f_initial"] = _f_initial(params, sample, fab, force, rows)
     if affinity:
+        assert next_snapshot is not None        # checked above
         kin = contact_kinematics(snapshot, next_snapshot, exclude=exclude)
         slopes = {"alpha_n": (kin.affinity_n, kin.affinity_n_se, "normal"),
                   "alpha_t": (kin.affinity_t, kin.affinity_t_se, "tangential")}

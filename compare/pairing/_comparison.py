@@ -18,16 +18,18 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import pandas as pd
 
+import continuum
 import dem
 
 from ..measures._band import BandAnalysis, analyse_band
 from ..measures._rotation import RotationProfile, rotation_profile
-from ..sources import cached_run
+from ..sources import CachedRun, cached_run
 from ..sources._samples import dem_sample, model_stage_sample
 from ._attribution import Attribution, attribute
 from ._coordination_check import coordination_check
@@ -151,7 +153,7 @@ class Comparison:
                "affinity_t_band": band.affinity_t if band else nan}
         return {k: float(out[k]) for k in COMPARISON_SUMMARY_KEYS}
 
-    def save(self, out_dir) -> Path:
+    def save(self, out_dir: str | os.PathLike) -> Path:
         """Write the files of the module docstring to ``out_dir`` (created); return it."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
@@ -180,7 +182,7 @@ class Comparison:
         return out
 
     @classmethod
-    def load(cls, out_dir) -> "Comparison":
+    def load(cls, out_dir: str | os.PathLike) -> "Comparison":
         """Read what :meth:`save` wrote.  A missing file raises
         ``FileNotFoundError``, an unreadable one or one of another format
         (an older compare) ``ValueError``, naming it and saying how to
@@ -298,9 +300,10 @@ def _cosserat(dem_run, model, ba, pairs) -> tuple[pd.DataFrame, dict]:
                 "line": cosserat_summary_line(summ)}
 
 
-def compare_runs(dem_run, model, tolerances: dict | None = None, seed: int = 0,
+def compare_runs(dem_run: dem.Run | CachedRun, model: continuum.BiaxialResult,
+                 tolerances: dict | None = None, seed: int = 0,
                  path: bool = True, forces_paired: bool = False,
-                 reference=None) -> Comparison:
+                 reference: continuum.BiaxialResult | None = None) -> Comparison:
     """Pair, measure and score a DEM run (:class:`dem.Run`) against a model
     run (:class:`continuum.BiaxialResult`).
 

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import math
 
+import pandas as pd
+
 import continuum
 
 __all__ = ["coordination_check"]
@@ -21,7 +23,8 @@ def _n(law, nu) -> float:
     return float(law.n(float(nu))) if nu is not None and math.isfinite(float(nu)) else math.nan
 
 
-def coordination_check(model, path, history) -> dict:
+def coordination_check(model: continuum.BiaxialResult, path: pd.DataFrame,
+                       history: pd.DataFrame) -> dict:
     """{"law", "z_c", "z0", "phi_c", "beta" (the jamming law's, NaN for
     (2.16)), "nu0", "N_model" (N(ν0)), "where", "dem" {nu, nu_true, Z,
     Z_mech}, "N_at_nu_true", "N_at_nu"} of ``model`` (a

@@ -15,6 +15,8 @@ whether they are one (:func:`compare.same_rolling_law`).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import math
 
 import numpy as np
@@ -35,6 +37,10 @@ from ..measures._stress import love_weber
 from ..measures._voids import void_fraction
 from ..sources._region import region_mask
 from ..sources._samples import dem_sample
+
+if TYPE_CHECKING:
+    from ..measures._band import ShearBand
+    from ..sources._snapshot_cache import CachedRun
 
 __all__ = ["cosserat_comparison", "cosserat_summary_line", "couple_stress_line", "like_for_like_label"]
 
@@ -149,7 +155,8 @@ def _side_summary(df, beta_deg):
             "modulus_roll_over_p_d2": Br / (p * d * d) if p > 0 else float("nan")}
 
 
-def cosserat_comparison(dem_run, model, band, k0: int, k1: int, *, strip: float = 1.0,
+def cosserat_comparison(dem_run: dem.Run | CachedRun, model: continuum.BiaxialResult, band: ShearBand, k0: int, k1: int, *,
+                        strip: float = 1.0,
                         rolling: str = "replay") -> tuple[pd.DataFrame, dict]:
     """DEM band profiles (:func:`band_profiles`, interval k0 → k1) and, when
     the model has a band stage, the model's (:func:`model_band_profiles`,

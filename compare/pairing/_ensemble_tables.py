@@ -45,6 +45,7 @@ import math
 
 import numpy as np
 import pandas as pd
+from numpy.typing import ArrayLike
 from scipy import stats
 
 from .._angles import wrap_axial
@@ -69,7 +70,7 @@ _ANGLES = ("theta_c", "theta_n")
 _CURVES = ("kinematic", "test")
 
 
-def ci95_half_width(sd, n):
+def ci95_half_width(sd: float | np.ndarray, n: int | np.ndarray) -> np.ndarray:
     """Half-width of the 95 % confidence interval of a mean of ``n`` values
     of standard deviation ``sd`` (ddof = 1): t_{0.975, n−1} sd/√n (Student's
     t); NaN where n < 2.  Arrays broadcast.
@@ -84,7 +85,8 @@ def ci95_half_width(sd, n):
         return np.where(n >= 2, t * sd / np.sqrt(n), np.nan)
 
 
-def seed_statistics(values, axial: bool = False):
+def seed_statistics(values: ArrayLike, axial: bool = False
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(mean, sd, n) along the last axis of ``values`` (..., seeds), over the
     finite entries; sd with ddof = 1 (NaN for n < 2), mean NaN for n = 0.
     ``axial`` for axial directions (rad): the deviations from the axial

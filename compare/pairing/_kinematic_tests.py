@@ -11,6 +11,8 @@ best-fit strain at the end of the increment (the path's), has no contact.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import json
 import math
 from dataclasses import dataclass, field
@@ -19,11 +21,16 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+import continuum
 import dem
 
 from ..measures._kinematics import KINEMATICS_COLUMNS, contact_kinematics
-from ..sources._samples import model_sample
+from ..sources._samples import Sample, model_sample
+from ..sources._snapshot_cache import CachedRun
 from ._pairing import band_particles
+
+if TYPE_CHECKING:
+    from ..measures._band import ShearBand
 
 __all__ = ["KinematicTest", "KinematicTests", "kinematic_tests", "no_contact_sectors"]
 
@@ -31,7 +38,7 @@ __all__ = ["KinematicTest", "KinematicTests", "kinematic_tests", "no_contact_sec
 _MODEL_GRID = 720
 
 
-def no_contact_sectors(sample, grid: int) -> list[tuple[float, float]]:
+def no_contact_sectors(sample: Sample, grid: int) -> list[tuple[float, float]]:
     """Axial direction intervals (deg, [0, 180)) in which a model sample on a
     ``grid``-direction grid has no contact: runs of grid nodes absent from
     the sample (θ and θ + 180° carry the same contact).
@@ -140,8 +147,8 @@ def _measured(label, s0, s1, k0, k1, sectors, particles=None) -> KinematicTest:
                          table=kin.table.reset_index(drop=True))
 
 
-def kinematic_tests(run, model, path: pd.DataFrame, peak: int, band, stage3: int | None
-                    ) -> KinematicTests:
+def kinematic_tests(run: dem.Run | CachedRun, model: continuum.BiaxialResult, path: pd.DataFrame, peak: int,
+                    band: ShearBand | None, stage3: int | None) -> KinematicTests:
     """The two increments of the module text: ``run`` a :class:`dem.Run`,
     ``model`` a :class:`continuum.BiaxialResult`, ``path`` the path table
     (the region's strain at each snapshot), ``peak`` the DEM's peak

@@ -20,11 +20,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TYPE_CHECKING
 
 import numpy as np
+import pandas as pd
+
+import dem
 
 from ..measures._strain import shear_strain, snapshot_strain
+
+if TYPE_CHECKING:
+    from ..measures._band import BandAnalysis, ShearBand
+    from ..sources import CachedRun
 
 __all__ = ["Pairing", "band_particles", "model_band_shear", "stage_snapshots"]
 
@@ -76,7 +83,7 @@ class Pairing:
                    peak_snapshot=int(d.get("peak_snapshot", 0)))
 
 
-def band_particles(snapshot, band, reference) -> np.ndarray:
+def band_particles(snapshot: dem.Snapshot, band: ShearBand, reference: dem.Snapshot) -> np.ndarray:
     """Boolean mask over ``snapshot.particles``: the particles that were
     inside the band in ``reference`` (the snapshot the band was scanned in,
     ``band.k0`` of :class:`compare.ShearBand`): |x·n(β) − ξ0| ≤ D/2 with
@@ -92,7 +99,7 @@ def band_particles(snapshot, band, reference) -> np.ndarray:
     return np.isin(p["id"].to_numpy(), inside_ids)
 
 
-def model_band_shear(band) -> float:
+def model_band_shear(band: pd.DataFrame) -> float:
     """The model's band-centre γ since the bifurcation at the end of its band
     stage: :func:`compare.shear_strain` of the symmetric part of the change
     of the centre strain (``eps11``, ``eps22``, ``eps12``, ``eps21`` of
@@ -111,7 +118,7 @@ def model_band_shear(band) -> float:
     return float(shear_strain(np.array([[e11, e], [e, e22]])))
 
 
-def stage_snapshots(run, band_analysis, target_shear: float) -> dict:
+def stage_snapshots(run: dem.Run | CachedRun, band_analysis: BandAnalysis, target_shear: float) -> dict:
     """Snapshot index of each stage (None when the DEM does not reach it).
 
     ``band_analysis`` from :func:`compare.analyse_band`; ``target_shear``

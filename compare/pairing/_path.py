@@ -35,11 +35,13 @@ snapshots of the DEM run.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
 
 import continuum
+import dem
 
 from .._angles import wrap_axial
 from ..measures._fabric import direction_density, fabric, mode_fractions
@@ -48,7 +50,8 @@ from ..measures._strain import region_strain
 from ..measures._stress import sample_q_over_p
 from ..measures._voids import void_fraction
 from ..sources._region import DEFAULT_EXCLUDE, region_mask
-from ..sources._samples import dem_sample, model_sample
+from ..sources._samples import Sample, dem_sample, model_sample
+from ..sources._snapshot_cache import CachedRun
 from ._scores import DEFAULT_TOLERANCES, FLOOR_PER_SE
 
 __all__ = ["TOLERANCE_NAME", "path_errors", "PATH_MEASURES", "PATH_CURVES", "PATH_SCORE_COLUMNS", "FORCES_UNPAIRED", "EMPTY_BINS", "path_measures",
@@ -75,7 +78,7 @@ _STRAIN_COLUMNS = ("snapshot", "eps11", "eps22", "eps12", "eps_vol", "eps11_boun
                    "eps22_boundary")
 
 
-def path_measures(sample) -> dict:
+def path_measures(sample: Sample) -> dict:
     """{measure: (value, standard error)} of :data:`PATH_MEASURES` for a
     :class:`compare.Sample` (standard errors 0 for the model, and for the
     empty fraction of the DEM, which has no sampling estimate here), plus
@@ -93,13 +96,16 @@ def path_measures(sample) -> dict:
     slide = frac["GS+"] + frac["GS-"]
     dd = direction_density(sample, EMPTY_BINS)
     fn = np.abs(sample.fn)
-    fn_mean = float(sample.mean(fn))
+    fn_mean = float(sample.mean(fn).real)     # real fn: the mean is real
     voids = void_fraction(sample)
     nan = float("nan")
+    z_se = 0.0
+    if dem:
+        assert sample.degree is not None        # a DEM sample has its disks' contact counts
+        z_se = float(np.std(sample.degree) / math.sqrt(sample.n_particles))
     return {
         "q_over_p": sample_q_over_p(sample),
-        "Z": (float(fab.Z), float(np.std(sample.degree) / math.sqrt(sample.n_particles))
-              if dem else 0.0),
+        "Z": (float(fab.Z), z_se),
         "a_c": (float(fab.a_c), float(fab.a_c_se)),
         "theta_c": (float(fab.theta_c), float(fab.theta_c_se)),
         "sliding_fraction": (slide, math.sqrt(slide * (1 - slide) / n_ind) if dem else 0.0),
@@ -126,7 +132,8 @@ def _model_test_state(history: pd.DataFrame, eps22: float):
     return np.diag([e11, eps22]), nu
 
 
-def path_table(dem_run, model, *, exclude: float = DEFAULT_EXCLUDE, snapshots=None,
+def path_table(dem_run: dem.Run | CachedRun, model: continuum.BiaxialResult, *, exclude: float = DEFAULT_EXCLUDE,
+               snapshots: Sequence[int] | None = None,
                grid: int = 720) -> pd.DataFrame:
     """One row per DEM snapshot (``snapshots``: indices, default all):
     ``snapshot``, ``eps11``, ``eps22`` (the region's best-fit strain since
@@ -143,7 +150,8 @@ def path_table(dem_run, model, *, exclude: float = DEFAULT_EXCLUDE, snapshots=No
                              model, grid=grid)
 
 
-def dem_path_table(dem_run, *, exclude: float = DEFAULT_EXCLUDE, snapshots=None) -> pd.DataFrame:
+def dem_path_table(dem_run: dem.Run | CachedRun, *, exclude: float = DEFAULT_EXCLUDE,
+                   snapshots: Sequence[int] | None = None) -> pd.DataFrame:
     """The DEM's side of :func:`path_table` (its columns without the model
     curves), one row per DEM snapshot: the one pass over the run's
     snapshots."""
@@ -168,7 +176,7 @@ def dem_path_table(dem_run, *, exclude: float = DEFAULT_EXCLUDE, snapshots=None)
     return pd.DataFrame(rows)
 
 
-def model_path_curves(path: pd.DataFrame, model, *, grid: int = 720) -> pd.DataFrame:
+def model_path_curves(path: pd.DataFrame, model: continuum.BiaxialResult, *, grid: int = 720) -> pd.DataFrame:
     """:func:`path_table` from its DEM side ``path`` (:func:`dem_path_table`,
     or a path table whose model curves are replaced): the two model curves
     of ``model`` (a :class:`continuum.BiaxialResult`) at every row, from the

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+import continuum
 import dem
 
 from ._path import TOLERANCE_NAME, model_path_curves, path_errors, score_path
@@ -82,7 +83,8 @@ class ReferenceModel:
             (out / name).unlink(missing_ok=True)
 
 
-def reference_comparison(path: pd.DataFrame, path_scores: pd.DataFrame, reference, closures,
+def reference_comparison(path: pd.DataFrame, path_scores: pd.DataFrame,
+                         reference: continuum.BiaxialResult, closures: tuple[str, ...],
                          peak_snapshot: int, tolerances: dict | None = None,
                          forces_paired: bool = False) -> ReferenceModel:
     """The paper's model ``reference`` (a :class:`continuum.BiaxialResult` with

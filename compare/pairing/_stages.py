@@ -24,6 +24,7 @@ from ..measures._fabric import direction_density, fabric, mode_fractions
 from ..measures._forces import force_anisotropy
 from ..measures._stress import sample_q_over_p
 from ..measures._voids import void_fraction
+from ..sources._samples import Sample
 
 __all__ = ["STAGE_COLUMNS", "DIRECTION_COLUMNS", "DIRECTION_BINS", "DENSITY_COLUMNS", "stage_row",
            "stage_directions"]
@@ -42,7 +43,7 @@ _SE = ("a_c", "theta_c", "a_n", "theta_n", "a_t", "theta_t")
 _FORCES = ("a_n", "theta_n", "a_t", "theta_t", "f0")
 
 
-def stage_row(sample, stage: int) -> dict:
+def stage_row(sample: Sample, stage: int) -> dict:
     """The measures of one stage of ``sample`` (:data:`STAGE_COLUMNS` and the
     ``_se`` columns).
 
