@@ -76,6 +76,7 @@ import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 import pymunk
 from scipy.spatial import Delaunay
 
@@ -385,7 +386,7 @@ def _network(c: Contacts, pos: np.ndarray, in_s: np.ndarray, kn: float, kt: floa
     return np.array(cols).T, stats
 
 
-def bulk_shear_moduli(C) -> tuple[float, float]:
+def bulk_shear_moduli(C: ArrayLike) -> tuple[float, float]:
     """2D bulk and shear moduli (K, G) of the stiffness block ``C[a, b] =
     d sigma_aa / d eps_bb`` (a, b in {11, 22}) of ``sigma = K tr(eps) I + 2 G
     dev(eps)``: ``K = (C11 + C12 + C21 + C22) / 4``, ``G = (C11 + C22 - C12

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -172,7 +173,8 @@ def _check_out(out: Path) -> None:
         raise ValueError(f"--out {out}: is a directory; expected a file")
 
 
-def animate(run_dir, out, field: str = "rotation", snapshots=None, *, fps: float = 4.0,
+def animate(run_dir: str | os.PathLike, out: str | os.PathLike, field: str = "rotation",
+            snapshots: str | Iterable[int] | None = None, *, fps: float = 4.0,
             dpi: int = 100) -> Path:
     """Write the animation of the DEM run of ``run_dir`` (an ``mpdem run``
     directory or its ``dem/``, :func:`compare.sources.open_run`) to ``out``

@@ -10,11 +10,17 @@ the shares of the steps ``coordination`` … ``kinematics`` and of the
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pandas as pd
 
 from ..pairing import ATTRIBUTION_STEPS
 from ._data import finite, num, pct
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["fig_attribution", "attribution_text", "STEP_LABELS", "TEXT_STRAINS"]
 
@@ -44,7 +50,7 @@ def _strain(table: pd.DataFrame) -> pd.Series:
     return -table.groupby("snapshot")["eps22_boundary"].first() + 0.0
 
 
-def fig_attribution(table: pd.DataFrame):
+def fig_attribution(table: pd.DataFrame) -> tuple[Figure, str]:
     """q/p of every step against the boundary axial strain, and the shares
     of the q/p gap by step, stacked at each snapshot; (figure, caption)."""
     from ._figures import _figure
@@ -96,7 +102,7 @@ def _share_text(row: pd.Series, steps) -> str:
     return ", ".join(parts)
 
 
-def attribution_text(table: pd.DataFrame, strains=TEXT_STRAINS,
+def attribution_text(table: pd.DataFrame, strains: Sequence[float] = TEXT_STRAINS,
                      alone: pd.DataFrame | None = None) -> list[str]:
     """Sentences generated from the ladder's table: the gap and its shares
     at the snapshots nearest ``strains`` (boundary −ε22), the step with the

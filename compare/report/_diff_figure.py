@@ -3,6 +3,9 @@ boundary axial strain, with their difference B − A below each."""
 
 from __future__ import annotations
 
+import os
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pandas as pd
 
@@ -10,13 +13,16 @@ from ..pairing import PATH_MEASURES
 from ._data import DEM_COLOUR, MODEL_COLOUR
 from ._figures import _figure, png
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
 __all__ = ["fig_diff", "diff_png"]
 
 _DEGREES = ("theta_c", "theta_n")
 _COLUMNS = 4
 
 
-def fig_diff(table: pd.DataFrame, name_a: str, name_b: str):
+def fig_diff(table: pd.DataFrame, name_a: str, name_b: str) -> Figure:
     """One panel per measure of :data:`compare.PATH_MEASURES` present in
     ``table`` (the long table of :func:`compare.workbench._diff.diff_runs`):
     A's (solid) and B's (dashed) DEM values and model curves against the
@@ -59,7 +65,8 @@ def fig_diff(table: pd.DataFrame, name_a: str, name_b: str):
     return fig
 
 
-def diff_png(table: pd.DataFrame, name_a: str, name_b: str, path, dpi: int = 110) -> None:
+def diff_png(table: pd.DataFrame, name_a: str, name_b: str, path: str | os.PathLike,
+             dpi: int = 110) -> None:
     """:func:`fig_diff` written as a PNG file at ``path``."""
     with open(path, "wb") as fh:
         fh.write(png(fig_diff(table, name_a, name_b), dpi))

@@ -10,7 +10,10 @@ the sample" otherwise (:func:`compare.seed_verdict`)."""
 from __future__ import annotations
 
 import base64
+import os
+from collections.abc import Iterable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -23,13 +26,16 @@ from ._fig_path import _AMPLITUDE_OF, PATH_PANELS
 from ._figures import _figure, png
 from ._page import _CSS, _provenance_html, format_path_scores
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
 __all__ = ["fig_ensemble_path", "format_ensemble_scores", "write_ensemble_report"]
 
 _VERDICT_CLASS = {VERDICTS[0]: "pass", VERDICTS[1]: "fail"}
 _VERDICT_CELL = ' class="verdict"'
 
 
-def fig_ensemble_path(path: pd.DataFrame, n_seeds: int, model_note: str):
+def fig_ensemble_path(path: pd.DataFrame, n_seeds: int, model_note: str) -> tuple[Figure, str]:
     """Every path measure of the ensemble path table ``path``
     (:func:`compare.ensemble_path`) against the mean boundary axial strain
     −ε22 (%): the DEM's mean over the seeds (solid) with its 95 % confidence
@@ -152,9 +158,11 @@ def _verdict_summary(scores: pd.DataFrame) -> str:
     return "Of the " + str(len(scores)) + " path scores: " + "; ".join(parts) + "."
 
 
-def write_ensemble_report(path, *, name: str, seeds, failed: dict, model_note: str,
+def write_ensemble_report(path: str | os.PathLike, *, name: str, seeds: Iterable[int], failed: dict,
+                          model_note: str,
                           ens_path: pd.DataFrame, scores: pd.DataFrame, band: pd.DataFrame,
-                          figure_png=None, dpi: int = 90, provenance: dict | None = None) -> Path:
+                          figure_png: str | os.PathLike | None = None, dpi: int = 90,
+                          provenance: dict | None = None) -> Path:
     """Write the ensemble report (one self-contained HTML file) to ``path``
     and the path figure as a PNG to ``figure_png`` (if given); return the
     page's path.  ``seeds`` the seeds in the tables, ``failed`` {seed:

@@ -32,14 +32,17 @@ from __future__ import annotations
 import base64
 import dataclasses
 import math
+import os
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+import continuum
 import dem
 
-from ..pairing import STRAIN_FACTOR
+from ..pairing import STRAIN_FACTOR, Comparison
+from ..sources import CachedRun
 from . import _fig_band, _fig_path, _fig_stages
 from ._figures import FIGURE_FORMATS, save_figure
 from ._data import (ANGLE_MEASURES, DASH, MEASURE_LABELS, STAGE_RULES, Data, esc, finite,
@@ -362,7 +365,8 @@ def _reference_html(ref) -> str:
             f"<th>ratio</th></tr>{rows}</table><p class=\"small\">{esc(text)}</p>")
 
 
-def write_report(path, comparison, dem_run, model, *, dpi: int = 90,
+def write_report(path: str | os.PathLike, comparison: Comparison, dem_run: dem.Run | CachedRun,
+                 model: continuum.BiaxialResult, *, dpi: int = 90,
                  inputs: pd.DataFrame | None = None, moduli: dict | None = None,
                  provenance: dict | None = None,
                  figure_files: tuple = FIGURE_FORMATS) -> Path:

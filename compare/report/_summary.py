@@ -11,7 +11,11 @@ import math
 import numpy as np
 import pandas as pd
 
-from ..pairing import PATH_MEASURES, like_for_like_label
+import continuum
+import dem
+
+from ..pairing import PATH_MEASURES, Comparison, like_for_like_label
+from ..sources import CachedRun
 from ._attribution import attribution_text
 from ._data import (ANGLE_MEASURES, MEASURE_LABELS, finite, gather, num, pct, verdict,
                     why_not)
@@ -95,7 +99,7 @@ def cosserat_text(cos: dict) -> str:
             f"N(ν) = {num(c['N_nu'], '.3g')}){own}; {like_for_like_label(c)}.")
 
 
-def summary(comparison, dem_run, model) -> list[str]:
+def summary(comparison: Comparison, dem_run: dem.Run | CachedRun, model: continuum.BiaxialResult) -> list[str]:
     """The summary paragraphs of the report, generated from the path scores
     and the two sides' materials (plain text)."""
     ps = comparison.path_scores

@@ -19,12 +19,16 @@ values of the other swept parameters (``k=v`` joined by ``,``).
 from __future__ import annotations
 
 import math
+import os
 from numbers import Real
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import pandas as pd
 
 from ._figures import _figure, _note, save_figure
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["fig_sweep", "sweep_figure"]
 
@@ -62,7 +66,7 @@ def _passed(p) -> str:
     return "pass" if str(p).lower() in ("true", "1", "1.0") else "fail"
 
 
-def fig_sweep(table: pd.DataFrame, params: list[str]):
+def fig_sweep(table: pd.DataFrame, params: list[str]) -> Figure:
     """The figure of a sweep table (``sweep.csv``: :data:`compare.SWEEP_COLUMNS`,
     the swept ``params``, then :data:`compare.SCORE_COLUMNS`; module text)."""
     if "measure" in table:  # a stage not reached has one row "all" without values
@@ -129,7 +133,8 @@ def fig_sweep(table: pd.DataFrame, params: list[str]):
     return fig
 
 
-def sweep_figure(table: pd.DataFrame, params: list[str], directory, dpi: int = 100) -> bytes:
+def sweep_figure(table: pd.DataFrame, params: list[str], directory: str | os.PathLike,
+                 dpi: int = 100) -> bytes:
     """:func:`fig_sweep` written as ``directory/sweep.png`` and ``sweep.svg``
     (:func:`compare.report._figures.save_figure`); returns the PNG's bytes."""
     return save_figure(fig_sweep(table, params), directory, "sweep", dpi)

@@ -37,8 +37,11 @@ With at least two completed seeds, ``out/ensemble/`` gets (the statistics:
 from __future__ import annotations
 
 import json
+import os
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 from tqdm.auto import tqdm
@@ -136,8 +139,9 @@ def _seed_one(tables: dict, name: str, out: str, model_from: str | None) -> None
     run_scenario(sc, out, resume=True, progress=False, log=_quiet, model_from=model_from)
 
 
-def ensemble(scenario, seeds: int, out, jobs: int = 1, dask: str | None = None,
-             settings: dict | None = None, progress: bool = True, log=print,
+def ensemble(scenario: Scenario | str | os.PathLike, seeds: int, out: str | os.PathLike, jobs: int = 1,
+             dask: str | None = None, settings: dict | None = None, progress: bool = True,
+             log: Callable[[str], Any] = print,
              argv: list[str] | None = None) -> Ensemble:
     """Run (or resume) the seed ensemble of ``scenario`` (a
     :class:`compare.Scenario`, a file or a shipped scenario's name) into

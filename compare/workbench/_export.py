@@ -60,6 +60,7 @@ only the snapshots of the latest export).
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -284,7 +285,8 @@ def _write_csv(run: dem.Run, ks: list[int], out: Path, _ref) -> list[Path]:
 _WRITERS = {"vtk": _write_vtk, "lammps": _write_lammps, "csv": _write_csv}
 
 
-def export_run(run_dir, fmt: str, snapshots: str | None = None, out=None) -> list[Path]:
+def export_run(run_dir: str | os.PathLike, fmt: str, snapshots: str | None = None,
+               out: str | os.PathLike | None = None) -> list[Path]:
     """Write snapshots of the DEM run of ``run_dir`` (:func:`open_run`) in
     format ``fmt`` (:data:`FORMATS`; module text) into ``out`` (default
     ``run_dir/export/<fmt>``); ``snapshots``: the ``--snapshots`` text

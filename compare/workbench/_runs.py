@@ -18,8 +18,10 @@ import copy
 import html
 import itertools
 import json
+import os
 import shlex
 import shutil
+from collections.abc import Callable
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -136,9 +138,10 @@ def _phase_bar(progress: bool, phases: list[str], desc: str):
         yield done
 
 
-def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = False,
-                 overwrite: bool = False, progress: bool = True, packing=None,
-                 log=print, argv: list[str] | None = None, model_from=None) -> dict:
+def run_scenario(sc: Scenario, out: str | os.PathLike, only: str | None = None, resume: bool = False,
+                 overwrite: bool = False, progress: bool = True,
+                 packing: dem.Packing | None = None, log: Callable[[str], Any] = print,
+                 argv: list[str] | None = None, model_from: str | os.PathLike | None = None) -> dict:
     """Run the model and/or the DEM of ``sc`` into ``out`` and compare them.
 
     ``only`` "model" or "dem" runs one side (a scenario without ``[dem]``
@@ -371,7 +374,7 @@ def partial_text(state: dict) -> str:
             f"the DEM reached an axial strain of {reached} ({state['n_snapshots']} snapshots)")
 
 
-def compare_dir(out, partial: bool = False, progress: bool = False,
+def compare_dir(out: str | os.PathLike, partial: bool = False, progress: bool = False,
                 argv: list[str] | None = None) -> Comparison:
     """Compare ``out/dem`` with ``out/model`` again (tolerances from
     ``out/scenario.toml`` if present) and rewrite ``out/compare``.
@@ -488,7 +491,7 @@ def _make_packing(config, path: str) -> str:
     return path
 
 
-def sweep(sc: Scenario, grid: dict, out, jobs: int = 1, only: str | None = None,
+def sweep(sc: Scenario, grid: dict, out: str | os.PathLike, jobs: int = 1, only: str | None = None,
           progress: bool = True, dask: str | None = None) -> pd.DataFrame:
     """Run every combination of ``grid`` ({"TABLE.KEY": [values]}) of ``sc``.
 

@@ -36,6 +36,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, cast
@@ -103,7 +104,7 @@ class Scenario:
     figure_files: tuple = ("png", "svg")  # the report's figure files (compare/figures/)
 
 
-def load_scenario(path) -> Scenario:
+def load_scenario(path: str | os.PathLike) -> Scenario:
     """Read and validate a paired scenario file, or a shipped scenario by
     name (:func:`continuum.scenario_path`).
 
