@@ -496,7 +496,7 @@ def _refine(hom, history, jobs, theta, s):
         return [(float(e22[k]), float(e11[k]), float(nu[k]), st.sigma[k], float(th[k]),
                  float(ind[k])) for k in range(e22.size)]
 
-    best = [None] * len(jobs)
+    best: list = [None] * len(jobs)     # per job (ε22, ε11, ν, σ, θ, indicator), filled below
     every = np.ones(len(jobs), bool)
     for _ in range(s.bisection_steps):
         mid = 0.5 * (lo + hi)

@@ -79,7 +79,8 @@ Ehlers, Ramm, Diebels & d'Addetta (2003), Int. J. Solids Struct. 40,
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
@@ -172,7 +173,7 @@ def _without_stretch(ut, zeta, strip, use, n_strips):
 
 def _band_geometry(band):
     """(β rad, ξ₀ m, k0) of a ShearBand or its dict."""
-    get = band.get if isinstance(band, dict) else lambda k: getattr(band, k)
+    get: Callable[[str], Any] = band.get if isinstance(band, dict) else lambda k: getattr(band, k)
     return math.radians(float(get("beta_deg"))), float(get("xi0")), int(get("k0"))
 
 

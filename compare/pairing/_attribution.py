@@ -279,7 +279,7 @@ def _snapshot_rows(p, net0, mask0, s0, s, k, exclude, grid):
     J = float(np.linalg.det(np.eye(2) + H))
     nu = float(continuum.void_ratio(p.nu0, E))
     dem_m, nu_dem = _dem_measures(s, exclude)
-    alpha = (1.0, 1.0)
+    alpha: tuple[float, ...] = (1.0, 1.0)
     if k != 0:
         kin = contact_kinematics(s0, s, exclude=exclude)
         alpha = tuple(a if math.isfinite(a) else 1.0 for a in (kin.affinity_n, kin.affinity_t))

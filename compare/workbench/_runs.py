@@ -195,7 +195,7 @@ def run_scenario(sc: Scenario, out: str | os.PathLike, only: str | None = None, 
         target.write_text(dump_scenario(sc.tables))
     elif sc.path.resolve() != target.resolve():
         shutil.copyfile(sc.path, target)
-    res = {"model": None, "dem": None, "comparison": None, "reference": None}
+    res: dict[str, Any] = {"model": None, "dem": None, "comparison": None, "reference": None}
     phase = "model"
     base = {"only": only, "model_sha256": previous.get("model_sha256"),
             **provenance(target, argv)}
@@ -249,6 +249,7 @@ def run_scenario(sc: Scenario, out: str | os.PathLike, only: str | None = None, 
 
     def run_dem():
         start("dem")
+        assert sc.dem is not None               # check_sides refused a run without [dem]
         res["dem"] = cached_run(dem.run_biaxial(sc.dem, d, progress=progress, resume=resume,
                                                 overwrite=overwrite, packing=packing))
         log(f"DEM: wrote {d} ({res['dem'].n_snapshots} snapshots)")

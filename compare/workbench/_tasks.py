@@ -37,12 +37,14 @@ class Tasks:
 
     def __init__(self, jobs: int, client=None):
         self.jobs, self._client = jobs, client
-        self._pool = ProcessPoolExecutor(max_workers=jobs) if client is None else None
+        self._pool: ProcessPoolExecutor | None = (ProcessPoolExecutor(max_workers=jobs)
+                                                  if client is None else None)
         self._calls: dict = {}  # future of the pool -> (fn, args), to run it again
 
     def submit(self, fn, *args):
         if self._client is not None:
             return self._client.submit(fn, *args, pure=False)
+        assert self._pool is not None           # without a client
         try:
             fut = self._pool.submit(fn, *args)
         except BrokenProcessPool:  # an earlier task killed a worker: a fresh pool
