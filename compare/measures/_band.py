@@ -344,7 +344,8 @@ def _check_field(x, value, keep) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return x, value, keep
 
 
-def band_scan(x: np.ndarray, value: np.ndarray, d: float, keep: np.ndarray | None = None, strip: int = STRIP_WIDTH,
+def band_scan(x: np.ndarray, value: np.ndarray, d: float, keep: np.ndarray | None = None,
+              strip: int = STRIP_WIDTH,
               betas_deg: ArrayLike | None = None) -> BandScan:
     """Direction, position and thickness of the band of ``value``.
 
@@ -412,7 +413,8 @@ def _concentration(xi: np.ndarray, v: np.ndarray, centre: float, d: float, width
     return float(v[inside].mean() / out) if out > 0 else float("nan")
 
 
-def shuffled_scan(x: np.ndarray, value: np.ndarray, d: float, keep: np.ndarray | None, rng: np.random.Generator,
+def shuffled_scan(x: np.ndarray, value: np.ndarray, d: float, keep: np.ndarray | None,
+                  rng: np.random.Generator,
                   strip: int = STRIP_WIDTH) -> BandScan:
     """:func:`band_scan` of ``value`` with its values on the ``keep`` disks
     permuted by ``rng`` (one ``rng.permutation`` call): the contrast and
@@ -423,13 +425,15 @@ def shuffled_scan(x: np.ndarray, value: np.ndarray, d: float, keep: np.ndarray |
     return band_scan(x, shuffled, d, keep, strip=strip)
 
 
-def shuffled_contrast(x: np.ndarray, value: np.ndarray, d: float, keep: np.ndarray | None, rng: np.random.Generator,
+def shuffled_contrast(x: np.ndarray, value: np.ndarray, d: float, keep: np.ndarray | None,
+                      rng: np.random.Generator,
                       strip: int = STRIP_WIDTH) -> float:
     """The contrast of :func:`shuffled_scan` (one permutation)."""
     return shuffled_scan(x, value, d, keep, rng, strip).contrast
 
 
-def displacement_width(x0: np.ndarray, x1: np.ndarray, d: float, keep: np.ndarray, beta_deg: float, xi0: float) -> float:
+def displacement_width(x0: np.ndarray, x1: np.ndarray, d: float, keep: np.ndarray, beta_deg: float,
+                       xi0: float) -> float:
     """Band thickness from the tangential displacement across the band.
 
     Fits
@@ -480,7 +484,8 @@ def displacement_width(x0: np.ndarray, x1: np.ndarray, d: float, keep: np.ndarra
         return float("nan")
 
 
-def away_from_platens(x: np.ndarray, boundary: dict, d: float, exclude: float = PLATEN_EXCLUSION) -> np.ndarray:
+def away_from_platens(x: np.ndarray, boundary: dict, d: float,
+                      exclude: float = PLATEN_EXCLUSION) -> np.ndarray:
     """Mask (N,) of the disks whose centre is more than ``exclude`` mean
     diameters d (m) from both platens (``boundary['y_bottom']``,
     ``boundary['y_top']``, m; positions ``x`` (N, 2) m).  Only the platens

@@ -91,13 +91,12 @@ interaction of the two slopes).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import math
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -354,7 +353,8 @@ class Attribution:
                    pd.read_csv(out / "attribution_alone.csv"))
 
 
-def attribute(dem_run: dem.Run | CachedRun, model: continuum.BiaxialResult, *, snapshots: Sequence[int] | None = None,
+def attribute(dem_run: dem.Run | CachedRun, model: continuum.BiaxialResult, *,
+              snapshots: Sequence[int] | None = None,
               exclude: float = DEFAULT_EXCLUDE,
               grid: int = MODEL_GRID) -> Attribution:
     """The attribution ladder of a DEM run (:class:`dem.Run`, or anything

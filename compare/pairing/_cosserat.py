@@ -15,9 +15,8 @@ whether they are one (:func:`compare.same_rolling_law`).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -155,7 +154,8 @@ def _side_summary(df, beta_deg):
             "modulus_roll_over_p_d2": Br / (p * d * d) if p > 0 else float("nan")}
 
 
-def cosserat_comparison(dem_run: dem.Run | CachedRun, model: continuum.BiaxialResult, band: ShearBand, k0: int, k1: int, *,
+def cosserat_comparison(dem_run: dem.Run | CachedRun, model: continuum.BiaxialResult,
+                        band: ShearBand, k0: int, k1: int, *,
                         strip: float = 1.0,
                         rolling: str = "replay") -> tuple[pd.DataFrame, dict]:
     """DEM band profiles (:func:`band_profiles`, interval k0 → k1) and, when

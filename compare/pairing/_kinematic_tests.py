@@ -11,12 +11,11 @@ best-fit strain at the end of the increment (the path's), has no contact.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd

@@ -132,7 +132,8 @@ def _model_test_state(history: pd.DataFrame, eps22: float):
     return np.diag([e11, eps22]), nu
 
 
-def path_table(dem_run: dem.Run | CachedRun, model: continuum.BiaxialResult, *, exclude: float = DEFAULT_EXCLUDE,
+def path_table(dem_run: dem.Run | CachedRun, model: continuum.BiaxialResult, *,
+               exclude: float = DEFAULT_EXCLUDE,
                snapshots: Sequence[int] | None = None,
                grid: int = 720) -> pd.DataFrame:
     """One row per DEM snapshot (``snapshots``: indices, default all):

@@ -72,7 +72,8 @@ def draw_force_chains(ax, chains: ForceChains, mean_width: float = MEAN_WIDTH, *
     (N) through ``cmap`` and ``norm`` when given.  Returns the collection."""
     from matplotlib.collections import LineCollection
 
-    lc = LineCollection(chains.segments, linewidths=chains.widths(mean_width),  # type: ignore[arg-type]  # stub: a (C, 2, 2) array is documented
+    # the stub wants a sequence of (M, 2) arrays; a (C, 2, 2) array is documented
+    lc = LineCollection(chains.segments, linewidths=chains.widths(mean_width),  # type: ignore[arg-type]
                         capstyle="round", zorder=3)
     if cmap is None:
         lc.set_color(CHAIN_COLOUR)
