@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._appendix import coefficients
 from ._contact import GS_PLUS, NC, directions, eval_harmonics
@@ -58,7 +59,8 @@ class Tangent:
     regions: Regions
 
 
-def tangent(params: ModelParams, eps, kappa, nu=None) -> Tangent:
+def tangent(params: ModelParams, eps: ArrayLike, kappa: ArrayLike,
+            nu: ArrayLike | None = None) -> Tangent:
     """Analytical tangent moduli of (2.13)–(2.14) (corrected) at (ε, κ, ν).
 
     >>> import numpy as np, continuum
@@ -116,6 +118,7 @@ def _boundary_terms(p: ModelParams, eps, kappa, reg: Regions):
                     np.where((left == GS_PLUS) | (right == GS_PLUS), 1, 2))
     cond = np.where(active, cond, 0)
     n, t = directions(p, lo)
+    assert reg.harmonics is not None        # set by mode_regions
     h = reg.harmonics[..., :3, :]                            # (..., 3, 5)
     dg = np.stack([eval_harmonics(h[..., i, :], lo, derivative=True) for i in range(3)], -1)
     dg_theta = np.take_along_axis(dg, cond[..., None], -1)[..., 0]

@@ -76,6 +76,7 @@ import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 import pymunk
 from scipy.spatial import Delaunay
 
@@ -363,6 +364,7 @@ def _network(c: Contacts, pos: np.ndarray, in_s: np.ndarray, kn: float, kt: floa
     i, j, nrm, fn = i[keep], j[keep], nrm[:, keep], fn[keep]
     t = np.stack([-nrm[1], nrm[0]])
     d = np.hypot(*(pos[:, j] - pos[:, i]))
+    assert c.point is not None              # the spring law records the contact points
     pt = c.point[:, :k][:, keep]
     # lever lengths of the sides in S (0 outside)
     lev = (in_s[i] * np.hypot(*(pt - pos[:, i])) + in_s[j] * np.hypot(*(pt - pos[:, j])))
@@ -384,7 +386,7 @@ def _network(c: Contacts, pos: np.ndarray, in_s: np.ndarray, kn: float, kt: floa
     return np.array(cols).T, stats
 
 
-def bulk_shear_moduli(C) -> tuple[float, float]:
+def bulk_shear_moduli(C: ArrayLike) -> tuple[float, float]:
     """2D bulk and shear moduli (K, G) of the stiffness block ``C[a, b] =
     d sigma_aa / d eps_bb`` (a, b in {11, 22}) of ``sigma = K tr(eps) I + 2 G
     dev(eps)``: ``K = (C11 + C12 + C21 + C22) / 4``, ``G = (C11 + C22 - C12
@@ -479,6 +481,7 @@ def strain_probe(packing: Packing, config: BiaxialConfig,
         ke_max = max(ke_max, ke_k)
         k = sp.contacts.n_pp
         nc = int(np.count_nonzero(sp.contacts.fn[:k] < 0))
+        assert sp.contacts.slide is not None    # the spring law records sliding
         slide_max = max(slide_max, float(np.count_nonzero(sp.contacts.slide[:k]) / max(nc, 1)))
         if progress:
             print(f"probe {key}: relax {steps[key]} steps, strain {np.round(strains[key].ravel() / settings.strain, 4)}"

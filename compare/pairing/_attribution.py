@@ -92,18 +92,25 @@ interaction of the two slopes).
 from __future__ import annotations
 
 import math
+import os
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 
 import continuum
+import dem
 
 from .._angles import TWO_PI
 from ..measures import (contact_kinematics, fabric, force_anisotropy, love_weber,
                         mode_fractions, region_strain, void_fraction)
 from ..measures._voids import interior_cells
+
+if TYPE_CHECKING:
+    from ..sources import CachedRun
 from ..sources import (DEFAULT_EXCLUDE, MODEL_GRID, Sample, contact_sides, dem_sample,
                        model_sample, q_over_p, region_mask)
 
@@ -239,6 +246,7 @@ def _dem_measures(s, exclude) -> tuple[dict, float]:
     """The DEM's measures at snapshot ``s`` and its nominal void fraction
     1 − Σπr²/ΣA_cell (the disks per unit area of the (1 − ν) of (1.1))."""
     sample = dem_sample(s, None, exclude)
+    assert sample.mask is not None              # a DEM sample holds its region
     lw = love_weber(s, sample.mask)
     out = _stress_measures(lw.sigma, sample)
     out["q_over_p"], out["p"] = float(lw.q_over_p), float(lw.p)
@@ -270,7 +278,7 @@ def _snapshot_rows(p, net0, mask0, s0, s, k, exclude, grid):
     J = float(np.linalg.det(np.eye(2) + H))
     nu = float(continuum.void_ratio(p.nu0, E))
     dem_m, nu_dem = _dem_measures(s, exclude)
-    alpha = (1.0, 1.0)
+    alpha: tuple[float, ...] = (1.0, 1.0)
     if k != 0:
         kin = contact_kinematics(s0, s, exclude=exclude)
         alpha = tuple(a if math.isfinite(a) else 1.0 for a in (kin.affinity_n, kin.affinity_t))
@@ -329,7 +337,7 @@ class Attribution:
         cols = list(ATTRIBUTION_COLUMNS)
         return cls(pd.DataFrame(columns=cols), pd.DataFrame(columns=cols))
 
-    def save(self, out_dir) -> Path:
+    def save(self, out_dir: str | os.PathLike) -> Path:
         """``attribution.csv`` and ``attribution_alone.csv`` in ``out_dir``."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
@@ -338,14 +346,16 @@ class Attribution:
         return out
 
     @classmethod
-    def load(cls, out_dir) -> "Attribution":
+    def load(cls, out_dir: str | os.PathLike) -> "Attribution":
         """Read what :meth:`save` wrote."""
         out = Path(out_dir)
         return cls(pd.read_csv(out / "attribution.csv"),
                    pd.read_csv(out / "attribution_alone.csv"))
 
 
-def attribute(dem_run, model, *, snapshots=None, exclude: float = DEFAULT_EXCLUDE,
+def attribute(dem_run: dem.Run | CachedRun, model: continuum.BiaxialResult, *,
+              snapshots: Sequence[int] | None = None,
+              exclude: float = DEFAULT_EXCLUDE,
               grid: int = MODEL_GRID) -> Attribution:
     """The attribution ladder of a DEM run (:class:`dem.Run`, or anything
     with ``snapshot(k)``, ``n_snapshots`` and ``history`` with ``eps22``)

@@ -46,12 +46,14 @@ with the delta method treating the measured terms as independent.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 
 import continuum
+import dem
 
 from .._angles import wrap_axial
 from ..measures import contact_kinematics, fabric, force_anisotropy, void_fraction
@@ -84,8 +86,9 @@ class Calibration:
     table: pd.DataFrame
 
 
-def calibrate_model(params: continuum.ModelParams, snapshot, keys, *,
-                    exclude: float = 2.0, next_snapshot=None) -> Calibration:
+def calibrate_model(params: continuum.ModelParams, snapshot: dem.Snapshot, keys: str | Sequence[str],
+                    *, exclude: float = 2.0, next_snapshot: dem.Snapshot | None = None
+                    ) -> Calibration:
     """Calibrate ``keys`` ⊆ :data:`CALIBRATION_KEYS` of ``params`` from the
     interior of a DEM snapshot (:class:`dem.Snapshot`; boundary layer
     ``exclude`` mean diameters, as :func:`compare.dem_sample`).  See the
@@ -118,8 +121,10 @@ def calibrate_model(params: continuum.ModelParams, snapshot, keys, *,
         force = force_anisotropy(sample)
     n_ind = f"{fab.n_independent:.0f} contacts" if fab is not None else ""
     if "chi" in wanted:
+        assert fab is not None                  # measured for every wanted key that needs it
         rows["chi"] = (fab.a_c, fab.a_c_se, f"contact-fabric anisotropy a_c of the interior ({n_ind})")
     if "m" in wanted:
+        assert fab is not None
         if fab.a_c > ISOTROPY_FLOORS * fab.noise_floor:
             rows["m"] = (float(np.mod(fab.theta_c, np.pi)), fab.theta_c_se,
                          "major contact direction θ_c of the interior, rad from x1")
@@ -128,15 +133,18 @@ def calibrate_model(params: continuum.ModelParams, snapshot, keys, *,
                          f"not determined: a_c = {fab.a_c:.3g} is within {ISOTROPY_FLOORS:g} "
                          f"noise floors ({fab.noise_floor:.3g}) of isotropy; the given m kept")
     if "chi_star" in wanted:
+        assert force is not None
         rows["chi_star"] = (force.a_n, force.a_n_se,
                             f"normal-force anisotropy a_n of the interior ({n_ind})")
     if "phi" in wanted:
+        assert fab is not None and force is not None
         se = 2.0 * math.hypot(fab.theta_c_se, force.theta_n_se)
         rows["phi"] = (2.0 * float(wrap_axial(fab.theta_c - force.theta_n)), se,  # (−π, π]
                        "2(θ_c − θ_n): contact against normal-force direction, rad")
     if "f_initial" in wanted:
         rows["f_initial"] = _f_initial(params, sample, fab, force, rows)
     if affinity:
+        assert next_snapshot is not None        # checked above
         kin = contact_kinematics(snapshot, next_snapshot, exclude=exclude)
         slopes = {"alpha_n": (kin.affinity_n, kin.affinity_n_se, "normal"),
                   "alpha_t": (kin.affinity_t, kin.affinity_t_se, "tangential")}

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -138,7 +139,11 @@ def colour_limits(frames: list[Frame], field: str) -> tuple[float, float]:
     ``force``) over the frames; L = 1 where that is 0 or undefined."""
     per = []
     for f in frames:
-        v = f.chains.fn if field == "force" else np.abs(f.values)
+        if field == "force":
+            v = f.chains.fn
+        else:
+            assert f.values is not None         # None for force only
+            v = np.abs(f.values)
         v = v[np.isfinite(v)]
         if v.size:
             per.append(float(np.percentile(v, LIMIT_PERCENTILE)))
@@ -151,8 +156,8 @@ def _writer(out: Path, fps: float):
     from matplotlib import animation
 
     if out.suffix.lower() == ".gif":
-        return animation.PillowWriter(fps=fps)
-    return animation.FFMpegWriter(fps=fps)
+        return animation.PillowWriter(fps=fps)  # type: ignore[arg-type]  # stub says int; a float rate works
+    return animation.FFMpegWriter(fps=fps)  # type: ignore[arg-type]  # stub says int; a float rate works
 
 
 def _check_out(out: Path) -> None:
@@ -168,7 +173,8 @@ def _check_out(out: Path) -> None:
         raise ValueError(f"--out {out}: is a directory; expected a file")
 
 
-def animate(run_dir, out, field: str = "rotation", snapshots=None, *, fps: float = 4.0,
+def animate(run_dir: str | os.PathLike, out: str | os.PathLike, field: str = "rotation",
+            snapshots: str | Iterable[int] | None = None, *, fps: float = 4.0,
             dpi: int = 100) -> Path:
     """Write the animation of the DEM run of ``run_dir`` (an ``mpdem run``
     directory or its ``dem/``, :func:`compare.sources.open_run`) to ``out``

@@ -18,10 +18,13 @@ import copy
 import html
 import itertools
 import json
+import os
 import shlex
 import shutil
+from collections.abc import Callable
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -135,9 +138,10 @@ def _phase_bar(progress: bool, phases: list[str], desc: str):
         yield done
 
 
-def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = False,
-                 overwrite: bool = False, progress: bool = True, packing=None,
-                 log=print, argv: list[str] | None = None, model_from=None) -> dict:
+def run_scenario(sc: Scenario, out: str | os.PathLike, only: str | None = None, resume: bool = False,
+                 overwrite: bool = False, progress: bool = True,
+                 packing: dem.Packing | None = None, log: Callable[[str], Any] = print,
+                 argv: list[str] | None = None, model_from: str | os.PathLike | None = None) -> dict:
     """Run the model and/or the DEM of ``sc`` into ``out`` and compare them.
 
     ``only`` "model" or "dem" runs one side (a scenario without ``[dem]``
@@ -191,7 +195,7 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
         target.write_text(dump_scenario(sc.tables))
     elif sc.path.resolve() != target.resolve():
         shutil.copyfile(sc.path, target)
-    res = {"model": None, "dem": None, "comparison": None, "reference": None}
+    res: dict[str, Any] = {"model": None, "dem": None, "comparison": None, "reference": None}
     phase = "model"
     base = {"only": only, "model_sha256": previous.get("model_sha256"),
             **provenance(target, argv)}
@@ -245,6 +249,7 @@ def run_scenario(sc: Scenario, out, only: str | None = None, resume: bool = Fals
 
     def run_dem():
         start("dem")
+        assert sc.dem is not None               # check_sides refused a run without [dem]
         res["dem"] = cached_run(dem.run_biaxial(sc.dem, d, progress=progress, resume=resume,
                                                 overwrite=overwrite, packing=packing))
         log(f"DEM: wrote {d} ({res['dem'].n_snapshots} snapshots)")
@@ -370,7 +375,7 @@ def partial_text(state: dict) -> str:
             f"the DEM reached an axial strain of {reached} ({state['n_snapshots']} snapshots)")
 
 
-def compare_dir(out, partial: bool = False, progress: bool = False,
+def compare_dir(out: str | os.PathLike, partial: bool = False, progress: bool = False,
                 argv: list[str] | None = None) -> Comparison:
     """Compare ``out/dem`` with ``out/model`` again (tolerances from
     ``out/scenario.toml`` if present) and rewrite ``out/compare``.
@@ -487,7 +492,7 @@ def _make_packing(config, path: str) -> str:
     return path
 
 
-def sweep(sc: Scenario, grid: dict, out, jobs: int = 1, only: str | None = None,
+def sweep(sc: Scenario, grid: dict, out: str | os.PathLike, jobs: int = 1, only: str | None = None,
           progress: bool = True, dask: str | None = None) -> pd.DataFrame:
     """Run every combination of ``grid`` ({"TABLE.KEY": [values]}) of ``sc``.
 
@@ -517,10 +522,10 @@ def sweep(sc: Scenario, grid: dict, out, jobs: int = 1, only: str | None = None,
             for tag, _, v in variants}
     with executor(jobs, dask) as tasks:
         out.mkdir(parents=True, exist_ok=True)
-        packings: dict[str, str] = {}        # packing key -> path
-        packing_failed: dict[str, str] = {}  # packing key -> status of its variants
+        packings: dict[str | None, str] = {}        # packing key -> path
+        packing_failed: dict[str | None, str] = {}  # packing key -> status of its variants
         if only in (None, "dem"):
-            made = {}
+            made: dict[str | None, Any] = {}          # packing key -> future
             for tag, _, v in variants:
                 if keys[tag] is not None and keys[tag] not in made:
                     path = out / "packings" / f"packing_{len(made):03d}.npz"
