@@ -7,11 +7,10 @@ from __future__ import annotations
 import html
 import math
 from dataclasses import dataclass
-from typing import TypeGuard
+from typing import Any, TypeGuard
 
 import continuum
 
-from ..measures import ShearBand
 from ..pairing import STRAIN_FACTOR, Comparison
 from ..sources import CONTACT_MODES, CachedRun, cached_run
 
@@ -54,7 +53,7 @@ class Data:
     comparison: Comparison
     snaps: dict          # stage -> DEM snapshot index or None
     unreached: list
-    band: ShearBand | None  # the DEM's
+    band: Any  # the DEM's compare.ShearBand, or None
     d: float             # DEM mean diameter (m)
 
     def snapshot(self, k: int):
