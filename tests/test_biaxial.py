@@ -526,6 +526,20 @@ def test_blocked_homogeneous_stage_is_the_sequential_chain():
     assert hom.mat.n_tangent < seq.mat.n_tangent / 4
 
 
+def _paper_blocks(paper_run, every: int):
+    """(n, the effective tangent blocks and σ) of every ``every``-th homogeneous
+    state of the paper run (from the second), as the band scan takes them."""
+    from continuum._homogeneous import effective_blocks
+
+    p, r = paper_run
+    h = r.history.iloc[1::every]
+    n = len(h)
+    H = np.zeros((n, 2, 2))
+    H[:, 0, 0], H[:, 1, 1] = h.eps11, h.eps22
+    t = continuum.tangent(p, H, np.zeros((n, 2)), h.nu.to_numpy())
+    return n, effective_blocks(t, void_ratio_gradient(p.nu0, H), True) + (t.sigma,)
+
+
 def test_screen_is_exact_for_the_numerators_of_the_characteristic(paper_run):
     """W of continuum._homogeneous.synthesis carries the values at the 13 sample
     angles of a trigonometric polynomial of degree 6 to any angle; the numerators
@@ -536,7 +550,7 @@ def test_screen_is_exact_for_the_numerators_of_the_characteristic(paper_run):
     1e-10 of the terms (the rounding there is < 1e-12).  (Away from the least it
     is of no use; there the direct evaluation, which divides by det P, loses
     up to 5e-8 of the terms where P is nearly singular.)"""
-    from continuum._homogeneous import _DEGREE, _SAMPLES, _screen, effective_blocks, synthesis
+    from continuum._homogeneous import _DEGREE, _SAMPLES, _screen, synthesis
 
     rng = np.random.default_rng(4)
     theta = np.radians(np.arange(0.05, 180.0, 0.1))
@@ -549,13 +563,7 @@ def test_screen_is_exact_for_the_numerators_of_the_characteristic(paper_run):
 
     np.testing.assert_allclose(f(_SAMPLES) @ synthesis(theta).T, f(theta), rtol=0,
                                atol=1e-13 * np.abs(c).sum())
-    p, r = paper_run
-    h = r.history.iloc[1::10]
-    n = len(h)
-    H = np.zeros((n, 2, 2))
-    H[:, 0, 0], H[:, 1, 1] = h.eps11, h.eps22
-    t = continuum.tangent(p, H, np.zeros((n, 2)), h.nu.to_numpy())
-    blocks = effective_blocks(t, void_ratio_gradient(p.nu0, H), True) + (t.sigma,)
+    n, blocks = _paper_blocks(paper_run, 10)
     screened, terms = _screen(*blocks, synthesis(theta))
     ch = _band.characteristic(_band.a_coefficients(*(b[:, None] for b in blocks), theta))
     direct = ch.disc / ch.a2**2
@@ -571,15 +579,9 @@ def test_scan_is_the_direct_grid_search(paper_run):
     1800 angles (the first of equal ones), the parabola through it and its
     neighbours, kept if it is lower — written out here — at every 20th state of
     the paper run."""
-    from continuum._homogeneous import _scan, effective_blocks, synthesis
+    from continuum._homogeneous import _scan, synthesis
 
-    p, r = paper_run
-    h = r.history.iloc[1::20]
-    n = len(h)
-    H = np.zeros((n, 2, 2))
-    H[:, 0, 0], H[:, 1, 1] = h.eps11, h.eps22
-    t = continuum.tangent(p, H, np.zeros((n, 2)), h.nu.to_numpy())
-    blocks = effective_blocks(t, void_ratio_gradient(p.nu0, H), True) + (t.sigma,)
+    n, blocks = _paper_blocks(paper_run, 20)
     theta = np.radians(np.arange(0.05, 180.0, 0.1))
     ind_min, th_min = _scan(*blocks, theta, synthesis(theta))
 

@@ -25,7 +25,7 @@ from continuum._force_distribution import level_states, level_sum
 from compare.workbench._scenario import model_inputs
 from continuum._tangent import _level_tangent
 from continuum_states import PARAM_SETS, agreement, random_states, state_levels
-from test_tangent import assert_tangent_matches_differences
+from test_tangent import assert_nu_derivative_matches_differences, assert_tangent_matches_differences
 
 EXP = dict(force_distribution="exponential")
 
@@ -300,15 +300,7 @@ def test_tangent_equals_finite_differences_with_a_distribution(case):
 
 def test_nu_derivative_with_a_distribution():
     p = _exp_params(2, levels=6)
-    eps, kappa = random_states(p, 20, seed=19)
-    t = continuum.tangent(p, eps, kappa, nu=0.2)
-    h = 1e-6
-    sp = continuum.stress(p, eps, kappa, nu=0.2 + h, method="quadrature")
-    sm = continuum.stress(p, eps, kappa, nu=0.2 - h, method="quadrature")
-    np.testing.assert_allclose(t.dsigma_dnu, (sp.sigma - sm.sigma) / (2 * h), rtol=1e-7,
-                               atol=1e-7 * abs(t.dsigma_dnu).max())
-    np.testing.assert_allclose(t.dcouple_dnu, (sp.couple - sm.couple) / (2 * h), rtol=1e-7,
-                               atol=1e-7 * abs(t.dcouple_dnu).max())
+    assert_nu_derivative_matches_differences(p, *random_states(p, 20, seed=19))
 
 
 # --- the biaxial test, its tables, the scenario keys ------------------------------

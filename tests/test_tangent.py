@@ -96,17 +96,22 @@ def test_boundary_term_is_needed():
     assert abs(interior - G[0]).max() > 1e-2 * abs(G).max()
 
 
-def test_nu_derivative():
-    p = PARAM_SETS[2]
-    eps, kappa = random_states(p, 20, seed=9)
-    t = continuum.tangent(p, eps, kappa, nu=0.2)
-    h = 1e-6
-    sp = continuum.stress(p, eps, kappa, nu=0.2 + h, method="quadrature")
-    sm = continuum.stress(p, eps, kappa, nu=0.2 - h, method="quadrature")
+def assert_nu_derivative_matches_differences(p, eps, kappa, nu: float = 0.2,
+                                             h: float = 1e-6) -> None:
+    """The tangent's ∂σ/∂ν and ∂μ/∂ν against central differences (step h) of
+    the quadrature stress at ν."""
+    t = continuum.tangent(p, eps, kappa, nu=nu)
+    sp = continuum.stress(p, eps, kappa, nu=nu + h, method="quadrature")
+    sm = continuum.stress(p, eps, kappa, nu=nu - h, method="quadrature")
     np.testing.assert_allclose(t.dsigma_dnu, (sp.sigma - sm.sigma) / (2 * h), rtol=1e-7,
                                atol=1e-7 * abs(t.dsigma_dnu).max())
     np.testing.assert_allclose(t.dcouple_dnu, (sp.couple - sm.couple) / (2 * h), rtol=1e-7,
                                atol=1e-7 * abs(t.dcouple_dnu).max())
+
+
+def test_nu_derivative():
+    p = PARAM_SETS[2]
+    assert_nu_derivative_matches_differences(p, *random_states(p, 20, seed=9))
 
 
 def test_isotropic_elastic_moduli_closed_form():
