@@ -140,8 +140,7 @@ class Comparison:
         (NaN where not measured)."""
         nan = math.nan
         b = self.band
-        tests = {t.label.split(":")[0]: t for t in self.kinematics.tests}
-        peak, band = tests.get("DEM peak"), tests.get("band")
+        peak, band = (self.kinematics.tests + (None, None))[:2]  # kinematic_tests' order
         out = {"peak_q_over_p": b.peak_q_over_p if b else nan,
                "peak_axial_strain": b.peak_axial_strain if b else nan,
                "onset_axial_strain": b.onset.eps_from if b and b.onset else nan,

@@ -107,8 +107,9 @@ class KinematicTest:
 
 @dataclass(frozen=True, eq=False)
 class KinematicTests:
-    """The increments of :func:`kinematic_tests`, in order; ``why`` when
-    there are none (e.g. fewer than two snapshots)."""
+    """The increments of :func:`kinematic_tests`, in order (into the DEM's
+    peak, then in the band); ``why`` when there are none (e.g. fewer than
+    two snapshots)."""
 
     tests: tuple = ()
     why: str | None = None
