@@ -19,10 +19,13 @@ import pandas as pd
 import pytest
 from scipy.special import erf
 
-from compare.measures._band import (BAND_STRIP_WIDTH, FWHM_PER_SIGMA, LOCALISATION_ONSET,
+import compare
+from compare.measures._band_width import _gaussian, _gaussian_jacobian
+from compare import FWHM_PER_SIGMA, displacement_width
+from compare.measures._band import (BAND_STRIP_WIDTH, LOCALISATION_ONSET,
                                     PERSIST_ANGLE, SHUFFLES, STRIP_WIDTH, BandAnalysis,
                                     StrainWindow, analyse_band, away_from_platens, band_scan,
-                                    displacement_width, localisation_onset, shuffled_contrast,
+                                    localisation_onset, shuffled_contrast,
                                     shuffled_scan, strip_profile)
 from compare.measures._strain import (NEIGHBOUR_RADIUS, local_strain, relative_rotation, shear_strain,
                              snapshot_strain)
@@ -70,6 +73,17 @@ def test_local_strain_of_affine_map_is_exact():
     np.testing.assert_allclose(s.d2min, 0.0, atol=1e-24)
     # 6 neighbours inside the lattice (the next shell is at √3 d > 1.5 d), fewer on the edges
     assert np.median(s.n_neighbours) == 6 and s.n_neighbours.max() == 6 and s.n_neighbours.min() >= 2
+
+
+def test_homogeneous_strain_of_no_motion_is_zero_and_of_an_affine_map_exact():
+    """H = 0 exactly when nothing moved (H is solved from the displacements,
+    not as F − I, whose rounding left 1e-16 and tipped the ladder's contacts
+    on their cap), and a planted H with a translation to 1e-13."""
+    x0 = lattice(seed=1)
+    np.testing.assert_array_equal(compare.homogeneous_strain(x0, x0), np.zeros((2, 2)))
+    H = np.array([[0.01, 0.002], [-0.001, -0.03]])
+    got = compare.homogeneous_strain(x0, x0 @ (np.eye(2) + H).T + np.array([3.0, -1.0]))
+    np.testing.assert_allclose(got, H, rtol=0, atol=1e-13)
 
 
 def test_rigid_rotation_has_no_strain_and_no_relative_rotation():
@@ -227,6 +241,29 @@ def test_displacement_width_with_homogeneous_part_and_noise():
           + (x0 - c) @ np.array([[0.01, 0.003], [0.0, -0.02]]).T + rng.normal(0, 0.002, x0.shape))
     got = displacement_width(x0, x1, D, np.ones(len(x0), bool), 50.0, float(c @ normal(50.0)))
     np.testing.assert_allclose(got, 4.0, rtol=0.02)
+
+
+def test_displacement_width_recovers_an_exact_erf_to_rounding():
+    """A noiseless erf displacement (FWHM 4 d, homogeneous part included) is
+    the fitted model itself: the width comes back to 1e-9, not to the 1.5e-8
+    tolerances of a fit with finite-difference derivatives (the exact
+    Jacobian of the fit, checked here through its result)."""
+    x0 = lattice(seed=3)
+    c = x0.mean(axis=0) + np.array([3.0, -2.0])
+    x1 = (x0 + band_displacement(x0, 50.0, 4.0, 0.8, centre=c)
+          + (x0 - c) @ np.array([[0.01, 0.003], [0.0, -0.02]]).T)
+    got = displacement_width(x0, x1, D, np.ones(len(x0), bool), 50.0, float(c @ normal(50.0)) + 0.7)
+    np.testing.assert_allclose(got, 4.0, rtol=1e-9)
+
+
+def test_gaussian_jacobian_is_the_derivative():
+    """The Jacobian of the band-profile fit against central differences."""
+    z = np.linspace(-5.0, 5.0, 41)
+    q = np.array([0.3, 1.7, 0.4, 1.2])
+    h = 1e-6
+    fd = np.column_stack([(_gaussian(z, *(q + h * e)) - _gaussian(z, *(q - h * e))) / (2 * h)
+                          for e in np.eye(4)])
+    np.testing.assert_allclose(_gaussian_jacobian(z, *q), fd, atol=1e-9)
 
 
 def test_shuffled_field_has_no_band():

@@ -97,6 +97,23 @@ def test_contact_law_per_contact_values():
     assert [continuum.MODE_NAMES[m] for m in mode_free] == ["MS", "MS", "NC", "MS", "MS"]
 
 
+def test_a_contact_on_its_cap_slides_whatever_the_rounding():
+    """Δu^t = μ|f^n|/kt puts the spring on the Coulomb cap; in floating point
+    kt·Δu^t lands one ulp below μ|f^n| for some f^n (the DEM's sliding
+    contacts, read back through f^t/kt): every one is gross slip
+    (continuum.CAP_RTOL), with f^t = μ|f^n|."""
+    kt, mu = 4e7, 0.1
+    f0 = -np.linspace(0.5, 7000.0, 2001)
+    dut = mu * np.abs(f0) / kt
+    assert np.any(kt * dut < mu * np.abs(f0))          # the case the margin is for occurs here
+    fn, ft, mode = continuum.contact_law(f0, 0.0, dut, 4e7, kt, mu)
+    assert np.all(mode == continuum.GS_PLUS)
+    np.testing.assert_allclose(ft, mu * np.abs(f0), rtol=1e-15)
+    # just off the cap by far more than rounding: microslip
+    _, _, mode = continuum.contact_law(f0, 0.0, dut * (1 - 1e-9), 4e7, kt, mu)
+    assert np.all(mode == continuum.MS)
+
+
 def test_contact_forces_is_contact_law_of_the_affine_displacements():
     """contact_forces at (ε, κ) = contact_law of f_init(1 + χ* cos(2θ + φ)),
     Δu^n = 2R n·ε n, Δu^t = 2R(t·ε n − R n·κ), bit for bit."""

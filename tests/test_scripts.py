@@ -39,7 +39,8 @@ REPO = Path(__file__).resolve().parents[1]
 #: every script of scripts/, each tested here or in tests/test_study_scripts.py
 SCRIPTS = ("check_attribution", "corrected_model", "dem_band_figure", "jamming_fit",
            "like_for_like_study", "loading_rate_study", "report_screenshot",
-           "rigid_reference_ulp", "scenario_keys", "size_study", "spring_vs_rigid")
+           "outputs_unchanged_ulp", "rigid_reference_ulp", "scenario_keys", "size_study",
+           "spring_vs_rigid")
 #: the small configurations' run: 200 disks to 0.3 % in 3 snapshots after the first
 SMALL_STRAIN, SMALL_SNAPSHOTS = 0.003, 4
 KN, P_MODEL = 4.0e7, 8.65e5   # N/m: the like-for-like springs and confining stress
@@ -354,6 +355,23 @@ def test_rigid_reference_ulp(made):
     # and far below what 1 % more friction does (its docstring: q/p 3e-3, positions 1e-4)
     for name in ("history q_over_p", "particles x", "particles y"):
         assert rows[name][1] > 1e4 * RTOL_SCALE, name
+
+
+@pytest.mark.slow
+def test_outputs_unchanged_ulp(tmp_path):
+    """The measurement behind tests/test_outputs_unchanged.py's tolerances
+    (about a minute, so not in the default run): each class's largest change
+    by one ulp at least 10 times below its tolerance, the DEM's and the
+    probe's growth above rounding (they are chaotic), the rest near it."""
+    from output_files import TOLERANCE
+    out = _run("outputs_unchanged_ulp", tmp_path)
+    largest = {line.split()[2]: float(line.split()[-1]) for line in out.splitlines()
+               if line.strip().startswith("largest, class")}
+    assert sorted(largest) == sorted(TOLERANCE)
+    for c, v in largest.items():
+        assert v < TOLERANCE[c] / 10, c
+    assert largest["dem"] > 1e-13 and largest["probe"] > 1e-10
+    assert largest["exact"] < 1e-12
 
 
 def test_scenario_keys(tmp_path):

@@ -3,11 +3,12 @@ local strain, shear band, contact kinematics, the one coarse-graining in band
 coordinates (:func:`band_strips`) and the profiles across the band (import sources only).  Every contact measure takes a
 :class:`compare.Sample`."""
 
-from ._band import (BAND_STRIP_WIDTH, FWHM_PER_SIGMA, LOCALISATION_ONSET, PERSIST_ANGLE,
+from ._band import (BAND_STRIP_WIDTH, LOCALISATION_ONSET, PERSIST_ANGLE,
                     PERSIST_SHIFT, PLATEN_EXCLUSION, STRIP_WIDTH, BandAnalysis, BandScan,
                     ShearBand, StrainWindow, analyse_band, away_from_platens, band_scan,
-                    displacement_width, localisation_onset, shuffled_contrast, strip_profile,
+                    localisation_onset, shuffled_contrast, strip_profile,
                     SHUFFLES, shuffled_scan)
+from ._band_width import FWHM_PER_SIGMA, displacement_width
 from ._cosserat import (CURVATURE_HALF_WINDOW, PROFILE_COLUMNS, PROFILE_HALF_WIDTH,
                         affine_rolling_modulus, band_profiles, cosserat_modulus, curvature_fit,
                         replay_rolling_moments, rolling_moments)

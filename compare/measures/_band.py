@@ -43,16 +43,14 @@ Definitions: docs/measures.md, "Local strain" and "Shear band".
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass, fields
 from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.optimize import curve_fit
-from scipy.special import erf
 
 from ._strain import NEIGHBOUR_RADIUS, _aligned, local_strain
+from ._band_width import _normal, displacement_width, gaussian_fwhm
 from ._strips import band_strips
 from ._stress import run_q_over_p
 
@@ -62,9 +60,9 @@ if TYPE_CHECKING:
     from ..sources._snapshot_cache import CachedRun
 
 __all__ = ["LOCALISATION_ONSET", "PERSIST_ANGLE", "PERSIST_SHIFT", "STRIP_WIDTH",
-           "BAND_STRIP_WIDTH", "PLATEN_EXCLUSION", "FWHM_PER_SIGMA", "SHUFFLES",
+           "BAND_STRIP_WIDTH", "PLATEN_EXCLUSION", "SHUFFLES",
            "BandScan", "StrainWindow", "ShearBand", "BandAnalysis",
-           "strip_profile", "band_scan", "shuffled_scan", "shuffled_contrast", "displacement_width",
+           "strip_profile", "band_scan", "shuffled_scan", "shuffled_contrast",
            "away_from_platens", "localisation_onset", "analyse_band"]
 
 #: onset threshold: band concentration / concentration of the shuffled field
@@ -82,26 +80,13 @@ STRIP_WIDTH = 5
 BAND_STRIP_WIDTH = 8
 #: mean diameters: disks whose centre is closer than this to a platen are left out
 PLATEN_EXCLUSION = 3.0
-#: FWHM / σ of a Gaussian, 2√(2 ln 2) = 2.35482 rounded to 2.3548 (the value
-#: every published number of this project was computed with)
-FWHM_PER_SIGMA = 2.3548
 
 _SCAN_STEP_DEG = 1.0  # degrees between scanned band directions
+#: strip means within this relative margin of each other are a tie (the same
+#: disks in the best strip over several directions give one mean, summed in
+#: another order: equal but for the last bits)
+TIE_RTOL = 1e-12
 _MIN_PER_BIN = 5  # disks per 1 d bin, on average over a strip, for the strip to count
-_PROFILE_BIN = 0.5  # mean diameters: bin of the strain profile across the band
-_PROFILE_HALF = 10.0  # mean diameters: the profile spans ξ₀ ± this
-_PROFILE_MIN = 3  # disks in a 0.5 d bin of the profile for the bin to count
-_GAUSS_SIGMA0 = 1.5  # mean diameters: initial σ of the Gaussian fit
-_GAUSS_SHIFT = 5.0  # mean diameters: accepted |z₀ − ξ₀| of the Gaussian fit
-_GAUSS_FWHM = (0.3, 15.0)  # mean diameters: accepted FWHM of the Gaussian fit (open)
-_ERF_HALF = 12.0  # mean diameters: disks within this of the band enter the erf fit
-_ERF_SHIFT = 6.0  # mean diameters: accepted |ξ₀' − ξ₀| of the erf fit
-_ERF_FWHM = (0.3, 20.0)  # mean diameters: accepted FWHM of the erf fit (open)
-
-
-def _normal(beta: float) -> np.ndarray:
-    """Band normal n(β) = (−sin β, cos β), β in rad."""
-    return np.array([-math.sin(beta), math.cos(beta)])
 
 
 def _as_dict(obj) -> dict:
@@ -307,29 +292,6 @@ def strip_profile(xi: np.ndarray, value: np.ndarray, d: float, width: int) -> tu
     return s.centre[m], s.value[m]
 
 
-def _gaussian_fwhm(xi: np.ndarray, v: np.ndarray, xi0: float, d: float) -> float:
-    """FWHM (mean diameters) of c₀ + a exp(−½((ξ − z₀)/σ)²) fitted to the
-    0.5 d profile of v over ξ₀ ± 10 d; nan unless a > 0, |z₀ − ξ₀| < 5 d and
-    0.3 < FWHM < 15 d."""
-    h = _PROFILE_BIN * d
-    s = band_strips(xi, v, origin=xi0 - _PROFILE_HALF * d, bin_width=h,
-                    n_bins=int(round(2 * _PROFILE_HALF / _PROFILE_BIN)), min_count=_PROFILE_MIN)
-    m = s.count >= _PROFILE_MIN
-    xc, prof = s.centre[m], s.value[m]
-    try:
-        p0 = (prof.min(), prof.max() - prof.min(), xi0, _GAUSS_SIGMA0 * d)
-        with warnings.catch_warnings():  # covariance not needed
-            warnings.simplefilter("ignore")
-            popt, _ = curve_fit(lambda z, c0, a, z0, w: c0 + a * np.exp(-0.5 * ((z - z0) / w) ** 2),
-                                xc, prof, p0=p0, maxfev=5000)
-        fwhm = FWHM_PER_SIGMA * abs(popt[3]) / d
-        if popt[1] > 0 and abs(popt[2] - xi0) < _GAUSS_SHIFT * d and _GAUSS_FWHM[0] < fwhm < _GAUSS_FWHM[1]:
-            return float(fwhm)
-    except (RuntimeError, ValueError):
-        pass
-    return float("nan")
-
-
 def _check_field(x, value, keep) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     x = np.asarray(x, dtype=float)
     if x.ndim != 2 or x.shape[1] != 2:
@@ -390,11 +352,12 @@ def band_scan(x: np.ndarray, value: np.ndarray, d: float, keep: np.ndarray | Non
     best = (-1.0, 0.0, 0.0)
     for b in np.radians(betas_deg):  # over directions, not particles
         c_xi, prof = strip_profile(xs @ _normal(b), vs, d, strip)
-        if prof.size and prof.max() / mean > best[0]:
-            best = (prof.max() / mean, b, c_xi[np.argmax(prof)])
+        if prof.size and prof.max() / mean > best[0] * (1.0 + TIE_RTOL):
+            first = np.argmax(prof >= prof.max() * (1.0 - TIE_RTOL))
+            best = (prof.max() / mean, b, c_xi[first])
     c, b, xi0 = best
     xi = xs @ _normal(b)
-    thick = _gaussian_fwhm(xi, vs, xi0, d)
+    thick = gaussian_fwhm(xi, vs, xi0, d)
     bd = float(np.degrees(b))
     return BandScan(beta_deg=bd, angle_to_x1_deg=min(bd, 180.0 - bd), contrast=float(c),
                     concentration=_concentration(xi, vs, xi0, d, strip), xi0=float(xi0),
@@ -430,58 +393,6 @@ def shuffled_contrast(x: np.ndarray, value: np.ndarray, d: float, keep: np.ndarr
                       strip: int = STRIP_WIDTH) -> float:
     """The contrast of :func:`shuffled_scan` (one permutation)."""
     return shuffled_scan(x, value, d, keep, rng, strip).contrast
-
-
-def displacement_width(x0: np.ndarray, x1: np.ndarray, d: float, keep: np.ndarray, beta_deg: float,
-                       xi0: float) -> float:
-    """Band thickness from the tangential displacement across the band.
-
-    Fits
-
-    .. math::
-
-        u_t = u_0 + g_1 (ξ − ξ_0) + g_2 ζ + (Δ/2)[1 + erf((ξ − ξ_0')/(√2 w))]
-
-    to the displacement along the band, u_t = (x1 − x0) · s with
-    s = (cos β, sin β), of the ``keep`` disks within 12 d of the band
-    (ξ = x0 · n across, ζ = x0 · s along the band, centred; the linear terms
-    take the homogeneous part of the deformation).  Returns the FWHM of the
-    strain, 2.355 w, in mean diameters: nan if the fit fails, or unless
-    0.3 < FWHM < 20 d and |ξ₀' − ξ₀| < 6 d.  The fit does not tell whether
-    there is a band (on a homogeneous field it may return any width): use
-    the localisation ratio of :func:`band_scan` for that.
-
-    ``x0``, ``x1`` ((N, 2), m), ``d`` (m), ``keep`` (N,) bool, ``beta_deg``
-    (degrees) and ``xi0`` (m): the band of :func:`band_scan` (or the model's).
-    """
-    b = math.radians(beta_deg)
-    s = np.array([math.cos(b), math.sin(b)])
-    nrm = _normal(b)
-    x0 = np.asarray(x0, dtype=float)
-    x1 = np.asarray(x1, dtype=float)
-    keep = np.asarray(keep, dtype=bool)
-    x0k, x1k = x0[keep], x1[keep]
-    xi = x0k @ nrm
-    sel = np.abs(xi - xi0) < _ERF_HALF * d
-    ut = (x1k[sel] - x0k[sel]) @ s
-    z, zeta = xi[sel], x0k[sel] @ s
-    zeta = zeta - zeta.mean()
-
-    def model(q, u0, g1, g2, D, q0, w):
-        xi_, ze_ = q
-        return u0 + g1 * (xi_ - xi0) + g2 * ze_ + 0.5 * D * (1 + erf((xi_ - q0) / (math.sqrt(2) * w)))
-
-    try:
-        p0 = (np.percentile(ut, 5), 0.0, 0.0, np.percentile(ut, 95) - np.percentile(ut, 5), xi0, d)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            popt, _ = curve_fit(model, np.vstack([z, zeta]), ut, p0=p0, maxfev=10000)
-        fwhm = FWHM_PER_SIGMA * abs(popt[5]) / d
-        if _ERF_FWHM[0] < fwhm < _ERF_FWHM[1] and abs(popt[4] - xi0) < _ERF_SHIFT * d:
-            return float(fwhm)
-        return float("nan")
-    except (RuntimeError, ValueError, IndexError):
-        return float("nan")
 
 
 def away_from_platens(x: np.ndarray, boundary: dict, d: float,

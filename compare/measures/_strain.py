@@ -223,7 +223,9 @@ def homogeneous_strain(x0: np.ndarray, x1: np.ndarray) -> np.ndarray:
     not collinear): F minimises Σ_k |(x1_k − x̄1) − F (x0_k − x̄0)|² over the
     disks (the Falk & Langer fit of the whole set about its centroid, so a
     common translation drops out).  Small strain ½(H + Hᵀ), rotation
-    ½(H21 − H12).
+    ½(H21 − H12).  Solved for H from the displacements, H = Σ u r0ᵀ
+    (Σ r0 r0ᵀ)⁻¹ with u = r1 − r0, not as F − I: no cancellation, and H = 0
+    exactly when nothing moved.
 
     >>> g = np.arange(6.0)
     >>> x0 = np.stack(np.meshgrid(g, g), -1).reshape(-1, 2)
@@ -237,8 +239,8 @@ def homogeneous_strain(x0: np.ndarray, x1: np.ndarray) -> np.ndarray:
         raise ValueError(f"x0.shape = {x0.shape}, x1.shape = {x1.shape}; expected the same "
                          "(N, 2) with N >= 3")
     r0 = x0 - x0.mean(axis=0)
-    r1 = x1 - x1.mean(axis=0)
-    return (r1.T @ r0) @ np.linalg.inv(r0.T @ r0) - np.eye(2)
+    u = (x1 - x1.mean(axis=0)) - r0
+    return np.linalg.solve(r0.T @ r0, r0.T @ u).T
 
 
 def region_strain(s0: dem.Snapshot, s1: dem.Snapshot, mask0: np.ndarray) -> np.ndarray:

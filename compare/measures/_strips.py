@@ -76,11 +76,22 @@ def segment_se(segment_value: np.ndarray) -> np.ndarray:
         return np.where(m >= 2, np.sqrt(var / m), np.nan)
 
 
+#: a point within this many bin widths below a bin edge counts as on it (in
+#: the bin above): points put on edges by construction (a strip origin taken
+#: from a point, a band centre a whole number of bins away) are binned as
+#: exact arithmetic would, not by the rounding of ξ − origin
+EDGE_TOL = 1e-9
+
+
 def strip_index(xi: np.ndarray, origin: float, bin_width: float) -> np.ndarray:
-    """The bin ⌊(ξ − origin)/h⌋ of each point (float; NaN for a NaN ξ): the
-    binning rule of :func:`band_strips`."""
+    """The bin ⌊(ξ − origin)/h + :data:`EDGE_TOL`⌋ of each point (float; NaN
+    for a NaN ξ): the binning rule of :func:`band_strips`.
+
+    >>> strip_index(np.array([0.3 - 0.1, 0.25]), 0.1, 0.1).tolist()  # 0.2 − 0.1 is 0.1 − 3e-17
+    [1.0, 1.0]
+    """
     with np.errstate(invalid="ignore"):
-        return np.floor((np.asarray(xi, dtype=float) - origin) / bin_width)
+        return np.floor((np.asarray(xi, dtype=float) - origin) / bin_width + EDGE_TOL)
 
 
 def _window_sums(a: np.ndarray, window: int) -> np.ndarray:
