@@ -226,8 +226,8 @@ def _model_run(run, params, out: Path, options: dict, report: bool = True):
                                  "why": model.bifurcation.get("homogeneous_stop")},
              "path_scores": c.path_scores.to_dict("records"), "pairing": c.pairing.to_dict(),
              "attribution": _attribution_at(c.attribution.table, c.pairing.peak_snapshot)}
-    if c.cosserat.get("found"):
-        entry["couple_stress"] = c.cosserat["summary"]["couple_stress"]
+    if c.cosserat.summary is not None:
+        entry["couple_stress"] = c.cosserat.summary.couple_stress.to_dict()
     return entry, c
 
 

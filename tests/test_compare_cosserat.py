@@ -317,20 +317,20 @@ def test_comparison_frame_and_figure(model_result, tmp_path):
     df, summary = cosserat_comparison(run, model_result, BAND, 0, 1)
     assert set(df["source"]) == {"dem", "model"}
     # replayed springs of the planted curvature: M = k_r Δθ, B = √3 k_r
-    assert summary["dem"]["modulus_roll"] == pytest.approx(math.sqrt(3) * 100.0, rel=1e-9)
-    assert summary["model"]["modulus_2_14"] > 0
+    assert summary.dem.modulus_roll == pytest.approx(math.sqrt(3) * 100.0, rel=1e-9)
+    assert summary.model.modulus_2_14 > 0
     line = cosserat_summary_line(summary)
-    c = summary["couple_stress"]
-    assert f"{c['dem']['modulus_roll_over_p_d2']:.3g}" in line
+    c = summary.couple_stress
+    assert f"{c.dem.modulus_roll_over_p_d2:.3g}" in line
     # DEM springs of 100 N·m (cap η = 1e9) against the model's 1700 N·m: labelled
-    assert not c["like_for_like"]
+    assert not c.like_for_like
     assert ("NOT like for like (DEM rolling elastic_plastic (k = 100 N·m, capped at η R_eff|f_n|, "
             "η = 1e+09), model ms_gs (k = 1700 N·m, uncapped)): two materials, not a verdict on "
             "(2.14)") in line
     # the model's band-centre rolling modulus over the same (the DEM's) p d²
-    assert c["model"]["modulus_roll_band"] == pytest.approx(summary["model"]["modulus_2_14_roll"])
-    assert c["model"]["modulus_roll_band_over_p_d2"] == pytest.approx(
-        c["model"]["modulus_roll_band"] / c["p_d2"], rel=1e-12)
+    assert c.model.modulus_roll_band == pytest.approx(summary.model.modulus_2_14_roll)
+    assert c.model.modulus_roll_band_over_p_d2 == pytest.approx(
+        c.model.modulus_roll_band / c.p_d2, rel=1e-12)
     fig = plot_band_profiles(df, summary)
     fig.savefig(tmp_path / "p.png")
     assert (tmp_path / "p.png").stat().st_size > 10_000
@@ -386,7 +386,10 @@ def test_interior_pressure_of_a_planted_uniform_stress():
 def test_rolling_laws_like_for_like_only_when_one_uncapped_law():
     model = model_rolling_law(continuum.paper_params())         # k_MS = k_GS = 250 N·m
     same = dem.BiaxialConfig(contact_law="spring", rolling="ms_gs", k_ms=250.0, k_gs=250.0)
-    assert dem_rolling_law(same) == {"law": "ms_gs", "k_ms": 250.0, "k_gs": 250.0, "eta": None}
+    assert dem_rolling_law(same) == compare.RollingLaw(law="ms_gs", k_ms=250.0, k_gs=250.0,
+                                                       eta=None)
+    assert dem_rolling_law(same).to_dict() == {"law": "ms_gs", "k_ms": 250.0, "k_gs": 250.0,
+                                               "eta": None}
     assert same_rolling_law(dem_rolling_law(same), model)
     near = dataclasses.replace(same, k_ms=250.0 * (1 + 1e-12))
     assert same_rolling_law(dem_rolling_law(near), model)
@@ -397,7 +400,8 @@ def test_rolling_laws_like_for_like_only_when_one_uncapped_law():
                 dem.BiaxialConfig(rolling="none")):
         assert not same_rolling_law(dem_rolling_law(bad), model), bad.rolling
     capped = dem_rolling_law(dem.BiaxialConfig(rolling="elastic_plastic", rolling_stiffness=100.0))
-    assert capped == {"law": "elastic_plastic", "k_ms": 100.0, "k_gs": 100.0, "eta": 0.1}
+    assert capped == compare.RollingLaw(law="elastic_plastic", k_ms=100.0, k_gs=100.0, eta=0.1)
+    assert compare.RollingLaw.from_dict(capped.to_dict()) == capped
 
 
 def test_comparison_against_a_model_without_band_stage_writes_both_moduli(tmp_path):
@@ -450,7 +454,13 @@ def test_comparison_against_a_model_without_band_stage_writes_both_moduli(tmp_pa
     assert cs["like_for_like"] is True
     assert "like for like (both rolling ms_gs (k = 250 N·m, uncapped))" in back["line"]
     assert "NOT like for like" not in back["line"] and "model: no band stage" in back["line"]
-    # NaN became null (a linear θ_p has no half-maximum width)
-    assert back["summary"]["dem"]["theta_p_fwhm_d"] is None
-    fig = plot_band_profiles(profiles, cos["summary"])
+    # NaN became null (a linear θ_p has no half-maximum width), and NaN again when read back
+    assert back["summary"]["dem"]["theta_p_fwhm_d"] is None and math.isnan(
+        cos.summary.dem.theta_p_fwhm_d)
+    loaded = compare.CosseratComparison.from_dict(back)   # as Comparison.load reads it
+    assert math.isnan(loaded.summary.dem.theta_p_fwhm_d) and loaded.summary.model is None
+    assert loaded.summary.couple_stress.model.modulus_roll_band is None
+    # read back, it writes the same text (keys, order, values, null)
+    assert dem.strict_json(loaded.to_dict(), indent=2) == (out / "cosserat.json").read_text()
+    fig = plot_band_profiles(profiles, cos.summary)
     assert "no band stage" in fig.axes[1].get_title()

@@ -258,8 +258,8 @@ def test_report_of_a_run_that_does_not_localise(real, runs):
     # the model's band stop reason "mode lost (disc >= 0)" is escaped too
     assert "disc &gt;= 0" in page and "disc >= 0" not in page
     # no band to profile: the Cosserat figure and the summary say why
-    assert not c.cosserat["found"] and not len(c.band_profiles)
-    assert c.cosserat["why"].startswith("the DEM band analysis found no band")
+    assert not c.cosserat.found and not len(c.band_profiles)
+    assert c.cosserat.why.startswith("the DEM band analysis found no band")
     assert ("Cosserat fields across the band: none (the DEM band analysis found no band"
             in html.unescape(page))
     # the DEM configuration and model parameters are in the header
@@ -287,13 +287,13 @@ def test_report_with_all_three_stages(synthetic):
     assert "band shear since the onset γ̄ = 0.060" in page
     # the Cosserat profiles over stages 2 → 3, the couple stress named, both moduli
     text = html.unescape(page)
-    assert c.cosserat["found"] and (c.cosserat["k0"], c.cosserat["k1"]) == (2, 4)
+    assert c.cosserat.found and (c.cosserat.k0, c.cosserat.k1) == (2, 4)
     assert set(c.band_profiles["source"]) == {"dem", "model"}
     assert '<h2 id="band_profiles">11. Cosserat fields across the band</h2><figure>' in page
     assert "whole moment of the contacts about the disk centre" in text
     assert "the model's is μ of (2.14) with the paper's sign" in text
-    m = c.cosserat["summary"]["model"]
-    assert f"the model's (2.14) value {m['modulus_2_14_roll']:.3g} N·m" in text
+    m = c.cosserat.summary.model
+    assert f"the model's (2.14) value {m.modulus_2_14_roll:.3g} N·m" in text
     assert ("Cosserat fields across the band (DEM snapshots 2 → 4, stages 2 → 3 of the pairing; "
             "rolling moments recorded (contacts column mr))") in text
 
@@ -362,7 +362,14 @@ def test_comparison_round_trip_with_band_profiles(synthetic, real, tmp_path):
     assert (out / "band_profiles.csv").is_file()
     back = compare.Comparison.load(out)
     pd.testing.assert_frame_equal(back.band_profiles, c.band_profiles, check_dtype=False)
-    assert back.cosserat == json.loads(json.dumps(c.cosserat))
+    # cosserat.json read back writes the same text (keys, order, values, null for NaN)
+    text = (out / "cosserat.json").read_text()
+    assert dem.strict_json(back.cosserat.to_dict(), indent=2) == text
+    written = json.loads(text)
+    assert list(written) == ["found", "k0", "k1", "interval", "summary", "line"]
+    assert list(written["summary"]) == ["dem", "model", "couple_stress"]
+    assert written["summary"]["couple_stress"]["k1"] == c.cosserat.k1 == 4
+    assert written["line"] == back.cosserat.line == compare.cosserat_summary_line(c.cosserat.summary)
     # what the report draws: the direction tables, the kinematic test, the rotations
     pd.testing.assert_frame_equal(back.directions, c.directions, check_dtype=False)
     assert len(back.kinematics.tests) == len(c.kinematics.tests) == 2
@@ -378,7 +385,7 @@ def test_comparison_round_trip_with_band_profiles(synthetic, real, tmp_path):
     assert not (out / "band_profiles.csv").exists()
     assert not (out / "rotation.json").exists()  # the real run reaches stage 1 only
     back = compare.Comparison.load(out)
-    assert not back.cosserat["found"]
+    assert not back.cosserat.found and back.cosserat.why == real["comparison"].cosserat.why
     # the attribution ladder of the real run: one row per snapshot and step
     att = real["comparison"].attribution
     assert len(att.table) == len(compare.ATTRIBUTION_STEPS) * len(real["comparison"].path)
@@ -392,20 +399,30 @@ def test_comparison_round_trip_with_band_profiles(synthetic, real, tmp_path):
             compare.Comparison.load(out)
 
 
+def _planted(cls, **given):
+    """A record of ``cls`` with the ``given`` fields, NaN in the other required ones (not read)."""
+    return cls(**{f.name: math.nan for f in dataclasses.fields(cls)
+                  if f.default is dataclasses.MISSING} | given)
+
+
 def _cosserat_summary(theta, theta_se, omega, b_roll, b_se):
     side = {"theta_p_centre": theta, "theta_p_centre_se": theta_se, "omega_centre": omega,
-            "theta_p_fwhm_d": 3.0, "gamma_fwhm_d": 8.0, "rolling": "recorded (contacts column mr)",
-            "modulus_roll": b_roll * 10.0, "modulus_roll_se": b_se * 10.0, "p_d2": 10.0,
-            "modulus_roll_over_p_d2": b_roll}
-    model = {**side, "theta_p_centre_se": math.nan, "modulus_2_14_roll_over_p_d2": 1.21}
-    law = {"law": "ms_gs", "k_ms": 250.0, "k_gs": 250.0, "eta": None}
-    couple = {"k1": 11, "p": 2.0e5, "Z": 3.1, "N_nu": 3.4,
-              "dem": {"modulus_roll_over_p_d2": b_roll, "modulus_roll_over_p_d2_se": b_se,
-                      "rolling_law": {**law, "law": "elastic_plastic", "eta": 0.1}},
-              "model": {"modulus_roll_at_z_over_p_d2": 1.21, "modulus_roll_at_n_over_p_d2": 1.33,
-                        "rolling_law": law}, "like_for_like": False}
-    return {"found": True, "k0": 4, "k1": 11, "interval": "stages 2 → 3 of the pairing",
-            "summary": {"dem": side, "model": model, "couple_stress": couple}}
+            "theta_p_fwhm_d": 3.0, "gamma_fwhm_d": 8.0, "modulus_roll": b_roll * 10.0,
+            "modulus_roll_se": b_se * 10.0, "p_d2": 10.0, "modulus_roll_over_p_d2": b_roll}
+    dem_side = _planted(compare.DemCosseratSide, **side, rolling="recorded (contacts column mr)")
+    model = _planted(compare.ModelCosseratSide, **{**side, "theta_p_centre_se": math.nan},
+                     modulus_2_14_roll_over_p_d2=1.21)
+    law = compare.RollingLaw(law="ms_gs", k_ms=250.0, k_gs=250.0, eta=None)
+    couple = _planted(
+        compare.CoupleStressComparison, k1=11, p=2.0e5, Z=3.1, N_nu=3.4, like_for_like=False,
+        dem=_planted(compare.DemRollingModulus, modulus_roll_over_p_d2=b_roll,
+                     modulus_roll_over_p_d2_se=b_se,
+                     rolling_law=dataclasses.replace(law, law="elastic_plastic", eta=0.1)),
+        model=_planted(compare.ModelRollingModulus, modulus_roll_at_z_over_p_d2=1.21,
+                       modulus_roll_at_n_over_p_d2=1.33, rolling_law=law))
+    return compare.CosseratComparison(
+        k0=4, k1=11, interval="stages 2 → 3 of the pairing",
+        summary=compare.CosseratSummary(dem=dem_side, model=model, couple_stress=couple))
 
 
 def test_cosserat_sentence_says_what_is_resolved():
@@ -420,9 +437,11 @@ def test_cosserat_sentence_says_what_is_resolved():
             "(2.14).") in text
     # a model without band stage: the DEM side alone, the expectation at the DEM's state kept
     cos = _cosserat_summary(-0.02, 0.005, -0.04, 0.8, 0.1)
-    del cos["summary"]["model"]
-    couple = cos["summary"]["couple_stress"]
-    couple["like_for_like"], couple["dem"]["rolling_law"] = True, couple["model"]["rolling_law"]
+    couple = cos.summary.couple_stress
+    couple = dataclasses.replace(couple, like_for_like=True, dem=dataclasses.replace(
+        couple.dem, rolling_law=couple.model.rolling_law))
+    cos = dataclasses.replace(cos, summary=dataclasses.replace(cos.summary, model=None,
+                                                               couple_stress=couple))
     text = compare.cosserat_text(cos)
     assert "in the DEM (the model has no band stage); the FWHM of the rotation profile is 3 d, " in text
     assert "of 1.21 with N = Z" in text

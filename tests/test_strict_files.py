@@ -68,7 +68,7 @@ def test_a_comparison_with_nan_loads_back_with_nan(tmp_path):
                                {"snapshots": {"1": 0, "2": None, "3": None},
                                 "model_band_shear": NAN, "band_shear": [(0, NAN), (1, 0.02)],
                                 "unreached": [2, 3], "peak_snapshot": 0}),
-                           band=ba, cosserat={"found": False, "why": "planted"})
+                           band=ba, cosserat=compare.CosseratComparison(why="planted"))
     out = c.save(tmp_path / "compare")
     for f in out.glob("*.json"):
         strict_loads(f.read_text())
@@ -83,6 +83,7 @@ def test_a_comparison_with_nan_loads_back_with_nan(tmp_path):
     assert math.isnan(p.model_band_shear) and math.isnan(p.band_shear[0][1])
     assert p.band_shear[1] == (1, 0.02) and p.snapshots == {1: 0, 2: None, 3: None}
     assert math.isnan(back.stages.loc[0, "nu"])
+    assert not back.cosserat.found and back.cosserat.why == "planted"
 
 
 def test_a_dem_run_with_nan_loads_back_with_nan(tmp_path):

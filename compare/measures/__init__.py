@@ -11,7 +11,7 @@ from ._band import (BAND_STRIP_WIDTH, FWHM_PER_SIGMA, LOCALISATION_ONSET, PERSIS
 from ._cosserat import (CURVATURE_HALF_WINDOW, PROFILE_COLUMNS, PROFILE_HALF_WIDTH,
                         affine_rolling_modulus, band_profiles, cosserat_modulus, curvature_fit,
                         replay_rolling_moments, rolling_moments)
-from ._cosserat_model import (dem_rolling_law, model_band_profiles, model_cosserat_modulus,
+from ._cosserat_model import (RollingLaw, dem_rolling_law, model_band_profiles, model_cosserat_modulus,
                               model_rolling_law, model_rolling_modulus, same_rolling_law)
 from ._fabric import DirectionDensity, Fabric, direction_density, fabric, mode_fractions
 from ._forces import ForceAnisotropy, force_anisotropy, q_over_p_from_anisotropy
@@ -37,7 +37,7 @@ __all__ = ["BAND_STRIP_WIDTH", "FWHM_PER_SIGMA", "LOCALISATION_ONSET", "PERSIST_
            "power_tessellation", "void_fraction", "SnapshotStress", "love_weber",
            "CURVATURE_HALF_WINDOW", "PROFILE_COLUMNS", "PROFILE_HALF_WIDTH",
            "affine_rolling_modulus", "band_profiles", "cosserat_modulus", "curvature_fit",
-           "replay_rolling_moments", "rolling_moments", "dem_rolling_law", "model_band_profiles",
+           "replay_rolling_moments", "rolling_moments", "RollingLaw", "dem_rolling_law", "model_band_profiles",
            "model_cosserat_modulus", "model_rolling_law", "model_rolling_modulus",
            "same_rolling_law",
            "ROTATION_FIELDS", "ROTATION_MIN_DISKS", "ROTATION_SPAN", "ROTATION_STRIP",

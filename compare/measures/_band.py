@@ -44,7 +44,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -52,6 +52,7 @@ from numpy.typing import ArrayLike
 from scipy.optimize import curve_fit
 from scipy.special import erf
 
+from ._records import Record
 from ._strain import NEIGHBOUR_RADIUS, _aligned, local_strain
 from ._strips import band_strips
 from ._stress import run_q_over_p
@@ -104,19 +105,8 @@ def _normal(beta: float) -> np.ndarray:
     return np.array([-math.sin(beta), math.cos(beta)])
 
 
-def _as_dict(obj) -> dict:
-    return {f.name: getattr(obj, f.name) for f in fields(obj)}
-
-
-def _from_dict(cls, d: dict):
-    """Inverse of :func:`_as_dict`: a float field read as None (a NaN in
-    strict JSON is written null) is NaN again."""
-    return cls(**{f.name: math.nan if f.type == "float" and d[f.name] is None else d[f.name]
-                  for f in fields(cls) if f.name in d})
-
-
 @dataclass(frozen=True)
-class BandScan:
+class BandScan(Record):
     """The band of a field found by :func:`band_scan`.
 
     beta_deg : float
@@ -154,12 +144,9 @@ class BandScan:
         """n(β) = (−sin β, cos β)."""
         return _normal(self.beta)
 
-    def to_dict(self) -> dict:
-        return _as_dict(self)
-
 
 @dataclass(frozen=True)
-class StrainWindow:
+class StrainWindow(Record):
     """Band scan of the incremental shear strain over one window of axial
     strain, snapshots k0 → k1 (fields of :class:`BandScan`, then):
 
@@ -188,16 +175,9 @@ class StrainWindow:
     concentration_shuffled: float
     localisation: float
 
-    def to_dict(self) -> dict:
-        return _as_dict(self)
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "StrainWindow":
-        return _from_dict(cls, d)
-
 
 @dataclass(frozen=True)
-class ShearBand:
+class ShearBand(Record):
     """The band of the shear strain accumulated from snapshot k0 (the peak of
     q/p) to k1 (the end of the run), scanned with strips
     :data:`BAND_STRIP_WIDTH` d wide (fields as :class:`StrainWindow`, plus):
@@ -227,16 +207,9 @@ class ShearBand:
     eps_to: float
     thickness_windows_median_d: float
 
-    def to_dict(self) -> dict:
-        return _as_dict(self)
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "ShearBand":
-        return _from_dict(cls, d)
-
 
 @dataclass(frozen=True)
-class BandAnalysis:
+class BandAnalysis(Record):
     """Result of :func:`analyse_band`.
 
     windows : tuple of :class:`StrainWindow`
@@ -267,21 +240,12 @@ class BandAnalysis:
     band_strip_width_d: int = BAND_STRIP_WIDTH
     neighbour_radius_d: float = NEIGHBOUR_RADIUS
 
-    def to_dict(self) -> dict:
-        """Plain dict (JSON-ready; windows a list, onset None or a dict)."""
-        out = _as_dict(self)
-        out["windows"] = [w.to_dict() for w in self.windows]
-        out["onset"] = None if self.onset is None else self.onset.to_dict()
-        out["band"] = self.band.to_dict()
-        return out
-
     @classmethod
-    def from_dict(cls, d: dict) -> "BandAnalysis":
-        """Inverse of :meth:`to_dict` (of its strict-JSON text: a null float is NaN)."""
-        windows = tuple(StrainWindow.from_dict(w) for w in d["windows"])
-        onset = None if d["onset"] is None else StrainWindow.from_dict(d["onset"])
-        return _from_dict(cls, {**d, "windows": windows, "onset": onset,
-                                "band": ShearBand.from_dict(d["band"])})
+    def _readers(cls):
+        """The windows a list, the onset None or a window, the band."""
+        return {"windows": lambda ws: tuple(StrainWindow.from_dict(w) for w in ws),
+                "onset": lambda w: None if w is None else StrainWindow.from_dict(w),
+                "band": ShearBand.from_dict}
 
 
 def strip_profile(xi: np.ndarray, value: np.ndarray, d: float, width: int) -> tuple[np.ndarray, np.ndarray]:

@@ -97,6 +97,7 @@ from ._voids import interior_cells, power_tessellation
 if TYPE_CHECKING:
     from ..sources._snapshot_cache import CachedRun
     from ._band import ShearBand
+    from ._cosserat_model import RollingLaw
 
 __all__ = ["CURVATURE_HALF_WINDOW", "PROFILE_HALF_WIDTH", "PROFILE_COLUMNS", "curvature_fit",
            "band_profiles", "cosserat_modulus", "affine_rolling_modulus", "rolling_moments",
@@ -298,7 +299,8 @@ def band_profiles(run: dem.Run | CachedRun, band: ShearBand | dict, k0: int, k1:
     return df
 
 
-def affine_rolling_modulus(snapshot: dem.Snapshot, mask: np.ndarray, normal: np.ndarray, law: dict) -> float:
+def affine_rolling_modulus(snapshot: dem.Snapshot, mask: np.ndarray, normal: np.ndarray,
+                           law: RollingLaw) -> float:
     """The rolling modulus of the DEM's own contact network under an affine
     rotation field (N·m): every disk turned by θ = κ x·s (s the unit
     ``normal``), so that the rolling spring of a compressive disk–disk
@@ -318,7 +320,7 @@ def affine_rolling_modulus(snapshot: dem.Snapshot, mask: np.ndarray, normal: np.
     ii = ids_to_index(ids, C["i"].to_numpy()[pair], "contacts.i")
     jj = ids_to_index(ids, C["j"].to_numpy()[pair], "contacts.j")
     sliding = np.isin(C["mode"].to_numpy()[pair].astype(str), ("GS+", "GS-"))
-    k = np.where(sliding, law["k_gs"], law["k_ms"])
+    k = np.where(sliding, law.k_gs, law.k_ms)
     moment[pair] = k * ((xy[jj] - xy[ii]) @ s)
     sums = contact_sums(snapshot, moment)
     cells, use = interior_cells(snapshot, mask)

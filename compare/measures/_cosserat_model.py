@@ -13,7 +13,7 @@ comparison a test of (2.14)).
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
@@ -24,10 +24,35 @@ import dem
 from continuum import coefficients
 
 from ._cosserat import PROFILE_COLUMNS
+from ._records import Record
 from ._strain import shear_strain
 
 __all__ = ["model_band_profiles", "model_cosserat_modulus", "model_rolling_modulus",
-           "dem_rolling_law", "model_rolling_law", "same_rolling_law"]
+           "RollingLaw", "dem_rolling_law", "model_rolling_law", "same_rolling_law"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class RollingLaw(Record):
+    """A rolling law of either side in one form (:func:`dem_rolling_law`,
+    :func:`model_rolling_law`).
+
+    law : str
+        ``none``, ``elastic_plastic``, ``ms_gs`` or ``ms_gs_capped``.
+    k_ms, k_gs : float
+        Rolling stiffness on a sticking and on a sliding contact (N·m/rad).
+    eta : float or None
+        The cap η R_eff |f_n| of the moment (None: uncapped).
+    """
+
+    law: str
+    k_ms: float
+    k_gs: float
+    eta: float | None
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "RollingLaw":
+        """Inverse of :meth:`to_dict` (``eta`` null: uncapped, not NaN)."""
+        return cls(**d)
 
 
 def _t_roll(params, reg):
@@ -127,9 +152,9 @@ def model_rolling_modulus(params: continuum.ModelParams, eps: ArrayLike, nu: flo
     return a * float(s @ _t_roll(params, reg) @ s)
 
 
-def dem_rolling_law(config: dem.BiaxialConfig) -> dict:
+def dem_rolling_law(config: dem.BiaxialConfig) -> RollingLaw:
     """The DEM's rolling law (a :class:`dem.BiaxialConfig`, docs/dem.md) as
-    ``{"law", "k_ms", "k_gs", "eta"}``: k in N·m/rad on a sticking
+    a :class:`RollingLaw`: k in N·m/rad on a sticking
     (``k_ms``) and a sliding (``k_gs``) contact, ``eta`` the cap
     η R_eff |f_n| (None: uncapped).  ``none``: 0, 0; ``elastic_plastic``:
     one spring k_r whatever the contact does, always capped; ``ms_gs``:
@@ -137,24 +162,25 @@ def dem_rolling_law(config: dem.BiaxialConfig) -> dict:
     viscous rolling damping is left out (no moment at quasi-static rates)."""
     law = getattr(config, "rolling", "none")
     if law == "none":
-        return {"law": law, "k_ms": 0.0, "k_gs": 0.0, "eta": None}
+        return RollingLaw(law=law, k_ms=0.0, k_gs=0.0, eta=None)
     if law == "elastic_plastic":
         k = float(config.rolling_stiffness_resolved)
-        return {"law": law, "k_ms": k, "k_gs": k, "eta": float(config.rolling_eta)}
+        return RollingLaw(law=law, k_ms=k, k_gs=k, eta=float(config.rolling_eta))
     if law in ("ms_gs", "ms_gs_capped"):
-        return {"law": law, "k_ms": float(config.k_ms), "k_gs": float(config.k_gs),
-                "eta": float(config.rolling_eta) if law == "ms_gs_capped" else None}
+        return RollingLaw(law=law, k_ms=float(config.k_ms), k_gs=float(config.k_gs),
+                          eta=float(config.rolling_eta) if law == "ms_gs_capped" else None)
     raise ValueError(f"rolling = {law!r}; expected none, elastic_plastic, ms_gs or ms_gs_capped")
 
 
-def model_rolling_law(params: continuum.ModelParams) -> dict:
-    """The model's rolling law (2.11)–(2.12) in the form of :func:`dem_rolling_law`:
+def model_rolling_law(params: continuum.ModelParams) -> RollingLaw:
+    """The model's rolling law (2.11)–(2.12) as a :class:`RollingLaw`:
     ``ms_gs`` with its k_MS, k_GS (N·m), uncapped."""
-    return {"law": "ms_gs", "k_ms": float(params.k_ms), "k_gs": float(params.k_gs), "eta": None}
+    return RollingLaw(law="ms_gs", k_ms=float(params.k_ms), k_gs=float(params.k_gs), eta=None)
 
 
-def same_rolling_law(a: dict, b: dict, rtol: float = 1e-9) -> bool:
-    """Whether two rolling laws (:func:`dem_rolling_law`) are one: the same
+def same_rolling_law(a: RollingLaw, b: RollingLaw, rtol: float = 1e-9) -> bool:
+    """Whether two rolling laws (:class:`RollingLaw`) are one: the same
     law, no cap on either, k_ms and k_gs equal within ``rtol`` relative."""
-    return (a["law"] == b["law"] and a["eta"] is None and b["eta"] is None
-            and all(math.isclose(a[k], b[k], rel_tol=rtol, abs_tol=0.0) for k in ("k_ms", "k_gs")))
+    return (a.law == b.law and a.eta is None and b.eta is None
+            and all(math.isclose(getattr(a, k), getattr(b, k), rel_tol=rtol, abs_tol=0.0)
+                    for k in ("k_ms", "k_gs")))

@@ -12,6 +12,9 @@ from ._ensemble_tables import (ENSEMBLE_BAND_COLUMNS, ENSEMBLE_SCORE_COLUMNS, EN
                               ensemble_scores, seed_statistics, seed_verdict)
 from ._coordination_check import coordination_check
 from ._cosserat import cosserat_comparison, couple_stress_line, like_for_like_label, cosserat_summary_line
+from ._cosserat_types import (CosseratComparison, CosseratSummary, CoupleStressComparison,
+                              DemCosseratSide, DemRollingModulus, ModelCosseratSide,
+                              ModelRollingModulus)
 from ._kinematic_tests import KinematicTest, KinematicTests, kinematic_tests, no_contact_sectors
 from ._reference import REFERENCE_COLUMNS, ReferenceModel, reference_comparison
 from ._moduli import ModuliComparison, compare_moduli, model_moduli
@@ -34,4 +37,6 @@ __all__ = ["ATTRIBUTION_STEPS", "ALONE_STEPS", "ATTRIBUTION_MEASURES", "ATTRIBUT
            "seed_verdict", "ensemble_band", "KinematicTest", "KinematicTests", "kinematic_tests",
            "no_contact_sectors", "coordination_check", "REFERENCE_COLUMNS", "ReferenceModel",
            "reference_comparison", "cosserat_comparison", "couple_stress_line", "like_for_like_label",
-           "cosserat_summary_line", "DENSITY_COLUMNS", "DIRECTION_BINS", "DIRECTION_COLUMNS", "stage_directions"]
+           "cosserat_summary_line", "CosseratComparison", "CosseratSummary",
+           "CoupleStressComparison", "DemCosseratSide", "DemRollingModulus", "ModelCosseratSide",
+           "ModelRollingModulus", "DENSITY_COLUMNS", "DIRECTION_BINS", "DIRECTION_COLUMNS", "stage_directions"]

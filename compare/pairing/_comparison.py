@@ -8,8 +8,8 @@ side), ``scores.csv`` (:data:`compare.SCORE_COLUMNS`), ``path.csv``
 (:func:`compare.path_table`), ``path_scores.csv`` (:func:`compare.score_path`),
 ``pairing.json`` (snapshots of the stages, the band shear path, the DEM band
 and onset), ``band.json`` (:meth:`compare.BandAnalysis.to_dict`),
-``cosserat.json`` (the Cosserat fields across the band: interval, summary,
-or why there are none), ``attribution.csv`` and ``attribution_alone.csv``
+``cosserat.json`` (:meth:`compare.CosseratComparison.to_dict`: the
+Cosserat fields across the band, interval, summary, or why there are none), ``attribution.csv`` and ``attribution_alone.csv``
 (:func:`compare.attribute`) and, when the DEM band analysis found a band,
 ``band_profiles.csv`` (:func:`compare.cosserat_comparison`).
 """
@@ -34,6 +34,7 @@ from ..sources._samples import dem_sample, model_stage_sample
 from ._attribution import Attribution, attribute
 from ._coordination_check import coordination_check
 from ._cosserat import cosserat_comparison, cosserat_summary_line
+from ._cosserat_types import CosseratComparison
 from ._kinematic_tests import KinematicTests, kinematic_tests
 from ._reference import ReferenceModel, reference_comparison
 from ._pairing import Pairing, band_particles, model_band_shear, stage_snapshots
@@ -90,12 +91,12 @@ class Comparison:
     band_profiles : DataFrame
         :func:`compare.cosserat_comparison`'s profiles, DEM and model rows
         (column ``source``; model rows only when the model has a band stage);
-        empty when ``cosserat["found"]`` is false.
-    cosserat : dict
-        ``found`` (bool), ``why`` (when not), ``k0``, ``k1`` and ``interval``
+        empty when ``cosserat.found`` is false.
+    cosserat : CosseratComparison
+        ``found``, ``why`` (when not), ``k0``, ``k1`` and ``interval``
         (the DEM snapshots profiled and which rule chose them), ``summary``
-        (:func:`compare.cosserat_comparison`'s) and ``line``
-        (:func:`compare.cosserat_summary_line`).
+        (:func:`compare.cosserat_comparison`'s :class:`compare.CosseratSummary`)
+        and ``line`` (:func:`compare.cosserat_summary_line`).
     attribution : Attribution
         :func:`compare.attribute` along the path (empty without the path).
     directions : DataFrame
@@ -121,7 +122,8 @@ class Comparison:
     pairing: Pairing
     band: BandAnalysis | None
     band_profiles: pd.DataFrame = field(default_factory=pd.DataFrame)
-    cosserat: dict = field(default_factory=lambda: {"found": False, "why": "not computed"})
+    cosserat: CosseratComparison = field(default_factory=lambda: CosseratComparison(
+        why="not computed"))
     attribution: Attribution = field(default_factory=Attribution.empty)
     directions: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(
         columns=list(DIRECTION_COLUMNS)))
@@ -169,7 +171,7 @@ class Comparison:
             self.rotation.save(out)
         band = {} if self.band is None else self.band.to_dict()
         for name, d in (("pairing", self.pairing.to_dict()), ("band", band),
-                        ("cosserat", self.cosserat), ("coordination", self.coordination)):  # strict JSON: a NaN is written null
+                        ("cosserat", self.cosserat.to_dict()), ("coordination", self.coordination)):  # strict JSON: a NaN is written null
             (out / f"{name}.json").write_text(dem.strict_json(d, indent=2))
         self.attribution.save(out)
         profiles = out / "band_profiles.csv"
@@ -208,7 +210,8 @@ class Comparison:
                        band=_band(out / "band.json"),
                        band_profiles=(pd.read_csv(out / "band_profiles.csv")
                                       if (out / "band_profiles.csv").is_file() else pd.DataFrame()),
-                       cosserat=json.loads((out / "cosserat.json").read_text()),
+                       cosserat=CosseratComparison.from_dict(
+                           json.loads((out / "cosserat.json").read_text())),
                        attribution=Attribution.load(out),
                        directions=pd.read_csv(out / "directions.csv"),
                        kinematics=KinematicTests.load(out), rotation=RotationProfile.load(out),
@@ -279,7 +282,7 @@ def stage_scores(stages: pd.DataFrame, tolerances: dict | None, unreached: list)
     return _mark(score_stages(both, m, tolerances), _stage_status(stages, unreached))
 
 
-def _cosserat(dem_run, model, ba, pairs) -> tuple[pd.DataFrame, dict]:
+def _cosserat(dem_run, model, ba, pairs) -> tuple[pd.DataFrame, CosseratComparison]:
     """The Cosserat profiles across the DEM band and their summary
     (:func:`compare.cosserat_comparison`) over DEM snapshots stage 2 → stage 3
     of the pairing, or, without those, the band's own k0 (peak) → k1 (end);
@@ -288,15 +291,15 @@ def _cosserat(dem_run, model, ba, pairs) -> tuple[pd.DataFrame, dict]:
     (2.14) rolling modulus at the DEM's state in the summary."""
     b = ba.band
     if not (b.k1 > b.k0 and math.isfinite(b.beta_deg) and math.isfinite(b.xi0)):
-        return pd.DataFrame(), {"found": False, "why": "the DEM band analysis found no band "
-                                "(no strain after the peak of q/p)"}
+        return pd.DataFrame(), CosseratComparison(why="the DEM band analysis found no band "
+                                                  "(no strain after the peak of q/p)")
     if pairs[2] is not None and pairs[3] is not None and pairs[3] > pairs[2]:
         k0, k1, rule = int(pairs[2]), int(pairs[3]), "stages 2 → 3 of the pairing"
     else:
         k0, k1, rule = int(b.k0), int(b.k1), "the band's snapshots, peak → end (stages 2–3 not paired)"
     df, summ = cosserat_comparison(dem_run, model, b, k0, k1)
-    return df, {"found": True, "k0": k0, "k1": k1, "interval": rule, "summary": summ,
-                "line": cosserat_summary_line(summ)}
+    return df, CosseratComparison(k0=k0, k1=k1, interval=rule, summary=summ,
+                                  line=cosserat_summary_line(summ))
 
 
 def compare_runs(dem_run: dem.Run | CachedRun, model: continuum.BiaxialResult,

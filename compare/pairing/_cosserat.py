@@ -36,15 +36,18 @@ from ..measures._stress import love_weber
 from ..measures._voids import void_fraction
 from ..sources._region import region_mask
 from ..sources._samples import dem_sample
+from ._cosserat_types import (CosseratSummary, CoupleStressComparison, DemCosseratSide,
+                              DemRollingModulus, ModelCosseratSide, ModelRollingModulus)
 
 if TYPE_CHECKING:
     from ..measures._band import ShearBand
+    from ..measures._cosserat_model import RollingLaw
     from ..sources._snapshot_cache import CachedRun
 
 __all__ = ["cosserat_comparison", "cosserat_summary_line", "couple_stress_line", "like_for_like_label"]
 
 
-def _couple_stress(dem_run, params, dem_df, k1: int, band_roll=None) -> dict:
+def _couple_stress(dem_run, params, dem_df, k1: int, band_roll=None) -> CoupleStressComparison:
     """The couple stress like for like: the DEM band's rolling modulus and the
     model's (2.14) expectation at the DEM's own state at snapshot ``k1``,
     over one p d² (the DEM interior's p at k1, d the DEM's mean diameter).
@@ -66,7 +69,7 @@ def _couple_stress(dem_run, params, dem_df, k1: int, band_roll=None) -> dict:
     eps = 0.5 * (H + H.T)
     sample = dem_sample(s1)
     nu, z = float(void_fraction(sample).nu), float(fabric(sample).Z)
-    p = love_weber(s1, region_mask(s1)).p
+    p = float(love_weber(s1, region_mask(s1)).p)
     d = float(dem_df.attrs["d"])
     pd2 = p * d * d
 
@@ -84,23 +87,24 @@ def _couple_stress(dem_run, params, dem_df, k1: int, band_roll=None) -> dict:
     at_active = model_rolling_modulus(params, eps, nu, normal, coordination=z / active)
     dem_law, model_law = dem_rolling_law(dem_run.config), model_rolling_law(params)
     affine = affine_rolling_modulus(s1, region_mask(s1), normal, dem_law)
-    model = {"modulus_roll_at_z": at_z, "modulus_roll_at_n": at_n,
-             "modulus_roll_at_z_over_p_d2": over(at_z), "modulus_roll_at_n_over_p_d2": over(at_n),
-             "modulus_roll_at_active_z": at_active,
-             "modulus_roll_at_active_z_over_p_d2": over(at_active),
-             "contact_fraction": active, "rolling_law": model_law}
-    if band_roll is not None:
-        model.update({"modulus_roll_band": band_roll, "modulus_roll_band_over_p_d2": over(band_roll)})
-    return {"k1": int(k1), "p": p, "d": d, "p_d2": pd2,
-            "eps": [[float(v) for v in row] for row in eps], "nu": nu, "Z": z,
-            "N_nu": float(law.n(nu)), "nu_in_range": not bool(law.out_of_range(nu)),
-            "band_normal": normal.tolist(),
-            "dem": {"modulus_roll": b, "modulus_roll_se": b_se, "modulus_roll_over_p_d2": over(b),
-                    "modulus_roll_over_p_d2_se": over(b_se), "rolling_law": dem_law,
-                    "modulus_roll_affine": affine, "modulus_roll_affine_over_p_d2": over(affine),
-                    "rotational_affinity": b / affine if affine else float("nan"),
-                    "rotational_affinity_se": b_se / affine if affine else float("nan")},
-            "model": model, "like_for_like": same_rolling_law(dem_law, model_law)}
+    model = ModelRollingModulus(
+        modulus_roll_at_z=at_z, modulus_roll_at_n=at_n, modulus_roll_at_z_over_p_d2=over(at_z),
+        modulus_roll_at_n_over_p_d2=over(at_n), modulus_roll_at_active_z=at_active,
+        modulus_roll_at_active_z_over_p_d2=over(at_active), contact_fraction=active,
+        rolling_law=model_law, modulus_roll_band=band_roll,
+        modulus_roll_band_over_p_d2=None if band_roll is None else over(band_roll))
+    dem_side = DemRollingModulus(
+        modulus_roll=b, modulus_roll_se=b_se, modulus_roll_over_p_d2=over(b),
+        modulus_roll_over_p_d2_se=over(b_se), rolling_law=dem_law, modulus_roll_affine=affine,
+        modulus_roll_affine_over_p_d2=over(affine),
+        rotational_affinity=b / affine if affine else float("nan"),
+        rotational_affinity_se=b_se / affine if affine else float("nan"))
+    return CoupleStressComparison(
+        k1=int(k1), p=p, d=d, p_d2=pd2,
+        eps=tuple(tuple(float(v) for v in row) for row in eps), nu=nu, Z=z,
+        N_nu=float(law.n(nu)), nu_in_range=not bool(law.out_of_range(nu)),
+        band_normal=tuple(normal.tolist()), dem=dem_side, model=model,
+        like_for_like=same_rolling_law(dem_law, model_law))
 
 
 def _fwhm(xi, v):
@@ -127,9 +131,9 @@ def _fwhm(xi, v):
     return float(abs(edges[1] - edges[0]))
 
 
-def _side_summary(df, beta_deg):
+def _side_summary(df, beta_deg) -> dict:
     """Centre values, shear sense, rotation widths and the measured modulus of
-    one side's profiles."""
+    one side's profiles (the fields of both sides' summary, :class:`compare.DemCosseratSide`)."""
     c = int(np.argmin(np.abs(df["xi_d"].to_numpy())))
     ut = df["u_t"].to_numpy()
     fin = np.flatnonzero(np.isfinite(ut))
@@ -157,21 +161,22 @@ def _side_summary(df, beta_deg):
 def cosserat_comparison(dem_run: dem.Run | CachedRun, model: continuum.BiaxialResult,
                         band: ShearBand, k0: int, k1: int, *,
                         strip: float = 1.0,
-                        rolling: str = "replay") -> tuple[pd.DataFrame, dict]:
+                        rolling: str = "replay") -> tuple[pd.DataFrame, CosseratSummary]:
     """DEM band profiles (:func:`band_profiles`, interval k0 → k1) and, when
     the model has a band stage, the model's (:func:`model_band_profiles`,
     its last profile) in one DataFrame (column ``source``: "dem" / "model";
-    the band_profiles.csv of a run), and a summary dict (strict JSON: NaN
-    and infinities are None):
+    the band_profiles.csv of a run), and a :class:`compare.CosseratSummary`:
 
-    * ``dem`` (and ``model`` with a band stage): per side the centre values,
+    * ``dem`` (and ``model`` with a band stage; :class:`compare.DemCosseratSide`,
+      :class:`compare.ModelCosseratSide`): per side the centre values,
       shear sense (sign of the jump of u_t across the band; ω = −Γ/2 in
       simple shear), FWHM of the rotation and strain profiles (d), the
       measured modulus B = m_n/κ (:func:`cosserat_modulus`, total and
       rolling part, N·m, and over each side's own centre-strip p d²); the
       model's (2.14) modulus at its band centre (:func:`model_cosserat_modulus`);
       ``dem`` also the axial strains −ε22 at k0 and k1 (run history).
-    * ``couple_stress`` (:func:`_couple_stress`): the DEM band's rolling
+    * ``couple_stress`` (:func:`_couple_stress`, :class:`compare.CoupleStressComparison`):
+      the DEM band's rolling
       modulus and the model's (2.14) rolling modulus at the DEM's own state
       (N = Z and N = N(ν)), both in N·m and over ONE p d², both rolling laws
       (:func:`dem_rolling_law`, :func:`model_rolling_law`) and
@@ -190,93 +195,88 @@ def cosserat_comparison(dem_run: dem.Run | CachedRun, model: continuum.BiaxialRe
     tq = sums.torque[inner]
     balance = float(np.sqrt(np.mean((sums.rolling[inner] + tq) ** 2)) / np.sqrt(np.mean(tq ** 2)))
     e22 = dem_run.history["eps22"]
-    summary = {"dem": {**_side_summary(dem_df, dem_df.attrs["beta_deg"]), "rolling": how,
-                       "balance_rms": balance, "k0": int(k0), "k1": int(k1),
-                       "axial_strain_k0": -float(e22.iloc[k0]), "axial_strain_k1": -float(e22.iloc[k1])}}
+    dem_side = DemCosseratSide(**_side_summary(dem_df, dem_df.attrs["beta_deg"]), rolling=how,
+                               balance_rms=balance, k0=int(k0), k1=int(k1),
+                               axial_strain_k0=-float(e22.iloc[k0]),
+                               axial_strain_k1=-float(e22.iloc[k1]))
     frames = [dem_df.assign(source="dem")]
-    band_roll = None
+    model_side, band_roll = None, None
     if len(model.profiles):
         mod_df = model_band_profiles(model)
-        summary["model"] = {**_side_summary(mod_df, mod_df.attrs["beta_deg"]),
-                            "increment": mod_df.attrs["increment"], "band_shear": mod_df.attrs["shear"]}
+        side = _side_summary(mod_df, mod_df.attrs["beta_deg"])
         m = model_cosserat_modulus(model)
-        p = summary["model"]["pressure_centre"]
-        d = float(mod_df.attrs["d"])
-        summary["model"].update({"modulus_2_14": m["modulus"], "modulus_2_14_roll": m["modulus_roll"],
-                                 "modulus_2_14_over_p_d2": m["modulus"] / (p * d * d),
-                                 "modulus_2_14_roll_over_p_d2": m["modulus_roll"] / (p * d * d)})
+        p, d = side["pressure_centre"], float(mod_df.attrs["d"])
+        model_side = ModelCosseratSide(**side, increment=int(mod_df.attrs["increment"]),
+                                       band_shear=float(mod_df.attrs["shear"]),
+                                       modulus_2_14=m["modulus"], modulus_2_14_roll=m["modulus_roll"],
+                                       modulus_2_14_over_p_d2=m["modulus"] / (p * d * d),
+                                       modulus_2_14_roll_over_p_d2=m["modulus_roll"] / (p * d * d))
         frames.append(mod_df.assign(source="model"))
         band_roll = m["modulus_roll"]
-    summary["couple_stress"] = _couple_stress(dem_run, model.params, dem_df,
-                                              k1, band_roll)
+    summary = CosseratSummary(dem=dem_side, model=model_side,
+                              couple_stress=_couple_stress(dem_run, model.params, dem_df, k1,
+                                                           band_roll))
     df = pd.concat(frames, ignore_index=True)
-    strict = dem.jsonable(summary)  # NaN → None, as in the saved cosserat.json
-    return df[["source"] + [c for c in df.columns if c != "source"]], strict
+    return df[["source"] + [c for c in df.columns if c != "source"]], summary
 
 
 def _num(x, fmt: str = ".3g") -> str:
-    """A number of a summary for a sentence: None (a NaN in strict JSON) → n/a."""
-    return "n/a" if x is None or not math.isfinite(x) else format(x, fmt)
+    """A number of a summary for a sentence: NaN or ±inf (null in strict JSON) → n/a."""
+    return "n/a" if not math.isfinite(x) else format(x, fmt)
 
 
-def _law_text(law: dict) -> str:
+def _law_text(law: RollingLaw) -> str:
     """A rolling law of :func:`dem_rolling_law` in words."""
-    if law["law"] == "none":
+    if law.law == "none":
         return "none"
-    k = (f"k = {law['k_ms']:.4g} N·m" if law["k_ms"] == law["k_gs"] else
-         f"k_MS = {law['k_ms']:.4g}, k_GS = {law['k_gs']:.4g} N·m")
-    cap = "uncapped" if law["eta"] is None else f"capped at η R_eff|f_n|, η = {law['eta']:.3g}"
-    return f"{law['law']} ({k}, {cap})"
+    k = (f"k = {law.k_ms:.4g} N·m" if law.k_ms == law.k_gs else
+         f"k_MS = {law.k_ms:.4g}, k_GS = {law.k_gs:.4g} N·m")
+    cap = "uncapped" if law.eta is None else f"capped at η R_eff|f_n|, η = {law.eta:.3g}"
+    return f"{law.law} ({k}, {cap})"
 
 
-def couple_stress_line(c: dict) -> str:
+def couple_stress_line(c: CoupleStressComparison) -> str:
     """The couple-stress clause of :func:`cosserat_summary_line` from a summary's
     ``couple_stress``: both rolling moduli over one p d², and the label
     when the two rolling laws differ (then not a verdict on (2.14))."""
-    dm, mm = c["dem"], c["model"]
-    text = (f"couple stress over one p d² (p = {_num(c['p'])} N/m, the DEM interior's at snapshot "
-            f"{c['k1']}; d = {_num(c['d'])} m): the DEM band's B_roll = {_num(dm['modulus_roll'])} ± "
-            f"{_num(dm['modulus_roll_se'], '.2g')} N·m = {_num(dm['modulus_roll_over_p_d2'])} ± "
-            f"{_num(dm['modulus_roll_over_p_d2_se'], '.2g')} p d², the model's (2.14) rolling modulus "
-            f"at the DEM's state (its strain, ν = {_num(c['nu'])}) {_num(mm['modulus_roll_at_z'])} N·m "
-            f"= {_num(mm['modulus_roll_at_z_over_p_d2'])} p d² with N = Z = {_num(c['Z'])}, "
-            f"{_num(mm['modulus_roll_at_active_z_over_p_d2'])} p d² with its active contacts equal "
-            f"to Z ({_num(mm['modulus_roll_at_n_over_p_d2'])} p d² with N(ν) = {_num(c['N_nu'])}); "
+    dm, mm = c.dem, c.model
+    text = (f"couple stress over one p d² (p = {_num(c.p)} N/m, the DEM interior's at snapshot "
+            f"{c.k1}; d = {_num(c.d)} m): the DEM band's B_roll = {_num(dm.modulus_roll)} ± "
+            f"{_num(dm.modulus_roll_se, '.2g')} N·m = {_num(dm.modulus_roll_over_p_d2)} ± "
+            f"{_num(dm.modulus_roll_over_p_d2_se, '.2g')} p d², the model's (2.14) rolling modulus "
+            f"at the DEM's state (its strain, ν = {_num(c.nu)}) {_num(mm.modulus_roll_at_z)} N·m "
+            f"= {_num(mm.modulus_roll_at_z_over_p_d2)} p d² with N = Z = {_num(c.Z)}, "
+            f"{_num(mm.modulus_roll_at_active_z_over_p_d2)} p d² with its active contacts equal "
+            f"to Z ({_num(mm.modulus_roll_at_n_over_p_d2)} p d² with N(ν) = {_num(c.N_nu)}); "
             f"the DEM's own network under an affine rotation field "
-            f"{_num(dm['modulus_roll_affine_over_p_d2'])} p d², so the band's rotational affinity "
-            f"is {_num(dm['rotational_affinity'])} ± {_num(dm['rotational_affinity_se'], '.2g')}")
-    if "modulus_roll_band" in mm:
-        text += f", at its own band centre {_num(mm['modulus_roll_band_over_p_d2'])} p d²"
+            f"{_num(dm.modulus_roll_affine_over_p_d2)} p d², so the band's rotational affinity "
+            f"is {_num(dm.rotational_affinity)} ± {_num(dm.rotational_affinity_se, '.2g')}")
+    if mm.modulus_roll_band_over_p_d2 is not None:  # the model has a band stage
+        text += f", at its own band centre {_num(mm.modulus_roll_band_over_p_d2)} p d²"
     return text + "; " + like_for_like_label(c)
 
 
-def like_for_like_label(c: dict) -> str:
+def like_for_like_label(c: CoupleStressComparison) -> str:
     """What a summary's ``couple_stress`` compares: "like for like" with the
     one rolling law, or "NOT like for like" with both laws and "not a
     verdict on (2.14)"."""
-    dem_law, model_law = c["dem"]["rolling_law"], c["model"]["rolling_law"]
-    if c["like_for_like"]:
-        return f"like for like (both rolling {_law_text(dem_law)})"
-    return (f"NOT like for like (DEM rolling {_law_text(dem_law)}, model {_law_text(model_law)}): "
-            "two materials, not a verdict on (2.14)")
+    if c.like_for_like:
+        return f"like for like (both rolling {_law_text(c.dem.rolling_law)})"
+    return (f"NOT like for like (DEM rolling {_law_text(c.dem.rolling_law)}, model "
+            f"{_law_text(c.model.rolling_law)}): two materials, not a verdict on (2.14)")
 
 
-def cosserat_summary_line(summary: dict) -> str:
+def cosserat_summary_line(summary: CosseratSummary) -> str:
     """One sentence for a report (from :func:`cosserat_comparison`): per side
     (the model only with a band stage) the rotation at the band centre
     relative to the shear sense and the width of the rotation profile, then
     :func:`couple_stress_line`."""
     parts = []
-    for side in ("dem", "model"):
-        if side not in summary:
+    for name, s in (("DEM", summary.dem), ("model", summary.model)):
+        if s is None:
             parts.append("model: no band stage")
             continue
-        s = summary[side]
-        sense = s["shear_sense"]
-        th, om = ((None, None) if sense is None or s["theta_p_centre"] is None
-                  or s["omega_centre"] is None else
-                  (s["theta_p_centre"] * sense, s["omega_centre"] * sense))
-        parts.append(f"{'DEM' if side == 'dem' else 'model'}: θ_p(0)·sense = {_num(th, '+.3g')} rad, "
-                     f"ω(0)·sense = {_num(om, '+.3g')} rad, FWHM of θ_p "
-                     f"{_num(s['theta_p_fwhm_d'], '.1f')} d")
-    return "; ".join(parts) + "; " + couple_stress_line(summary["couple_stress"]) + "."
+        parts.append(f"{name}: θ_p(0)·sense = {_num(s.theta_p_centre * s.shear_sense, '+.3g')} rad, "
+                     f"ω(0)·sense = {_num(s.omega_centre * s.shear_sense, '+.3g')} rad, FWHM of θ_p "
+                     f"{_num(s.theta_p_fwhm_d, '.1f')} d")
+    return "; ".join(parts) + "; " + couple_stress_line(summary.couple_stress) + "."

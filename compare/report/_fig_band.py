@@ -9,7 +9,7 @@ import pandas as pd
 
 import continuum
 
-from ..pairing import like_for_like_label
+from ..pairing import CosseratSummary, ModelCosseratSide, like_for_like_label
 from ._data import DEM_COLOUR, MODEL_COLOUR, Data, finite, not_reached, num, pct
 from ._figures import _figure, _note
 from ._snapshot_plot import draw_disks
@@ -207,37 +207,37 @@ def fig_rotation(data: Data):
 def fig_band_profiles(data: Data):
     """The Cosserat fields across the band (:func:`compare.plot_band_profiles`
     of the comparison's ``band_profiles``), or a note saying why there are none."""
-    cos = data.comparison.cosserat or {}
+    cos = data.comparison.cosserat
     df = data.comparison.band_profiles
-    if not cos.get("found") or not len(df):
+    if cos.summary is None or not len(df):
         fig = _figure(8.0, 2.5)
         _note(fig.add_subplot(1, 1, 1), "No Cosserat profiles across the band: "
-              + str(cos.get("why", "not computed")))
+              + str(cos.why or "not computed"))
         return fig, "No DEM band to profile (see the note)."
-    summ = cos["summary"]
-    dem_s, mod_s = summ["dem"], summ.get("model")
-    couple = summ["couple_stress"]["model"]
+    summ = cos.summary
+    dem_s, mod_s = summ.dem, summ.model
+    couple = summ.couple_stress.model
     right = (f"the model's last band profile (right, band shear Γ = "
-             f"{num(mod_s.get('band_shear'), '.3g')})" if mod_s else
+             f"{num(mod_s.band_shear, '.3g')})" if mod_s else
              "no model profile (right: the model has no band stage)")
-    model_b = (f"model profile {num(mod_s['modulus_roll'], '.3g')} N·m (rolling), the model's (2.14) "
-               f"value {num(mod_s['modulus_2_14_roll'], '.3g')} N·m (rolling part; total "
-               f"{num(mod_s['modulus_2_14'], '.3g')}), " if mod_s else "")
+    model_b = (f"model profile {num(mod_s.modulus_roll, '.3g')} N·m (rolling), the model's (2.14) "
+               f"value {num(mod_s.modulus_2_14_roll, '.3g')} N·m (rolling part; total "
+               f"{num(mod_s.modulus_2_14, '.3g')}), " if mod_s else "")
     cap = (f"Profiles across the band against ξ (mean diameters from the band centre), in strips "
            f"1 d wide: DEM (left, ±1 SE over 10 d segments along the band) over snapshots "
-           f"{cos['k0']} → {cos['k1']} ({cos['interval']}; rolling moments "
-           f"{dem_s['rolling']}), {right}. u_t, γ, θ_p, ω and θ_p − ω over the interval; "
+           f"{cos.k0} → {cos.k1} ({cos.interval}; rolling moments "
+           f"{dem_s.rolling}), {right}. u_t, γ, θ_p, ω and θ_p − ω over the interval; "
            "κ = ∂θ_p/∂ξ by a least-squares line over ±1.5 d; ν, σ and the couple stress at its end. "
            "Couple stress: the DEM's m = Σ l (M + l×f)/A is the whole moment of the contacts about "
            "the disk centre, whose force part has the opposite sign of the paper's (1.2) "
            "(docs/ERRATA.md (b)); the model's is μ of (2.14) with the paper's sign; the rolling parts "
            "(m_roll, dashed) are like for like. Cosserat modulus B = m_n/κ (least squares over the "
-           f"strips): DEM {num(dem_s['modulus_roll'], '.3g')} ± {num(dem_s['modulus_roll_se'], '.2g')} "
-           f"N·m (rolling part; total {num(dem_s['modulus'], '.3g')} ± "
-           f"{num(dem_s['modulus_se'], '.2g')}), {model_b}the model's (2.14) rolling modulus at the "
-           f"DEM's state {num(couple['modulus_roll_at_z'], '.3g')} N·m (N = Z; "
-           f"{num(couple['modulus_roll_at_n'], '.3g')} with N(ν)); "
-           f"{like_for_like_label(summ['couple_stress'])}.")
+           f"strips): DEM {num(dem_s.modulus_roll, '.3g')} ± {num(dem_s.modulus_roll_se, '.2g')} "
+           f"N·m (rolling part; total {num(dem_s.modulus, '.3g')} ± "
+           f"{num(dem_s.modulus_se, '.2g')}), {model_b}the model's (2.14) rolling modulus at the "
+           f"DEM's state {num(couple.modulus_roll_at_z, '.3g')} N·m (N = Z; "
+           f"{num(couple.modulus_roll_at_n, '.3g')} with N(ν)); "
+           f"{like_for_like_label(summ.couple_stress)}.")
     return plot_band_profiles(df, summ), cap
 
 
@@ -261,12 +261,12 @@ _COUPLE_LABELS = {"dem": {"m1": "m1 = Σ l1(M + l×f)/A", "m2": "m2 (whole momen
                             "m2_roll": "μ2 rolling part"}}
 
 
-def plot_band_profiles(df: pd.DataFrame, summary: dict | None = None):
+def plot_band_profiles(df: pd.DataFrame, summary: CosseratSummary | None = None):
     """A matplotlib Figure (Agg canvas, pyplot untouched) of
     :func:`compare.cosserat_comparison`'s DataFrame: one row per quantity, the DEM
     (with ±SE bars) on the left and the model on the right, against ξ in
     mean diameters (the model's column empty without a band stage);
-    ``summary`` adds the moduli to the column titles.  The
+    ``summary`` (a :class:`compare.CosseratSummary`) adds the moduli to the column titles.  The
     couple-stress panels say which couple stress is shown: the DEM's m is
     the whole moment about the disk centre (its force part has the opposite
     sign of the paper's (1.2)), the model's is (2.14)'s μ; the rolling parts
@@ -295,18 +295,18 @@ def plot_band_profiles(df: pd.DataFrame, summary: dict | None = None):
                 ax.legend(fontsize=6, loc="best")
         axes[-1, col].set_xlabel("ξ (mean diameters from the band centre)", fontsize=8)
         head = "DEM" if source == "dem" else "model"
-        s = (summary or {}).get(source)
+        s = None if summary is None else summary.dem if source == "dem" else summary.model
         if s is not None:
-            head += (f" (β = {num(s['beta_deg'], '.0f')}°, shear sense {num(s['shear_sense'], '+.0f')})"
-                     f"  B = m_n/κ = {num(s['modulus'], '.3g')} N·m (roll {num(s['modulus_roll'], '.3g')})")
-            if source == "model":
-                head += f"\n(2.14): {num(s['modulus_2_14'], '.3g')} N·m (roll {num(s['modulus_2_14_roll'], '.3g')})"
+            head += (f" (β = {num(s.beta_deg, '.0f')}°, shear sense {num(s.shear_sense, '+.0f')})"
+                     f"  B = m_n/κ = {num(s.modulus, '.3g')} N·m (roll {num(s.modulus_roll, '.3g')})")
+            if isinstance(s, ModelCosseratSide):
+                head += f"\n(2.14): {num(s.modulus_2_14, '.3g')} N·m (roll {num(s.modulus_2_14_roll, '.3g')})"
         elif source == "model":
             head += ": no band stage, no profiles"
             if summary is not None:
-                c = summary["couple_stress"]["model"]
+                c = summary.couple_stress.model
                 head += (f"\n(2.14) rolling modulus at the DEM's state: "
-                         f"{num(c['modulus_roll_at_z'], '.3g')} N·m (N = Z)")
+                         f"{num(c.modulus_roll_at_z, '.3g')} N·m (N = Z)")
         axes[0, col].set_title(head, fontsize=8)
     fig.tight_layout()
     return fig

@@ -14,7 +14,7 @@ import pandas as pd
 import continuum
 import dem
 
-from ..pairing import PATH_MEASURES, Comparison, like_for_like_label
+from ..pairing import PATH_MEASURES, Comparison, CosseratComparison, like_for_like_label
 from ..sources import CachedRun
 from ._attribution import attribution_text
 from ._data import (ANGLE_MEASURES, MEASURE_LABELS, finite, gather, num, pct, verdict,
@@ -40,7 +40,7 @@ def _parts(path_scores: pd.DataFrame, curve: str, passed: bool) -> list[str]:
     return out
 
 
-def cosserat_text(cos: dict) -> str:
+def cosserat_text(cos: CosseratComparison) -> str:
     """The summary's sentence on the Cosserat fields across the band (from a
     :class:`compare.Comparison`'s ``cosserat``): the sense of the disk
     rotation at the band centre against the continuum rotation's, the widths
@@ -51,30 +51,29 @@ def cosserat_text(cos: dict) -> str:
     not (:func:`compare.like_for_like_label`): "not
     distinguishable from zero" when |B| < 2 SE, a rotation "not resolved"
     when |θ_p(0)| < 2 SE."""
-    if not cos.get("found"):
-        return f"Cosserat fields across the band: none ({cos.get('why', 'not computed')})."
-    d, m = cos["summary"]["dem"], cos["summary"].get("model")
+    if cos.summary is None:
+        return f"Cosserat fields across the band: none ({cos.why or 'not computed'})."
+    d, m = cos.summary.dem, cos.summary.model
 
     def resolved(s):
-        se, th = s.get("theta_p_centre_se"), s["theta_p_centre"]
+        se, th = s.theta_p_centre_se, s.theta_p_centre
         return not (finite(se) and finite(th) and abs(th) < 2.0 * float(se))
 
     def width(s):
-        return num(s["theta_p_fwhm_d"], ".2g") + " d" if resolved(s) else "not resolved"
+        return num(s.theta_p_fwhm_d, ".2g") + " d" if resolved(s) else "not resolved"
 
     def sense(s):
-        if not (finite(s["theta_p_centre"]) and finite(s["omega_centre"])):
+        if not (finite(s.theta_p_centre) and finite(s.omega_centre)):
             return "undetermined"
-        se = s.get("theta_p_centre_se")
         if not resolved(s):
-            return (f"by an amount not resolved from the noise (θ_p(0) = {s['theta_p_centre']:.2g} "
-                    f"± {float(se):.1g} rad)")
-        same = np.sign(s["theta_p_centre"]) == np.sign(s["omega_centre"])
+            return (f"by an amount not resolved from the noise (θ_p(0) = {s.theta_p_centre:.2g} "
+                    f"± {s.theta_p_centre_se:.1g} rad)")
+        same = np.sign(s.theta_p_centre) == np.sign(s.omega_centre)
         return ("in the sense of the continuum rotation" if same else
                 "against the continuum rotation") + (
-            f", θ_p/ω = {s['theta_p_centre'] / s['omega_centre']:.2g}" if s["omega_centre"] else "")
-    c = cos["summary"]["couple_stress"]
-    b, se_n = c["dem"]["modulus_roll_over_p_d2"], c["dem"]["modulus_roll_over_p_d2_se"]
+            f", θ_p/ω = {s.theta_p_centre / s.omega_centre:.2g}" if s.omega_centre else "")
+    c = cos.summary.couple_stress
+    b, se_n = c.dem.modulus_roll_over_p_d2, c.dem.modulus_roll_over_p_d2_se
     if not finite(b):
         mod = "the DEM's rolling modulus is not available"
     elif finite(se_n) and abs(b) < 2.0 * abs(se_n):
@@ -82,21 +81,21 @@ def cosserat_text(cos: dict) -> str:
                f"modulus B_roll/(p d²) = {b:.2g} ± {abs(se_n):.1g} is not distinguishable from zero")
     else:
         mod = f"the DEM's rolling modulus is B_roll/(p d²) = {b:.3g} ± {abs(se_n):.1g}"
-    mm = c["model"]
-    own = (f", {num(mm['modulus_roll_band_over_p_d2'], '.3g')} at its own band centre"
-           if "modulus_roll_band" in mm else "")
+    mm = c.model
+    own = (f", {num(mm.modulus_roll_band_over_p_d2, '.3g')} at its own band centre"
+           if mm.modulus_roll_band is not None else "")
     model_side = (f" and {sense(m)} in the model" if m else " (the model has no band stage)")
     widths = (f"{width(d)} (DEM) and {width(m)} (model), of the shear strain "
-              f"{num(d['gamma_fwhm_d'], '.2g')} d and {num(m['gamma_fwhm_d'], '.2g')} d" if m else
-              f"{width(d)}, of the shear strain {num(d['gamma_fwhm_d'], '.2g')} d")
-    return (f"Cosserat fields across the band (DEM snapshots {cos['k0']} → {cos['k1']}, "
-            f"{cos['interval']}; rolling moments {d['rolling']}): at the band centre the disks "
+              f"{num(d.gamma_fwhm_d, '.2g')} d and {num(m.gamma_fwhm_d, '.2g')} d" if m else
+              f"{width(d)}, of the shear strain {num(d.gamma_fwhm_d, '.2g')} d")
+    return (f"Cosserat fields across the band (DEM snapshots {cos.k0} → {cos.k1}, "
+            f"{cos.interval}; rolling moments {d.rolling}): at the band centre the disks "
             f"rotate {sense(d)} in the DEM{model_side}; the FWHM of the rotation "
-            f"profile is {widths}; {mod} (p the DEM interior's at snapshot {c['k1']}, "
-            f"{num(c['p'], '.3g')} N/m), against the model's (2.14) rolling modulus (without R²k^t) "
-            f"at the DEM's strain and ν of {num(mm['modulus_roll_at_z_over_p_d2'], '.3g')} with "
-            f"N = Z = {num(c['Z'], '.3g')} ({num(mm['modulus_roll_at_n_over_p_d2'], '.3g')} with "
-            f"N(ν) = {num(c['N_nu'], '.3g')}){own}; {like_for_like_label(c)}.")
+            f"profile is {widths}; {mod} (p the DEM interior's at snapshot {c.k1}, "
+            f"{num(c.p, '.3g')} N/m), against the model's (2.14) rolling modulus (without R²k^t) "
+            f"at the DEM's strain and ν of {num(mm.modulus_roll_at_z_over_p_d2, '.3g')} with "
+            f"N = Z = {num(c.Z, '.3g')} ({num(mm.modulus_roll_at_n_over_p_d2, '.3g')} with "
+            f"N(ν) = {num(c.N_nu, '.3g')}){own}; {like_for_like_label(c)}.")
 
 
 def summary(comparison: Comparison, dem_run: dem.Run | CachedRun, model: continuum.BiaxialResult) -> list[str]:
@@ -152,7 +151,7 @@ def summary(comparison: Comparison, dem_run: dem.Run | CachedRun, model: continu
                      "strain at which its contacts open, independently of the DEM's")
     if diffs:
         out.append("Differences of the two sides: " + "; ".join(diffs) + ".")
-    out.append(cosserat_text(comparison.cosserat or {}))
+    out.append(cosserat_text(comparison.cosserat))
     st = comparison.scores
     if "status" in st:
         off = st[~st["status"].isin(["scored", "not scored"])].drop_duplicates("stage")

@@ -225,7 +225,7 @@ def _print_scores(c: Comparison, out=print) -> None:
                                         alone=c.attribution.alone)))
     out(kinematics_line(c))
     out("Cosserat fields across the band (compare/cosserat.json): "
-        + str(c.cosserat.get("line") or c.cosserat.get("why", "not computed")))
+        + str(c.cosserat.line or c.cosserat.why or "not computed"))
 
 
 def kinematics_line(c: Comparison) -> str:
