@@ -179,6 +179,53 @@ def test_bad_sweep_settings(tmp_path, capsys, no_compute):
     assert not out.exists()
 
 
+@pytest.mark.parametrize("text, values", [
+    ("0.3,0.5", [0.3, 0.5]),                          # the sweep's list
+    ("1e-4", [1e-4]), ("true", [True]), ('"a,b"', ["a,b"]),   # one TOML value each
+    ('["png"]', [["png"]]),                           # an array is one value
+    ('["png", "svg"]', [["png", "svg"]]),
+    ('["png"],["png", "svg"]', [["png"], ["png", "svg"]]),   # a list of arrays
+    ("none,elastic_plastic", ["none", "elastic_plastic"]),   # bare words are strings
+    ("300, many", [300, "many"]),
+])
+def test_a_set_value_is_one_toml_value_before_it_is_a_list(text, values):
+    from compare.workbench._cli import _grid, _settings
+    assert _grid([f"compare.figure_files={text}"]) == {"compare.figure_files": values}
+    if len(values) == 1:   # an ensemble's --set: the one value, an array kept whole
+        assert _settings([f"compare.figure_files={text}"]) == {"compare.figure_files": values[0]}
+
+
+def test_a_list_valued_key_in_a_sweep_and_an_ensemble(tmp_path, capsys, no_compute):
+    """compare.figure_files (a list of names) set from the command line:
+    the variants carry the arrays whole; a name outside png, svg, a key set
+    twice, or two values in an ensemble stop the command with one line and
+    exit 2, nothing written."""
+    from compare.workbench._ensemble import ensemble_variants
+    from compare.workbench._runs import _variants
+    from compare.workbench._cli import _grid, _settings
+    sc = compare.load_scenario("quick")
+    v = _variants(sc, _grid(['compare.figure_files=["png"],["png", "svg"]']))
+    assert [x.figure_files for _, _, x in v] == [("png",), ("png", "svg")]
+    seeds = ensemble_variants(sc, 2, _settings(['compare.figure_files=["svg"]']))
+    assert [(k, x.figure_files) for k, x in seeds] == [(0, ("svg",)), (1, ("svg",))]
+    out = tmp_path / "sw"
+    assert mpdem(["sweep", "quick", "--set", 'compare.figure_files=["png", "gif"]',
+                  "--out", str(out)]) == 2
+    assert one_line(capsys.readouterr().err) == (
+        "mpdem sweep: quick[compare.figure_files=['png', 'gif']]: [compare] figure_files = "
+        "['png', 'gif']: expected a list of distinct names from ['png', 'svg']")
+    assert mpdem(["sweep", "quick", "--set", "dem.mu=0.3", "--set", "dem.mu=0.5",
+                  "--out", str(out)]) == 2
+    assert one_line(capsys.readouterr().err) == (
+        "mpdem sweep: --set 'dem.mu=0.5': dem.mu is set twice; give its values in one --set")
+    assert mpdem(["ensemble", "quick", "--seeds", "2", "--set",
+                  'compare.figure_files=["png"],["svg"]', "--out", str(out)]) == 2
+    assert one_line(capsys.readouterr().err) == (
+        'mpdem ensemble: --set compare.figure_files=["png"],["svg"]: one value per key in an '
+        "ensemble (a grid of values is mpdem sweep)")
+    assert not out.exists()
+
+
 def test_version_and_help_show_examples_and_run_times(capsys):
     with pytest.raises(SystemExit) as ex:
         mpdem(["--version"])

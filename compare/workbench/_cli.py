@@ -28,10 +28,13 @@ of the five tables with its unit and meaning
 (:func:`compare.workbench._scenario_keys.scenario_template`), at its
 default or at the values of ``--from SCENARIO``; it refuses to replace an
 existing file unless ``--overwrite``.  ``sweep`` runs the grid of the ``--set`` values
-(each a TOML value; bare words are strings) into ``DIR/<index>/`` and
+(``TABLE.KEY=V1,V2,...``: a TOML value is one value, so an array such as
+``["png", "svg"]`` is the value of a list-valued key; otherwise a
+comma-separated list, each item a TOML value or a bare word, a string) into ``DIR/<index>/`` and
 writes ``DIR/sweep.csv`` and its figure ``DIR/sweep.png`` (and ``.svg``; default DIR:
 ``runs/<scenario>-sweep``).
-``ensemble`` runs seeds 0 … K−1 of the DEM into ``DIR/seed_<k>/`` (resuming
+``ensemble`` runs seeds 0 … K−1 of the DEM (``--set TABLE.KEY=V``: one value
+each, read as ``sweep``'s) into ``DIR/seed_<k>/`` (resuming
 the seeds not completed) and writes ``DIR/ensemble/`` (path, scores, band,
 report; :func:`compare.ensemble`; default DIR: ``runs/<scenario>-ensemble``);
 exit status 1 when a seed failed, each failed seed named in one line.
@@ -135,6 +138,8 @@ _HELP = {
               "                                  mu on both sides x kn/p = 46, 462: about 1 h\n"
               "  mpdem sweep paper --set model.mu=0.1,0.2 --only model\n"
               "                                  2 model runs, about 20 s\n"
+              "  mpdem sweep quick --set 'compare.figure_files=[\"png\"],[\"png\", \"svg\"]'\n"
+              "                                  a TOML array is one value: 2 variants, about 6 min\n"
               "  mpdem sweep quick --set dem.seed=0,1,2,3 --dask local --jobs 2\n"
               "  mpdem sweep quick --set dem.seed=0,1,2,3 --dask tcp://scheduler:8786\n"
               "                                  workers must see --out at the same path\n"),
@@ -299,13 +304,32 @@ def _value(text: str):
         return text
 
 
+def _values(text: str) -> list:
+    """The values of ``--set TABLE.KEY=TEXT``: TEXT as one TOML value (an
+    array, ``["png", "svg"]``, is one value: a list-valued key's); else the
+    list ``V1,V2,...`` as a TOML array's items (``["png"],["png", "svg"]``);
+    else split at its commas, each part a TOML value or a bare word (a string)."""
+    for text_of, many in (("v = {}", False), ("v = [{}]", True)):
+        try:
+            v = tomllib.loads(text_of.format(text))["v"]
+        except tomllib.TOMLDecodeError:
+            continue
+        return v if many else [v]
+    return [_value(v.strip()) for v in text.split(",")]
+
+
 def _grid(settings: list[str]) -> dict:
+    """{TABLE.KEY: [values]} of the ``--set TABLE.KEY=V1,V2,...`` (:func:`_values`)."""
     grid = {}
     for s in settings:
         key, eq, values = s.partition("=")
-        if not eq or not values:
-            raise ValueError(f"--set {s!r}: expected TABLE.KEY=V1,V2,...")
-        grid[key.strip()] = [_value(v.strip()) for v in values.split(",")]
+        if not eq or not values.strip():
+            raise ValueError(f"--set {s!r}: expected TABLE.KEY=V1,V2,... (each V a TOML value "
+                             "or a bare word)")
+        if key.strip() in grid:
+            raise ValueError(f"--set {s!r}: {key.strip()} is set twice; give its values in "
+                             "one --set")
+        grid[key.strip()] = _values(values.strip())
     return grid
 
 
@@ -328,9 +352,15 @@ def _sweep(args) -> int:
 
 
 def _settings(settings: list[str]) -> dict:
-    """{TABLE.KEY: value} of ``--set TABLE.KEY=V`` (one value each; a list
-    is refused by :func:`compare.workbench._ensemble.ensemble_variants`)."""
-    return {k: v[0] if len(v) == 1 else v for k, v in _grid(settings).items()}
+    """{TABLE.KEY: value} of ``--set TABLE.KEY=V`` (:func:`_values`; one value
+    each, which may be a TOML array)."""
+    out = {}
+    for s, (key, values) in zip(settings, _grid(settings).items()):
+        if len(values) != 1:
+            raise ValueError(f"--set {s.strip()}: one value per key in an ensemble (a grid of "
+                             "values is mpdem sweep)")
+        out[key] = values[0]
+    return out
 
 
 def _ensemble_out(args, sc) -> Path:
@@ -477,13 +507,16 @@ def _parser() -> argparse.ArgumentParser:
     r.set_defaults(func=_run)
     w = command("sweep")
     w.add_argument("--set", action="append", required=True, metavar="TABLE.KEY=V1,V2",
-                   help="values of one parameter (repeat for a grid)")
+                   help="values of one parameter (repeat for a grid): one TOML value (an "
+                        "array, 'compare.figure_files=[\"png\", \"svg\"]', is one value) "
+                        "or a comma-separated list of TOML values or bare words (strings)")
     w.set_defaults(func=_sweep)
     e = command("ensemble")
     e.add_argument("--seeds", type=int, required=True, metavar="K",
                    help="the number of seeds: dem.seed = 0 … K−1 (K >= 2)")
     e.add_argument("--set", action="append", default=None, metavar="TABLE.KEY=V",
-                   help="a value of one parameter for every seed (repeat for more)")
+                   help="a value of one parameter for every seed (repeat for more): a TOML "
+                        "value (an array is one value) or a bare word (a string)")
     e.set_defaults(func=_ensemble)
     for p, what in ((w, "variants"), (e, "seeds")):
         p.add_argument("--jobs", type=int, default=1,

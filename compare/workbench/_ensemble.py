@@ -103,9 +103,10 @@ def seed_dir(out, seed: int) -> Path:
 
 def ensemble_variants(sc: Scenario, seeds: int, settings: dict | None = None) -> list:
     """[(seed, Scenario)] of seeds 0 … ``seeds`` − 1 of ``sc`` with
-    ``settings`` {"TABLE.KEY": value} applied, every one validated.
-    ValueError for fewer than two seeds, a list of values, or ``dem.seed``
-    in ``settings``."""
+    ``settings`` {"TABLE.KEY": value} applied (one value per key: a list is
+    the value of a list-valued key, ``compare.figure_files``), every one
+    validated.  ValueError for fewer than two seeds or ``dem.seed`` in
+    ``settings``."""
     if isinstance(seeds, bool) or int(seeds) != seeds or seeds < 2:
         raise ValueError(f"--seeds {seeds!r}: expected an integer >= 2 (a spread needs two "
                          "seeds)")
@@ -113,10 +114,6 @@ def ensemble_variants(sc: Scenario, seeds: int, settings: dict | None = None) ->
     if _SEED_KEY in settings:
         raise ValueError(f"--set {_SEED_KEY}: the ensemble sets the seed itself "
                          f"(0 … {int(seeds) - 1}); give --seeds instead")
-    for key, v in settings.items():
-        if isinstance(v, list):
-            raise ValueError(f"--set {key}={','.join(map(str, v))}: one value per key in an "
-                             "ensemble (a grid of values is mpdem sweep)")
     grid = {**{k: [v] for k, v in settings.items()}, _SEED_KEY: list(range(int(seeds)))}
     return [(combo[_SEED_KEY], v) for _, combo, v in _variants(sc, grid)]
 
