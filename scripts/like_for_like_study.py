@@ -9,7 +9,9 @@ contact law, stiffness, friction and rolling law (issue 10; docs/findings.md).
         DEM's first biaxial snapshot (ν0 its TRUE void fraction, the area
         outside the union of the disks), continuum.biaxial, the comparison
         (path, stages, the attribution ladder, the couple stress across the
-        band) and the kinematic test; the same for the diagnostic model
+        band) and its kinematic test (``Comparison.kinematics``: into the DEM's
+        peak and in the band), with the contact kinematics of every output
+        increment along the path; the same for the diagnostic model
         ``nu0_from_Z`` (:data:`NU0_FROM_Z`); writes OUT_DIR/CASE/study.json.
     python scripts/like_for_like_study.py figures OUT_DIR [CASE ...]
         The figures of docs/findings.md into docs/figures/.
@@ -115,10 +117,12 @@ def model_inputs(cfg: dem.BiaxialConfig) -> continuum.ModelParams:
                                   k_ms=ROLLING_K, k_gs=ROLLING_K)
 
 
-def _kinematic(s0, s1, particles=None) -> dict:
-    k = compare.contact_kinematics(s0, s1, particles=particles)
+def _kinematic(k, snapshot: int) -> dict:
+    """The study.json entry of one increment of the contact kinematics: a
+    :class:`compare.ContactKinematics` or a :class:`compare.KinematicTest`
+    (the comparison's), ending at ``snapshot``."""
     return {"affinity_n": k.affinity_n, "affinity_t": k.affinity_t, "n_persisting": k.n_persisting,
-            "n_lost": k.n_lost, "n_gained": k.n_gained}
+            "n_lost": k.n_lost, "n_gained": k.n_gained, "snapshot": snapshot}
 
 
 def _band_state(run, band) -> dict:
@@ -262,16 +266,16 @@ def model_side(out_dir: str, names: list[str], small: bool = False) -> None:
         peak = c.pairing.peak_snapshot
         dem_peak = _instant(c.path, peak)
         assert dem_peak["q_over_p"] == c.band.peak_q_over_p, "the band analysis's peak"
-        kin = {"peak": dict(_kinematic(run.snapshot(max(peak - 1, 0)), run.snapshot(max(peak, 1))),
-                            snapshot=max(peak, 1))}
+        # the comparison's kinematic test: into the peak, and in the band (the
+        # increment after stage 3, else the last one; kept when the band has strain)
+        into_peak, in_band = c.kinematics.tests
+        kin = {"peak": _kinematic(into_peak, into_peak.k1)}
         band = c.band.band
-        kb = run.n_snapshots - 2
-        if band.k1 > band.k0:
-            sb = run.snapshot(kb)
-            inside = compare.band_particles(sb, band, run.snapshot(band.k0))
-            kin["band"] = dict(_kinematic(sb, run.snapshot(kb + 1), inside), snapshot=kb + 1)
+        if band.k1 > band.k0 and in_band.why is None:
+            kin["band"] = _kinematic(in_band, in_band.k1)
         h = run.history
-        kin["path"] = [dict(_kinematic(run.snapshot(k - 1), run.snapshot(k)), snapshot=k,
+        kin["path"] = [dict(_kinematic(compare.contact_kinematics(run.snapshot(k - 1),
+                                                                   run.snapshot(k)), k),
                             axial_strain=float(-h["eps22"].iloc[k]))
                        for k in range(1, run.n_snapshots)]
         band_dict = {k: v for k, v in c.band.to_dict().items() if k != "windows"}

@@ -33,6 +33,7 @@ import pytest
 
 import compare
 import continuum
+import dem
 from compare.workbench import scenario_keys
 
 REPO = Path(__file__).resolve().parents[1]
@@ -232,6 +233,24 @@ def test_like_for_like_study_small(made):
     assert s["peak_q_over_p"] == pytest.approx(path["q_over_p_dem"].max(), rel=1e-12)
     assert s["start_q_over_p"] == pytest.approx(path["q_over_p_dem"].iloc[0], rel=1e-12)
     assert s["strain_reached"] == pytest.approx(-path["eps22_boundary"].iloc[-1], rel=1e-12)
+    # the kinematic test is the comparison's (kinematics.json), and its slope into the peak
+    # that of the contact kinematics of the run's snapshots peak − 1 → peak
+    # (the band's only when the band analysis has strain after the peak, band.json)
+    kin = json.loads((case / "compare" / "kinematics.json").read_text())["tests"]
+    assert kin[0]["label"].startswith("DEM peak") and kin[1]["label"].startswith("band")
+    band = json.loads((case / "compare" / "band.json").read_text())["band"]
+    for k in ("affinity_n", "affinity_t"):
+        assert s[f"{k}_peak"] == pytest.approx(kin[0][k], rel=1e-12), k
+        if band["k1"] > band["k0"]:
+            assert s[f"{k}_band"] == pytest.approx(kin[1][k], rel=1e-12), k
+        else:
+            assert math.isnan(s[f"{k}_band"]), k
+    run = dem.load_run(case / "dem")
+    k1 = max(int(np.nanargmax(path["q_over_p_dem"])), 1)
+    direct = compare.contact_kinematics(run.snapshot(k1 - 1), run.snapshot(k1))
+    assert (kin[0]["k0"], kin[0]["k1"]) == (k1 - 1, k1)
+    assert s["affinity_t_peak"] == pytest.approx(direct.affinity_t, rel=1e-12)
+    assert s["affinity_n_peak"] == pytest.approx(direct.affinity_n, rel=1e-12)
     for name in ("stress", "affinity", "path_mu0.5_k46", "directions", "attribution"):
         png = cwd / "docs" / "figures" / f"findings_{name}.png"
         assert str(png.relative_to(cwd)) in figures_out and png.read_bytes()[:4] == b"\x89PNG"
