@@ -189,10 +189,10 @@ def test_bad_sweep_settings(tmp_path, capsys, no_compute):
     ("300, many", [300, "many"]),
 ])
 def test_a_set_value_is_one_toml_value_before_it_is_a_list(text, values):
-    from compare.workbench._cli import _grid, _settings
-    assert _grid([f"compare.figure_files={text}"]) == {"compare.figure_files": values}
+    from compare.workbench._set_option import set_grid, set_values
+    assert set_grid([f"compare.figure_files={text}"]) == {"compare.figure_files": values}
     if len(values) == 1:   # an ensemble's --set: the one value, an array kept whole
-        assert _settings([f"compare.figure_files={text}"]) == {"compare.figure_files": values[0]}
+        assert set_values([f"compare.figure_files={text}"]) == {"compare.figure_files": values[0]}
 
 
 def test_a_list_valued_key_in_a_sweep_and_an_ensemble(tmp_path, capsys, no_compute):
@@ -202,11 +202,11 @@ def test_a_list_valued_key_in_a_sweep_and_an_ensemble(tmp_path, capsys, no_compu
     exit 2, nothing written."""
     from compare.workbench._ensemble import ensemble_variants
     from compare.workbench._runs import _variants
-    from compare.workbench._cli import _grid, _settings
+    from compare.workbench._set_option import set_grid, set_values
     sc = compare.load_scenario("quick")
-    v = _variants(sc, _grid(['compare.figure_files=["png"],["png", "svg"]']))
+    v = _variants(sc, set_grid(['compare.figure_files=["png"],["png", "svg"]']))
     assert [x.figure_files for _, _, x in v] == [("png",), ("png", "svg")]
-    seeds = ensemble_variants(sc, 2, _settings(['compare.figure_files=["svg"]']))
+    seeds = ensemble_variants(sc, 2, set_values(['compare.figure_files=["svg"]']))
     assert [(k, x.figure_files) for k, x in seeds] == [(0, ("svg",)), (1, ("svg",))]
     out = tmp_path / "sw"
     assert mpdem(["sweep", "quick", "--set", 'compare.figure_files=["png", "gif"]',

@@ -61,7 +61,6 @@ import argparse
 import signal
 import sys
 import threading
-import tomllib
 import warnings
 from pathlib import Path
 
@@ -78,6 +77,7 @@ from ._export import FORMATS, export_run
 from ._provenance import package_version, run_log, stdout_to_devnull
 from ._scenario import load_scenario, shipped_scenarios
 from ._scenario_keys import scenario_template
+from ._set_option import set_grid, set_values
 from ._diff import STRAIN_TOL, diff_runs
 from ._runs import (compare_dir, not_completed, partial_text, resume_command, run_scenario,
                          run_state, sweep)
@@ -296,43 +296,6 @@ def _show(args) -> int:
     return 0
 
 
-def _value(text: str):
-    """A --set value: a TOML value, or else the bare word as a string."""
-    try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        return text
-
-
-def _values(text: str) -> list:
-    """The values of ``--set TABLE.KEY=TEXT``: TEXT as one TOML value (an
-    array, ``["png", "svg"]``, is one value: a list-valued key's); else the
-    list ``V1,V2,...`` as a TOML array's items (``["png"],["png", "svg"]``);
-    else split at its commas, each part a TOML value or a bare word (a string)."""
-    for text_of, many in (("v = {}", False), ("v = [{}]", True)):
-        try:
-            v = tomllib.loads(text_of.format(text))["v"]
-        except tomllib.TOMLDecodeError:
-            continue
-        return v if many else [v]
-    return [_value(v.strip()) for v in text.split(",")]
-
-
-def _grid(settings: list[str]) -> dict:
-    """{TABLE.KEY: [values]} of the ``--set TABLE.KEY=V1,V2,...`` (:func:`_values`)."""
-    grid = {}
-    for s in settings:
-        key, eq, values = s.partition("=")
-        if not eq or not values.strip():
-            raise ValueError(f"--set {s!r}: expected TABLE.KEY=V1,V2,... (each V a TOML value "
-                             "or a bare word)")
-        if key.strip() in grid:
-            raise ValueError(f"--set {s!r}: {key.strip()} is set twice; give its values in "
-                             "one --set")
-        grid[key.strip()] = _values(values.strip())
-    return grid
-
-
 def _sweep_out(args, sc) -> Path:
     return args.out or Path("runs") / f"{sc.name}-sweep"
 
@@ -340,7 +303,7 @@ def _sweep_out(args, sc) -> Path:
 def _sweep(args) -> int:
     sc = load_scenario(args.scenario)
     out = continuum.check_output_dir(_sweep_out(args, sc))
-    table = sweep(sc, _grid(args.set), out, jobs=args.jobs, only=args.only,
+    table = sweep(sc, set_grid(args.set), out, jobs=args.jobs, only=args.only,
                   progress=not args.quiet, dask=args.dask)
     status = table.drop_duplicates("variant")
     failed = status[status["status"] != "ok"]
@@ -351,18 +314,6 @@ def _sweep(args) -> int:
     return 0 if failed.empty else 1
 
 
-def _settings(settings: list[str]) -> dict:
-    """{TABLE.KEY: value} of ``--set TABLE.KEY=V`` (:func:`_values`; one value
-    each, which may be a TOML array)."""
-    out = {}
-    for s, (key, values) in zip(settings, _grid(settings).items()):
-        if len(values) != 1:
-            raise ValueError(f"--set {s.strip()}: one value per key in an ensemble (a grid of "
-                             "values is mpdem sweep)")
-        out[key] = values[0]
-    return out
-
-
 def _ensemble_out(args, sc) -> Path:
     return args.out or Path("runs") / f"{sc.name}-ensemble"
 
@@ -371,7 +322,7 @@ def _ensemble(args) -> int:
     sc = load_scenario(args.scenario)
     out = continuum.check_output_dir(_ensemble_out(args, sc))
     ens = ensemble(sc, args.seeds, out, jobs=args.jobs, dask=args.dask,
-                   settings=_settings(args.set or []), progress=not args.quiet,
+                   settings=set_values(args.set or []), progress=not args.quiet,
                    argv=args.argv)
     log = run_log(out, print)
     if ens.files:
