@@ -92,6 +92,34 @@ def test_columns_are_the_issues():
     np.testing.assert_allclose(df["xi_d"], np.arange(-5.0, 6.0))
 
 
+def test_one_local_strain_fit_serves_the_profiles_and_the_rotations():
+    """compare_runs fits the disks' local strain from stage 2 to 3 once
+    (compare.snapshot_strain) and hands it to band_profiles and
+    rotation_profile: each gives, to the last bit, what it computes itself
+    (a jittered lattice sheared across the band and turned by a tanh); a fit
+    of other disks is refused."""
+    rng = np.random.default_rng(4)
+    xy = hex_lattice(40, 46, jitter=0.1 * D, rng=rng)
+    xi = xy @ N_BAND
+    s = np.array([math.cos(math.radians(BETA)), math.sin(math.radians(BETA))])
+    moved = xy + (1e-3 * np.tanh(xi / (2 * D)))[:, None] * s
+    s0, s1 = snapshot(xy, 0.0), snapshot(moved, 0.05 * np.tanh(xi / (3 * D)))
+    run = fake_run([s0, s1])
+    fit = compare.snapshot_strain(s0, s1, D)
+    pd.testing.assert_frame_equal(band_profiles(run, BAND, 0, 1, strain=fit[0]),
+                                  band_profiles(run, BAND, 0, 1), check_exact=True)
+    band = SimpleNamespace(beta_deg=BETA, xi0=0.0, k0=0)
+    own, given = (compare.rotation_profile(s0, s1, D, band, s0, fit=f) for f in (None, fit))
+    for a, b in ((own.disks, given.disks), (own.strips, given.strips)):
+        pd.testing.assert_frame_equal(a, b, check_exact=True)
+    assert np.nanmax(np.abs(own.strips["theta_p"])) > 0.01   # the planted rotation is there
+    other = compare.snapshot_strain(snapshot(xy[:-1], 0.0), snapshot(moved[:-1], 0.0), D)
+    with pytest.raises(ValueError, match="strain of 1839 disks; snapshot 0 has 1840"):
+        band_profiles(run, BAND, 0, 1, strain=other[0])
+    with pytest.raises(ValueError, match="fit of 1839 disks; snapshot 0 has 1840"):
+        compare.rotation_profile(s0, s1, D, band, s0, fit=other)
+
+
 def test_tanh_rotation_gives_the_curvature_within_its_stated_error():
     rng = np.random.default_rng(1)
     xy = hex_lattice(64, 74, jitter=0.1 * D, rng=rng)

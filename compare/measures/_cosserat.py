@@ -90,7 +90,7 @@ import dem
 
 from ..sources._region import DEFAULT_EXCLUDE, ids_to_index, region_mask
 from ._contact_sums import contact_sums, recorded_rolling_moments
-from ._strain import _aligned, local_strain
+from ._strain import LocalStrain, _aligned, local_strain
 from ._strips import SEGMENT_LENGTH, band_strips, segment_se, strip_index
 from ._voids import interior_cells, power_tessellation
 
@@ -205,7 +205,8 @@ def rolling_moments(run: dem.Run | CachedRun, k1: int, rolling: str | ArrayLike
 def band_profiles(run: dem.Run | CachedRun, band: ShearBand | dict, k0: int, k1: int, *, strip: float = 1.0,
                   rolling: str | np.ndarray = "replay",
                   half_width: float = PROFILE_HALF_WIDTH,
-                  exclude: float = DEFAULT_EXCLUDE) -> pd.DataFrame:
+                  exclude: float = DEFAULT_EXCLUDE,
+                  strain: LocalStrain | None = None) -> pd.DataFrame:
     """Profiles of the Cosserat fields across a DEM band (module text).
 
     ``run``: a :class:`dem.Run` (``snapshot(k)``, ``config.radius``);
@@ -219,7 +220,10 @@ def band_profiles(run: dem.Run | CachedRun, band: ShearBand | dict, k0: int, k1:
     law that cannot be replayed), "none" (zero), or an array (C,) of moments
     on i (N·m);
     ``half_width``: the profile spans ξ = ±half_width d; ``exclude``: the
-    boundary layer of :func:`compare.region_mask` left out (mean diameters).
+    boundary layer of :func:`compare.region_mask` left out (mean diameters);
+    ``strain``: the disks' :func:`compare.local_strain` from k0 to k1 (d,
+    the default neighbourhood; the first of :func:`compare.snapshot_strain`)
+    when the caller has it already, else computed here.
 
     Returns a DataFrame of :data:`PROFILE_COLUMNS` and their ``_se``, one
     row per strip (xi_d: strip centre in d); ``attrs`` hold the band, the
@@ -240,7 +244,9 @@ def band_profiles(run: dem.Run | CachedRun, band: ShearBand | dict, k0: int, k1:
     xr = Pr[["x", "y"]].to_numpy(dtype=float)[ids_to_index(Pr["id"].to_numpy(), ids0, "snapshot band.k0")]
     xi = xr @ nrm - xi0
     zeta = xr @ sdir
-    ls = local_strain(x0, x1, d)
+    ls = local_strain(x0, x1, d) if strain is None else strain
+    if ls.gamma.shape != (len(x0),):
+        raise ValueError(f"strain of {ls.gamma.size} disks; snapshot {k0} has {len(x0)}")
     r = P1["r"].to_numpy(dtype=float)[rows1]
     cells = power_tessellation(P1[["x", "y"]].to_numpy(dtype=float), P1["r"].to_numpy(dtype=float))
     area = cells.area[rows1]

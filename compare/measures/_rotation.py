@@ -26,7 +26,7 @@ import pandas as pd
 import dem
 
 from ..sources._region import DEFAULT_EXCLUDE, ids_to_index, region_mask
-from ._strain import snapshot_strain
+from ._strain import LocalStrain, snapshot_strain
 from ._strips import SEGMENT_LENGTH, band_strips
 
 if TYPE_CHECKING:
@@ -99,13 +99,18 @@ class RotationProfile:
 
 def rotation_profile(s0: dem.Snapshot, s1: dem.Snapshot, d: float, band: ShearBand | None = None,
                      reference: dem.Snapshot | None = None, k0: int = 0, k1: int = 1,
-                     exclude: float = DEFAULT_EXCLUDE) -> RotationProfile:
+                     exclude: float = DEFAULT_EXCLUDE,
+                     fit: tuple[LocalStrain, np.ndarray] | None = None) -> RotationProfile:
     """Rotations from DEM snapshot ``s0`` to ``s1`` (module text); ``d`` the
     mean diameter (m); ``band`` (:class:`compare.ShearBand`) and
     ``reference`` (its snapshot ``band.k0``) give the strips (none without
     them); ``k0``, ``k1`` label the interval; ``exclude`` the boundary layer
-    left out of the strips (mean diameters, :func:`compare.region_mask`)."""
-    ls, rel = snapshot_strain(s0, s1, d)
+    left out of the strips (mean diameters, :func:`compare.region_mask`);
+    ``fit``: :func:`compare.snapshot_strain` ``(s0, s1, d)`` when the caller
+    has it already, else computed here."""
+    ls, rel = snapshot_strain(s0, s1, d) if fit is None else fit
+    if rel.shape != (len(s0.particles),):
+        raise ValueError(f"fit of {rel.size} disks; snapshot {k0} has {len(s0.particles)}")
     ids = s0.particles["id"].to_numpy()
     rows1 = ids_to_index(s1.particles["id"].to_numpy(), ids, "snapshot k1")
     theta = s1.particles["theta_p"].to_numpy(dtype=float)[rows1] - s0.particles["theta_p"].to_numpy(

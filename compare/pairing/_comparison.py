@@ -29,6 +29,7 @@ import dem
 
 from ..measures._band import BandAnalysis, analyse_band
 from ..measures._rotation import RotationProfile, rotation_profile
+from ..measures._strain import snapshot_strain
 from ..sources import CachedRun, cached_run
 from ..sources._samples import dem_sample, model_stage_sample
 from ._attribution import Attribution, attribute
@@ -282,10 +283,11 @@ def stage_scores(stages: pd.DataFrame, tolerances: dict | None, unreached: list)
     return _mark(score_stages(both, m, tolerances), _stage_status(stages, unreached))
 
 
-def _cosserat(dem_run, model, ba, pairs) -> tuple[pd.DataFrame, CosseratComparison]:
+def _cosserat(dem_run, model, ba, pairs, strain=None) -> tuple[pd.DataFrame, CosseratComparison]:
     """The Cosserat profiles across the DEM band and their summary
     (:func:`compare.cosserat_comparison`) over DEM snapshots stage 2 → stage 3
-    of the pairing, or, without those, the band's own k0 (peak) → k1 (end);
+    of the pairing (``strain``: the disks' local strain over them, when
+    computed already), or, without those, the band's own k0 (peak) → k1 (end);
     none when the band analysis found no band (no strain after the peak).
     A model without band stage gives the DEM rows alone, with the model's
     (2.14) rolling modulus at the DEM's state in the summary."""
@@ -297,7 +299,8 @@ def _cosserat(dem_run, model, ba, pairs) -> tuple[pd.DataFrame, CosseratComparis
         k0, k1, rule = int(pairs[2]), int(pairs[3]), "stages 2 → 3 of the pairing"
     else:
         k0, k1, rule = int(b.k0), int(b.k1), "the band's snapshots, peak → end (stages 2–3 not paired)"
-    df, summ = cosserat_comparison(dem_run, model, b, k0, k1)
+        strain = None
+    df, summ = cosserat_comparison(dem_run, model, b, k0, k1, strain=strain)
     return df, CosseratComparison(k0=k0, k1=k1, interval=rule, summary=summ,
                                   line=cosserat_summary_line(summ))
 
@@ -369,14 +372,18 @@ def compare_runs(dem_run: dem.Run | CachedRun, model: continuum.BiaxialResult,
     pairing = Pairing(snapshots={k: pairs[k] for k in (1, 2, 3)}, model_band_shear=target,
                       band_shear=tuple(pairs["band_shear"]), unreached=tuple(unreached),
                       peak_snapshot=peak)
-    profiles, cosserat = _cosserat(dem_run, model, ba, pairs)
+    # the disks' local strain from stage 2 to 3: fitted once, for the rotations and
+    # the Cosserat profiles over the same snapshots
+    rotation = fit = None
+    if pairs[2] is not None and pairs[3] is not None:
+        d = 2.0 * float(dem_run.config.radius)
+        fit = snapshot_strain(dem_run.snapshot(pairs[2]), dem_run.snapshot(pairs[3]), d)
+        rotation = rotation_profile(dem_run.snapshot(pairs[2]), dem_run.snapshot(pairs[3]), d,
+                                    ba.band, dem_run.snapshot(ba.band.k0), pairs[2], pairs[3],
+                                    fit=fit)
+    profiles, cosserat = _cosserat(dem_run, model, ba, pairs, None if fit is None else fit[0])
     kinematics = (kinematic_tests(dem_run, model, pt, peak, ba.band, pairs[3]) if path
                   else KinematicTests(why="no path comparison"))
-    rotation = None
-    if pairs[2] is not None and pairs[3] is not None:
-        rotation = rotation_profile(dem_run.snapshot(pairs[2]), dem_run.snapshot(pairs[3]),
-                                    2.0 * float(dem_run.config.radius), ba.band,
-                                    dem_run.snapshot(ba.band.k0), pairs[2], pairs[3])
     return Comparison(stages=stages, scores=scores, path=pt, path_scores=ps, pairing=pairing,
                       band=ba, band_profiles=profiles, cosserat=cosserat,
                       attribution=attribution, directions=stage_directions(samples),

@@ -42,6 +42,7 @@ from ._cosserat_types import (CosseratSummary, CoupleStressComparison, DemCosser
 if TYPE_CHECKING:
     from ..measures._band import ShearBand
     from ..measures._cosserat_model import RollingLaw
+    from ..measures._strain import LocalStrain
     from ..sources._snapshot_cache import CachedRun
 
 __all__ = ["cosserat_comparison", "cosserat_summary_line", "couple_stress_line", "like_for_like_label"]
@@ -161,7 +162,8 @@ def _side_summary(df, beta_deg) -> dict:
 def cosserat_comparison(dem_run: dem.Run | CachedRun, model: continuum.BiaxialResult,
                         band: ShearBand, k0: int, k1: int, *,
                         strip: float = 1.0,
-                        rolling: str = "replay") -> tuple[pd.DataFrame, CosseratSummary]:
+                        rolling: str = "replay",
+                        strain: LocalStrain | None = None) -> tuple[pd.DataFrame, CosseratSummary]:
     """DEM band profiles (:func:`band_profiles`, interval k0 → k1) and, when
     the model has a band stage, the model's (:func:`model_band_profiles`,
     its last profile) in one DataFrame (column ``source``: "dem" / "model";
@@ -182,13 +184,13 @@ def cosserat_comparison(dem_run: dem.Run | CachedRun, model: continuum.BiaxialRe
       (:func:`dem_rolling_law`, :func:`model_rolling_law`) and
       ``like_for_like`` (:func:`same_rolling_law`).
 
-    ``rolling`` as in :func:`band_profiles`.  The summary's ``dem.rolling``
+    ``rolling`` and ``strain`` as in :func:`band_profiles`.  The summary's ``dem.rolling``
     says which moments were used and ``dem.balance_rms`` the RMS per-disk imbalance Σ_c M^c + Σ_c l×f over
     the RMS Σ_c l×f of the profiled disks (0 for moments that balance).
     """
     moments, how = rolling_moments(dem_run, k1, rolling)
     s1 = dem_run.snapshot(k1)
-    dem_df = band_profiles(dem_run, band, k0, k1, strip=strip, rolling=moments)
+    dem_df = band_profiles(dem_run, band, k0, k1, strip=strip, rolling=moments, strain=strain)
     dem_df.attrs["rolling"] = how
     sums = contact_sums(s1, moments)
     inner = region_mask(s1)
