@@ -90,13 +90,14 @@ import dem
 
 from ..sources._region import DEFAULT_EXCLUDE, ids_to_index, region_mask
 from ._contact_sums import contact_sums, recorded_rolling_moments
-from ._strain import _aligned, local_strain
+from ._strain import LocalStrain, _aligned, local_strain
 from ._strips import SEGMENT_LENGTH, band_strips, segment_se, strip_index
 from ._voids import interior_cells, power_tessellation
 
 if TYPE_CHECKING:
     from ..sources._snapshot_cache import CachedRun
     from ._band import ShearBand
+    from ._cosserat_model import RollingLaw
 
 __all__ = ["CURVATURE_HALF_WINDOW", "PROFILE_HALF_WIDTH", "PROFILE_COLUMNS", "curvature_fit",
            "band_profiles", "cosserat_modulus", "affine_rolling_modulus", "rolling_moments",
@@ -204,7 +205,8 @@ def rolling_moments(run: dem.Run | CachedRun, k1: int, rolling: str | ArrayLike
 def band_profiles(run: dem.Run | CachedRun, band: ShearBand | dict, k0: int, k1: int, *, strip: float = 1.0,
                   rolling: str | np.ndarray = "replay",
                   half_width: float = PROFILE_HALF_WIDTH,
-                  exclude: float = DEFAULT_EXCLUDE) -> pd.DataFrame:
+                  exclude: float = DEFAULT_EXCLUDE,
+                  strain: LocalStrain | None = None) -> pd.DataFrame:
     """Profiles of the Cosserat fields across a DEM band (module text).
 
     ``run``: a :class:`dem.Run` (``snapshot(k)``, ``config.radius``);
@@ -218,7 +220,10 @@ def band_profiles(run: dem.Run | CachedRun, band: ShearBand | dict, k0: int, k1:
     law that cannot be replayed), "none" (zero), or an array (C,) of moments
     on i (N·m);
     ``half_width``: the profile spans ξ = ±half_width d; ``exclude``: the
-    boundary layer of :func:`compare.region_mask` left out (mean diameters).
+    boundary layer of :func:`compare.region_mask` left out (mean diameters);
+    ``strain``: the disks' :func:`compare.local_strain` from k0 to k1 (d,
+    the default neighbourhood; the first of :func:`compare.snapshot_strain`)
+    when the caller has it already, else computed here.
 
     Returns a DataFrame of :data:`PROFILE_COLUMNS` and their ``_se``, one
     row per strip (xi_d: strip centre in d); ``attrs`` hold the band, the
@@ -239,7 +244,9 @@ def band_profiles(run: dem.Run | CachedRun, band: ShearBand | dict, k0: int, k1:
     xr = Pr[["x", "y"]].to_numpy(dtype=float)[ids_to_index(Pr["id"].to_numpy(), ids0, "snapshot band.k0")]
     xi = xr @ nrm - xi0
     zeta = xr @ sdir
-    ls = local_strain(x0, x1, d)
+    ls = local_strain(x0, x1, d) if strain is None else strain
+    if ls.gamma.shape != (len(x0),):
+        raise ValueError(f"strain of {ls.gamma.size} disks; snapshot {k0} has {len(x0)}")
     r = P1["r"].to_numpy(dtype=float)[rows1]
     cells = power_tessellation(P1[["x", "y"]].to_numpy(dtype=float), P1["r"].to_numpy(dtype=float))
     area = cells.area[rows1]
@@ -298,7 +305,8 @@ def band_profiles(run: dem.Run | CachedRun, band: ShearBand | dict, k0: int, k1:
     return df
 
 
-def affine_rolling_modulus(snapshot: dem.Snapshot, mask: np.ndarray, normal: np.ndarray, law: dict) -> float:
+def affine_rolling_modulus(snapshot: dem.Snapshot, mask: np.ndarray, normal: np.ndarray,
+                           law: RollingLaw) -> float:
     """The rolling modulus of the DEM's own contact network under an affine
     rotation field (N·m): every disk turned by θ = κ x·s (s the unit
     ``normal``), so that the rolling spring of a compressive disk–disk
@@ -318,7 +326,7 @@ def affine_rolling_modulus(snapshot: dem.Snapshot, mask: np.ndarray, normal: np.
     ii = ids_to_index(ids, C["i"].to_numpy()[pair], "contacts.i")
     jj = ids_to_index(ids, C["j"].to_numpy()[pair], "contacts.j")
     sliding = np.isin(C["mode"].to_numpy()[pair].astype(str), ("GS+", "GS-"))
-    k = np.where(sliding, law["k_gs"], law["k_ms"])
+    k = np.where(sliding, law.k_gs, law.k_ms)
     moment[pair] = k * ((xy[jj] - xy[ii]) @ s)
     sums = contact_sums(snapshot, moment)
     cells, use = interior_cells(snapshot, mask)

@@ -28,10 +28,13 @@ of the five tables with its unit and meaning
 (:func:`compare.workbench._scenario_keys.scenario_template`), at its
 default or at the values of ``--from SCENARIO``; it refuses to replace an
 existing file unless ``--overwrite``.  ``sweep`` runs the grid of the ``--set`` values
-(each a TOML value; bare words are strings) into ``DIR/<index>/`` and
+(``TABLE.KEY=V1,V2,...``: a TOML value is one value, so an array such as
+``["png", "svg"]`` is the value of a list-valued key; otherwise a
+comma-separated list, each item a TOML value or a bare word, a string) into ``DIR/<index>/`` and
 writes ``DIR/sweep.csv`` and its figure ``DIR/sweep.png`` (and ``.svg``; default DIR:
 ``runs/<scenario>-sweep``).
-``ensemble`` runs seeds 0 … K−1 of the DEM into ``DIR/seed_<k>/`` (resuming
+``ensemble`` runs seeds 0 … K−1 of the DEM (``--set TABLE.KEY=V``: one value
+each, read as ``sweep``'s) into ``DIR/seed_<k>/`` (resuming
 the seeds not completed) and writes ``DIR/ensemble/`` (path, scores, band,
 report; :func:`compare.ensemble`; default DIR: ``runs/<scenario>-ensemble``);
 exit status 1 when a seed failed, each failed seed named in one line.
@@ -58,7 +61,6 @@ import argparse
 import signal
 import sys
 import threading
-import tomllib
 import warnings
 from pathlib import Path
 
@@ -75,6 +77,7 @@ from ._export import FORMATS, export_run
 from ._provenance import package_version, run_log, stdout_to_devnull
 from ._scenario import load_scenario, shipped_scenarios
 from ._scenario_keys import scenario_template
+from ._set_option import set_grid, set_values
 from ._diff import STRAIN_TOL, diff_runs
 from ._runs import (compare_dir, not_completed, partial_text, resume_command, run_scenario,
                          run_state, sweep)
@@ -135,6 +138,8 @@ _HELP = {
               "                                  mu on both sides x kn/p = 46, 462: about 1 h\n"
               "  mpdem sweep paper --set model.mu=0.1,0.2 --only model\n"
               "                                  2 model runs, about 20 s\n"
+              "  mpdem sweep quick --set 'compare.figure_files=[\"png\"],[\"png\", \"svg\"]'\n"
+              "                                  a TOML array is one value: 2 variants, about 6 min\n"
               "  mpdem sweep quick --set dem.seed=0,1,2,3 --dask local --jobs 2\n"
               "  mpdem sweep quick --set dem.seed=0,1,2,3 --dask tcp://scheduler:8786\n"
               "                                  workers must see --out at the same path\n"),
@@ -225,7 +230,7 @@ def _print_scores(c: Comparison, out=print) -> None:
                                         alone=c.attribution.alone)))
     out(kinematics_line(c))
     out("Cosserat fields across the band (compare/cosserat.json): "
-        + str(c.cosserat.get("line") or c.cosserat.get("why", "not computed")))
+        + str(c.cosserat.line or c.cosserat.why or "not computed"))
 
 
 def kinematics_line(c: Comparison) -> str:
@@ -291,24 +296,6 @@ def _show(args) -> int:
     return 0
 
 
-def _value(text: str):
-    """A --set value: a TOML value, or else the bare word as a string."""
-    try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        return text
-
-
-def _grid(settings: list[str]) -> dict:
-    grid = {}
-    for s in settings:
-        key, eq, values = s.partition("=")
-        if not eq or not values:
-            raise ValueError(f"--set {s!r}: expected TABLE.KEY=V1,V2,...")
-        grid[key.strip()] = [_value(v.strip()) for v in values.split(",")]
-    return grid
-
-
 def _sweep_out(args, sc) -> Path:
     return args.out or Path("runs") / f"{sc.name}-sweep"
 
@@ -316,7 +303,7 @@ def _sweep_out(args, sc) -> Path:
 def _sweep(args) -> int:
     sc = load_scenario(args.scenario)
     out = continuum.check_output_dir(_sweep_out(args, sc))
-    table = sweep(sc, _grid(args.set), out, jobs=args.jobs, only=args.only,
+    table = sweep(sc, set_grid(args.set), out, jobs=args.jobs, only=args.only,
                   progress=not args.quiet, dask=args.dask)
     status = table.drop_duplicates("variant")
     failed = status[status["status"] != "ok"]
@@ -327,12 +314,6 @@ def _sweep(args) -> int:
     return 0 if failed.empty else 1
 
 
-def _settings(settings: list[str]) -> dict:
-    """{TABLE.KEY: value} of ``--set TABLE.KEY=V`` (one value each; a list
-    is refused by :func:`compare.workbench._ensemble.ensemble_variants`)."""
-    return {k: v[0] if len(v) == 1 else v for k, v in _grid(settings).items()}
-
-
 def _ensemble_out(args, sc) -> Path:
     return args.out or Path("runs") / f"{sc.name}-ensemble"
 
@@ -341,7 +322,7 @@ def _ensemble(args) -> int:
     sc = load_scenario(args.scenario)
     out = continuum.check_output_dir(_ensemble_out(args, sc))
     ens = ensemble(sc, args.seeds, out, jobs=args.jobs, dask=args.dask,
-                   settings=_settings(args.set or []), progress=not args.quiet,
+                   settings=set_values(args.set or []), progress=not args.quiet,
                    argv=args.argv)
     log = run_log(out, print)
     if ens.files:
@@ -477,13 +458,16 @@ def _parser() -> argparse.ArgumentParser:
     r.set_defaults(func=_run)
     w = command("sweep")
     w.add_argument("--set", action="append", required=True, metavar="TABLE.KEY=V1,V2",
-                   help="values of one parameter (repeat for a grid)")
+                   help="values of one parameter (repeat for a grid): one TOML value (an "
+                        "array, 'compare.figure_files=[\"png\", \"svg\"]', is one value) "
+                        "or a comma-separated list of TOML values or bare words (strings)")
     w.set_defaults(func=_sweep)
     e = command("ensemble")
     e.add_argument("--seeds", type=int, required=True, metavar="K",
                    help="the number of seeds: dem.seed = 0 … K−1 (K >= 2)")
     e.add_argument("--set", action="append", default=None, metavar="TABLE.KEY=V",
-                   help="a value of one parameter for every seed (repeat for more)")
+                   help="a value of one parameter for every seed (repeat for more): a TOML "
+                        "value (an array is one value) or a bare word (a string)")
     e.set_defaults(func=_ensemble)
     for p, what in ((w, "variants"), (e, "seeds")):
         p.add_argument("--jobs", type=int, default=1,
