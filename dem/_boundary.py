@@ -37,7 +37,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, Delaunay, QhullError, cKDTree
 
 from ._triangle_pool import (EPS, MAX_FAST, MAX_FILL, MAX_PEELS, SEARCH_RADIUS, SLACK, STALE,
-                             TrianglePool, _counter_clockwise, _inside, _is_row_triangle,
+                             TrianglePool, _across, _counter_clockwise, _inside, _is_row_triangle,
                              _Peeled, _peel, _row_triangles, _triangle_keys, _within)
 
 __all__ = ["Membrane", "PLATEN_POINT_SPACING"]
@@ -156,7 +156,7 @@ class Membrane(TrianglePool):
         if peel is None:
             tri = Delaunay(pts)
             s, nb = _counter_clockwise(pts, tri.simplices, tri.neighbors)
-            peel = _peel(pts, rad, ptype, self.gap, n, s, nb, nb < 0)
+            peel = _peel(pts, rad, ptype, self.gap, n, s, _across(nb), nb < 0)
             self.full_detections += 1
             if self.detection == "local":
                 self._seed(pts, peel, (nqb, nqt))
@@ -253,28 +253,34 @@ class Membrane(TrianglePool):
         if hull_keys is None:
             return None
         m = pts.shape[0]
-        ok = self._check(pts, fast, np.arange(self._pool.shape[0]))
+        ok = self._check(pts, fast)
         synth = _row_triangles(n, rows)
         for _ in range(MAX_PEELS):
             tris = np.concatenate([self._pool[ok], synth])
             ea, eb = tris[:, [1, 2, 0]], tris[:, [2, 0, 1]]  # edge k opposite vertex k
-            key = (ea * m + eb).ravel()
-            order = np.argsort(key)
-            sk = key[order]
-            if np.any(sk[1:] == sk[:-1]):
+            # each edge once, its direction in the last bit: an edge and its
+            # reverse sort side by side
+            lo, hi = np.minimum(ea, eb).ravel(), np.maximum(ea, eb).ravel()
+            und = ((lo * m + hi) << 1) | (ea > eb).ravel()
+            order = np.argsort(und)
+            su = und[order]
+            if np.any(su[1:] == su[:-1]):
                 return None  # overlapping triangles: not all Delaunay
-            at = np.minimum(np.searchsorted(sk, (eb * m + ea).ravel()), sk.size - 1)
-            partner = np.where(sk[at] == (eb * m + ea).ravel(), order[at] // 3, -1).reshape(-1, 3)
-            on_hull = _within(hull_keys, key).reshape(-1, 3)
-            peel = _peel(pts, rad, ptype, self.gap, n, tris, partner, on_hull)
+            pair = np.nonzero((su[1:] >> 1) == (su[:-1] >> 1))[0]
+            across = np.full(und.size, -1)
+            across[order[pair]], across[order[pair + 1]] = order[pair + 1], order[pair]
+            across = across.reshape(-1, 3)
+            key = (ea * m + eb).ravel()
+            on_hull = _within(hull_keys, key)
+            bare = hull_keys[~_within(np.sort(key[on_hull]), hull_keys)]  # hull edges without a triangle
+            peel = _peel(pts, rad, ptype, self.gap, n, tris, across, on_hull.reshape(-1, 3))
             gap = peel.missing & ~peel.keep[:, None]
-            bare = hull_keys[~_within(sk, hull_keys)]  # hull edges without a triangle
             if not gap.any() and bare.size == 0:
-                self._prune(pts, ok, peel, partner)
+                self._prune(pts, ok, peel, across)
                 return peel
             # the triangles wanted: across the removed ones' sides, inside the bare hull edges
             a, b = np.concatenate([eb[gap], bare // m]), np.concatenate([ea[gap], bare % m])
-            filled = self._fill(pts, rad, ptype, fast, hull_keys, sk, ok, a, b)
+            filled = self._fill(pts, rad, ptype, fast, hull_keys, np.sort(key), ok, a, b)
             if filled is None:
                 return None
             ok = filled
@@ -387,7 +393,9 @@ class Membrane(TrianglePool):
                                        nqb + nqt - 1]))
         c = np.concatenate([cand, ends])
         keys = None
-        if self._hull_v.size and np.isin(self._hull_v, c).all():
+        among = np.zeros(pts.shape[0], bool)
+        among[c] = True
+        if self._hull_v.size and among[self._hull_v].all():
             keys = self._cycle(pts, self._hull_v, cand, rows)  # the last hull, if still one
         if keys is None:
             try:

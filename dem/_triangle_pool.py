@@ -10,8 +10,8 @@ bounded by how far they can have moved), :meth:`TrianglePool._complete`
 adds the triangle on the left of an edge, :meth:`TrianglePool._prune` drops
 stale ones and adds the flips of nearly cocircular edges.  The functions
 below peel a set of triangles from the outside (:func:`_peel`), orient
-Delaunay's output (:func:`_counter_clockwise`) and name triangles by sorted
-keys.  Internal units (mean diameters).
+Delaunay's output (:func:`_counter_clockwise`, :func:`_across`) and name
+triangles by sorted keys.  Internal units (mean diameters).
 """
 
 from __future__ import annotations
@@ -56,8 +56,8 @@ class TrianglePool:
     _scale: float
     _ref_rows: tuple[int, int]
 
-    def _check(self, pts: np.ndarray, fast: np.ndarray, idx: np.ndarray) -> np.ndarray:
-        """For pool triangles ``idx``: True if counter-clockwise (clearly)
+    def _check(self, pts: np.ndarray, fast: np.ndarray, idx: np.ndarray | None = None) -> np.ndarray:
+        """For pool triangles ``idx`` (None: all): True if counter-clockwise (clearly)
         with no other point of ``pts`` within (1 + EPS) of its circumradius
         of its circumcentre c.  Checked one by one: the points listed for it
         (those within ``far`` of the anchor c_a at the reference positions)
@@ -67,6 +67,15 @@ class TrianglePool:
         bound does not suffice the points are looked up again at c
         (:meth:`_lookup`).  Counts failed checks
         (:meth:`_prune` drops stale triangles)."""
+        if idx is None:
+            idx = np.arange(self._pool.shape[0])
+            at, nid = self._nrow, self._nid
+        else:
+            where = np.full(self._pool.shape[0], -1)
+            where[idx] = np.arange(idx.size)
+            at = where[self._nrow]
+            sel = at >= 0
+            at, nid = at[sel], self._nid[sel]
         v = self._pool[idx]
         x, y = pts[v, 0], pts[v, 1]  # (K, 3)
         ux, uy = x[:, 1] - x[:, 0], y[:, 1] - y[:, 0]
@@ -83,11 +92,6 @@ class TrianglePool:
             d = np.hypot(pts[fast, 0] - cx[:, None], pts[fast, 1] - cy[:, None])
             own = (v[:, :, None] == fast).any(axis=1)
             ok &= np.where(own, np.inf, d).min(axis=1) > rho
-        where = np.full(self._pool.shape[0], -1)
-        where[idx] = np.arange(idx.size)
-        at = where[self._nrow]
-        sel = at >= 0
-        at, nid = at[sel], self._nid[sel]
         ok[at[np.hypot(pts[nid, 0] - cx[at], pts[nid, 1] - cy[at]) <= rho[at]]] = False
         bound = self._far[idx] - np.hypot(cx - self._anchor[idx, 0], cy - self._anchor[idx, 1]) - SLACK
         redo = np.nonzero(ok & ~(bound > rho))[0]
@@ -113,9 +117,10 @@ class TrianglePool:
         if full.size:  # more points within far
             d2, i2 = self._tree.query(c[full], k=8 * LOOKUP, distance_upper_bound=float(far[full].max()))
             far[full] = np.minimum(far[full], d2[:, -1])
-            dist = np.pad(dist, ((0, 0), (0, 7 * LOOKUP)), constant_values=np.inf)
-            ids = np.pad(ids, ((0, 0), (0, 7 * LOOKUP)))
-            dist[full], ids[full] = d2, i2
+            dist_, ids_ = np.full((c.shape[0], 8 * LOOKUP), np.inf), np.zeros((c.shape[0], 8 * LOOKUP), np.int64)
+            dist_[:, :LOOKUP], ids_[:, :LOOKUP] = dist, ids
+            dist_[full], ids_[full] = d2, i2
+            dist, ids = dist_, ids_
         listed = (dist < far[:, None]) & ~(ids[:, :, None] == self._pool[j][:, None, :]).any(axis=2)
         r, k = np.nonzero(listed)
         ids = ids[r, k]
@@ -167,13 +172,13 @@ class TrianglePool:
         self.completions += 1
         return self._append(s)
 
-    def _prune(self, pts: np.ndarray, ok: np.ndarray, peel: _Peeled, partner: np.ndarray) -> None:
+    def _prune(self, pts: np.ndarray, ok: np.ndarray, peel: _Peeled, across: np.ndarray) -> None:
         """Keep the pool triangles with a vertex in a removed triangle or a
         kept one with an outer edge of ``peel`` (the row triangles left
         out), unless they failed STALE checks in a row; add, for each edge
         of those relevant ones shared with another pool triangle whose far
         vertex lies within FLIP of the circumcircle, the two triangles of its
-        flip (the likeliest next Delaunay triangles there)."""
+        flip (the likeliest next Delaunay triangles)."""
         m = pts.shape[0]
         k = int(np.count_nonzero(ok))
         tris = peel.ea[:k, [2, 0, 1]]
@@ -181,18 +186,19 @@ class TrianglePool:
         mark = np.zeros(m, bool)
         mark[tris[rel]] = True
         # flips: t = (.., a, b, ..) with c opposite edge a -> b, u across it with d
-        t, e = np.nonzero(rel[:, None] & (partner[:k] >= 0) & (partner[:k] < k))
-        u = partner[t, e]
-        t, e, u = t[t < u], e[t < u], u[t < u]
+        f = across[:k]
+        t, e = np.nonzero(rel[:, None] & (f >= 0) & (f < 3 * k))
+        f = f[t, e]
+        t, e, f = t[t < f // 3], e[t < f // 3], f[t < f // 3]
         a, b, c = peel.ea[t, e], peel.eb[t, e], tris[t, e]
-        d = tris[u, np.argmax(partner[u] == t[:, None], axis=1)]
+        d = tris.ravel()[f]  # edge k' of u is opposite its vertex k'
         # only where d lies within FLIP of t's circumcircle: the next flips
         row = np.nonzero(ok)[0][t]
         near = np.hypot(*(pts[d] - self._centre[row]).T) - self._radius[row] < FLIP
         a, b, c, d = a[near], b[near], c[near], d[near]
         flips = np.concatenate([np.column_stack([a, d, c]), np.column_stack([d, b, c])])
         fk, first = np.unique(_triangle_keys(flips), return_index=True)
-        flips = flips[first[~np.isin(fk, self._keys)]]
+        flips = flips[first[~_within(np.sort(self._keys), fk)]]
         keep = mark[self._pool].any(axis=1) & (self._stale < STALE)
         if not keep.all():
             self._keep(keep)
@@ -238,32 +244,43 @@ class _Peeled(NamedTuple):
 
 
 def _peel(pts: np.ndarray, rad: np.ndarray, ptype: np.ndarray, gap: float, n: int,
-          tris: np.ndarray, partner: np.ndarray, hull: np.ndarray) -> _Peeled:
+          tris: np.ndarray, across: np.ndarray, hull: np.ndarray) -> _Peeled:
     """Peel triangles ``tris`` (T, 3, counter-clockwise) from the outside:
-    ``partner`` (T, 3) the triangle across edge k (opposite vertex k) or -1,
-    ``hull`` (T, 3) True for hull edges: a triangle is removed while one of
-    its open edges faces the hull or a removed triangle."""
+    ``across`` (T, 3) the edge on the other side of edge k (opposite vertex
+    k), 3 u + k' for edge k' of triangle u, or -1; ``hull`` (T, 3) True for
+    hull edges: a triangle is removed while one of its open edges faces the
+    hull or a removed triangle."""
     ea = tris[:, [1, 2, 0]]
     eb = tris[:, [2, 0, 1]]
-    d = pts[eb] - pts[ea]
-    length = np.hypot(d[..., 0], d[..., 1])
+    x, y = pts[:, 0], pts[:, 1]
+    length = np.hypot(x[eb] - x[ea], y[eb] - y[ea])
     both_q = (ea >= n) & (eb >= n) & (ptype[ea] == ptype[eb])  # along one platen
     open_ = (length - rad[ea] - rad[eb] > gap) & ~both_q
-    face = partner >= 0
-    nbc = np.where(face, partner, tris.shape[0])  # one past the end, marked removed: never a candidate
+    face = across >= 0
+    nbc = np.where(face, across // 3, tris.shape[0])  # one past the end, marked removed: never a candidate
+    # the neighbour across edge k that removing the triangle exposes: its own edge there is open
+    exposed = np.where(face & open_.ravel()[across], nbc, tris.shape[0])
     removed_ = np.zeros(tris.shape[0] + 1, bool)
     removed_[-1] = True
-    # remove a wave at a time; only the neighbours of the last wave can join
-    # the next (the same least fixed point as sweeping all triangles)
+    # remove a wave at a time; only the neighbours exposed by the last wave can
+    # join the next (the same least fixed point as sweeping all triangles)
     new = np.nonzero(np.any(hull & open_, axis=1))[0]
     while new.size:
         removed_[new] = True
-        t = nbc[new].ravel()
-        t = t[~removed_[t]]
-        new = t[np.any(open_[t] & (hull[t] | removed_[nbc[t]]), axis=1)]
+        t = exposed[new].ravel()
+        new = np.unique(t[~removed_[t]])
     removed = removed_[:-1]
     outside = hull | (face & removed_[nbc])
-    return _Peeled(ea, eb, length, ~removed, outside, (partner < 0) & ~hull)
+    return _Peeled(ea, eb, length, ~removed, outside, ~face & ~hull)
+
+
+def _across(nb: np.ndarray) -> np.ndarray:
+    """For neighbours ``nb`` (T, 3: neighbour k opposite vertex k, -1 none)
+    the edge across each edge, 3 u + k' for edge k' of neighbour u (-1 none:
+    :func:`_peel`'s ``across``)."""
+    face = nb >= 0
+    back = np.argmax(nb[np.where(face, nb, 0)] == np.arange(nb.shape[0])[:, None, None], axis=2)
+    return np.where(face, 3 * nb + back, -1)
 
 
 def _counter_clockwise(pts: np.ndarray, s: np.ndarray, nb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
