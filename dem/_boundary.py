@@ -113,7 +113,11 @@ class Membrane(TrianglePool):
         self._ref_hull = np.zeros(0, np.int64)
         self._depth = np.zeros(0)
         self._ref_rows = (0, 0)
-        self._hull_v = np.zeros(0, np.int64)  # the last convex hull's vertices (counter-clockwise)
+        # the last convex hull's vertices (counter-clockwise), its edges along
+        # a platen's odd points and its Delaunay hull edges (Membrane._edges)
+        self._hull_v = np.zeros(0, np.int64)
+        self._hull_along = np.zeros(0, bool)
+        self._hull_keys = np.zeros(0, np.int64)
         self._scale = 1.0  # largest coordinate at the reference (+ 1): EPS times it is the tolerance
         self.pp_a = np.zeros(0, np.int64)
         self.pp_b = np.zeros(0, np.int64)
@@ -160,7 +164,7 @@ class Membrane(TrianglePool):
             self.full_detections += 1
             if self.detection == "local":
                 self._seed(pts, peel, (nqb, nqt))
-        ea, eb, length, keep, outside = peel.ea, peel.eb, peel.length, peel.keep, peel.outside
+        ea, eb, keep, outside = peel.ea, peel.eb, peel.keep, peel.outside
         bnd = keep[:, None] & outside
         a, b = ea[bnd], eb[bnd]
         pp = (a < n) & (b < n)
@@ -203,6 +207,7 @@ class Membrane(TrianglePool):
         if det.size:
             # smallest surface gap from each detached disk to any other disk
             e_a, e_b = ea.ravel(), eb.ravel()
+            length = np.hypot(pts[eb, 0] - pts[ea, 0], pts[eb, 1] - pts[ea, 1])
             g = (length - rad[ea] - rad[eb]).ravel()
             m = (e_a < n) & (e_b < n)
             gaps = np.full(n, np.inf)
@@ -242,7 +247,8 @@ class Membrane(TrianglePool):
             self._renumber(rows)
             disp = np.full(pts.shape[0], np.inf)  # a new reference, below
         else:
-            disp = np.hypot(*(pts - self._ref).T)
+            d = pts - self._ref
+            disp = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
         fast = np.nonzero(disp > SLACK)[0]
         if fast.size > MAX_FAST:
             if not self._reference(pts, rows):
@@ -347,6 +353,7 @@ class Membrane(TrianglePool):
         self._pool = np.where(top, p + nb - ob, p)
         self._keys = _triangle_keys(self._pool)
         self._keep(keep)
+        self._hull_v = np.zeros(0, np.int64)  # its edges were of the old numbers
 
     def _reference(self, pts: np.ndarray, rows: tuple[int, int]) -> bool:
         """New reference positions ``pts``: their k-d tree, convex hull and
@@ -392,62 +399,72 @@ class Membrane(TrianglePool):
         ends = np.unique(n + np.array([0, 1, last_b, nqb - 1, nqb, nqb + 1, nqb + last_t,
                                        nqb + nqt - 1]))
         c = np.concatenate([cand, ends])
-        keys = None
         among = np.zeros(pts.shape[0], bool)
         among[c] = True
-        if self._hull_v.size and among[self._hull_v].all():
-            keys = self._cycle(pts, self._hull_v, cand, rows)  # the last hull, if still one
-        if keys is None:
-            try:
-                v = c[ConvexHull(pts[c]).vertices]  # counter-clockwise
-            except QhullError:
-                return None
-            keys = self._cycle(pts, v, cand, rows)
-            if keys is None:
-                return None
-            self._hull_v = v
+        if self._hull_v.size and among[self._hull_v].all() and self._convex(
+                pts, self._hull_v, self._hull_along, cand, rows):
+            return self._hull_keys  # the last hull, still one
+        try:
+            v = c[ConvexHull(pts[c]).vertices]  # counter-clockwise
+        except QhullError:
+            return None
+        along, keys = self._edges(pts.shape[0], v, rows)
+        if not self._convex(pts, v, along, cand, rows):
+            return None
+        self._hull_v, self._hull_along, self._hull_keys = v, along, keys
         return keys
 
-    def _cycle(self, pts: np.ndarray, v: np.ndarray, cand: np.ndarray,
-               rows: tuple[int, int]) -> np.ndarray | None:
-        """The sorted directed Delaunay hull edges if the counter-clockwise
-        cycle of points ``v`` is the convex hull of the disks ``cand`` and
-        all platen points, clearly (every vertex clearly convex, every other
-        of those points clearly inside each edge, a platen's own points on the
-        edges along its line of odd points apart); else None."""
+    def _convex(self, pts: np.ndarray, v: np.ndarray, along: np.ndarray, cand: np.ndarray,
+                rows: tuple[int, int]) -> bool:
+        """True if the counter-clockwise cycle of points ``v`` is the convex
+        hull of the disks ``cand`` and all platen points, clearly (every
+        vertex clearly convex, every other of those points clearly inside
+        each edge, a platen's own points on the edges ``along`` its line of
+        odd points apart).
+
+        A row's even points lie on one line, its odd ones on another, and a
+        point's distance to an edge's line varies linearly along such a
+        line: so the first two and the last two of each suffice.  Were an
+        inner one a vertex, the line of either of its edges would pass
+        between (or along) the first and the last, and one of them would not
+        be clearly inside; so an edge's ends are first or last ones, and the
+        smallest distance of the others is at one of those four."""
         n = self.n
-        m = pts.shape[0]
-        nqb = rows[0]
-        nxt = np.r_[1:v.size, 0]  # the next vertex
-        prv = np.r_[v.size - 1, 0:v.size - 1]
+        nqb, nqt = rows
+        w = np.roll(v, -1)  # the next vertex
         q = pts[v]
-        w = v[nxt]
-        e = q[nxt] - q
+        e = pts[w] - q
         le = np.hypot(e[:, 0], e[:, 1])
+        ep, lp = np.roll(e, 1, axis=0), np.roll(le, 1)
         scale = EPS * float(np.max(np.abs(q)) + 1.0)
         # convex vertices: each clearly off the line through its neighbours
-        turn = e[prv, 0] * e[:, 1] - e[prv, 1] * e[:, 0]
-        if not np.all(turn > scale * (le + le[prv])):
-            return None
-        # the candidates and all platen points inside every edge (not its ends),
-        # but a platen's own points on the edge along its line of odd points
-        test = np.concatenate([cand, np.arange(n, m)])
+        if not np.all(ep[:, 0] * e[:, 1] - ep[:, 1] * e[:, 0] > scale * (le + lp)):
+            return False
+        tips = [n + base + np.unique(np.r_[0:min(4, nq), max(nq - 4, 0):nq])
+                for base, nq in ((0, nqb), (nqb, nqt))]
+        test = np.concatenate([cand] + tips)
         side = _inside(pts[test], q)
-        local = np.where(v < n + nqb, v - n, v - n - nqb)  # platen point numbers
-        along = (v >= n) & (w >= n) & ((v < n + nqb) == (w < n + nqb)) & (local % 2 == 1) & (
-            local[nxt] % 2 == 1)
         row_of = np.where(test < n, 0, np.where(test < n + nqb, 1, 2))
         edge_row = np.where(v < n + nqb, 1, 2)
         skip = (test[:, None] == v) | (test[:, None] == w) | (along & (row_of[:, None] == edge_row))
-        if not np.all(side[~skip] > scale):
-            return None
-        # the Delaunay hull edges: along a platen, every odd point in turn
+        return bool(np.all(side[~skip] > scale))
+
+    def _edges(self, m: int, v: np.ndarray, rows: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+        """For the hull cycle ``v`` of the ``m`` points: which of its edges
+        run along a platen's odd points, and the sorted directed Delaunay
+        hull edges (a m + b): along a platen, every odd point in turn."""
+        n = self.n
+        nqb = rows[0]
+        w = np.roll(v, -1)
+        local = np.where(v < n + nqb, v - n, v - n - nqb)  # platen point numbers
+        wl = np.roll(local, -1)
+        along = (v >= n) & (w >= n) & ((v < n + nqb) == (w < n + nqb)) & (local % 2 == 1) & (wl % 2 == 1)
         a, b = v[~along], w[~along]
         chains = [a, b]
         for top in (False, True):
             sel = along & ((v >= n + nqb) == top)
             if sel.any():
-                ends_ = np.concatenate([local[sel], local[nxt][sel]])
+                ends_ = np.concatenate([local[sel], wl[sel]])
                 lo, hi = ends_.min(), ends_.max()
                 k = np.arange(lo, hi, 2)
                 base = n + nqb if top else n
@@ -457,7 +474,7 @@ class Membrane(TrianglePool):
                     chains += [base + k, base + k + 2]
         a = np.concatenate(chains[0::2])
         b = np.concatenate(chains[1::2])
-        return np.sort(a * m + b)
+        return along, np.sort(a * m + b)
 
     def forces(self, pos: np.ndarray, y_bot: float, y_top: float) -> tuple[np.ndarray, np.ndarray]:
         """Membrane forces for current positions ``pos`` (2, N) (topology of

@@ -57,14 +57,15 @@ class TrianglePool:
     _ref_rows: tuple[int, int]
 
     def _check(self, pts: np.ndarray, fast: np.ndarray, idx: np.ndarray | None = None) -> np.ndarray:
-        """For pool triangles ``idx`` (None: all): True if counter-clockwise (clearly)
-        with no other point of ``pts`` within (1 + EPS) of its circumradius
-        of its circumcentre c.  Checked one by one: the points listed for it
-        (those within ``far`` of the anchor c_a at the reference positions)
-        and the ``fast`` ones (moved more than SLACK since the reference);
-        every other point lay beyond far of c_a and has moved less than
-        SLACK, so it is beyond far - |c - c_a| - SLACK of c.  Where that
-        bound does not suffice the points are looked up again at c
+        """For pool triangles ``idx`` (None: all): True if counter-clockwise
+        (clearly) with no other point of ``pts`` within rho of its
+        circumcentre c, rho its circumradius plus EPS times the largest
+        reference coordinate (+ 1).  Checked one by one (squared distances):
+        the points listed for it (those within ``far`` of the anchor c_a at
+        the reference positions) and the ``fast`` ones (moved more than SLACK
+        since the reference); every other point lay beyond far of c_a and has
+        moved less than SLACK, so it is beyond far - |c - c_a| - SLACK of c.
+        Where that bound does not suffice the points are looked up again at c
         (:meth:`_lookup`).  Counts failed checks
         (:meth:`_prune` drops stale triangles)."""
         if idx is None:
@@ -76,8 +77,9 @@ class TrianglePool:
             at = where[self._nrow]
             sel = at >= 0
             at, nid = at[sel], self._nid[sel]
+        px, py = pts[:, 0], pts[:, 1]
         v = self._pool[idx]
-        x, y = pts[v, 0], pts[v, 1]  # (K, 3)
+        x, y = px[v], py[v]  # (K, 3)
         ux, uy = x[:, 1] - x[:, 0], y[:, 1] - y[:, 0]
         vx, vy = x[:, 2] - x[:, 0], y[:, 2] - y[:, 0]
         cr = ux * vy - uy * vx
@@ -85,22 +87,26 @@ class TrianglePool:
         ok = cr > EPS * (uu + vv)
         den = np.where(ok, 2.0 * cr, 1.0)
         cx, cy = (vy * uu - uy * vv) / den, (ux * vv - vx * uu) / den
-        rho = np.hypot(cx, cy) + EPS * self._scale
+        rho = np.sqrt(cx * cx + cy * cy) + EPS * self._scale
+        rho2 = rho * rho
         cx += x[:, 0]
         cy += y[:, 0]
         if fast.size:
-            d = np.hypot(pts[fast, 0] - cx[:, None], pts[fast, 1] - cy[:, None])
+            d2 = (px[fast] - cx[:, None]) ** 2 + (py[fast] - cy[:, None]) ** 2
             own = (v[:, :, None] == fast).any(axis=1)
-            ok &= np.where(own, np.inf, d).min(axis=1) > rho
-        ok[at[np.hypot(pts[nid, 0] - cx[at], pts[nid, 1] - cy[at]) <= rho[at]]] = False
-        bound = self._far[idx] - np.hypot(cx - self._anchor[idx, 0], cy - self._anchor[idx, 1]) - SLACK
+            ok &= np.where(own, np.inf, d2).min(axis=1) > rho2
+        dx, dy = px[nid] - cx[at], py[nid] - cy[at]
+        ok[at[dx * dx + dy * dy <= rho2[at]]] = False
+        ax, ay = cx - self._anchor[idx, 0], cy - self._anchor[idx, 1]
+        bound = self._far[idx] - np.sqrt(ax * ax + ay * ay) - SLACK
         redo = np.nonzero(ok & ~(bound > rho))[0]
         if redo.size:
             c = np.column_stack([cx[redo], cy[redo]])
             r, nid = self._lookup(idx[redo], c, rho[redo])
-            ok[redo[r[np.hypot(pts[nid, 0] - c[r, 0], pts[nid, 1] - c[r, 1]) <= rho[redo][r]]]] = False
+            dx, dy = px[nid] - c[r, 0], py[nid] - c[r, 1]
+            ok[redo[r[dx * dx + dy * dy <= rho2[redo][r]]]] = False
         self._stale[idx] = np.where(ok, 0, self._stale[idx] + 1)
-        self._centre[idx] = np.column_stack([cx, cy])
+        self._centre[idx, 0], self._centre[idx, 1] = cx, cy
         self._radius[idx] = rho
         return ok
 
@@ -231,13 +237,12 @@ class TrianglePool:
 class _Peeled(NamedTuple):
     """Peeled triangles (:func:`_peel`): edges ``ea`` -> ``eb`` (T, 3) as
     indices of the points (edge k opposite vertex k, counter-clockwise),
-    their ``length``, ``keep`` (T,), ``outside`` (T, 3: the edge faces the
-    hull or a removed triangle), ``missing`` (T, 3: neither a hull edge nor
-    one with a triangle on its other side in the set)."""
+    ``keep`` (T,), ``outside`` (T, 3: the edge faces the hull or a removed
+    triangle), ``missing`` (T, 3: neither a hull edge nor one with a
+    triangle on its other side in the set)."""
 
     ea: np.ndarray
     eb: np.ndarray
-    length: np.ndarray
     keep: np.ndarray
     outside: np.ndarray
     missing: np.ndarray
@@ -252,10 +257,16 @@ def _peel(pts: np.ndarray, rad: np.ndarray, ptype: np.ndarray, gap: float, n: in
     hull or a removed triangle."""
     ea = tris[:, [1, 2, 0]]
     eb = tris[:, [2, 0, 1]]
-    x, y = pts[:, 0], pts[:, 1]
-    length = np.hypot(x[eb] - x[ea], y[eb] - y[ea])
-    both_q = (ea >= n) & (eb >= n) & (ptype[ea] == ptype[eb])  # along one platen
-    open_ = (length - rad[ea] - rad[eb] > gap) & ~both_q
+    dx, dy = pts[eb, 0] - pts[ea, 0], pts[eb, 1] - pts[ea, 1]
+    ra, rb = rad[ea], rad[eb]
+    # open: hypot(dx, dy) - ra - rb > gap, decided by the (faster) square
+    # root but where the two roundings could differ
+    length = np.sqrt(dx * dx + dy * dy)
+    over = length - ra - rb - gap
+    open_ = over > 0.0
+    near = np.abs(over) <= 1e-12 * (length + ra + rb + abs(gap))
+    open_[near] = np.hypot(dx[near], dy[near]) - ra[near] - rb[near] > gap
+    open_ &= ~((ea >= n) & (eb >= n) & (ptype[ea] == ptype[eb]))  # along one platen: never open
     face = across >= 0
     nbc = np.where(face, across // 3, tris.shape[0])  # one past the end, marked removed: never a candidate
     # the neighbour across edge k that removing the triangle exposes: its own edge there is open
@@ -267,11 +278,12 @@ def _peel(pts: np.ndarray, rad: np.ndarray, ptype: np.ndarray, gap: float, n: in
     new = np.nonzero(np.any(hull & open_, axis=1))[0]
     while new.size:
         removed_[new] = True
-        t = exposed[new].ravel()
-        new = np.unique(t[~removed_[t]])
+        wave = np.zeros(tris.shape[0] + 1, bool)
+        wave[exposed[new]] = True
+        new = np.flatnonzero(wave > removed_)
     removed = removed_[:-1]
     outside = hull | (face & removed_[nbc])
-    return _Peeled(ea, eb, length, ~removed, outside, ~face & ~hull)
+    return _Peeled(ea, eb, ~removed, outside, ~face & ~hull)
 
 
 def _across(nb: np.ndarray) -> np.ndarray:
