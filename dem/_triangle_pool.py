@@ -16,6 +16,7 @@ triangles by sorted keys.  Internal units (mean diameters).
 
 from __future__ import annotations
 
+from itertools import chain
 from typing import NamedTuple
 
 import numpy as np
@@ -23,7 +24,8 @@ from scipy.spatial import cKDTree
 
 SLACK = 0.15  # displacement since the reference positions covered by the bound (mean diameters)
 MAX_FAST = 64  # points beyond SLACK checked one by one; more: new reference positions
-LOOKUP = 16  # most points listed per pool triangle (those near its circumcircle)
+MAX_LISTED = 256  # most points listed per pool triangle (those near its circumcircle)
+LOOKUP = 16  # points looked up near each point of an edge whose triangle is missing
 MARGIN = 0.25  # the listed points: within the circumradius plus SLACK + MARGIN (mean diameters)
 SEARCH_RADIUS = (2.0, 4.0, 8.0)  # distances from an edge searched for a missing triangle's third vertex
 MAX_PEELS = 4  # peelings of one local detection
@@ -113,23 +115,24 @@ class TrianglePool:
     def _lookup(self, j: np.ndarray, c: np.ndarray, rho: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """List anew, for pool triangles ``j`` with circumcentres ``c`` and
         radii ``rho`` (tolerance included), the other points within
-        far = rho + SLACK + MARGIN of c at the reference positions (the
-        LOOKUP nearest, else the 8 LOOKUP nearest, with far shrunk to the last
-        of them if they all lie within it); c is the new anchor.  Returns the
-        listed points (their triangle's place in ``j``, their ids)."""
+        far = rho + SLACK + MARGIN of c at the reference positions (all of
+        them, or if more than MAX_LISTED the MAX_LISTED nearest, with far
+        shrunk to the last of them); c is the new anchor.  Returns the listed
+        points (their triangle's place in ``j``, their ids)."""
         far = rho + SLACK + MARGIN
-        dist, ids = self._tree.query(c, k=LOOKUP, distance_upper_bound=float(far.max()))
-        full = np.nonzero(dist[:, -1] < far)[0]
-        if full.size:  # more points within far
-            d2, i2 = self._tree.query(c[full], k=8 * LOOKUP, distance_upper_bound=float(far[full].max()))
-            far[full] = np.minimum(far[full], d2[:, -1])
-            dist_, ids_ = np.full((c.shape[0], 8 * LOOKUP), np.inf), np.zeros((c.shape[0], 8 * LOOKUP), np.int64)
-            dist_[:, :LOOKUP], ids_[:, :LOOKUP] = dist, ids
-            dist_[full], ids_[full] = d2, i2
-            dist, ids = dist_, ids_
-        listed = (dist < far[:, None]) & ~(ids[:, :, None] == self._pool[j][:, None, :]).any(axis=2)
-        r, k = np.nonzero(listed)
-        ids = ids[r, k]
+        found = self._tree.query_ball_point(c, far, return_sorted=False)
+        count = np.fromiter(map(len, found), np.int64, count=len(found))
+        ids = np.fromiter(chain.from_iterable(found), np.int64, count=int(count.sum()))
+        r = np.repeat(np.arange(j.size), count)
+        many = np.nonzero(count > MAX_LISTED)[0]
+        if many.size:  # the nearest ones
+            d, i = self._tree.query(c[many], k=MAX_LISTED)
+            far[many] = d[:, -1]
+            rm, km = np.nonzero(d < far[many][:, None])
+            keep = count[r] <= MAX_LISTED
+            r, ids = np.concatenate([r[keep], many[rm]]), np.concatenate([ids[keep], i[rm, km]])
+        listed = ~(ids[:, None] == self._pool[j[r]]).any(axis=1)
+        r, ids = r[listed], ids[listed]
         drop = np.zeros(self._pool.shape[0], bool)
         drop[j] = True
         keep = ~drop[self._nrow]
