@@ -37,8 +37,9 @@ import numpy as np
 from scipy.spatial import ConvexHull, Delaunay, QhullError, cKDTree
 
 from ._triangle_pool import (EPS, MAX_FAST, MAX_FILL, MAX_PEELS, SEARCH_RADIUS, SLACK, STALE,
-                             TrianglePool, _across, _counter_clockwise, _inside, _is_row_triangle,
-                             _Peeled, _peel, _row_triangles, _triangle_keys, _within)
+                             TrianglePool, _across, _any3, _counter_clockwise, _inside,
+                             _is_row_triangle, _Peeled, _peel, _row_triangles, _triangle_keys,
+                             _within)
 
 __all__ = ["Membrane", "PLATEN_POINT_SPACING"]
 
@@ -183,7 +184,9 @@ class Membrane(TrianglePool):
         self.c_p, self.c_p_first, self.c_qx, self.c_qtop = (
             self.c_p[o], self.c_p_first[o], self.c_qx[o], self.c_qtop[o])
         self._idx = np.concatenate([self.pp_a, self.pp_b, self.c_p])  # load entries' disks
-        self.boundary = np.unique(self._idx)
+        on = np.zeros(n, bool)
+        on[self._idx] = True
+        self.boundary = np.nonzero(on)[0]  # np.unique(self._idx)
         # side of each load entry (for the lateral stress), fixed until the next detect
         self._left = pos[self._idx, 0] < 0.5 * (pos[:, 0].min() + pos[:, 0].max())
         # specimen area: the polygon of the kept triangles' outer edges
@@ -259,30 +262,34 @@ class Membrane(TrianglePool):
         if hull_keys is None:
             return None
         m = pts.shape[0]
+        hull_v = np.zeros(m, bool)
+        hull_v[hull_keys // m] = True
         ok = self._check(pts, fast)
         synth = _row_triangles(n, rows)
         for _ in range(MAX_PEELS):
             tris = np.concatenate([self._pool[ok], synth])
             ea, eb = tris[:, [1, 2, 0]], tris[:, [2, 0, 1]]  # edge k opposite vertex k
-            # each edge once, its direction in the last bit: an edge and its
-            # reverse sort side by side
+            # each edge once, then its direction, then its place (an edge and
+            # its reverse sort side by side; a plain sort is the fastest):
+            # below 2**63 for fewer than 2**20 points and 2**20 triangles
             lo, hi = np.minimum(ea, eb).ravel(), np.maximum(ea, eb).ravel()
-            und = ((lo * m + hi) << 1) | (ea > eb).ravel()
-            order = np.argsort(und)
-            su = und[order]
+            bits = int(ea.size).bit_length()
+            packed = np.sort(((((lo * m + hi) << 1) | (ea > eb).ravel()) << bits) | np.arange(ea.size))
+            order, su = packed & ((1 << bits) - 1), packed >> bits
             if np.any(su[1:] == su[:-1]):
                 return None  # overlapping triangles: not all Delaunay
             pair = np.nonzero((su[1:] >> 1) == (su[:-1] >> 1))[0]
-            across = np.full(und.size, -1)
-            across[order[pair]], across[order[pair + 1]] = order[pair + 1], order[pair]
-            across = across.reshape(-1, 3)
+            across = np.full(ea.shape, -1)
+            flat = across.reshape(-1)  # a view
+            flat[order[pair]], flat[order[pair + 1]] = order[pair + 1], order[pair]
             key = (ea * m + eb).ravel()
-            on_hull = _within(hull_keys, key)
+            on_hull = hull_v[ea.ravel()] & hull_v[eb.ravel()]  # both ends hull points
+            on_hull[on_hull] = _within(hull_keys, key[on_hull])
             bare = hull_keys[~_within(np.sort(key[on_hull]), hull_keys)]  # hull edges without a triangle
             peel = _peel(pts, rad, ptype, self.gap, n, tris, across, on_hull.reshape(-1, 3))
             gap = peel.missing & ~peel.keep[:, None]
             if not gap.any() and bare.size == 0:
-                self._prune(pts, ok, peel, across)
+                self._prune(pts, ok, tris, peel, across)
                 return peel
             # the triangles wanted: across the removed ones' sides, inside the bare hull edges
             a, b = np.concatenate([eb[gap], bare // m]), np.concatenate([ea[gap], bare % m])
@@ -335,9 +342,9 @@ class Membrane(TrianglePool):
         m = pts.shape[0]
         mark = np.zeros(m, bool)
         synth = _is_row_triangle(tris, self.n, rows)
-        mark[tris[(~peel.keep | peel.outside.any(axis=1)) & ~synth]] = True
+        mark[tris[(~peel.keep | _any3(peel.outside)) & ~synth]] = True
         self._keep(np.zeros(self._pool.shape[0], bool))
-        self._append(tris[mark[tris].any(axis=1) & ~synth])
+        self._append(tris[_any3(mark[tris]) & ~synth])
         self._ref = None
         self._reference(pts, rows)
 
@@ -431,17 +438,18 @@ class Membrane(TrianglePool):
         smallest distance of the others is at one of those four."""
         n = self.n
         nqb, nqt = rows
-        w = np.roll(v, -1)  # the next vertex
+        prv = np.arange(v.size) - 1  # the previous vertex (-1: the last)
+        w = v[np.r_[1:v.size, 0]]  # the next vertex
         q = pts[v]
         e = pts[w] - q
         le = np.hypot(e[:, 0], e[:, 1])
-        ep, lp = np.roll(e, 1, axis=0), np.roll(le, 1)
+        ep, lp = e[prv], le[prv]
         scale = EPS * float(np.max(np.abs(q)) + 1.0)
         # convex vertices: each clearly off the line through its neighbours
         if not np.all(ep[:, 0] * e[:, 1] - ep[:, 1] * e[:, 0] > scale * (le + lp)):
             return False
-        tips = [n + base + np.unique(np.r_[0:min(4, nq), max(nq - 4, 0):nq])
-                for base, nq in ((0, nqb), (nqb, nqt))]
+        k = np.arange(max(nqb, nqt))
+        tips = [n + base + k[:nq][(k[:nq] < 4) | (k[:nq] >= nq - 4)] for base, nq in ((0, nqb), (nqb, nqt))]
         test = np.concatenate([cand] + tips)
         side = _inside(pts[test], q)
         row_of = np.where(test < n, 0, np.where(test < n + nqb, 1, 2))

@@ -131,7 +131,7 @@ class TrianglePool:
             rm, km = np.nonzero(d < far[many][:, None])
             keep = count[r] <= MAX_LISTED
             r, ids = np.concatenate([r[keep], many[rm]]), np.concatenate([ids[keep], i[rm, km]])
-        listed = ~(ids[:, None] == self._pool[j[r]]).any(axis=1)
+        listed = ~_any3(ids[:, None] == self._pool[j[r]])
         r, ids = r[listed], ids[listed]
         drop = np.zeros(self._pool.shape[0], bool)
         drop[j] = True
@@ -181,24 +181,25 @@ class TrianglePool:
         self.completions += 1
         return self._append(s)
 
-    def _prune(self, pts: np.ndarray, ok: np.ndarray, peel: _Peeled, across: np.ndarray) -> None:
+    def _prune(self, pts: np.ndarray, ok: np.ndarray, tris: np.ndarray, peel: _Peeled,
+               across: np.ndarray) -> None:
         """Keep the pool triangles with a vertex in a removed triangle or a
-        kept one with an outer edge of ``peel`` (the row triangles left
-        out), unless they failed STALE checks in a row; add, for each edge
-        of those relevant ones shared with another pool triangle whose far
-        vertex lies within FLIP of the circumcircle, the two triangles of its
-        flip (the likeliest next Delaunay triangles)."""
+        kept one with an outer edge of ``peel`` (of the set ``tris``: the
+        pool's triangles where ``ok``, then the row triangles, left out),
+        unless they failed STALE checks in a row; add, for each edge of those
+        relevant ones shared with another pool triangle whose far vertex lies
+        within FLIP of the circumcircle, the two triangles of its flip (the
+        likeliest next Delaunay triangles)."""
         m = pts.shape[0]
         k = int(np.count_nonzero(ok))
-        tris = peel.ea[:k, [2, 0, 1]]
-        rel = ~peel.keep[:k] | peel.outside[:k].any(axis=1)
+        tris = tris[:k]
+        rel = ~peel.keep[:k] | _any3(peel.outside[:k])
         mark = np.zeros(m, bool)
         mark[tris[rel]] = True
         # flips: t = (.., a, b, ..) with c opposite edge a -> b, u across it with d
         f = across[:k]
-        t, e = np.nonzero(rel[:, None] & (f >= 0) & (f < 3 * k))
+        t, e = np.nonzero(rel[:, None] & (f > 3 * np.arange(k)[:, None] + 2) & (f < 3 * k))  # t < u
         f = f[t, e]
-        t, e, f = t[t < f // 3], e[t < f // 3], f[t < f // 3]
         a, b, c = peel.ea[t, e], peel.eb[t, e], tris[t, e]
         d = tris.ravel()[f]  # edge k' of u is opposite its vertex k'
         # only where d lies within FLIP of t's circumcircle: the next flips
@@ -208,7 +209,7 @@ class TrianglePool:
         flips = np.concatenate([np.column_stack([a, d, c]), np.column_stack([d, b, c])])
         fk, first = np.unique(_triangle_keys(flips), return_index=True)
         flips = flips[first[~_within(np.sort(self._keys), fk)]]
-        keep = mark[self._pool].any(axis=1) & (self._stale < STALE)
+        keep = _any3(mark[self._pool]) & (self._stale < STALE)
         if not keep.all():
             self._keep(keep)
         if flips.size:
@@ -278,12 +279,12 @@ def _peel(pts: np.ndarray, rad: np.ndarray, ptype: np.ndarray, gap: float, n: in
     removed_[-1] = True
     # remove a wave at a time; only the neighbours exposed by the last wave can
     # join the next (the same least fixed point as sweeping all triangles)
-    new = np.nonzero(np.any(hull & open_, axis=1))[0]
+    new = np.nonzero(_any3(hull & open_))[0]
     while new.size:
         removed_[new] = True
         wave = np.zeros(tris.shape[0] + 1, bool)
         wave[exposed[new]] = True
-        new = np.flatnonzero(wave > removed_)
+        new = np.nonzero(wave > removed_)[0]
     removed = removed_[:-1]
     outside = hull | (face & removed_[nbc])
     return _Peeled(ea, eb, ~removed, outside, ~face & ~hull)
@@ -341,6 +342,11 @@ def _inside(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     e = np.roll(q, -1, axis=0) - q
     return (p @ np.stack([-e[:, 1], e[:, 0]]) + (q[:, 0] * e[:, 1] - q[:, 1] * e[:, 0])) / np.hypot(
         e[:, 0], e[:, 1])
+
+
+def _any3(b: np.ndarray) -> np.ndarray:
+    """Row-wise any of a (K, 3) boolean array (faster than ``any(axis=1)``)."""
+    return b[:, 0] | b[:, 1] | b[:, 2]
 
 
 def _within(sorted_keys: np.ndarray, keys: np.ndarray) -> np.ndarray:
