@@ -186,7 +186,7 @@ class Membrane(TrianglePool):
         self._idx = np.concatenate([self.pp_a, self.pp_b, self.c_p])  # load entries' disks
         on = np.zeros(n, bool)
         on[self._idx] = True
-        self.boundary = np.nonzero(on)[0]  # np.unique(self._idx)
+        self.boundary = np.nonzero(on)[0]  # sorted, each once
         # side of each load entry (for the lateral stress), fixed until the next detect
         self._left = pos[self._idx, 0] < 0.5 * (pos[:, 0].min() + pos[:, 0].max())
         # specimen area: the polygon of the kept triangles' outer edges
@@ -429,13 +429,16 @@ class Membrane(TrianglePool):
         each edge, a platen's own points on the edges ``along`` its line of
         odd points apart).
 
-        A row's even points lie on one line, its odd ones on another, and a
-        point's distance to an edge's line varies linearly along such a
-        line: so the first two and the last two of each suffice.  Were an
-        inner one a vertex, the line of either of its edges would pass
-        between (or along) the first and the last, and one of them would not
-        be clearly inside; so an edge's ends are first or last ones, and the
-        smallest distance of the others is at one of those four."""
+        Of a row's points only the first two and the last two of each
+        parity are tested: its even points lie on one line, its odd ones on
+        another, and a point's distance to an edge's line varies linearly
+        along such a line.  Were an inner one a vertex, the lines of its two
+        edges would pass through it, between (or along) the first and the
+        last of its parity, and for one of the edges (both cannot run along
+        the row: the vertex would not be convex) the first or the last would
+        not be clearly inside.  So the vertices among a row's points are
+        first or last ones, and for each edge the smallest distance of the
+        other points of a parity is that of one of the four tested."""
         n = self.n
         nqb, nqt = rows
         prv = np.arange(v.size) - 1  # the previous vertex (-1: the last)
