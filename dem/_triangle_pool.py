@@ -9,9 +9,10 @@ those that moved more than :data:`SLACK` checked one by one, the others
 bounded by how far they can have moved), :meth:`TrianglePool._complete`
 adds the triangle on the left of an edge, :meth:`TrianglePool._prune` drops
 stale ones and adds the flips of nearly cocircular edges.  The functions
-below peel a set of triangles from the outside (:func:`_peel`), orient
-Delaunay's output (:func:`_counter_clockwise`, :func:`_across`) and name
-triangles by sorted keys.  Internal units (mean diameters).
+below peel a set of triangles from the outside (:func:`_peel`, its open
+edges :func:`_open`), orient Delaunay's output (:func:`_counter_clockwise`,
+:func:`_across`) and name triangles by sorted keys.  Internal units (mean
+diameters).
 """
 
 from __future__ import annotations
@@ -261,16 +262,7 @@ def _peel(pts: np.ndarray, rad: np.ndarray, ptype: np.ndarray, gap: float, n: in
     hull or a removed triangle."""
     ea = tris[:, [1, 2, 0]]
     eb = tris[:, [2, 0, 1]]
-    dx, dy = pts[eb, 0] - pts[ea, 0], pts[eb, 1] - pts[ea, 1]
-    ra, rb = rad[ea], rad[eb]
-    # open: hypot(dx, dy) - ra - rb > gap, decided by the (faster) square
-    # root but where the two roundings could differ
-    length = np.sqrt(dx * dx + dy * dy)
-    over = length - ra - rb - gap
-    open_ = over > 0.0
-    near = np.abs(over) <= 1e-12 * (length + ra + rb + abs(gap))
-    open_[near] = np.hypot(dx[near], dy[near]) - ra[near] - rb[near] > gap
-    open_ &= ~((ea >= n) & (eb >= n) & (ptype[ea] == ptype[eb]))  # along one platen: never open
+    open_ = _open(pts, rad, ptype, gap, n, ea, eb)
     face = across >= 0
     nbc = np.where(face, across // 3, tris.shape[0])  # one past the end, marked removed: never a candidate
     # the neighbour across edge k that removing the triangle exposes: its own edge there is open
@@ -288,6 +280,22 @@ def _peel(pts: np.ndarray, rad: np.ndarray, ptype: np.ndarray, gap: float, n: in
     removed = removed_[:-1]
     outside = hull | (face & removed_[nbc])
     return _Peeled(ea, eb, ~removed, outside, ~face & ~hull)
+
+
+def _open(pts: np.ndarray, rad: np.ndarray, ptype: np.ndarray, gap: float, n: int,
+          ea: np.ndarray, eb: np.ndarray) -> np.ndarray:
+    """True for the open edges ``ea`` -> ``eb``: np.hypot of the edge less
+    the two radii ``rad`` above ``gap``, never along one platen (points n..
+    of one ``ptype``).  The (faster) square root decides but where its
+    rounding and hypot's could differ (within 1e-12 of the magnitudes)."""
+    dx, dy = pts[eb, 0] - pts[ea, 0], pts[eb, 1] - pts[ea, 1]
+    ra, rb = rad[ea], rad[eb]
+    length = np.sqrt(dx * dx + dy * dy)
+    over = length - ra - rb - gap
+    open_ = over > 0.0
+    near = np.abs(over) <= 1e-12 * (length + ra + rb + abs(gap))
+    open_[near] = np.hypot(dx[near], dy[near]) - ra[near] - rb[near] > gap
+    return open_ & ~((ea >= n) & (eb >= n) & (ptype[ea] == ptype[eb]))
 
 
 def _across(nb: np.ndarray) -> np.ndarray:

@@ -13,6 +13,7 @@ from scipy.spatial import Delaunay
 import dem
 import dem._biaxial as biaxial
 import dem._boundary as boundary
+import dem._triangle_pool as triangle_pool
 from dem._boundary import Membrane
 from dem_helpers import assert_runs_bit_identical, small_config
 
@@ -231,6 +232,62 @@ def test_wrong_pool_triangles_are_not_trusted():
     assert_same(local, full)
     ids = np.arange(400)
     np.testing.assert_array_equal(full.boundary, ids[(ids % 20 == 0) | (ids % 20 == 19)])
+
+
+def test_peel_is_the_plain_sweeps_fixed_point():
+    """_peel (its waves pushed along the exposed edges) against a plain
+    sweep to the fixed point: a triangle goes while an edge with more than
+    ``gap`` between the disk surfaces (by np.hypot) faces the hull or a
+    removed triangle.  Some edges are tuned to within a few ulp of the gap
+    on either side: _open, deciding by a square root except within its
+    rounding, gives np.hypot's answer where the root alone would not;
+    _across names each edge's twin."""
+    rng = np.random.default_rng(5)
+    pts = rng.uniform(0.0, 20.0, (300, 2))
+    rad = rng.uniform(0.3, 0.7, 300)
+    gap = 1.0
+    tri = Delaunay(pts)
+    s, nb = triangle_pool._counter_clockwise(pts, tri.simplices, tri.neighbors)
+    across = triangle_pool._across(nb)
+    t, k = np.nonzero(nb >= 0)
+    u, k2 = across[t, k] // 3, across[t, k] % 3
+    np.testing.assert_array_equal(nb[u, k2], t)  # the twin faces back
+    ea, eb = s[:, [1, 2, 0]], s[:, [2, 0, 1]]
+    hull = nb < 0
+    length = np.hypot(pts[eb, 0] - pts[ea, 0], pts[eb, 1] - pts[ea, 1])
+    # edges with ends of no other tuned edge: the a end's radius puts the gap at the threshold
+    used = np.zeros(300, bool)
+    tuned = 0
+    for ti, ki in zip(*np.nonzero(length - rad[eb] - gap > 0.1)):
+        a, b = ea[ti, ki], eb[ti, ki]
+        if used[a] or used[b]:
+            continue
+        used[a] = used[b] = True
+        r = length[ti, ki] - rad[b] - gap
+        for _ in range(tuned % 5):
+            r = np.nextafter(r, np.inf if tuned % 2 else -np.inf)
+        rad[a] = r
+        tuned += 1
+    assert tuned >= 20
+    open_ = length - rad[ea] - rad[eb] > gap
+    near = np.abs(length - rad[ea] - rad[eb] - gap) < 1e-13
+    assert (near & open_).any() and (near & ~open_).any()
+    ptype = np.zeros(300, np.int8)
+    np.testing.assert_array_equal(triangle_pool._open(pts, rad, ptype, gap, 300, ea, eb), open_)
+    root = np.sqrt((pts[eb, 0] - pts[ea, 0]) ** 2 + (pts[eb, 1] - pts[ea, 1]) ** 2)
+    assert ((root - rad[ea] - rad[eb] > gap) != open_).any()  # the root alone would differ
+    removed = np.zeros(s.shape[0], bool)
+    while True:
+        faces = hull | np.where(nb >= 0, removed[np.maximum(nb, 0)], False)
+        new = (open_ & faces).any(axis=1) & ~removed
+        if not new.any():
+            break
+        removed |= new
+    peel = triangle_pool._peel(pts, rad, ptype, gap, 300, s, across, hull)
+    assert 0 < removed.sum() < removed.size
+    np.testing.assert_array_equal(peel.keep, ~removed)
+    np.testing.assert_array_equal(
+        peel.outside, hull | ((nb >= 0) & removed[np.maximum(nb, 0)]))
 
 
 @pytest.mark.slow
