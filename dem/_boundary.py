@@ -37,8 +37,9 @@ import numpy as np
 from scipy.spatial import ConvexHull, Delaunay, QhullError, cKDTree
 
 from ._triangle_pool import (EPS, MAX_FAST, MAX_FILL, MAX_PEELS, SEARCH_RADIUS, SLACK, STALE,
-                             TrianglePool, _counter_clockwise, _inside, _is_row_triangle,
-                             _Peeled, _peel, _row_triangles, _triangle_keys, _within)
+                             TrianglePool, _across, _any3, _counter_clockwise, _inside,
+                             _is_row_triangle, _Peeled, _peel, _row_triangles, _triangle_keys,
+                             _within)
 
 __all__ = ["Membrane", "PLATEN_POINT_SPACING"]
 
@@ -113,7 +114,11 @@ class Membrane(TrianglePool):
         self._ref_hull = np.zeros(0, np.int64)
         self._depth = np.zeros(0)
         self._ref_rows = (0, 0)
-        self._hull_v = np.zeros(0, np.int64)  # the last convex hull's vertices (counter-clockwise)
+        # the last convex hull's vertices (counter-clockwise), its edges along
+        # a platen's odd points and its Delaunay hull edges (Membrane._edges)
+        self._hull_v = np.zeros(0, np.int64)
+        self._hull_along = np.zeros(0, bool)
+        self._hull_keys = np.zeros(0, np.int64)
         self._scale = 1.0  # largest coordinate at the reference (+ 1): EPS times it is the tolerance
         self.pp_a = np.zeros(0, np.int64)
         self.pp_b = np.zeros(0, np.int64)
@@ -156,11 +161,11 @@ class Membrane(TrianglePool):
         if peel is None:
             tri = Delaunay(pts)
             s, nb = _counter_clockwise(pts, tri.simplices, tri.neighbors)
-            peel = _peel(pts, rad, ptype, self.gap, n, s, nb, nb < 0)
+            peel = _peel(pts, rad, ptype, self.gap, n, s, _across(nb), nb < 0)
             self.full_detections += 1
             if self.detection == "local":
                 self._seed(pts, peel, (nqb, nqt))
-        ea, eb, length, keep, outside = peel.ea, peel.eb, peel.length, peel.keep, peel.outside
+        ea, eb, keep, outside = peel.ea, peel.eb, peel.keep, peel.outside
         bnd = keep[:, None] & outside
         a, b = ea[bnd], eb[bnd]
         pp = (a < n) & (b < n)
@@ -179,7 +184,9 @@ class Membrane(TrianglePool):
         self.c_p, self.c_p_first, self.c_qx, self.c_qtop = (
             self.c_p[o], self.c_p_first[o], self.c_qx[o], self.c_qtop[o])
         self._idx = np.concatenate([self.pp_a, self.pp_b, self.c_p])  # load entries' disks
-        self.boundary = np.unique(self._idx)
+        on = np.zeros(n, bool)
+        on[self._idx] = True
+        self.boundary = np.nonzero(on)[0]  # sorted, each once
         # side of each load entry (for the lateral stress), fixed until the next detect
         self._left = pos[self._idx, 0] < 0.5 * (pos[:, 0].min() + pos[:, 0].max())
         # specimen area: the polygon of the kept triangles' outer edges
@@ -203,6 +210,7 @@ class Membrane(TrianglePool):
         if det.size:
             # smallest surface gap from each detached disk to any other disk
             e_a, e_b = ea.ravel(), eb.ravel()
+            length = np.hypot(pts[eb, 0] - pts[ea, 0], pts[eb, 1] - pts[ea, 1])
             g = (length - rad[ea] - rad[eb]).ravel()
             m = (e_a < n) & (e_b < n)
             gaps = np.full(n, np.inf)
@@ -242,7 +250,8 @@ class Membrane(TrianglePool):
             self._renumber(rows)
             disp = np.full(pts.shape[0], np.inf)  # a new reference, below
         else:
-            disp = np.hypot(*(pts - self._ref).T)
+            d = pts - self._ref
+            disp = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
         fast = np.nonzero(disp > SLACK)[0]
         if fast.size > MAX_FAST:
             if not self._reference(pts, rows):
@@ -253,28 +262,38 @@ class Membrane(TrianglePool):
         if hull_keys is None:
             return None
         m = pts.shape[0]
-        ok = self._check(pts, fast, np.arange(self._pool.shape[0]))
+        hull_v = np.zeros(m, bool)
+        hull_v[hull_keys // m] = True
+        ok = self._check(pts, fast)
         synth = _row_triangles(n, rows)
         for _ in range(MAX_PEELS):
             tris = np.concatenate([self._pool[ok], synth])
             ea, eb = tris[:, [1, 2, 0]], tris[:, [2, 0, 1]]  # edge k opposite vertex k
-            key = (ea * m + eb).ravel()
-            order = np.argsort(key)
-            sk = key[order]
-            if np.any(sk[1:] == sk[:-1]):
+            # each edge once, then its direction, then its place (an edge and
+            # its reverse sort side by side; a plain sort is the fastest):
+            # below 2**63 for fewer than 2**20 points and 2**20 triangles
+            lo, hi = np.minimum(ea, eb).ravel(), np.maximum(ea, eb).ravel()
+            bits = int(ea.size).bit_length()
+            packed = np.sort(((((lo * m + hi) << 1) | (ea > eb).ravel()) << bits) | np.arange(ea.size))
+            order, su = packed & ((1 << bits) - 1), packed >> bits
+            if np.any(su[1:] == su[:-1]):
                 return None  # overlapping triangles: not all Delaunay
-            at = np.minimum(np.searchsorted(sk, (eb * m + ea).ravel()), sk.size - 1)
-            partner = np.where(sk[at] == (eb * m + ea).ravel(), order[at] // 3, -1).reshape(-1, 3)
-            on_hull = _within(hull_keys, key).reshape(-1, 3)
-            peel = _peel(pts, rad, ptype, self.gap, n, tris, partner, on_hull)
+            pair = np.nonzero((su[1:] >> 1) == (su[:-1] >> 1))[0]
+            across = np.full(ea.shape, -1)
+            flat = across.reshape(-1)  # a view
+            flat[order[pair]], flat[order[pair + 1]] = order[pair + 1], order[pair]
+            key = (ea * m + eb).ravel()
+            on_hull = hull_v[ea.ravel()] & hull_v[eb.ravel()]  # both ends hull points
+            on_hull[on_hull] = _within(hull_keys, key[on_hull])
+            bare = hull_keys[~_within(np.sort(key[on_hull]), hull_keys)]  # hull edges without a triangle
+            peel = _peel(pts, rad, ptype, self.gap, n, tris, across, on_hull.reshape(-1, 3))
             gap = peel.missing & ~peel.keep[:, None]
-            bare = hull_keys[~_within(sk, hull_keys)]  # hull edges without a triangle
             if not gap.any() and bare.size == 0:
-                self._prune(pts, ok, peel, partner)
+                self._prune(pts, ok, tris, peel, across)
                 return peel
             # the triangles wanted: across the removed ones' sides, inside the bare hull edges
             a, b = np.concatenate([eb[gap], bare // m]), np.concatenate([ea[gap], bare % m])
-            filled = self._fill(pts, rad, ptype, fast, hull_keys, sk, ok, a, b)
+            filled = self._fill(pts, rad, ptype, fast, hull_keys, np.sort(key), ok, a, b)
             if filled is None:
                 return None
             ok = filled
@@ -323,9 +342,9 @@ class Membrane(TrianglePool):
         m = pts.shape[0]
         mark = np.zeros(m, bool)
         synth = _is_row_triangle(tris, self.n, rows)
-        mark[tris[(~peel.keep | peel.outside.any(axis=1)) & ~synth]] = True
+        mark[tris[(~peel.keep | _any3(peel.outside)) & ~synth]] = True
         self._keep(np.zeros(self._pool.shape[0], bool))
-        self._append(tris[mark[tris].any(axis=1) & ~synth])
+        self._append(tris[_any3(mark[tris]) & ~synth])
         self._ref = None
         self._reference(pts, rows)
 
@@ -341,6 +360,7 @@ class Membrane(TrianglePool):
         self._pool = np.where(top, p + nb - ob, p)
         self._keys = _triangle_keys(self._pool)
         self._keep(keep)
+        self._hull_v = np.zeros(0, np.int64)  # its edges were of the old numbers
 
     def _reference(self, pts: np.ndarray, rows: tuple[int, int]) -> bool:
         """New reference positions ``pts``: their k-d tree, convex hull and
@@ -386,60 +406,76 @@ class Membrane(TrianglePool):
         ends = np.unique(n + np.array([0, 1, last_b, nqb - 1, nqb, nqb + 1, nqb + last_t,
                                        nqb + nqt - 1]))
         c = np.concatenate([cand, ends])
-        keys = None
-        if self._hull_v.size and np.isin(self._hull_v, c).all():
-            keys = self._cycle(pts, self._hull_v, cand, rows)  # the last hull, if still one
-        if keys is None:
-            try:
-                v = c[ConvexHull(pts[c]).vertices]  # counter-clockwise
-            except QhullError:
-                return None
-            keys = self._cycle(pts, v, cand, rows)
-            if keys is None:
-                return None
-            self._hull_v = v
+        among = np.zeros(pts.shape[0], bool)
+        among[c] = True
+        if self._hull_v.size and among[self._hull_v].all() and self._convex(
+                pts, self._hull_v, self._hull_along, cand, rows):
+            return self._hull_keys  # the last hull, still one
+        try:
+            v = c[ConvexHull(pts[c]).vertices]  # counter-clockwise
+        except QhullError:
+            return None
+        along, keys = self._edges(pts.shape[0], v, rows)
+        if not self._convex(pts, v, along, cand, rows):
+            return None
+        self._hull_v, self._hull_along, self._hull_keys = v, along, keys
         return keys
 
-    def _cycle(self, pts: np.ndarray, v: np.ndarray, cand: np.ndarray,
-               rows: tuple[int, int]) -> np.ndarray | None:
-        """The sorted directed Delaunay hull edges if the counter-clockwise
-        cycle of points ``v`` is the convex hull of the disks ``cand`` and
-        all platen points, clearly (every vertex clearly convex, every other
-        of those points clearly inside each edge, a platen's own points on the
-        edges along its line of odd points apart); else None."""
+    def _convex(self, pts: np.ndarray, v: np.ndarray, along: np.ndarray, cand: np.ndarray,
+                rows: tuple[int, int]) -> bool:
+        """True if the counter-clockwise cycle of points ``v`` is the convex
+        hull of the disks ``cand`` and all platen points, clearly (every
+        vertex clearly convex, every other of those points clearly inside
+        each edge, a platen's own points on the edges ``along`` its line of
+        odd points apart).
+
+        Of a row's points only the first two and the last two of each
+        parity are tested: its even points lie on one line, its odd ones on
+        another, and a point's distance to an edge's line varies linearly
+        along such a line.  Were an inner one a vertex, the lines of its two
+        edges would pass through it, between (or along) the first and the
+        last of its parity, and for one of the edges (both cannot run along
+        the row: the vertex would not be convex) the first or the last would
+        not be clearly inside.  So the vertices among a row's points are
+        first or last ones, and for each edge the smallest distance of the
+        other points of a parity is that of one of the four tested."""
         n = self.n
-        m = pts.shape[0]
-        nqb = rows[0]
-        nxt = np.r_[1:v.size, 0]  # the next vertex
-        prv = np.r_[v.size - 1, 0:v.size - 1]
+        nqb, nqt = rows
+        prv = np.arange(v.size) - 1  # the previous vertex (-1: the last)
+        w = v[np.r_[1:v.size, 0]]  # the next vertex
         q = pts[v]
-        w = v[nxt]
-        e = q[nxt] - q
+        e = pts[w] - q
         le = np.hypot(e[:, 0], e[:, 1])
+        ep, lp = e[prv], le[prv]
         scale = EPS * float(np.max(np.abs(q)) + 1.0)
         # convex vertices: each clearly off the line through its neighbours
-        turn = e[prv, 0] * e[:, 1] - e[prv, 1] * e[:, 0]
-        if not np.all(turn > scale * (le + le[prv])):
-            return None
-        # the candidates and all platen points inside every edge (not its ends),
-        # but a platen's own points on the edge along its line of odd points
-        test = np.concatenate([cand, np.arange(n, m)])
+        if not np.all(ep[:, 0] * e[:, 1] - ep[:, 1] * e[:, 0] > scale * (le + lp)):
+            return False
+        k = np.arange(max(nqb, nqt))
+        tips = [n + base + k[:nq][(k[:nq] < 4) | (k[:nq] >= nq - 4)] for base, nq in ((0, nqb), (nqb, nqt))]
+        test = np.concatenate([cand] + tips)
         side = _inside(pts[test], q)
-        local = np.where(v < n + nqb, v - n, v - n - nqb)  # platen point numbers
-        along = (v >= n) & (w >= n) & ((v < n + nqb) == (w < n + nqb)) & (local % 2 == 1) & (
-            local[nxt] % 2 == 1)
         row_of = np.where(test < n, 0, np.where(test < n + nqb, 1, 2))
         edge_row = np.where(v < n + nqb, 1, 2)
         skip = (test[:, None] == v) | (test[:, None] == w) | (along & (row_of[:, None] == edge_row))
-        if not np.all(side[~skip] > scale):
-            return None
-        # the Delaunay hull edges: along a platen, every odd point in turn
+        return bool(np.all(side[~skip] > scale))
+
+    def _edges(self, m: int, v: np.ndarray, rows: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+        """For the hull cycle ``v`` of the ``m`` points: which of its edges
+        run along a platen's odd points, and the sorted directed Delaunay
+        hull edges (a m + b): along a platen, every odd point in turn."""
+        n = self.n
+        nqb = rows[0]
+        w = np.roll(v, -1)
+        local = np.where(v < n + nqb, v - n, v - n - nqb)  # platen point numbers
+        wl = np.roll(local, -1)
+        along = (v >= n) & (w >= n) & ((v < n + nqb) == (w < n + nqb)) & (local % 2 == 1) & (wl % 2 == 1)
         a, b = v[~along], w[~along]
         chains = [a, b]
         for top in (False, True):
             sel = along & ((v >= n + nqb) == top)
             if sel.any():
-                ends_ = np.concatenate([local[sel], local[nxt][sel]])
+                ends_ = np.concatenate([local[sel], wl[sel]])
                 lo, hi = ends_.min(), ends_.max()
                 k = np.arange(lo, hi, 2)
                 base = n + nqb if top else n
@@ -449,7 +485,7 @@ class Membrane(TrianglePool):
                     chains += [base + k, base + k + 2]
         a = np.concatenate(chains[0::2])
         b = np.concatenate(chains[1::2])
-        return np.sort(a * m + b)
+        return along, np.sort(a * m + b)
 
     def forces(self, pos: np.ndarray, y_bot: float, y_top: float) -> tuple[np.ndarray, np.ndarray]:
         """Membrane forces for current positions ``pos`` (2, N) (topology of

@@ -9,13 +9,15 @@ those that moved more than :data:`SLACK` checked one by one, the others
 bounded by how far they can have moved), :meth:`TrianglePool._complete`
 adds the triangle on the left of an edge, :meth:`TrianglePool._prune` drops
 stale ones and adds the flips of nearly cocircular edges.  The functions
-below peel a set of triangles from the outside (:func:`_peel`), orient
-Delaunay's output (:func:`_counter_clockwise`) and name triangles by sorted
-keys.  Internal units (mean diameters).
+below peel a set of triangles from the outside (:func:`_peel`, its open
+edges :func:`_open`), orient Delaunay's output (:func:`_counter_clockwise`,
+:func:`_across`) and name triangles by sorted keys.  Internal units (mean
+diameters).
 """
 
 from __future__ import annotations
 
+from itertools import chain
 from typing import NamedTuple
 
 import numpy as np
@@ -23,7 +25,8 @@ from scipy.spatial import cKDTree
 
 SLACK = 0.15  # displacement since the reference positions covered by the bound (mean diameters)
 MAX_FAST = 64  # points beyond SLACK checked one by one; more: new reference positions
-LOOKUP = 16  # most points listed per pool triangle (those near its circumcircle)
+MAX_LISTED = 256  # most points listed per pool triangle (those near its circumcircle)
+LOOKUP = 16  # points looked up near each point of an edge whose triangle is missing
 MARGIN = 0.25  # the listed points: within the circumradius plus SLACK + MARGIN (mean diameters)
 SEARCH_RADIUS = (2.0, 4.0, 8.0)  # distances from an edge searched for a missing triangle's third vertex
 MAX_PEELS = 4  # peelings of one local detection
@@ -56,19 +59,30 @@ class TrianglePool:
     _scale: float
     _ref_rows: tuple[int, int]
 
-    def _check(self, pts: np.ndarray, fast: np.ndarray, idx: np.ndarray) -> np.ndarray:
-        """For pool triangles ``idx``: True if counter-clockwise (clearly)
-        with no other point of ``pts`` within (1 + EPS) of its circumradius
-        of its circumcentre c.  Checked one by one: the points listed for it
-        (those within ``far`` of the anchor c_a at the reference positions)
-        and the ``fast`` ones (moved more than SLACK since the reference);
-        every other point lay beyond far of c_a and has moved less than
-        SLACK, so it is beyond far - |c - c_a| - SLACK of c.  Where that
-        bound does not suffice the points are looked up again at c
+    def _check(self, pts: np.ndarray, fast: np.ndarray, idx: np.ndarray | None = None) -> np.ndarray:
+        """For pool triangles ``idx`` (None: all): True if counter-clockwise
+        (clearly) with no other point of ``pts`` within rho of its
+        circumcentre c, rho its circumradius plus EPS times the largest
+        reference coordinate (+ 1).  Checked one by one (squared distances):
+        the points listed for it (those within ``far`` of the anchor c_a at
+        the reference positions) and the ``fast`` ones (moved more than SLACK
+        since the reference); every other point lay beyond far of c_a and has
+        moved less than SLACK, so it is beyond far - |c - c_a| - SLACK of c.
+        Where that bound does not suffice the points are looked up again at c
         (:meth:`_lookup`).  Counts failed checks
         (:meth:`_prune` drops stale triangles)."""
+        if idx is None:
+            idx = np.arange(self._pool.shape[0])
+            at, nid = self._nrow, self._nid
+        else:
+            where = np.full(self._pool.shape[0], -1)
+            where[idx] = np.arange(idx.size)
+            at = where[self._nrow]
+            sel = at >= 0
+            at, nid = at[sel], self._nid[sel]
+        px, py = pts[:, 0], pts[:, 1]
         v = self._pool[idx]
-        x, y = pts[v, 0], pts[v, 1]  # (K, 3)
+        x, y = px[v], py[v]  # (K, 3)
         ux, uy = x[:, 1] - x[:, 0], y[:, 1] - y[:, 0]
         vx, vy = x[:, 2] - x[:, 0], y[:, 2] - y[:, 0]
         cr = ux * vy - uy * vx
@@ -76,49 +90,50 @@ class TrianglePool:
         ok = cr > EPS * (uu + vv)
         den = np.where(ok, 2.0 * cr, 1.0)
         cx, cy = (vy * uu - uy * vv) / den, (ux * vv - vx * uu) / den
-        rho = np.hypot(cx, cy) + EPS * self._scale
+        rho = np.sqrt(cx * cx + cy * cy) + EPS * self._scale
+        rho2 = rho * rho
         cx += x[:, 0]
         cy += y[:, 0]
         if fast.size:
-            d = np.hypot(pts[fast, 0] - cx[:, None], pts[fast, 1] - cy[:, None])
+            d2 = (px[fast] - cx[:, None]) ** 2 + (py[fast] - cy[:, None]) ** 2
             own = (v[:, :, None] == fast).any(axis=1)
-            ok &= np.where(own, np.inf, d).min(axis=1) > rho
-        where = np.full(self._pool.shape[0], -1)
-        where[idx] = np.arange(idx.size)
-        at = where[self._nrow]
-        sel = at >= 0
-        at, nid = at[sel], self._nid[sel]
-        ok[at[np.hypot(pts[nid, 0] - cx[at], pts[nid, 1] - cy[at]) <= rho[at]]] = False
-        bound = self._far[idx] - np.hypot(cx - self._anchor[idx, 0], cy - self._anchor[idx, 1]) - SLACK
+            ok &= np.where(own, np.inf, d2).min(axis=1) > rho2
+        dx, dy = px[nid] - cx[at], py[nid] - cy[at]
+        ok[at[dx * dx + dy * dy <= rho2[at]]] = False
+        ax, ay = cx - self._anchor[idx, 0], cy - self._anchor[idx, 1]
+        bound = self._far[idx] - np.sqrt(ax * ax + ay * ay) - SLACK
         redo = np.nonzero(ok & ~(bound > rho))[0]
         if redo.size:
             c = np.column_stack([cx[redo], cy[redo]])
             r, nid = self._lookup(idx[redo], c, rho[redo])
-            ok[redo[r[np.hypot(pts[nid, 0] - c[r, 0], pts[nid, 1] - c[r, 1]) <= rho[redo][r]]]] = False
+            dx, dy = px[nid] - c[r, 0], py[nid] - c[r, 1]
+            ok[redo[r[dx * dx + dy * dy <= rho2[redo][r]]]] = False
         self._stale[idx] = np.where(ok, 0, self._stale[idx] + 1)
-        self._centre[idx] = np.column_stack([cx, cy])
+        self._centre[idx, 0], self._centre[idx, 1] = cx, cy
         self._radius[idx] = rho
         return ok
 
     def _lookup(self, j: np.ndarray, c: np.ndarray, rho: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """List anew, for pool triangles ``j`` with circumcentres ``c`` and
         radii ``rho`` (tolerance included), the other points within
-        far = rho + SLACK + MARGIN of c at the reference positions (the
-        LOOKUP nearest, else the 8 LOOKUP nearest, with far shrunk to the last
-        of them if they all lie within it); c is the new anchor.  Returns the
-        listed points (their triangle's place in ``j``, their ids)."""
+        far = rho + SLACK + MARGIN of c at the reference positions (all of
+        them, or if more than MAX_LISTED the MAX_LISTED nearest, with far
+        shrunk to the last of them); c is the new anchor.  Returns the listed
+        points (their triangle's place in ``j``, their ids)."""
         far = rho + SLACK + MARGIN
-        dist, ids = self._tree.query(c, k=LOOKUP, distance_upper_bound=float(far.max()))
-        full = np.nonzero(dist[:, -1] < far)[0]
-        if full.size:  # more points within far
-            d2, i2 = self._tree.query(c[full], k=8 * LOOKUP, distance_upper_bound=float(far[full].max()))
-            far[full] = np.minimum(far[full], d2[:, -1])
-            dist = np.pad(dist, ((0, 0), (0, 7 * LOOKUP)), constant_values=np.inf)
-            ids = np.pad(ids, ((0, 0), (0, 7 * LOOKUP)))
-            dist[full], ids[full] = d2, i2
-        listed = (dist < far[:, None]) & ~(ids[:, :, None] == self._pool[j][:, None, :]).any(axis=2)
-        r, k = np.nonzero(listed)
-        ids = ids[r, k]
+        found = self._tree.query_ball_point(c, far, return_sorted=False)
+        count = np.fromiter(map(len, found), np.int64, count=len(found))
+        ids = np.fromiter(chain.from_iterable(found), np.int64, count=int(count.sum()))
+        r = np.repeat(np.arange(j.size), count)
+        many = np.nonzero(count > MAX_LISTED)[0]
+        if many.size:  # the nearest ones
+            d, i = self._tree.query(c[many], k=MAX_LISTED)
+            far[many] = d[:, -1]
+            rm, km = np.nonzero(d < far[many][:, None])
+            keep = count[r] <= MAX_LISTED
+            r, ids = np.concatenate([r[keep], many[rm]]), np.concatenate([ids[keep], i[rm, km]])
+        listed = ~_any3(ids[:, None] == self._pool[j[r]])
+        r, ids = r[listed], ids[listed]
         drop = np.zeros(self._pool.shape[0], bool)
         drop[j] = True
         keep = ~drop[self._nrow]
@@ -167,33 +182,35 @@ class TrianglePool:
         self.completions += 1
         return self._append(s)
 
-    def _prune(self, pts: np.ndarray, ok: np.ndarray, peel: _Peeled, partner: np.ndarray) -> None:
+    def _prune(self, pts: np.ndarray, ok: np.ndarray, tris: np.ndarray, peel: _Peeled,
+               across: np.ndarray) -> None:
         """Keep the pool triangles with a vertex in a removed triangle or a
-        kept one with an outer edge of ``peel`` (the row triangles left
-        out), unless they failed STALE checks in a row; add, for each edge
-        of those relevant ones shared with another pool triangle whose far
-        vertex lies within FLIP of the circumcircle, the two triangles of its
-        flip (the likeliest next Delaunay triangles there)."""
+        kept one with an outer edge of ``peel`` (of the set ``tris``: the
+        pool's triangles where ``ok``, then the row triangles, left out),
+        unless they failed STALE checks in a row; add, for each edge of those
+        relevant ones shared with another pool triangle whose far vertex lies
+        within FLIP of the circumcircle, the two triangles of its flip (the
+        likeliest next Delaunay triangles)."""
         m = pts.shape[0]
         k = int(np.count_nonzero(ok))
-        tris = peel.ea[:k, [2, 0, 1]]
-        rel = ~peel.keep[:k] | peel.outside[:k].any(axis=1)
+        tris = tris[:k]
+        rel = ~peel.keep[:k] | _any3(peel.outside[:k])
         mark = np.zeros(m, bool)
         mark[tris[rel]] = True
         # flips: t = (.., a, b, ..) with c opposite edge a -> b, u across it with d
-        t, e = np.nonzero(rel[:, None] & (partner[:k] >= 0) & (partner[:k] < k))
-        u = partner[t, e]
-        t, e, u = t[t < u], e[t < u], u[t < u]
+        f = across[:k]
+        t, e = np.nonzero(rel[:, None] & (f > 3 * np.arange(k)[:, None] + 2) & (f < 3 * k))  # t < u
+        f = f[t, e]
         a, b, c = peel.ea[t, e], peel.eb[t, e], tris[t, e]
-        d = tris[u, np.argmax(partner[u] == t[:, None], axis=1)]
+        d = tris.ravel()[f]  # edge k' of u is opposite its vertex k'
         # only where d lies within FLIP of t's circumcircle: the next flips
         row = np.nonzero(ok)[0][t]
         near = np.hypot(*(pts[d] - self._centre[row]).T) - self._radius[row] < FLIP
         a, b, c, d = a[near], b[near], c[near], d[near]
         flips = np.concatenate([np.column_stack([a, d, c]), np.column_stack([d, b, c])])
         fk, first = np.unique(_triangle_keys(flips), return_index=True)
-        flips = flips[first[~np.isin(fk, self._keys)]]
-        keep = mark[self._pool].any(axis=1) & (self._stale < STALE)
+        flips = flips[first[~_within(np.sort(self._keys), fk)]]
+        keep = _any3(mark[self._pool]) & (self._stale < STALE)
         if not keep.all():
             self._keep(keep)
         if flips.size:
@@ -225,45 +242,69 @@ class TrianglePool:
 class _Peeled(NamedTuple):
     """Peeled triangles (:func:`_peel`): edges ``ea`` -> ``eb`` (T, 3) as
     indices of the points (edge k opposite vertex k, counter-clockwise),
-    their ``length``, ``keep`` (T,), ``outside`` (T, 3: the edge faces the
-    hull or a removed triangle), ``missing`` (T, 3: neither a hull edge nor
-    one with a triangle on its other side in the set)."""
+    ``keep`` (T,), ``outside`` (T, 3: the edge faces the hull or a removed
+    triangle), ``missing`` (T, 3: neither a hull edge nor one with a
+    triangle on its other side in the set)."""
 
     ea: np.ndarray
     eb: np.ndarray
-    length: np.ndarray
     keep: np.ndarray
     outside: np.ndarray
     missing: np.ndarray
 
 
 def _peel(pts: np.ndarray, rad: np.ndarray, ptype: np.ndarray, gap: float, n: int,
-          tris: np.ndarray, partner: np.ndarray, hull: np.ndarray) -> _Peeled:
+          tris: np.ndarray, across: np.ndarray, hull: np.ndarray) -> _Peeled:
     """Peel triangles ``tris`` (T, 3, counter-clockwise) from the outside:
-    ``partner`` (T, 3) the triangle across edge k (opposite vertex k) or -1,
-    ``hull`` (T, 3) True for hull edges: a triangle is removed while one of
-    its open edges faces the hull or a removed triangle."""
+    ``across`` (T, 3) the edge on the other side of edge k (opposite vertex
+    k), 3 u + k' for edge k' of triangle u, or -1; ``hull`` (T, 3) True for
+    hull edges: a triangle is removed while one of its open edges faces the
+    hull or a removed triangle."""
     ea = tris[:, [1, 2, 0]]
     eb = tris[:, [2, 0, 1]]
-    d = pts[eb] - pts[ea]
-    length = np.hypot(d[..., 0], d[..., 1])
-    both_q = (ea >= n) & (eb >= n) & (ptype[ea] == ptype[eb])  # along one platen
-    open_ = (length - rad[ea] - rad[eb] > gap) & ~both_q
-    face = partner >= 0
-    nbc = np.where(face, partner, tris.shape[0])  # one past the end, marked removed: never a candidate
+    open_ = _open(pts, rad, ptype, gap, n, ea, eb)
+    face = across >= 0
+    nbc = np.where(face, across // 3, tris.shape[0])  # one past the end, marked removed: never a candidate
+    # the neighbour across edge k that removing the triangle exposes: its own edge there is open
+    exposed = np.where(face & open_.ravel()[across], nbc, tris.shape[0])
     removed_ = np.zeros(tris.shape[0] + 1, bool)
     removed_[-1] = True
-    # remove a wave at a time; only the neighbours of the last wave can join
-    # the next (the same least fixed point as sweeping all triangles)
-    new = np.nonzero(np.any(hull & open_, axis=1))[0]
+    # remove a wave at a time; only the neighbours exposed by the last wave can
+    # join the next (the same least fixed point as sweeping all triangles)
+    new = np.nonzero(_any3(hull & open_))[0]
     while new.size:
         removed_[new] = True
-        t = nbc[new].ravel()
-        t = t[~removed_[t]]
-        new = t[np.any(open_[t] & (hull[t] | removed_[nbc[t]]), axis=1)]
+        wave = np.zeros(tris.shape[0] + 1, bool)
+        wave[exposed[new]] = True
+        new = np.nonzero(wave > removed_)[0]
     removed = removed_[:-1]
     outside = hull | (face & removed_[nbc])
-    return _Peeled(ea, eb, length, ~removed, outside, (partner < 0) & ~hull)
+    return _Peeled(ea, eb, ~removed, outside, ~face & ~hull)
+
+
+def _open(pts: np.ndarray, rad: np.ndarray, ptype: np.ndarray, gap: float, n: int,
+          ea: np.ndarray, eb: np.ndarray) -> np.ndarray:
+    """True for the open edges ``ea`` -> ``eb``: np.hypot of the edge less
+    the two radii ``rad`` above ``gap``, never along one platen (points n..
+    of one ``ptype``).  The (faster) square root decides but where its
+    rounding and hypot's could differ (within 1e-12 of the magnitudes)."""
+    dx, dy = pts[eb, 0] - pts[ea, 0], pts[eb, 1] - pts[ea, 1]
+    ra, rb = rad[ea], rad[eb]
+    length = np.sqrt(dx * dx + dy * dy)
+    over = length - ra - rb - gap
+    open_ = over > 0.0
+    near = np.abs(over) <= 1e-12 * (length + ra + rb + abs(gap))
+    open_[near] = np.hypot(dx[near], dy[near]) - ra[near] - rb[near] > gap
+    return open_ & ~((ea >= n) & (eb >= n) & (ptype[ea] == ptype[eb]))
+
+
+def _across(nb: np.ndarray) -> np.ndarray:
+    """For neighbours ``nb`` (T, 3: neighbour k opposite vertex k, -1 none)
+    the edge across each edge, 3 u + k' for edge k' of neighbour u (-1 none:
+    :func:`_peel`'s ``across``)."""
+    face = nb >= 0
+    back = np.argmax(nb[np.where(face, nb, 0)] == np.arange(nb.shape[0])[:, None, None], axis=2)
+    return np.where(face, 3 * nb + back, -1)
 
 
 def _counter_clockwise(pts: np.ndarray, s: np.ndarray, nb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -309,6 +350,11 @@ def _inside(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     e = np.roll(q, -1, axis=0) - q
     return (p @ np.stack([-e[:, 1], e[:, 0]]) + (q[:, 0] * e[:, 1] - q[:, 1] * e[:, 0])) / np.hypot(
         e[:, 0], e[:, 1])
+
+
+def _any3(b: np.ndarray) -> np.ndarray:
+    """Row-wise any of a (K, 3) boolean array (faster than ``any(axis=1)``)."""
+    return b[:, 0] | b[:, 1] | b[:, 2]
 
 
 def _within(sorted_keys: np.ndarray, keys: np.ndarray) -> np.ndarray:
