@@ -13,7 +13,7 @@ from . import _citation
 
 __citation__ = _citation.CITATION
 
-from ._contact import (CAP_RTOL, GS_MINUS, GS_PLUS, MODE_NAMES, MS, NC, contact_density, contact_forces,
+from ._contact import (GS_MINUS, GS_PLUS, MODE_NAMES, MS, NC, contact_density, contact_forces,
                        contact_force_levels, contact_law, directions, initial_normal_force)
 from ._params import (CLOSURES_OFF, COORDINATION_LAWS, NU_RANGE, ModelParams, a_factor,
                       coordination_number,
@@ -45,7 +45,7 @@ __all__ = ["ModelParams", "CLOSURES_OFF", "paper_params", "coordination_number",
            "FORCE_DISTRIBUTIONS", "force_levels", "contact_force_levels",
            "jamming_coordination", "jamming_dcoordination_dnu", "jamming_nu_range",
            "Coordination", "coordination_law", "contact_density", "contact_forces", "contact_law", "initial_normal_force", "directions", "regions", "Regions", "transition_angles",
-           "stress", "StressState", "tangent", "Tangent", "NC", "MS", "GS_PLUS", "GS_MINUS", "MODE_NAMES", "CAP_RTOL",
+           "stress", "StressState", "tangent", "Tangent", "NC", "MS", "GS_PLUS", "GS_MINUS", "MODE_NAMES",
            # section 3: band mathematics and the biaxial test
            "biaxial", "BiaxialResult", "BiaxialSettings", "CoreMaterial", "void_ratio",
            "void_ratio_gradient", "a_coefficients", "a_coefficients_printed", "characteristic",

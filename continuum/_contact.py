@@ -26,13 +26,6 @@ __all__ = ["NC", "MS", "GS_PLUS", "GS_MINUS", "MODE_NAMES", "contact_density", "
 #: Mode codes: no contact, microslip (sticking), gross slip with Δu^t > 0 / < 0.
 NC, MS, GS_PLUS, GS_MINUS = 0, 1, 2, 3
 MODE_NAMES = ("NC", "MS", "GS+", "GS-")
-#: gross slip from kt|Δu^t| ≥ μ|f^n|(1 − CAP_RTOL): a contact on the cap to
-#: rounding slides.  The force is continuous there (kt|Δu^t| = μ|f^n|), only
-#: the mode is decided; a DEM contact that slides sits on its cap to the last
-#: bits, and without the margin the model's law labelled about half of them
-#: sliding by rounding (the attribution ladder at zero strain,
-#: tests/test_compare_attribution.py)
-CAP_RTOL = 1e-12
 
 
 def contact_density(p: ModelParams, theta_m: float | np.ndarray, N: float | np.ndarray) -> np.ndarray:
@@ -122,16 +115,19 @@ def _level_laws(p: ModelParams, theta_m, eps, kappa):
 
 
 def contact_law(fn_initial: float | np.ndarray, du_n: ArrayLike, du_t: ArrayLike, kn: float, kt: float,
-                mu: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                mu: float, cap_rtol: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The model's contact law for given relative displacements, elementwise.
 
     (2.2)–(2.3): f^n = f_initial + kn Δu^n where that is < 0, else no
     contact (f^n = f^t = 0, mode NC).  (2.5), (2.7): gross slip where
-    kt|Δu^t| ≥ μ|f^n| (to :data:`CAP_RTOL`), f^t = sign(Δu^t) μ|f^n| (GS_PLUS for Δu^t ≥ 0,
+    kt|Δu^t| ≥ μ|f^n|(1 − ``cap_rtol``), f^t = sign(Δu^t) μ|f^n| (GS_PLUS for Δu^t ≥ 0,
     GS_MINUS for Δu^t < 0); microslip (MS) otherwise, f^t = kt Δu^t.
     ``mu = inf`` removes the cap (never gross slip).  A non-zero initial
     tangential force f^t_0 enters as Δu^t + f^t_0/kt (the spring's
-    elongation).
+    elongation).  ``cap_rtol`` (default 0, the law exactly) counts a contact
+    within that relative margin below its cap as sliding: for contacts read
+    from a DEM, whose sliding ones sit on their cap to rounding (the force
+    is continuous there, only the mode is decided).
 
     fn_initial (N, ≤ 0), du_n, du_t (m; Δu^n > 0 opening), kn, kt (N/m), mu:
     arrays or scalars, broadcast.  Returns fn (N), ft (N), mode (int codes).
@@ -145,7 +141,7 @@ def contact_law(fn_initial: float | np.ndarray, du_n: ArrayLike, du_t: ArrayLike
     contact = trial < 0
     fn = np.where(contact, trial, 0.0)
     with np.errstate(invalid="ignore"):  # mu = inf: inf·0 where there is no contact
-        gross = contact & (kt * np.abs(dut) >= mu * np.abs(fn) * (1.0 - CAP_RTOL))
+        gross = contact & (kt * np.abs(dut) >= mu * np.abs(fn) * (1.0 - cap_rtol))
         micro = contact & ~gross
         sign = np.where(dut > 0, 1.0, np.where(dut < 0, -1.0, 0.0))
         ft = np.where(gross, sign * mu * np.abs(fn), np.where(micro, kt * dut, 0.0))

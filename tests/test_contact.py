@@ -97,20 +97,23 @@ def test_contact_law_per_contact_values():
     assert [continuum.MODE_NAMES[m] for m in mode_free] == ["MS", "MS", "NC", "MS", "MS"]
 
 
-def test_a_contact_on_its_cap_slides_whatever_the_rounding():
+def test_a_contact_on_its_cap_slides_with_a_margin():
     """Δu^t = μ|f^n|/kt puts the spring on the Coulomb cap; in floating point
     kt·Δu^t lands one ulp below μ|f^n| for some f^n (the DEM's sliding
-    contacts, read back through f^t/kt): every one is gross slip
-    (continuum.CAP_RTOL), with f^t = μ|f^n|."""
+    contacts, read back through f^t/kt): the exact law (cap_rtol = 0) calls
+    those microslip, with a margin of 1e-12 every one is gross slip with
+    f^t = μ|f^n|; 1e-9 below the cap is microslip either way."""
     kt, mu = 4e7, 0.1
     f0 = -np.linspace(0.5, 7000.0, 2001)
     dut = mu * np.abs(f0) / kt
-    assert np.any(kt * dut < mu * np.abs(f0))          # the case the margin is for occurs here
-    fn, ft, mode = continuum.contact_law(f0, 0.0, dut, 4e7, kt, mu)
+    below = kt * dut < mu * np.abs(f0)
+    assert np.any(below)                               # the case the margin is for occurs here
+    _, _, mode = continuum.contact_law(f0, 0.0, dut, 4e7, kt, mu)
+    np.testing.assert_array_equal(mode == continuum.MS, below)
+    fn, ft, mode = continuum.contact_law(f0, 0.0, dut, 4e7, kt, mu, cap_rtol=1e-12)
     assert np.all(mode == continuum.GS_PLUS)
     np.testing.assert_allclose(ft, mu * np.abs(f0), rtol=1e-15)
-    # just off the cap by far more than rounding: microslip
-    _, _, mode = continuum.contact_law(f0, 0.0, dut * (1 - 1e-9), 4e7, kt, mu)
+    _, _, mode = continuum.contact_law(f0, 0.0, dut * (1 - 1e-9), 4e7, kt, mu, cap_rtol=1e-12)
     assert np.all(mode == continuum.MS)
 
 

@@ -16,8 +16,8 @@ files, keys and columns) are not differences.
 
 Changed on purpose since ee8565f, and left out here (each has its own test):
 the ladder's sliding fraction at the first snapshot (the DEM's contacts on
-their Coulomb cap were labelled by rounding: continuum.CAP_RTOL,
-tests/test_compare_attribution.py) and the band widths fitted by least
+their Coulomb cap were labelled by rounding: compare's DEM_CAP_RTOL,
+test_attribution_changed_only_at_the_first_snapshot here) and the band widths fitted by least
 squares (the fits now reach the optimum: exact Jacobians and tight
 tolerances, up to 0.3 % from the old values here; tests/test_compare_band.py).
 """

@@ -118,6 +118,12 @@ __all__ = ["ATTRIBUTION_STEPS", "ALONE_STEPS", "ATTRIBUTION_MEASURES", "ATTRIBUT
            "SHARE_FLOOR", "Attribution", "attribute"]
 
 #: the ladder's rows, in order (module docstring)
+#: the DEM's contacts are classified with this margin below the Coulomb cap
+#: (``continuum.contact_law(cap_rtol=)``): one that slides sits on its cap to
+#: the last bits, and without the margin the model's law labelled about half
+#: of them sliding, by rounding (the ladder's network at zero strain gave a
+#: sliding fraction of 0.086 where the DEM's is 0.185)
+DEM_CAP_RTOL = 1e-12
 ATTRIBUTION_STEPS = ("model", "coordination", "network", "sliding", "kinematics", "dem",
                      "residual")
 #: the substitutions applied alone to the model (module docstring)
@@ -143,7 +149,9 @@ class _Network:
     per side (the measures' weights), stress_weight (S,) (the stress's: a
     DEM side counts where its disk's cell is one of ``area``), area m² (the
     reference area of the stress: cells of the DEM, one cell of the model);
-    particles behind the weights, independent contacts, source."""
+    particles behind the weights, independent contacts, source, and the
+    margin below the Coulomb cap that counts as sliding (:data:`DEM_CAP_RTOL`
+    for the DEM's contacts, 0 for the model's)."""
 
     n: np.ndarray
     t: np.ndarray
@@ -157,6 +165,7 @@ class _Network:
     n_particles: int
     n_independent: float
     source: str
+    cap_rtol: float = 0.0
 
 
 def _dem_network(snapshot, mask) -> _Network:
@@ -179,7 +188,7 @@ def _dem_network(snapshot, mask) -> _Network:
                     fn0=C["fn"].to_numpy(dtype=float)[side], ft0=C["ft"].to_numpy(dtype=float)[side],
                     lever=lever, weight=np.ones(side.size), stress_weight=use[disk].astype(float),
                     area=float(np.sum(cells.area[use])), n_particles=int(np.count_nonzero(mask)),
-                    n_independent=cs.n_independent, source="dem")
+                    n_independent=cs.n_independent, source="dem", cap_rtol=DEM_CAP_RTOL)
 
 
 def _model_network(p: continuum.ModelParams, nu: float, grid: int) -> _Network:
@@ -217,7 +226,8 @@ def _evaluate(net: _Network, E, J: float, p: continuum.ModelParams, *, cap: bool
     (A J), J the area ratio; the measures of the active sides."""
     du_n = alpha_n * net.ell * np.einsum("ka,ab,kb->k", net.n, E, net.n)
     du_t = alpha_t * net.ell * np.einsum("ka,ab,kb->k", net.t, E, net.n) + net.ft0 / p.kt
-    fn, ft, mode = continuum.contact_law(net.fn0, du_n, du_t, p.kn, p.kt, p.mu)
+    fn, ft, mode = continuum.contact_law(net.fn0, du_n, du_t, p.kn, p.kt, p.mu,
+                                         cap_rtol=net.cap_rtol)
     if not cap:
         _, ft, _ = continuum.contact_law(net.fn0, du_n, du_t, p.kn, p.kt, math.inf)
     f = fn[:, None] * net.n + ft[:, None] * net.t
