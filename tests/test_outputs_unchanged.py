@@ -27,6 +27,7 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import compare
@@ -70,7 +71,6 @@ def test_attribution_changed_only_at_the_first_snapshot(rerun):
     """The ladder's sliding fraction differs from ee8565f's at snapshot 0
     only, where the DEM's own network at zero strain now gives the DEM's
     own sliding fraction (the residual row 0)."""
-    import pandas as pd
     old = pd.read_csv(REF / "compare" / "attribution.csv")
     new = pd.read_csv(rerun / "compare" / "attribution.csv")
     later = old["snapshot"] > 0

@@ -316,9 +316,12 @@ def band_scan(x: np.ndarray, value: np.ndarray, d: float, keep: np.ndarray | Non
     best = (-1.0, 0.0, 0.0)
     for b in np.radians(betas_deg):  # over directions, not particles
         c_xi, prof = strip_profile(xs @ _normal(b), vs, d, strip)
-        if prof.size and prof.max() / mean > best[0] * (1.0 + TIE_RTOL):
-            first = np.argmax(prof >= prof.max() * (1.0 - TIE_RTOL))
-            best = (prof.max() / mean, b, c_xi[first])
+        if not prof.size:
+            continue
+        top = prof.max()
+        if top / mean > best[0] + TIE_RTOL * abs(best[0]):
+            first = np.argmax(prof >= top - TIE_RTOL * abs(top))
+            best = (top / mean, b, c_xi[first])
     c, b, xi0 = best
     xi = xs @ _normal(b)
     thick = gaussian_fwhm(xi, vs, xi0, d)
